@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.25)
+# C is required: Debian's VTK is built with MPI and its config looks for MPI::MPI_C.
+project(spherecal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(SPHERECAL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SPHERECAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SPHERECAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(SPHERECAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonColor FiltersSources FiltersCore FiltersGeneral
+  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation RenderingContext2D
+  RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle IOImage)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glfw3 3.3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(Threads REQUIRED)
+
+if(SPHERECAL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(SPHERECAL_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Directory with the paper's reference data, beside the checkout (../shared) or bundled.
+set(SPHERECAL_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Adds a GoogleTest executable NAME from SOURCES linked to LIBS, registered with ctest.
+function(spherecal_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT SPHERECAL_BUILD_TESTS)
+    return()
+  endif()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE SPHERECAL_SOURCE_DIR="${SPHERECAL_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "SPHERECAL_SOURCE_DIR=${SPHERECAL_SOURCE_DIR}")
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(views)
+add_subdirectory(app)
+add_subdirectory(tests)
+
+# Layering: app -> views -> core, never upwards. CMake tolerates cycles between static
+# libraries, so check the declared links here and fail the configure step on a violation.
+function(spherecal_forbid_link target)
+  get_target_property(libs ${target} LINK_LIBRARIES)
+  foreach(forbidden ${ARGN})
+    if(libs AND "${forbidden}" IN_LIST libs)
+      message(FATAL_ERROR "layering: ${target} must not link ${forbidden}")
+    endif()
+  endforeach()
+endfunction()
+spherecal_forbid_link(spherecal_core spherecal_views spherecal_app VTK::RenderingCore glfw
+  PkgConfig::IMGUI OpenGL::EGL)
+spherecal_forbid_link(spherecal_views spherecal_app glfw PkgConfig::IMGUI)

@@ -1,0 +1,236 @@
+#include "app/commands.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include <CLI/CLI.hpp>
+
+#include "app/output_set.h"
+#include "app/report_command.h"
+#include "core/calibration.h"
+#include "core/error.h"
+#include "core/result_io.h"
+#include "core/session_io.h"
+#include "core/simulator.h"
+
+namespace spherecal {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::array<int, 2> ParseAxes(const std::string& text) {
+  std::string t = text;
+  t.erase(std::remove(t.begin(), t.end(), ' '), t.end());
+  if (t.size() != 3 || t[1] != ',' || t[0] < 'x' || t[0] > 'z' || t[2] < 'x' || t[2] > 'z' ||
+      t[0] == t[2]) {
+    throw InputError("--profile-axes: '" + text + "' is not two different axes such as y,z");
+  }
+  return {t[0] - 'x', t[2] - 'x'};
+}
+
+std::pair<double, double> ParseAccuracy(const std::string& text) {
+  const size_t comma = text.find(',');
+  try {
+    size_t a = 0, b = 0;
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    const double mm = std::stod(text.substr(0, comma), &a);
+    const double deg = std::stod(text.substr(comma + 1), &b);
+    if (a != comma || b != text.size() - comma - 1 || !(mm > 0) || !(deg > 0) ||
+        !std::isfinite(mm) || !std::isfinite(deg)) {
+      throw std::invalid_argument("");
+    }
+    return {mm, deg};
+  } catch (const std::exception&) {
+    throw InputError("--robot-accuracy: '" + text +
+                     "' is not MM,DEG with two positive numbers (e.g. 0.05,0.01)");
+  }
+}
+
+// Refuses an output path inside the session folder: the input folder is never modified.
+void CheckOutputPath(const fs::path& output, const fs::path& session_folder,
+                     const std::string& flag) {
+  std::error_code ec;
+  const fs::path folder = fs::weakly_canonical(session_folder, ec);
+  const fs::path out = fs::weakly_canonical(fs::absolute(output, ec), ec);
+  auto m = std::mismatch(folder.begin(), folder.end(), out.begin(), out.end());
+  if (m.first == folder.end()) {
+    throw InputError(flag + ": '" + output.string() +
+                     "' is inside the session folder; spherecal never writes into its input");
+  }
+}
+
+int CheckCommand(const std::string& folder, std::ostream& out) {
+  const Session s = ReadSession(folder);
+  const std::vector<std::string> groups = EffectiveGroups(s, CalibrationOptions().group_tolerance_deg);
+  bool groups_given = true;
+  for (const Sample& x : s.samples) groups_given = groups_given && !x.group.empty();
+  std::vector<size_t> counts;
+  int skipped = 0;
+  for (const Sample& x : s.samples) {
+    counts.push_back(x.profile.size());
+    skipped += x.skipped_points;
+  }
+  std::vector<size_t> sorted = counts;
+  std::sort(sorted.begin(), sorted.end());
+  out << "session: " << folder << (s.name.empty() ? "" : " (" + s.name + ")") << "\n";
+  out << "units: " << s.units << "; sphere radius " << s.sphere_radius_mm / s.LengthToMm() << " "
+      << s.units << "\n";
+  out << "pose convention: " << PoseConventionName(s.convention) << "\n";
+  out << "profile axes: " << AxisName(s.profile_axes[0]) << "," << AxisName(s.profile_axes[1])
+      << " (laser-plane normal: sensor " << AxisName(s.NormalAxis()) << ")\n";
+  out << "samples: " << s.samples.size() << "\n";
+  out << "points per profile: min " << sorted.front() << ", median " << sorted[sorted.size() / 2]
+      << ", max " << sorted.back() << "; no-return points skipped: " << skipped << "\n";
+  std::map<std::string, int> per_group;
+  std::vector<std::string> order;
+  for (const auto& g : groups) {
+    if (per_group[g]++ == 0) order.push_back(g);
+  }
+  out << "groups (" << (groups_given ? "from session.json" : "found by flange orientation")
+      << "): " << order.size() << "\n";
+  for (const auto& g : order) out << "  " << g << ": " << per_group[g] << " samples\n";
+  for (size_t i = 0; i < s.samples.size(); ++i) {
+    const Sample& x = s.samples[i];
+    out << "  sample " << x.id << ": group " << groups[i] << ", " << x.profile.size() << " points"
+        << (x.side ? std::string(", side ") + (*x.side > 0 ? "+" : "-") : std::string()) << "\n";
+  }
+  out << "OK\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  CLI::App app{"spherecal: hand-eye calibration of a line-laser scanner with a calibration sphere"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "spherecal 0.1.0");
+
+  // check
+  std::string check_session;
+  CLI::App* check = app.add_subcommand("check", "Validate a session folder and print a summary");
+  check->add_option("SESSION", check_session, "Session folder")->required();
+
+  // simulate
+  SimulatorOptions sim;
+  std::string sim_out, sim_convention = "kuka_xyzabc", sim_axes = "y,z";
+  bool sim_force = false;
+  CLI::App* simulate = app.add_subcommand("simulate", "Write a simulated session with truth.json");
+  simulate->add_option("--preset", sim.preset, "Cell preset")->capture_default_str();
+  simulate->add_option("--out", sim_out, "Output session folder")->required();
+  simulate->add_option("--seed", sim.seed, "Random seed")->capture_default_str();
+  simulate->add_flag("--noise-free", sim.noise_free, "No noise at all");
+  simulate->add_option("--convention", sim_convention, "Pose convention of session.json")
+      ->capture_default_str();
+  simulate->add_option("--units", sim.units, "mm or m")->capture_default_str();
+  simulate->add_option("--profile-axes", sim_axes, "Sensor axes of the profile columns, e.g. y,z")
+      ->capture_default_str();
+  simulate->add_option("--sensor-noise", sim.sensor_noise_mm, "Point noise sigma, mm")
+      ->capture_default_str();
+  simulate->add_option("--robot-repeatability", sim.robot_repeatability_mm,
+                       "Random position error sigma per pose, mm")
+      ->capture_default_str();
+  simulate->add_option("--robot-error", sim.robot_error_mm,
+                       "Pose-dependent position error amplitude, mm")
+      ->capture_default_str();
+  simulate->add_option("--robot-orientation-error", sim.robot_orientation_error_deg,
+                       "Orientation error sigma per pose, deg")
+      ->capture_default_str();
+  simulate->add_option("--outliers", sim.outlier_fraction, "Fraction of spurious points")
+      ->capture_default_str();
+  simulate->add_flag("--background", sim.background, "Also measure the table plane");
+  simulate->add_option("--extra-orientations", sim.extra_orientations,
+                       "Extra samples at random orientations")
+      ->capture_default_str();
+  simulate->add_flag("--record-side", sim.record_side, "Write each sample's side into session.json");
+  simulate->add_flag("--force", sim_force, "Replace an existing output folder");
+
+  // calibrate
+  std::string cal_session, cal_out = "result.json", cal_window = "none", cal_accuracy,
+                           cal_yaml, cal_csv;
+  CalibrationOptions cal;
+  CLI::App* calibrate = app.add_subcommand("calibrate", "Calibrate flange_from_sensor");
+  calibrate->add_option("SESSION", cal_session, "Session folder")->required();
+  calibrate->add_option("-o,--output", cal_out, "result.json to write")->capture_default_str();
+  calibrate->add_option("--method", cal.method, "eiv (default), paper, joint or closed_form")
+      ->capture_default_str();
+  calibrate->add_option("--window", cal_window, "Hard r/R window: LO,HI, paper (0.6,0.92) or none")
+      ->capture_default_str();
+  calibrate->add_flag("--estimate-radius", cal.estimate_radius, "Estimate the sphere radius too");
+  calibrate->add_option("--robot-accuracy", cal_accuracy,
+                        "Robot pose error prior MM,DEG (default 0.05,0.01)");
+  calibrate->add_option("--opencv-yaml", cal_yaml, "Also write an OpenCV FileStorage YAML");
+  calibrate->add_option("--samples-csv", cal_csv, "Also write a per-sample CSV");
+
+  // report
+  ReportCommandOptions report_options;
+  CLI::App* report = app.add_subcommand("report", "Calibrate (or read a result) and render a PNG report");
+  AddReportOptions(report, &report_options);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e, out, err);
+  } catch (const CLI::ParseError& e) {
+    std::string message = e.what();
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    err << "spherecal: " << message << " (see spherecal --help)\n";
+    return kExitBadInput;
+  }
+
+  try {
+    if (check->parsed()) return CheckCommand(check_session, out);
+    if (simulate->parsed()) {
+      auto convention = ParsePoseConvention(sim_convention);
+      if (!convention) throw InputError("--convention: '" + sim_convention + "' is unknown");
+      sim.convention = *convention;
+      sim.profile_axes = ParseAxes(sim_axes);
+      const SimulatedSession s = Simulate(sim);
+      WriteSession(s.session, sim_out, sim_force, {{"truth.json", s.truth.ToJson(sim.units)}});
+      out << "wrote " << sim_out << ": " << s.session.samples.size() << " samples, truth.json\n";
+      return kExitOk;
+    }
+    if (calibrate->parsed()) {
+      cal.window = ParseWindowSpec(cal_window);
+      if (!cal_accuracy.empty()) {
+        std::tie(cal.robot_accuracy_mm, cal.robot_accuracy_deg) = ParseAccuracy(cal_accuracy);
+      }
+      std::string error;
+      if (!cal.IsValid(&error)) throw InputError("--" + error);
+      OutputSet outputs;
+      const Session session = ReadSession(cal_session);
+      CheckOutputPath(cal_out, cal_session, "--output");
+      if (!cal_yaml.empty()) CheckOutputPath(cal_yaml, cal_session, "--opencv-yaml");
+      if (!cal_csv.empty()) CheckOutputPath(cal_csv, cal_session, "--samples-csv");
+      const CalibrationResult result = Calibrate(session, cal);
+      outputs.Add(cal_out, ResultToJson(session, result).dump(2) + "\n");
+      if (!cal_yaml.empty()) outputs.Add(cal_yaml, ResultToOpenCvYaml(session, result));
+      if (!cal_csv.empty()) outputs.Add(cal_csv, ResultToSamplesCsv(session, result));
+      outputs.Commit();
+      out << result.BriefReport(session.convention, session.units);
+      out << "wrote " << cal_out << (cal_yaml.empty() ? "" : ", " + cal_yaml)
+          << (cal_csv.empty() ? "" : ", " + cal_csv) << "\n";
+      return kExitOk;
+    }
+    if (report->parsed()) return RunReportCommand(report_options, out);
+  } catch (const InputError& e) {
+    err << "spherecal: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const CalibrationError& e) {
+    err << "spherecal: calibration impossible: " << e.what() << "\n";
+    return kExitCalibrationImpossible;
+  } catch (const std::exception& e) {
+    err << "spherecal: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return kExitOk;
+}
+
+}  // namespace spherecal

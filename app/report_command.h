@@ -1,0 +1,31 @@
+// `spherecal report SESSION [--result result.json] -o report.png [--size WxH] [--outliers N]`:
+// calibrates (same defaults and code path as `calibrate`) or reads a result, builds the views'
+// report page and renders it off-screen through EGL into a PNG.
+#pragma once
+
+#include <ostream>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace spherecal {
+
+struct ReportCommandOptions {
+  std::string session;           // Session folder (required).
+  std::string result;            // result.json to show instead of calibrating. Default none.
+  std::string output;            // PNG to write (required).
+  std::string size = "1920x1080";  // Page size WxH in pixels. Default 1920x1080.
+  int outliers = 0;              // Also write a gallery of the N worst samples. Default 0.
+  std::string method = "eiv";    // As `calibrate --method`. Default eiv.
+  std::string window = "none";   // As `calibrate --window`. Default none.
+};
+
+// Registers the report subcommand's options on `report`.
+void AddReportOptions(CLI::App* report, ReportCommandOptions* options);
+
+// Runs the report; throws InputError / CalibrationError like the other commands.
+int RunReportCommand(const ReportCommandOptions& options, std::ostream& out);
+
+}  // namespace spherecal

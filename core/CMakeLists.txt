@@ -1,0 +1,26 @@
+# spherecal_core: data model, I/O, geometry, fitting, solvers, evaluation, simulator.
+# Links Eigen, Ceres, OpenCV and nlohmann-json only; never VTK, GLFW or ImGui.
+add_library(spherecal_core STATIC
+  arc_fit.cc
+  calibration.cc
+  evaluation.cc
+  hand_eye.cc
+  pose.cc
+  result_io.cc
+  session.cc
+  session_io.cc
+  simulator.cc
+)
+target_include_directories(spherecal_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
+  nlohmann_json::nlohmann_json)
+
+spherecal_test(spherecal_core_test
+  SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc pose_test.cc session_io_test.cc
+    simulator_test.cc
+  LIBS spherecal_core)
+
+if(SPHERECAL_BUILD_BENCHMARKS)
+  add_executable(spherecal_core_benchmark core_benchmark.cc)
+  target_link_libraries(spherecal_core_benchmark PRIVATE spherecal_core benchmark::benchmark)
+endif()

@@ -1,0 +1,643 @@
+#include "core/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "core/error.h"
+
+namespace spherecal {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof(buffer), format, a, b, c);
+  return buffer;
+}
+
+double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * kRadToDeg;
+}
+
+// Covariance of the circle parameters (u, v, r) of a geometric fit: sigma^2 (J^T J)^-1 with
+// J_k = [-(p_k - c)^T / |p_k - c|, -1] over the inliers, sigma from the fit's RMS.
+Eigen::Matrix3d CircleCovariance(const std::vector<Eigen::Vector2d>& points, const ArcFit& fit) {
+  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+  for (int idx : fit.inliers) {
+    const Eigen::Vector2d d = points[idx] - fit.center;
+    const double n = d.norm();
+    if (n < 1e-12) continue;
+    const Eigen::Vector3d j(-d.x() / n, -d.y() / n, -1.0);
+    jtj += j * j.transpose();
+  }
+  const int n = static_cast<int>(fit.inliers.size());
+  // A floor on sigma: a noise-free fit must not get an infinite weight.
+  const double rms = std::max(fit.rms, 1e-6);
+  const double sigma2 = rms * rms * n / std::max(1, n - 3);
+  Eigen::Matrix3d cov = jtj.ldlt().solve(Eigen::Matrix3d::Identity()) * sigma2;
+  if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity() * 1e2;
+  return cov;
+}
+
+struct Prepared {
+  std::vector<CenterObservation> obs;
+  std::vector<double> weights;      // 0 for samples not used.
+  std::vector<bool> side_given;
+  std::vector<std::string> groups;  // Effective group names.
+};
+
+// Horn residual of a group's sphere centres against its flange translations for a sign
+// pattern: the smaller, the more rigid the motion looks (p_i - p_j = -R_s^T (T_i - T_j)).
+double GroupSignCost(const std::vector<const CenterObservation*>& members,
+                     const std::vector<int>& signs, double radius) {
+  std::vector<Eigen::Vector3d> a, b;
+  Eigen::Vector3d pm = Eigen::Vector3d::Zero(), tm = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < members.size(); ++k) {
+    CenterObservation o = *members[k];
+    o.side = signs[k];
+    a.push_back(o.SensorCenter(radius));
+    b.push_back(-o.base_from_flange.translation());
+    pm += a.back();
+    tm += b.back();
+  }
+  pm /= static_cast<double>(members.size());
+  tm /= static_cast<double>(members.size());
+  for (auto& v : a) v -= pm;
+  for (auto& v : b) v -= tm;
+  const Eigen::Matrix3d r = HornRotation(a, b);
+  double cost = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) cost += (r * a[k] - b[k]).squaredNorm();
+  return cost;
+}
+
+// Infers the signs of one translation group's samples up to one flip of the whole group:
+// candidates are every split along the main direction of motion (a sweep across the sphere
+// changes sign once), then single flips while they lower the cost.
+std::vector<int> InferGroupSigns(const std::vector<const CenterObservation*>& members,
+                                 const std::vector<bool>& fixed, double radius) {
+  const size_t n = members.size();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (auto* m : members) mean += m->base_from_flange.translation();
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (auto* m : members) {
+    const Eigen::Vector3d d = m->base_from_flange.translation() - mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(2);
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<double> lambda(n);
+  for (size_t k = 0; k < n; ++k) lambda[k] = axis.dot(members[k]->base_from_flange.translation() - mean);
+  std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return lambda[x] < lambda[y]; });
+
+  std::vector<int> best(n, 1);
+  double best_cost = INFINITY;
+  auto consider = [&](const std::vector<int>& signs) {
+    for (size_t k = 0; k < n; ++k) {
+      if (fixed[k] && signs[k] != members[k]->side) return;
+    }
+    const double cost = GroupSignCost(members, signs, radius);
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = signs;
+    }
+  };
+  for (size_t split = 0; split <= n; ++split) {
+    for (int first : {-1, 1}) {
+      std::vector<int> signs(n);
+      for (size_t k = 0; k < n; ++k) signs[order[k]] = k < split ? first : -first;
+      consider(signs);
+    }
+  }
+  if (!std::isfinite(best_cost)) {
+    // Fixed signs contradict every split: start from them.
+    for (size_t k = 0; k < n; ++k) best[k] = members[k]->side;
+    best_cost = GroupSignCost(members, best, radius);
+  }
+  for (int sweep = 0; sweep < 3; ++sweep) {
+    bool improved = false;
+    for (size_t k = 0; k < n; ++k) {
+      if (fixed[k]) continue;
+      std::vector<int> trial = best;
+      trial[k] = -trial[k];
+      const double cost = GroupSignCost(members, trial, radius);
+      if (cost < best_cost * (1.0 - 1e-9)) {
+        best = trial;
+        best_cost = cost;
+        improved = true;
+      }
+    }
+    if (!improved) break;
+  }
+  return best;
+}
+
+// Sign of the normal component of the sphere centre predicted by a solution.
+int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {
+  const Eigen::Vector3d p =
+      (o.base_from_flange * s.flange_from_sensor).inverse() * s.sphere_center;
+  return p[o.normal_axis] >= 0 ? 1 : -1;
+}
+
+// Rotation stage cost of a set of signs across groups (Horn residual of the paper's eq. 7).
+double RotationCost(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
+                    double radius, bool* mirrored) {
+  std::map<int, std::vector<size_t>> groups;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (weights[i] > 0 && obs[i].group >= 0) groups[obs[i].group].push_back(i);
+  }
+  std::vector<Eigen::Vector3d> as, bs;
+  for (const auto& [g, members] : groups) {
+    if (members.size() < 2) continue;
+    const Eigen::Matrix3d rbar = obs[members[0]].base_from_flange.linear();
+    Eigen::Vector3d pm = Eigen::Vector3d::Zero(), bm = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> p, b;
+    for (size_t i : members) {
+      p.push_back(obs[i].SensorCenter(radius));
+      b.push_back(-rbar.transpose() * obs[i].base_from_flange.translation());
+      pm += p.back();
+      bm += b.back();
+    }
+    pm /= static_cast<double>(p.size());
+    bm /= static_cast<double>(p.size());
+    for (size_t k = 0; k < p.size(); ++k) {
+      as.push_back(p[k] - pm);
+      bs.push_back(b[k] - bm);
+    }
+  }
+  if (as.size() < 3) return 0.0;
+  const Eigen::Matrix3d r = HornRotation(as, bs, mirrored);
+  double cost = 0.0;
+  for (size_t k = 0; k < as.size(); ++k) cost += (r * as[k] - bs[k]).squaredNorm();
+  return cost;
+}
+
+// Chooses every sample's sign s (METHOD.md section 7) where session.json gives none.
+void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warnings) {
+  std::vector<CenterObservation>& obs = prep->obs;
+  std::map<int, std::vector<size_t>> groups;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (prep->weights[i] > 0 && obs[i].group >= 0) groups[obs[i].group].push_back(i);
+  }
+  // 1. Within each translation group, up to a flip of the whole group.
+  std::vector<int> flippable;  // Groups whose signs are all inferred.
+  for (const auto& [g, members] : groups) {
+    if (members.size() < 2) continue;
+    std::vector<const CenterObservation*> m;
+    std::vector<bool> fixed;
+    bool any_fixed = false;
+    for (size_t i : members) {
+      m.push_back(&obs[i]);
+      fixed.push_back(prep->side_given[i]);
+      any_fixed = any_fixed || prep->side_given[i];
+    }
+    const std::vector<int> signs = InferGroupSigns(m, fixed, radius);
+    for (size_t k = 0; k < members.size(); ++k) obs[members[k]].side = signs[k];
+    if (!any_fixed) flippable.push_back(g);
+  }
+  // 2. Across groups: the flips that make the rotation stage fit best (a wrong flip mirrors a
+  // group's motion, which no rotation can match).
+  if (!flippable.empty()) {
+    const size_t count = std::min<size_t>(flippable.size(), 12);
+    double best_cost = INFINITY;
+    unsigned best_mask = 0;
+    for (unsigned mask = 0; mask < (1u << count); ++mask) {
+      for (size_t k = 0; k < count; ++k) {
+        if (mask & (1u << k)) {
+          for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
+        }
+      }
+      bool mirrored = false;
+      const double cost = RotationCost(obs, prep->weights, radius, &mirrored);
+      if (!mirrored && cost < best_cost) {
+        best_cost = cost;
+        best_mask = mask;
+      }
+      for (size_t k = 0; k < count; ++k) {
+        if (mask & (1u << k)) {
+          for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
+        }
+      }
+    }
+    for (size_t k = 0; k < count; ++k) {
+      if (best_mask & (1u << k)) {
+        for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
+      }
+    }
+  }
+  // 3. Lone samples (and everything, when there are no translation groups): from a preliminary
+  // solution, iterated until the signs settle.
+  std::vector<size_t> lone;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (prep->side_given[i]) continue;
+    const bool in_group = obs[i].group >= 0 && groups.count(obs[i].group) && groups[obs[i].group].size() >= 2;
+    if (!in_group) lone.push_back(i);
+  }
+  if (lone.empty()) return;
+  bool have_groups = false;
+  for (const auto& [g, members] : groups) have_groups = have_groups || members.size() >= 2;
+  std::vector<double> start_weights = prep->weights;
+  if (!have_groups) {
+    for (size_t i : lone) obs[i].side = 0;  // Start with the plane through the centre.
+  } else {
+    for (size_t i : lone) start_weights[i] = 0.0;
+  }
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    HandEyeSolution s;
+    try {
+      s = have_groups && iteration == 0 ? SolvePaper(obs, start_weights, radius)
+                                        : SolveClosedForm(obs, iteration == 0 ? start_weights : prep->weights, radius);
+    } catch (const CalibrationError&) {
+      s = SolveClosedForm(obs, prep->weights, radius);
+    }
+    bool changed = false;
+    for (size_t i : lone) {
+      const int side = PredictedSide(obs[i], s);
+      changed = changed || side != obs[i].side;
+      obs[i].side = side;
+    }
+    if (!changed && iteration > 0) return;
+  }
+  warnings->push_back("the signs of the lone samples did not settle in 10 iterations");
+}
+
+// Weak-motion checks before solving: names the motion to add.
+void CheckMotion(const Prepared& prep, const std::string& method) {
+  std::vector<Eigen::Matrix3d> orientations;
+  int used = 0;
+  for (size_t i = 0; i < prep.obs.size(); ++i) {
+    if (!(prep.weights[i] > 0)) continue;
+    ++used;
+    const Eigen::Matrix3d& r = prep.obs[i].base_from_flange.linear();
+    bool known = false;
+    for (const auto& o : orientations) known = known || RotationAngleDeg(o, r) < 1.0;
+    if (!known) orientations.push_back(r);
+  }
+  if (used < 4) {
+    throw CalibrationError("only " + std::to_string(used) +
+                           " usable samples; at least 4 are needed (10 or more per orientation "
+                           "recommended)");
+  }
+  if (orientations.size() < 2) {
+    throw CalibrationError(
+        "all usable samples share one flange orientation, so the sensor's position on the "
+        "flange is unobservable; add poses rotated by >= 15 deg about two different axes");
+  }
+  // Rotation axes (flange frame) of the orientation changes.
+  std::vector<Eigen::Vector3d> axes;
+  double max_angle = 0.0;
+  for (size_t a = 0; a < orientations.size(); ++a) {
+    for (size_t b = a + 1; b < orientations.size(); ++b) {
+      const Eigen::AngleAxisd aa(orientations[a].transpose() * orientations[b]);
+      max_angle = std::max(max_angle, aa.angle() * kRadToDeg);
+      if (aa.angle() * kRadToDeg > 2.0) axes.push_back(aa.axis());
+    }
+  }
+  bool two_axes = false;
+  for (size_t a = 0; a < axes.size() && !two_axes; ++a) {
+    for (size_t b = a + 1; b < axes.size() && !two_axes; ++b) {
+      two_axes = axes[a].cross(axes[b]).norm() > std::sin(10.0 / kRadToDeg);
+    }
+  }
+  if (axes.empty()) {
+    throw CalibrationError(Fmt("the flange orientations differ by %.2f deg at most, so the sensor's "
+                               "position is unobservable; add poses rotated by >= 15 deg about "
+                               "two different axes", max_angle));
+  }
+  if (!two_axes) {
+    // Name the sensor axis most perpendicular to the one rotation axis, in flange terms.
+    const Eigen::Vector3d& axis = axes.front();
+    int best = 0;
+    for (int k = 1; k < 3; ++k) {
+      if (std::abs(axis[k]) < std::abs(axis[best])) best = k;
+    }
+    throw CalibrationError(Fmt("every orientation change is a rotation about one axis (flange "
+                               "direction %.2f %.2f %.2f), so the translation along it is "
+                               "unobservable; add a pose rotated about the flange's ",
+                               axis.x(), axis.y(), axis.z()) +
+                           AxisName(best) + " axis by >= 15 deg");
+  }
+  if (method == "paper") {
+    bool any_group = false;
+    std::map<int, int> counts;
+    for (size_t i = 0; i < prep.obs.size(); ++i) {
+      if (prep.weights[i] > 0 && prep.obs[i].group >= 0) any_group = ++counts[prep.obs[i].group] >= 2 || any_group;
+    }
+    if (!any_group) {
+      throw CalibrationError(
+          "the paper method needs translation groups (2 or more samples at one flange "
+          "orientation); none has enough usable samples");
+    }
+  }
+}
+
+HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOptions& options) {
+  const std::string& m = options.method;
+  if (m == "paper") return SolvePaper(prep.obs, prep.weights, radius);
+  HandEyeSolution start;
+  bool have_groups = false;
+  {
+    std::map<int, int> counts;
+    for (size_t i = 0; i < prep.obs.size(); ++i) {
+      if (prep.weights[i] > 0 && prep.obs[i].group >= 0) have_groups = ++counts[prep.obs[i].group] >= 2 || have_groups;
+    }
+  }
+  try {
+    start = have_groups ? SolvePaper(prep.obs, prep.weights, radius)
+                        : SolveClosedForm(prep.obs, prep.weights, radius);
+  } catch (const CalibrationError&) {
+    start = SolveClosedForm(prep.obs, prep.weights, radius);
+  }
+  if (m == "closed_form") return SolveClosedForm(prep.obs, prep.weights, radius);
+  if (m == "joint") {
+    PointFitOptions po;
+    po.estimate_radius = options.estimate_radius;
+    return SolvePointFit(prep.obs, prep.weights, radius, start, po);
+  }
+  EivOptions eo;
+  eo.robot_position_sigma_mm = options.robot_accuracy_mm;
+  eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
+  eo.estimate_radius = options.estimate_radius;
+  return SolveEiv(prep.obs, prep.weights, radius, start, eo);
+}
+
+}  // namespace
+
+bool CalibrationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (method != "eiv" && method != "paper" && method != "joint" && method != "closed_form") {
+    return fail("method: '" + method + "' is unknown; expected eiv, paper, joint or closed_form");
+  }
+  if (window) {
+    const auto& w = *window;
+    if (!(w[0] >= 0.0 && w[1] <= 1.0 && w[0] < w[1])) {
+      return fail("window: expected 0 <= LO < HI <= 1");
+    }
+  }
+  if (!(robot_accuracy_mm > 0 && robot_accuracy_mm < 100)) return fail("robot-accuracy: mm must be in (0, 100)");
+  if (!(robot_accuracy_deg > 0 && robot_accuracy_deg < 10)) return fail("robot-accuracy: deg must be in (0, 10)");
+  if (!(group_tolerance_deg > 0 && group_tolerance_deg < 10)) return fail("group tolerance: expected (0, 10) deg");
+  if (method == "paper" && estimate_radius) return fail("estimate-radius: not available with the paper method");
+  return arc.IsValid(error);
+}
+
+std::optional<std::array<double, 2>> ParseWindowSpec(const std::string& text) {
+  if (text == "none") return std::nullopt;
+  if (text == "paper") return std::array<double, 2>{0.6, 0.92};
+  const size_t comma = text.find(',');
+  double lo = 0, hi = 0;
+  try {
+    size_t a = 0, b = 0;
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    lo = std::stod(text.substr(0, comma), &a);
+    hi = std::stod(text.substr(comma + 1), &b);
+    if (a != comma || b != text.size() - comma - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw InputError("--window: '" + text + "' is not LO,HI (e.g. 0.6,0.92), paper or none");
+  }
+  if (!(lo >= 0 && hi <= 1 && lo < hi)) {
+    throw InputError("--window: '" + text + "': expected 0 <= LO < HI <= 1");
+  }
+  return std::array<double, 2>{lo, hi};
+}
+
+std::string SampleStatusName(SampleStatus status) {
+  return status == SampleStatus::kUsed ? "used" : "rejected";
+}
+
+bool CalibrationResult::IsSolutionUsable() const {
+  return used >= 4 && solution.flange_from_sensor.matrix().allFinite() &&
+         solution.sphere_center.allFinite();
+}
+
+std::vector<std::string> EffectiveGroups(const Session& session, double tolerance_deg) {
+  std::vector<std::string> names(session.samples.size());
+  std::vector<std::pair<Eigen::Matrix3d, std::string>> clusters;
+  for (size_t i = 0; i < session.samples.size(); ++i) {
+    const Sample& s = session.samples[i];
+    if (!s.group.empty()) {
+      names[i] = s.group;
+      continue;
+    }
+    const Eigen::Matrix3d r = s.base_from_flange.linear();
+    for (const auto& [cr, name] : clusters) {
+      if (RotationAngleDeg(cr, r) < tolerance_deg) {
+        names[i] = name;
+        break;
+      }
+    }
+    if (names[i].empty()) {
+      clusters.emplace_back(r, "g" + std::to_string(clusters.size() + 1));
+      names[i] = clusters.back().second;
+    }
+  }
+  return names;
+}
+
+std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options) {
+  std::vector<ArcFit> fits;
+  fits.reserve(session.samples.size());
+  for (const Sample& s : session.samples) fits.push_back(FitArc(s.profile, session.sphere_radius_mm, options));
+  return fits;
+}
+
+CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<ArcFit>& arcs,
+                                    const CalibrationOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("options: " + error);
+  const double radius = session.sphere_radius_mm;
+  CalibrationResult result;
+  result.method = options.method;
+  result.window = options.window;
+
+  Prepared prep;
+  prep.groups = EffectiveGroups(session, options.group_tolerance_deg);
+  std::map<std::string, int> group_index;
+  std::map<std::string, int> group_count;
+  for (const auto& g : prep.groups) ++group_count[g];
+  const size_t n = session.samples.size();
+  prep.obs.resize(n);
+  prep.weights.assign(n, 0.0);
+  prep.side_given.assign(n, false);
+  result.samples.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Sample& s = session.samples[i];
+    const ArcFit& fit = arcs[i];
+    SampleResult& sr = result.samples[i];
+    sr.id = s.id;
+    sr.group = prep.groups[i];
+    sr.arc = fit;
+    CenterObservation& o = prep.obs[i];
+    o.base_from_flange = s.base_from_flange;
+    o.normal_axis = session.NormalAxis();
+    if (group_count[sr.group] >= 2) {
+      auto [it, inserted] = group_index.emplace(sr.group, static_cast<int>(group_index.size()));
+      o.group = it->second;
+    }
+    if (!fit.ok) {
+      sr.status = SampleStatus::kFitFailed;
+      sr.reason = fit.reason;
+      continue;
+    }
+    sr.r_over_R = fit.radius / radius;
+    o.circle_center = session.SensorPoint(fit.center);
+    o.circle_radius = fit.radius;
+    // The arc fit's covariance is in profile-column order; the model wants increasing axis
+    // order of the two in-plane axes.
+    Eigen::Matrix3d cov = CircleCovariance(s.profile, fit);
+    if (session.profile_axes[0] > session.profile_axes[1]) {
+      Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
+      p(0, 1) = p(1, 0) = p(2, 2) = 1.0;
+      cov = p * cov * p.transpose();
+    }
+    o.circle_covariance = cov;
+    o.side = s.side.value_or(1);
+    prep.side_given[i] = s.side.has_value();
+    for (int idx : fit.inliers) o.points.push_back(session.SensorPoint(s.profile[idx]));
+    if (options.operator_rejected.count(s.id)) {
+      sr.status = SampleStatus::kOperator;
+      sr.reason = "operator";
+      continue;
+    }
+    if (options.window && (sr.r_over_R < (*options.window)[0] || sr.r_over_R > (*options.window)[1])) {
+      sr.status = SampleStatus::kOutsideWindow;
+      sr.reason = Fmt("r/R %.3f outside [%.2f, %.2f]", sr.r_over_R, (*options.window)[0], (*options.window)[1]);
+      continue;
+    }
+    prep.weights[i] = 1.0;
+  }
+
+  CheckMotion(prep, options.method);
+  InferSigns(&prep, radius, &result.warnings);
+  HandEyeSolution sol = Solve(prep, radius, options);
+  // Signs settle against the final solution: a sample whose inferred sign the solution
+  // contradicts (plane far enough from the centre to tell) is flipped and the solve repeated.
+  for (int round = 0; round < 2; ++round) {
+    bool flipped = false;
+    for (size_t i = 0; i < n; ++i) {
+      if (!(prep.weights[i] > 0) || prep.side_given[i]) continue;
+      const CenterObservation& o = prep.obs[i];
+      const double h = std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
+      const double sigma_h = o.circle_radius / std::max(h, 1e-3) * std::sqrt(o.circle_covariance(2, 2));
+      if (h > 3.0 * sigma_h + 0.05 && PredictedSide(o, sol) != o.side) {
+        prep.obs[i].side = -o.side;
+        flipped = true;
+      }
+    }
+    if (!flipped) break;
+    sol = Solve(prep, radius, options);
+  }
+  result.solution = sol;
+
+  // Evaluation against the final solution, for every sample with an arc.
+  std::vector<Eigen::Vector3d> centers(n, Eigen::Vector3d::Zero());
+  std::vector<bool> used(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    SampleResult& sr = result.samples[i];
+    if (!sr.arc.ok) continue;
+    CenterObservation& o = prep.obs[i];
+    if (!(prep.weights[i] > 0) && !prep.side_given[i]) o.side = PredictedSide(o, sol);
+    sr.side = o.side;
+    sr.side_inferred = !prep.side_given[i];
+    sr.center_sensor = o.SensorCenter(sol.sphere_radius);
+    centers[i] = o.base_from_flange * (sol.flange_from_sensor * sr.center_sensor);
+    sr.center_base = centers[i];
+    used[i] = prep.weights[i] > 0;
+    sr.weight = prep.weights[i];
+    if (used[i]) ++result.used;
+    if (prep.side_given[i] && used[i] && PredictedSide(o, sol) != o.side) {
+      const double h = std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
+      if (h > 1.0) {
+        result.warnings.push_back("sample " + sr.id + ": the recorded side '" +
+                                  (o.side > 0 ? "+" : "-") + "' disagrees with the solution");
+      }
+    }
+  }
+  result.groups = ComputeGroupStats(centers, prep.groups, used);
+  const std::vector<double> dd = ComputeDeltaD(centers, prep.groups, result.groups);
+  for (size_t i = 0; i < n; ++i) result.samples[i].delta_d = result.samples[i].arc.ok ? dd[i] : 0.0;
+  result.between_groups = ComputeBetweenGroups(result.groups);
+
+  const Eigen::MatrixXd& cov = sol.covariance;
+  if (cov.rows() >= 9 && cov.allFinite()) {
+    result.has_std = true;
+    for (int k = 0; k < 3; ++k) {
+      result.std_rotation_deg[k] = std::sqrt(std::max(0.0, cov(k, k))) * kRadToDeg;
+      result.std_translation_mm[k] = std::sqrt(std::max(0.0, cov(3 + k, 3 + k)));
+      result.std_center_mm[k] = std::sqrt(std::max(0.0, cov(6 + k, 6 + k)));
+    }
+    if (cov.rows() >= 10) result.std_radius_mm = std::sqrt(std::max(0.0, cov(9, 9)));
+  }
+  for (const auto& w : sol.warnings) result.warnings.push_back(w);
+  if (!result.IsSolutionUsable()) throw CalibrationError("the solver returned no finite solution");
+  return result;
+}
+
+CalibrationResult Calibrate(const Session& session, const CalibrationOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw InputError("options: " + error);
+  return CalibrateFromArcs(session, FitArcs(session, options.arc), options);
+}
+
+std::string CalibrationResult::BriefReport(PoseConvention convention, const std::string& units) const {
+  std::ostringstream out;
+  const double to_mm = units == "m" ? 1000.0 : 1.0;
+  const std::vector<double> values = ValuesFromPose(convention, solution.flange_from_sensor, to_mm);
+  const std::vector<std::string> names = PoseValueNames(convention);
+  const std::vector<std::string> value_units = PoseValueUnits(convention, units);
+  out << "flange_from_sensor (" << PoseConventionName(convention) << ", method " << method << "):\n";
+  for (size_t k = 0; k < values.size(); ++k) {
+    char line[128];
+    std::snprintf(line, sizeof(line), "  %-3s %14.6f %s", names[k].c_str(), values[k], value_units[k].c_str());
+    out << line;
+    if (has_std && k < 3 && convention != PoseConvention::kMatrix) {
+      char s[64];
+      std::snprintf(s, sizeof(s), "  +- %.4f %s (1 sigma)", std_translation_mm[k] / to_mm, units.c_str());
+      out << s;
+    }
+    out << "\n";
+  }
+  if (has_std) {
+    out << Fmt("  rotation std about flange x y z: %.4f %.4f %.4f deg (1 sigma)\n", std_rotation_deg[0],
+               std_rotation_deg[1], std_rotation_deg[2]);
+  }
+  out << Fmt("sphere centre (base): %.4f %.4f %.4f mm", solution.sphere_center[0],
+             solution.sphere_center[1], solution.sphere_center[2])
+      << Fmt(", radius %.4f mm\n", solution.sphere_radius);
+  int rejected = 0;
+  for (const auto& s : samples) rejected += s.status != SampleStatus::kUsed;
+  out << "samples: " << used << " used, " << rejected << " rejected\n";
+  out << "consistency (paper eq. 12-13; not accuracy):\n";
+  for (const auto& g : groups) {
+    out << "  group " << g.name << ": " << g.used << " used"
+        << (g.used > 1 ? Fmt(", sigma %.4f mm", g.sigma) : std::string()) << "\n";
+  }
+  double max_dd = 0.0, sum_dd = 0.0;
+  int count = 0;
+  for (const auto& s : samples) {
+    if (s.status != SampleStatus::kUsed) continue;
+    max_dd = std::max(max_dd, s.delta_d);
+    sum_dd += s.delta_d;
+    ++count;
+  }
+  if (count > 0) out << Fmt("  dD per sample: mean %.4f mm, max %.4f mm\n", sum_dd / count, max_dd);
+  for (const auto& b : between_groups) out << "  dD " << b.a << "-" << b.b << Fmt(": %.4f mm\n", b.delta_d);
+  for (const auto& s : samples) {
+    if (s.status != SampleStatus::kUsed) out << "rejected " << s.id << ": " << s.reason << "\n";
+  }
+  for (const auto& w : warnings) out << "warning: " << w << "\n";
+  return out.str();
+}
+
+}  // namespace spherecal

@@ -1,0 +1,102 @@
+// The calibration pipeline: profiles -> arcs -> sphere-centre observations -> signs -> hand-eye
+// -> evaluation. The CLI, the report and the window all call these same functions.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "core/arc_fit.h"
+#include "core/evaluation.h"
+#include "core/hand_eye.h"
+#include "core/session.h"
+
+namespace spherecal {
+
+struct CalibrationOptions {
+  // "eiv" (default: errors-in-variables on sphere centres, see README), "paper" (the paper's
+  // two-stage method), "joint" (point-level fit, METHOD.md section 6), "closed_form"
+  // (METHOD.md section 7, no refinement). Default "eiv".
+  std::string method = "eiv";
+  // Hard r/R window [lo, hi]: samples outside are rejected. Default none (samples are weighted
+  // by their sensitivity instead).
+  std::optional<std::array<double, 2>> window;
+  bool estimate_radius = false;       // Estimate R (certified value as start). Default false.
+  double robot_accuracy_mm = 0.05;    // Robot position error prior, mm. Default 0.05.
+  double robot_accuracy_deg = 0.01;   // Robot orientation error prior, deg. Default 0.01.
+  // Samples whose flange orientations differ by less than this form one translation group when
+  // session.json names no groups, deg. Default 0.5 (real cells drift by up to 0.08 deg).
+  double group_tolerance_deg = 0.5;
+  std::set<std::string> operator_rejected;  // Sample ids rejected by the operator. Default none.
+  ArcFitOptions arc;                        // Arc fitting. Defaults of ArcFitOptions.
+
+  // True if every field is in range; otherwise false and *error names the field.
+  bool IsValid(std::string* error) const;
+};
+
+// Parses a window spec: "LO,HI" (e.g. "0.6,0.92"), "paper" ([0.6, 0.92]) or "none" (nullopt).
+// Throws InputError naming --window otherwise.
+std::optional<std::array<double, 2>> ParseWindowSpec(const std::string& text);
+
+enum class SampleStatus { kUsed, kOutsideWindow, kOperator, kFitFailed };
+
+// "used" or "rejected" (FORMAT.md's status field).
+std::string SampleStatusName(SampleStatus status);
+
+struct SampleResult {
+  std::string id;
+  std::string group;  // The group used (given or inferred).
+  SampleStatus status = SampleStatus::kUsed;
+  std::string reason;  // Empty when used.
+  ArcFit arc;
+  double r_over_R = 0.0;
+  int side = 0;                // Sign s chosen (+1/-1), 0 if no arc.
+  bool side_inferred = false;  // True when spherecal chose it (no "side" in session.json).
+  Eigen::Vector3d center_sensor = Eigen::Vector3d::Zero();  // p_i, sensor frame, mm.
+  Eigen::Vector3d center_base = Eigen::Vector3d::Zero();    // x_i, base frame, mm.
+  double delta_d = 0.0;  // Eq. 13 against the final solution's group mean, mm.
+  double weight = 0.0;   // Relative weight in the solve (0 when not used).
+};
+
+struct CalibrationResult {
+  std::string method;
+  std::optional<std::array<double, 2>> window;
+  HandEyeSolution solution;
+  bool has_std = false;
+  Eigen::Vector3d std_translation_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Zero();  // About the flange axes.
+  Eigen::Vector3d std_center_mm = Eigen::Vector3d::Zero();
+  double std_radius_mm = 0.0;
+  std::vector<SampleResult> samples;  // In session order.
+  std::vector<GroupStats> groups;     // Eq. 11-12 over used samples.
+  std::vector<BetweenGroups> between_groups;
+  std::vector<std::string> warnings;
+  int used = 0;
+
+  // True when the hand-eye is finite and was computed from enough samples.
+  bool IsSolutionUsable() const;
+  // A few lines for a terminal: the hand-eye in `convention` +- std, counts, warnings.
+  std::string BriefReport(PoseConvention convention, const std::string& units) const;
+};
+
+// Group of each sample: session.json's "group" where given, otherwise clusters of flange
+// orientation within tolerance_deg (named "g1", "g2", ...).
+std::vector<std::string> EffectiveGroups(const Session& session, double tolerance_deg);
+
+// Stage 1, cached by the window: one arc fit per sample.
+std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options);
+
+// Stages 2-5 from existing arc fits (fast: what the window recomputes on a slider move).
+// Throws CalibrationError when the data cannot give a calibration, InputError on bad options.
+CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<ArcFit>& arcs,
+                                    const CalibrationOptions& options);
+
+// The whole pipeline.
+CalibrationResult Calibrate(const Session& session, const CalibrationOptions& options);
+
+}  // namespace spherecal

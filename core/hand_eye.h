@@ -1,0 +1,113 @@
+// Hand-eye solvers (METHOD.md sections 3-7). Each takes sphere-centre observations (one per
+// sample, from the arc fits) or raw laser points and returns flange_from_sensor and the sphere
+// centre in the base frame.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace spherecal {
+
+// One sample as the solvers see it.
+struct CenterObservation {
+  Eigen::Isometry3d base_from_flange = Eigen::Isometry3d::Identity();  // Commanded pose, mm.
+  Eigen::Vector3d circle_center = Eigen::Vector3d::Zero();  // Arc centre in the sensor frame
+                                                            // (normal coordinate 0), mm.
+  double circle_radius = 0.0;                               // r, mm.
+  int side = 1;                                             // Sign s of METHOD.md section 2.
+  int normal_axis = 0;                                      // Sensor axis normal to the plane.
+  // Covariance of the arc fit (in-plane centre u, v and r), mm^2; u, v along the two in-plane
+  // sensor axes in increasing axis order.
+  Eigen::Matrix3d circle_covariance = Eigen::Matrix3d::Identity() * 1e-4;
+  int group = -1;  // Translation group index, -1 if the sample is alone at its orientation.
+  // The sample's (ordinary or robust) points in the sensor frame, mm; only for the point fit.
+  std::vector<Eigen::Vector3d> points;
+
+  // Sphere centre in the sensor frame for a sphere of radius R (METHOD.md eq. 5):
+  // circle centre + s * sqrt(max(R^2 - r^2, 0)) along the normal.
+  Eigen::Vector3d SensorCenter(double sphere_radius) const;
+};
+
+struct HandEyeSolution {
+  Eigen::Isometry3d flange_from_sensor = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // Base frame, mm.
+  double sphere_radius = 0.0;                               // mm.
+  // Covariance of [rotation vector about the flange axes (rad, 3), translation (mm, 3), sphere
+  // centre (mm, 3), radius (mm, 1 if estimated)]. Empty when not computed.
+  Eigen::MatrixXd covariance;
+  double condition_number = 0.0;  // Of the translation stage's linear system (paper method).
+  double variance_factor = 1.0;   // A-posteriori variance factor the covariance was scaled by.
+  int iterations = 0;
+  std::vector<std::string> warnings;
+};
+
+// Davenport/Horn: the rotation R minimising sum_k ||R a_k - b_k||^2 (unit quaternion,
+// eigenvector of the largest eigenvalue of the symmetric 4x4 matrix). If `mirror_better` is
+// given it is set when an improper orthogonal matrix (det -1) would fit markedly better: the
+// data are mirrored (wrong sides or axis order).
+Eigen::Matrix3d HornRotation(const std::vector<Eigen::Vector3d>& a,
+                             const std::vector<Eigen::Vector3d>& b, bool* mirror_better = nullptr);
+
+// Translation and sphere centre for a known rotation, by least squares over all samples at
+// once: R_m,i T_t - c = -(R_m,i R_t p_i + T_m,i) (METHOD.md section 4), solved by a
+// column-pivoting QR. Sets condition_number (ratio of extreme singular values).
+void SolveTranslationAndCenter(const std::vector<CenterObservation>& obs,
+                               const std::vector<double>& weights, double sphere_radius,
+                               HandEyeSolution* solution);
+
+// The paper's two-stage method: rotation from the difference vectors of every translation
+// group (Horn), translation and centre by least squares; the small orientation drift inside a
+// group is carried by iterating the two stages. Samples with weight 0 are ignored.
+// Throws CalibrationError when the groups cannot determine the rotation.
+HandEyeSolution SolvePaper(const std::vector<CenterObservation>& obs,
+                           const std::vector<double>& weights, double sphere_radius);
+
+// Closed-form start for arbitrary poses (METHOD.md section 7): R_m,i M p_i + R_m,i T_t - c =
+// -T_m,i, linear in (M, T_t, c); M projected onto SO(3), then T_t and c solved again.
+HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
+                                const std::vector<double>& weights, double sphere_radius);
+
+struct EivOptions {
+  double robot_position_sigma_mm = 0.05;    // Prior robot position error, mm. Default 0.05.
+  double robot_orientation_sigma_deg = 0.01;  // Prior robot orientation error, deg. Default 0.01.
+  bool estimate_radius = false;             // Also estimate R. Default false.
+  bool estimate_variance = true;  // Scale the robot error so chi^2/dof = 1. Default true.
+  double huber_threshold = 3.0;   // Robust loss on whitened residuals (sigmas). Default 3.
+  int outer_iterations = 3;       // Re-linearisations of the weights. Default 3.
+  // The robot's error at one flange orientation is modelled to first order, as an offset b_g
+  // plus a gradient J_g over the group's positions, with priors tied to the estimated per-pose
+  // position sigma: sigma_b = offset_prior_factor * sigma, sigma_J = gradient_prior_factor *
+  // sigma / gradient_length_mm. The factors were chosen by the coverage study (README): with
+  // them the true errors fall inside +-1 sigma in 60-76% of cases in every noise regime.
+  double offset_prior_factor = 2.0;    // Default 2.
+  double gradient_prior_factor = 2.0;  // Default 2.
+  double gradient_length_mm = 100.0;   // Default 100 mm.
+};
+
+// The default method: errors-in-variables weighted least squares on the sphere-centre
+// observations. Each observation's covariance is the arc fit's, propagated through eq. 5
+// (large where r -> R), plus the robot's per-pose error (position, and orientation acting on
+// the lever arm), scaled so that chi^2/dof = 1; a random offset and gradient per flange
+// orientation model the robot's pose-dependent error. Solved with Ceres (dense Schur) from
+// `start`; the covariance is Ceres' and includes the robot error. variance_factor is the
+// estimated per-pose position sigma over its prior.
+HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
+                         const std::vector<double>& weights, double sphere_radius,
+                         const HandEyeSolution& start, const EivOptions& options);
+
+struct PointFitOptions {
+  double point_sigma_mm = 0.02;  // Assumed point noise for the covariance scale. Default 0.02.
+  bool estimate_radius = false;  // Also estimate R. Default false.
+  double cauchy_scale_mm = 0.1;  // Cauchy loss scale on point residuals, mm. Default 0.1.
+};
+
+// Joint refinement over raw points (METHOD.md section 6): minimises sum rho(e_ij^2),
+// e_ij = ||R_m,i (R_t q_ij + T_t) + T_m,i - c|| - R, over rotation, translation, centre (and R).
+HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
+                              const std::vector<double>& weights, double sphere_radius,
+                              const HandEyeSolution& start, const PointFitOptions& options);
+
+}  // namespace spherecal

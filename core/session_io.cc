@@ -1,0 +1,479 @@
+#include "core/session_io.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace spherecal {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+// A short, printable excerpt of untrusted text for an error message.
+std::string Excerpt(const std::string& s) {
+  std::string out;
+  for (char c : s.substr(0, 40)) {
+    out += (std::isprint(static_cast<unsigned char>(c)) ? c : '?');
+  }
+  if (s.size() > 40) out += "...";
+  return out;
+}
+
+const char* JsonTypeName(const json& j) {
+  switch (j.type()) {
+    case json::value_t::null:
+      return "null";
+    case json::value_t::object:
+      return "an object";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::boolean:
+      return "a boolean";
+    case json::value_t::discarded:
+      return "invalid";
+    default:
+      return "a number";
+  }
+}
+
+// Nesting depth of JSON text, counted without parsing (brackets outside strings), so that a
+// hostile file cannot exhaust the recursive parser's stack.
+int JsonDepth(const std::string& text) {
+  int depth = 0, max_depth = 0;
+  bool in_string = false, escaped = false;
+  for (char c : text) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      max_depth = std::max(max_depth, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return max_depth;
+}
+
+// Strict number parse: the whole (trimmed) field must be a finite decimal number.
+bool ParseNumber(const std::string& field, double* value) {
+  const std::string t = Trim(field);
+  if (t.empty()) return false;
+  const char* begin = t.data();
+  const char* end = t.data() + t.size();
+  if (*begin == '+') ++begin;  // from_chars does not accept a leading '+'.
+  auto [ptr, ec] = std::from_chars(begin, end, *value);
+  return ec == std::errc() && ptr == end && std::isfinite(*value);
+}
+
+class JsonReader {
+ public:
+  explicit JsonReader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& message) const {
+    throw InputError(file_ + ": " + field + ": " + message);
+  }
+
+  const json& Require(const json& obj, const std::string& key, const std::string& field) const {
+    auto it = obj.find(key);
+    if (it == obj.end()) Fail(field, "missing (required)");
+    return *it;
+  }
+
+  std::string String(const json& j, const std::string& field) const {
+    if (!j.is_string()) Fail(field, std::string("expected a string, got ") + JsonTypeName(j));
+    return j.get<std::string>();
+  }
+
+  double Number(const json& j, const std::string& field) const {
+    if (!j.is_number()) Fail(field, std::string("expected a number, got ") + JsonTypeName(j));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) Fail(field, "expected a finite number");
+    return v;
+  }
+
+ private:
+  std::string file_;
+};
+
+// Refuses profile paths that leave the session folder: absolute paths, '..' components, and
+// links that resolve outside it.
+fs::path ResolveProfilePath(const fs::path& folder, const std::string& relative,
+                            const JsonReader& reader, const std::string& field) {
+  if (relative.empty()) reader.Fail(field, "expected a non-empty relative path");
+  if (relative.find('\0') != std::string::npos) reader.Fail(field, "path contains a NUL byte");
+  const fs::path rel(relative);
+  if (rel.is_absolute() || rel.has_root_name() || rel.has_root_directory()) {
+    reader.Fail(field, "'" + Excerpt(relative) +
+                           "' is absolute; expected a path relative to the session folder");
+  }
+  for (const auto& part : rel) {
+    if (part == "..") {
+      reader.Fail(field, "'" + Excerpt(relative) + "' leaves the session folder ('..')");
+    }
+  }
+  const fs::path full = folder / rel;
+  std::error_code ec;
+  if (!fs::exists(full, ec)) reader.Fail(field, "file '" + Excerpt(relative) + "' not found");
+  const fs::path real_folder = fs::canonical(folder, ec);
+  const fs::path real_file = fs::canonical(full, ec);
+  if (ec) reader.Fail(field, "cannot resolve '" + Excerpt(relative) + "': " + ec.message());
+  auto mismatch = std::mismatch(real_folder.begin(), real_folder.end(), real_file.begin(),
+                                real_file.end());
+  if (mismatch.first != real_folder.end()) {
+    reader.Fail(field, "'" + Excerpt(relative) + "' is a link that leaves the session folder");
+  }
+  if (!fs::is_regular_file(real_file, ec)) {
+    reader.Fail(field, "'" + Excerpt(relative) + "' is not a regular file");
+  }
+  return full;
+}
+
+}  // namespace
+
+std::string FormatDouble(double value) {
+  char buffer[64];
+  auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return ec == std::errc() ? std::string(buffer, ptr) : std::string("nan");
+}
+
+std::string ReadFileLimited(const fs::path& path, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw InputError(path.string() + ": not found or not a regular file");
+  }
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw InputError(path.string() + ": cannot read: " + ec.message());
+  if (size > max_bytes) {
+    throw InputError(path.string() + ": " + std::to_string(size) + " bytes exceeds the limit of " +
+                     std::to_string(max_bytes) + " bytes");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open for reading");
+  std::string text(static_cast<size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (in.gcount() != static_cast<std::streamsize>(size)) {
+    throw InputError(path.string() + ": read error");
+  }
+  return text;
+}
+
+void ParseProfileCsv(const std::string& text, const std::string& display_name,
+                     const std::array<int, 2>& axes, double length_to_mm, std::size_t max_points,
+                     Sample* sample) {
+  sample->profile.clear();
+  sample->skipped_points = 0;
+  const std::string expected_header = AxisName(axes[0]) + "," + AxisName(axes[1]);
+  size_t pos = 0;
+  int line_number = 0;
+  bool have_header = false;
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;  // UTF-8 byte order mark.
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string trimmed = Trim(line);
+    if (trimmed.empty() || trimmed[0] == '#') continue;
+    if (line.find('\0') != std::string::npos) {
+      throw InputError(display_name + ":" + std::to_string(line_number) +
+                       ": binary data (NUL byte); expected text");
+    }
+    const size_t comma = trimmed.find(',');
+    const bool two_fields =
+        comma != std::string::npos && trimmed.find(',', comma + 1) == std::string::npos;
+    if (!have_header) {
+      std::string header = Lower(trimmed);
+      header.erase(std::remove_if(header.begin(), header.end(),
+                                  [](unsigned char c) { return std::isspace(c); }),
+                   header.end());
+      if (header != expected_header) {
+        throw InputError(display_name + ":" + std::to_string(line_number) + ": header '" +
+                         Excerpt(trimmed) + "' does not match profile_axes; expected '" +
+                         expected_header + "'");
+      }
+      have_header = true;
+      continue;
+    }
+    if (!two_fields) {
+      throw InputError(display_name + ":" + std::to_string(line_number) +
+                       ": expected 2 comma-separated values (" + expected_header + "), got '" +
+                       Excerpt(trimmed) + "'");
+    }
+    const std::string fields[2] = {Trim(trimmed.substr(0, comma)),
+                                   Trim(trimmed.substr(comma + 1))};
+    double v[2];
+    bool no_return = false;
+    for (int k = 0; k < 2; ++k) {
+      const std::string lower = Lower(fields[k]);
+      if (lower.empty() || lower == "nan" || lower == "-nan") {
+        no_return = true;
+        continue;
+      }
+      if (!ParseNumber(fields[k], &v[k])) {
+        throw InputError(display_name + ":" + std::to_string(line_number) + ": column " +
+                         AxisName(axes[k]) + ": expected a finite number, empty or nan, got '" +
+                         Excerpt(fields[k]) + "'");
+      }
+      if (std::abs(v[k]) > 1e7) {
+        throw InputError(display_name + ":" + std::to_string(line_number) + ": column " +
+                         AxisName(axes[k]) + ": " + Excerpt(fields[k]) +
+                         " is out of range (|value| <= 1e7 expected)");
+      }
+    }
+    if (no_return) {
+      ++sample->skipped_points;
+      continue;
+    }
+    if (sample->profile.size() >= max_points) {
+      throw InputError(display_name + ":" + std::to_string(line_number) + ": more than " +
+                       std::to_string(max_points) + " points (limit)");
+    }
+    sample->profile.emplace_back(v[0] * length_to_mm, v[1] * length_to_mm);
+  }
+  if (!have_header) {
+    throw InputError(display_name + ": empty file; expected a header '" + expected_header + "'");
+  }
+}
+
+Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
+  const fs::path json_path = folder / "session.json";
+  const std::string file = json_path.string();
+  const std::string text = ReadFileLimited(json_path, options.max_session_json_bytes);
+  const JsonReader r(file);
+  if (JsonDepth(text) > options.max_json_depth) {
+    throw InputError(file + ": nesting deeper than " + std::to_string(options.max_json_depth) +
+                     " levels (limit)");
+  }
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is the position of the error; turn it into a line number.
+    const size_t byte = std::min<size_t>(e.byte, text.size());
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n');
+    std::string what = e.what();
+    const size_t colon = what.find("syntax error");
+    throw InputError(file + ":" + std::to_string(line) + ": invalid JSON (" +
+                     (colon != std::string::npos ? what.substr(colon) : what) + ")");
+  }
+  if (!root.is_object()) r.Fail("(top level)", "expected a JSON object");
+
+  Session s;
+  s.folder = folder;
+  s.format = r.String(r.Require(root, "format", "format"), "format");
+  if (s.format != "spherecal-session/1") {
+    r.Fail("format", "'" + Excerpt(s.format) + "' is not supported; expected 'spherecal-session/1'");
+  }
+  if (auto it = root.find("name"); it != root.end()) s.name = r.String(*it, "name");
+  if (auto it = root.find("units"); it != root.end()) {
+    s.units = r.String(*it, "units");
+    if (s.units != "mm" && s.units != "m") {
+      r.Fail("units", "'" + Excerpt(s.units) + "' is not a unit; expected 'mm' or 'm'");
+    }
+  }
+  const json& sphere = r.Require(root, "sphere", "sphere");
+  if (!sphere.is_object()) r.Fail("sphere", std::string("expected an object, got ") + JsonTypeName(sphere));
+  const double radius = r.Number(r.Require(sphere, "radius", "sphere.radius"), "sphere.radius");
+  if (!(radius > 0.0)) r.Fail("sphere.radius", "expected a positive number");
+  s.sphere_radius_mm = radius * s.LengthToMm();
+  if (s.sphere_radius_mm > 1e4) r.Fail("sphere.radius", "out of range (expected at most 10 m)");
+
+  const std::string convention =
+      r.String(r.Require(root, "pose_convention", "pose_convention"), "pose_convention");
+  auto parsed = ParsePoseConvention(convention);
+  if (!parsed) {
+    std::string names;
+    for (auto c : AllPoseConventions()) names += (names.empty() ? "" : ", ") + PoseConventionName(c);
+    r.Fail("pose_convention", "'" + Excerpt(convention) + "' is unknown; expected one of " + names);
+  }
+  s.convention = *parsed;
+
+  if (auto it = root.find("profile_axes"); it != root.end()) {
+    if (!it->is_array() || it->size() != 2) {
+      r.Fail("profile_axes", "expected two axis names such as [\"y\", \"z\"]");
+    }
+    for (int k = 0; k < 2; ++k) {
+      const std::string field = "profile_axes[" + std::to_string(k) + "]";
+      const std::string a = r.String((*it)[k], field);
+      if (a != "x" && a != "y" && a != "z") r.Fail(field, "'" + Excerpt(a) + "' is not x, y or z");
+      s.profile_axes[k] = a[0] - 'x';
+    }
+    if (s.profile_axes[0] == s.profile_axes[1]) r.Fail("profile_axes", "the two axes must differ");
+  }
+
+  const json& samples = r.Require(root, "samples", "samples");
+  if (!samples.is_array()) r.Fail("samples", std::string("expected an array, got ") + JsonTypeName(samples));
+  if (samples.empty()) r.Fail("samples", "expected at least one sample");
+  if (samples.size() > options.max_samples) {
+    r.Fail("samples", std::to_string(samples.size()) + " samples exceed the limit of " +
+                          std::to_string(options.max_samples));
+  }
+  std::set<std::string> ids;
+  const size_t count = static_cast<size_t>(PoseValueCount(s.convention));
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const std::string at = "samples[" + std::to_string(i) + "]";
+    const json& js = samples[i];
+    if (!js.is_object()) r.Fail(at, std::string("expected an object, got ") + JsonTypeName(js));
+    Sample sample;
+    sample.id = r.String(r.Require(js, "id", at + ".id"), at + ".id");
+    if (sample.id.empty()) r.Fail(at + ".id", "expected a non-empty id");
+    if (!ids.insert(sample.id).second) {
+      r.Fail(at + ".id", "'" + Excerpt(sample.id) + "' is used by an earlier sample; ids must be unique");
+    }
+    if (auto it = js.find("group"); it != js.end() && !it->is_null()) {
+      sample.group = r.String(*it, at + ".group");
+    }
+    const json& pose = r.Require(js, "pose", at + ".pose");
+    if (!pose.is_array()) r.Fail(at + ".pose", std::string("expected an array of numbers, got ") + JsonTypeName(pose));
+    if (pose.size() != count) {
+      r.Fail(at + ".pose", "expected " + std::to_string(count) + " numbers for " + convention +
+                               ", got " + std::to_string(pose.size()));
+    }
+    for (size_t k = 0; k < pose.size(); ++k) {
+      sample.pose_values.push_back(r.Number(pose[k], at + ".pose[" + std::to_string(k) + "]"));
+    }
+    std::string error;
+    if (!PoseFromValues(s.convention, sample.pose_values, s.LengthToMm(), &sample.base_from_flange,
+                        &error)) {
+      r.Fail(at + ".pose", error);
+    }
+    if (sample.base_from_flange.translation().cwiseAbs().maxCoeff() > 1e7) {
+      r.Fail(at + ".pose", "translation out of range (|value| <= 10 km expected)");
+    }
+    sample.profile_path = r.String(r.Require(js, "profile", at + ".profile"), at + ".profile");
+    if (auto it = js.find("side"); it != js.end() && !it->is_null()) {
+      const std::string side = r.String(*it, at + ".side");
+      if (side == "+") {
+        sample.side = 1;
+      } else if (side == "-") {
+        sample.side = -1;
+      } else {
+        r.Fail(at + ".side", "'" + Excerpt(side) + "' is not a side; expected \"+\" or \"-\"");
+      }
+    }
+    const fs::path profile = ResolveProfilePath(folder, sample.profile_path, r, at + ".profile");
+    const std::string profile_text = ReadFileLimited(profile, options.max_profile_bytes);
+    ParseProfileCsv(profile_text, profile.string(), s.profile_axes, s.LengthToMm(),
+                    options.max_points_per_profile, &sample);
+    s.samples.push_back(std::move(sample));
+  }
+  return s;
+}
+
+void WriteFileAtomically(const fs::path& path, const std::string& content) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(getpid()));
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path.string() + ": cannot write (folder missing or not writable)");
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw InputError(path.string() + ": write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(path.string() + ": cannot rename the temporary file into place");
+  }
+}
+
+void WriteSession(const Session& session, const fs::path& folder, bool overwrite,
+                  const std::vector<std::pair<std::string, std::string>>& extra_files) {
+  std::error_code ec;
+  if (fs::exists(folder, ec) && !overwrite) {
+    throw InputError(folder.string() + ": already exists; choose another folder or overwrite it");
+  }
+  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  std::mt19937 rng(std::random_device{}());
+  const fs::path tmp = parent / (".tmp-" + folder.filename().string() + "-" +
+                                 std::to_string(getpid()) + "-" + std::to_string(rng() % 100000));
+  fs::remove_all(tmp, ec);
+  if (!fs::create_directories(tmp, ec)) {
+    throw InputError(folder.string() + ": cannot create the output folder: " + ec.message());
+  }
+  try {
+    const double scale = 1.0 / session.LengthToMm();
+    json root = json::object();
+    root["format"] = "spherecal-session/1";
+    if (!session.name.empty()) root["name"] = session.name;
+    root["units"] = session.units;
+    root["sphere"] = {{"radius", session.sphere_radius_mm * scale}};
+    root["pose_convention"] = PoseConventionName(session.convention);
+    root["profile_axes"] = {AxisName(session.profile_axes[0]), AxisName(session.profile_axes[1])};
+    json samples = json::array();
+    for (const Sample& sample : session.samples) {
+      json js = {{"id", sample.id}};
+      if (!sample.group.empty()) js["group"] = sample.group;
+      js["pose"] = sample.pose_values.empty()
+                       ? ValuesFromPose(session.convention, sample.base_from_flange,
+                                        session.LengthToMm())
+                       : sample.pose_values;  // As read: a session reads back unchanged.
+      js["profile"] = sample.profile_path;
+      if (sample.side) js["side"] = *sample.side > 0 ? "+" : "-";
+      samples.push_back(js);
+
+      std::string csv = "# sample " + sample.id + ", " + session.units + "\n" +
+                        AxisName(session.profile_axes[0]) + "," +
+                        AxisName(session.profile_axes[1]) + "\n";
+      for (const auto& p : sample.profile) {
+        csv += FormatDouble(p[0] * scale) + "," + FormatDouble(p[1] * scale) + "\n";
+      }
+      const fs::path profile = tmp / sample.profile_path;
+      fs::create_directories(profile.parent_path(), ec);
+      WriteFileAtomically(profile, csv);
+    }
+    root["samples"] = samples;
+    WriteFileAtomically(tmp / "session.json", root.dump(2) + "\n");
+    for (const auto& [name, content] : extra_files) WriteFileAtomically(tmp / name, content);
+    if (fs::exists(folder, ec)) fs::remove_all(folder, ec);
+    fs::rename(tmp, folder, ec);
+    if (ec) throw InputError(folder.string() + ": cannot move the output into place: " + ec.message());
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+}  // namespace spherecal

@@ -1,0 +1,50 @@
+// Reading and writing session folders (FORMAT.md version 1).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "core/session.h"
+
+namespace spherecal {
+
+// Limits that keep a hostile or broken file from exhausting memory or time. Each violation is an
+// InputError naming the file and the limit.
+struct SessionReadOptions {
+  std::uintmax_t max_session_json_bytes = 64u << 20;  // Default 64 MiB.
+  std::uintmax_t max_profile_bytes = 256u << 20;      // Default 256 MiB per profile file.
+  int max_json_depth = 64;                            // Default 64 nesting levels.
+  std::size_t max_samples = 100000;                   // Default 100000 samples.
+  std::size_t max_points_per_profile = 1000000;       // Default 10^6 points.
+};
+
+// Reads `folder`/session.json and every profile it names. Throws InputError with one line
+// "FILE: FIELD-or-LINE: what was expected" on any problem. The folder is only read.
+Session ReadSession(const std::filesystem::path& folder,
+                    const SessionReadOptions& options = SessionReadOptions());
+
+// Parses one profile CSV's text (used by ReadSession; public for tests and importers).
+// `display_name` is used in error messages. Points are returned in mm (values * length_to_mm).
+void ParseProfileCsv(const std::string& text, const std::string& display_name,
+                     const std::array<int, 2>& axes, double length_to_mm,
+                     std::size_t max_points, Sample* sample);
+
+// Writes `session` as a session folder at `folder`: session.json plus one CSV per sample at its
+// profile_path, values in the session's units. Everything is written into a temporary sibling
+// folder first and renamed into place, so a failure leaves nothing behind. An existing `folder`
+// is an InputError unless `overwrite`. `extra_files` (name -> content) are written beside
+// session.json (the simulator's truth.json).
+void WriteSession(const Session& session, const std::filesystem::path& folder, bool overwrite,
+                  const std::vector<std::pair<std::string, std::string>>& extra_files = {});
+
+// Writes `content` to `path` through a temporary file in the same folder and a rename.
+void WriteFileAtomically(const std::filesystem::path& path, const std::string& content);
+
+// Reads a whole file; InputError naming it if it cannot be read or exceeds max_bytes.
+std::string ReadFileLimited(const std::filesystem::path& path, std::uintmax_t max_bytes);
+
+// Shortest text that reads back as exactly `value`.
+std::string FormatDouble(double value);
+
+}  // namespace spherecal

@@ -1,0 +1,305 @@
+#include "core/simulator.h"
+
+#include <cmath>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace spherecal {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// The paper's cell (Cao, Hao, Yang 2020): KUKA KR20 with an SLP-2000, sphere R = 34.75 mm.
+const Eigen::Vector3d kPaperSphereCenter(1253.6, -12.5, 599.7);
+constexpr double kPaperSphereRadius = 34.75;
+constexpr double kStandoffMm = 260.0;  // Distance from the sensor to the sphere centre along z.
+constexpr double kTableBelowCenterMm = 60.0;  // The table plane lies this far below the centre.
+
+Eigen::Matrix3d Rot(const Eigen::Vector3d& axis, double angle_deg) {
+  return Eigen::AngleAxisd(angle_deg * kDeg, axis.normalized()).toRotationMatrix();
+}
+
+// Maps canonical sensor coordinates (laser-plane normal = x, profile columns y, z) to the
+// session's sensor axes: x -> normal axis, y -> profile_axes[0], z -> profile_axes[1]; the
+// normal is negated when that permutation is odd, so the map stays a rotation.
+Eigen::Matrix3d SessionFromCanonical(const std::array<int, 2>& axes) {
+  const int normal = 3 - axes[0] - axes[1];
+  Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
+  p(normal, 0) = 1.0;
+  p(axes[0], 1) = 1.0;
+  p(axes[1], 2) = 1.0;
+  if (p.determinant() < 0) p.col(0) *= -1.0;
+  return p;
+}
+
+struct Hit {
+  bool ok = false;
+  double t = 0.0;
+  bool on_sphere = false;
+};
+
+// The nearest intersection of the ray o + t d (t > 0, |d| = 1) with the sphere and, if
+// `background`, the table plane z = table_z. This keeps only the visible side of the sphere.
+Hit CastRay(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
+            double radius, bool background, double table_z) {
+  Hit hit;
+  const Eigen::Vector3d oc = o - c;
+  const double b = oc.dot(d);
+  const double disc = b * b - (oc.squaredNorm() - radius * radius);
+  if (disc >= 0.0) {
+    const double t = -b - std::sqrt(disc);
+    if (t > 0.0) hit = {true, t, true};
+  }
+  if (background && std::abs(d.z()) > 1e-9) {
+    const double t = (table_z - o.z()) / d.z();
+    // The table is hidden where the sphere (or its stem, ignored here) is in front.
+    if (t > 0.0 && (!hit.ok || t < hit.t)) hit = {true, t, false};
+  }
+  return hit;
+}
+
+}  // namespace
+
+bool SimulatorOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (preset != "paper") return fail("preset: '" + preset + "' is unknown; expected 'paper'");
+  if (units != "mm" && units != "m") return fail("units: expected 'mm' or 'm'");
+  if (profile_axes[0] == profile_axes[1] || profile_axes[0] < 0 || profile_axes[0] > 2 ||
+      profile_axes[1] < 0 || profile_axes[1] > 2) {
+    return fail("profile-axes: expected two different axes of x, y, z");
+  }
+  const double values[] = {sensor_noise_mm, robot_repeatability_mm, robot_error_mm,
+                           robot_orientation_error_deg};
+  for (double v : values) {
+    if (!(v >= 0.0) || !std::isfinite(v) || v > 100.0) {
+      return fail("noise levels: expected finite numbers in [0, 100]");
+    }
+  }
+  if (!(outlier_fraction >= 0.0 && outlier_fraction <= 0.5)) {
+    return fail("outliers: expected a fraction in [0, 0.5]");
+  }
+  if (extra_orientations < 0 || extra_orientations > 100000) {
+    return fail("extra-orientations: expected 0 to 100000");
+  }
+  if (steps_per_group < 2 || steps_per_group > 10000) {
+    return fail("steps per group: expected 2 to 10000");
+  }
+  return true;
+}
+
+Eigen::Isometry3d PaperHandEye() {
+  Eigen::Matrix3d r;
+  r << 0.732825, 0.667160, 0.133661,  //
+      -0.671510, 0.740821, -0.016061,  //
+      -0.109734, -0.077985, 0.990897;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(r).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(2.371154, -0.824173, 107.518322);
+  return t;
+}
+
+std::string SimulationTruth::ToJson(const std::string& units) const {
+  const double s = units == "m" ? 1e-3 : 1.0;
+  nlohmann::json m = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int j = 0; j < 4; ++j) {
+      row.push_back(j == 3 && i < 3 ? flange_from_sensor(i, j) * s : flange_from_sensor(i, j));
+    }
+    m.push_back(row);
+  }
+  nlohmann::json root = {
+      {"units", units},
+      {"hand_eye", m},
+      {"sphere_center", {sphere_center.x() * s, sphere_center.y() * s, sphere_center.z() * s}},
+      {"sphere_radius", sphere_radius_mm * s},
+      {"sides", sides},
+  };
+  return root.dump(2) + "\n";
+}
+
+SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) {
+  std::string error;
+  if (!o.IsValid(&error)) throw InputError("simulate: " + error);
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double noise = o.noise_free ? 0.0 : 1.0;
+  // Three normal draws in a fixed order (argument evaluation order is unspecified).
+  auto gauss3 = [&]() {
+    const double x = gauss(rng);
+    const double y = gauss(rng);
+    const double z = gauss(rng);
+    return Eigen::Vector3d(x, y, z);
+  };
+
+  SimulatedSession out;
+  Session& session = out.session;
+  SimulationTruth& truth = out.truth;
+  session.name = "simulated paper cell (seed " + std::to_string(o.seed) + ")";
+  session.units = o.units;
+  session.sphere_radius_mm = kPaperSphereRadius;
+  session.convention = o.convention;
+  session.profile_axes = o.profile_axes;
+
+  const double radius = kPaperSphereRadius;
+  const Eigen::Vector3d center = kPaperSphereCenter;
+  const Eigen::Isometry3d flange_from_sensor_canonical = PaperHandEye();
+  const Eigen::Matrix3d session_from_canonical = SessionFromCanonical(o.profile_axes);
+  truth.flange_from_sensor = flange_from_sensor_canonical;
+  truth.flange_from_sensor.linear() =
+      flange_from_sensor_canonical.linear() * session_from_canonical.transpose();
+  truth.sphere_center = center;
+  truth.sphere_radius_mm = radius;
+  const double table_z = center.z() - kTableBelowCenterMm;
+
+  // Nominal sensor orientation (canonical axes) in the base frame: looking down (-z_B), laser
+  // plane normal near +x_B, tilted so that no axis is aligned with the base.
+  const Eigen::Matrix3d nominal = (Eigen::Matrix3d() << 1, 0, 0, 0, -1, 0, 0, 0, -1).finished() *
+                                  Rot(Eigen::Vector3d::UnitX(), 8.0) *
+                                  Rot(Eigen::Vector3d::UnitY(), -12.0);
+
+  // Smooth pose-dependent robot error: a sinusoid in position per axis, wavelength ~0.6 m.
+  Eigen::Vector3d phase, wave;
+  for (int k = 0; k < 3; ++k) {
+    phase[k] = 2.0 * kPi * uniform(rng);
+    wave[k] = 2.0 * kPi / (500.0 + 200.0 * uniform(rng));
+  }
+  auto smooth_error = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    const double amplitude = o.robot_error_mm * noise;
+    return Eigen::Vector3d(amplitude * std::sin(wave[0] * p[1] + phase[0]),
+                           amplitude * std::sin(wave[1] * p[2] + phase[1]),
+                           amplitude * std::sin(wave[2] * p[0] + phase[2]));
+  };
+  auto random_unit = [&]() {
+    return gauss3().normalized();
+  };
+
+  struct Planned {
+    std::string id, group;
+    Eigen::Matrix3d base_from_sensor_rot;  // Canonical sensor axes.
+    Eigen::Vector3d center_in_sensor;      // Designed sphere centre in the canonical sensor frame.
+    int orientation;                       // Index of the flange orientation.
+  };
+  std::vector<Planned> plan;
+  // Three orientations that differ by wrist rotations of 20-25 deg about two non-parallel
+  // axes; each translated in a sweep that moves the laser plane across the sphere from edge to
+  // edge along a direction with an in-plane component that differs per group, so that the
+  // difference vectors of the three groups are not collinear in the flange frame.
+  const char* names[] = {"x", "y", "z"};
+  const Eigen::Matrix3d orientation[] = {
+      nominal,
+      nominal * Rot(Eigen::Vector3d(1, 0.2, 0), 22.0),
+      nominal * Rot(Eigen::Vector3d(0.1, 1, 0.3), -25.0),
+  };
+  const Eigen::Vector3d sweep[] = {{1.0, 0.25, 0.1}, {1.0, -0.2, 0.3}, {1.0, 0.1, -0.3}};
+  const int steps = o.steps_per_group;
+  for (int g = 0; g < 3; ++g) {
+    for (int j = 0; j < steps; ++j) {
+      const double px = radius * (-0.95 + 1.9 * j / (steps - 1));
+      Planned p;
+      char id[32];
+      std::snprintf(id, sizeof(id), "%s%02d", names[g], j + 1);
+      p.id = id;
+      p.group = names[g];
+      p.base_from_sensor_rot = orientation[g];
+      p.center_in_sensor = Eigen::Vector3d(0, 3.0 * g - 3.0, kStandoffMm) + sweep[g] * px;
+      p.orientation = g;
+      plan.push_back(p);
+    }
+  }
+  for (int e = 0; e < o.extra_orientations; ++e) {
+    Planned p;
+    char id[32];
+    std::snprintf(id, sizeof(id), "e%02d", e + 1);
+    p.id = id;
+    p.group = id;
+    p.base_from_sensor_rot = nominal * Rot(random_unit(), 10.0 + 20.0 * uniform(rng));
+    p.center_in_sensor = Eigen::Vector3d(radius * (-0.8 + 1.6 * uniform(rng)),
+                                         -10.0 + 20.0 * uniform(rng),
+                                         kStandoffMm - 20.0 + 40.0 * uniform(rng));
+    p.orientation = 3 + e;
+    plan.push_back(p);
+  }
+  std::vector<Eigen::Vector3d> orientation_offset(3 + o.extra_orientations);
+  for (auto& v : orientation_offset) v = random_unit() * (0.5 * o.robot_error_mm * noise);
+
+  const Eigen::Isometry3d sensor_from_flange = flange_from_sensor_canonical.inverse();
+  for (const Planned& p : plan) {
+    // Commanded pose: the sensor placed so that it sees the sphere centre at center_in_sensor.
+    Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
+    base_from_sensor.linear() = p.base_from_sensor_rot;
+    base_from_sensor.translation() = center - p.base_from_sensor_rot * p.center_in_sensor;
+    const Eigen::Isometry3d commanded = base_from_sensor * sensor_from_flange;
+
+    // Actual pose: the commanded one plus the robot's errors.
+    Eigen::Isometry3d actual = commanded;
+    const Eigen::Vector3d smooth = smooth_error(commanded.translation());
+    const Eigen::Vector3d repeat = gauss3() * (o.robot_repeatability_mm * noise);
+    const Eigen::Vector3d position_error = smooth + orientation_offset[p.orientation] + repeat;
+    actual.translation() = commanded.translation() + position_error;
+    const Eigen::Vector3d dtheta =
+        gauss3() * (o.robot_orientation_error_deg * kDeg * noise);
+    if (dtheta.norm() > 0) {
+      actual.linear() = actual.linear() * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
+    }
+    const Eigen::Isometry3d actual_sensor = actual * flange_from_sensor_canonical;
+
+    Sample sample;
+    sample.id = p.id;
+    sample.group = p.group;
+    sample.profile_path = "profiles/" + p.id + ".csv";
+    const Eigen::Vector3d c_sensor = actual_sensor.inverse() * center;
+    const int side_canonical = c_sensor.x() >= 0 ? 1 : -1;
+    // The side in session axes: the canonical normal may be negated (SessionFromCanonical).
+    const int side = side_canonical * (session_from_canonical.col(0).sum() > 0 ? 1 : -1);
+    if (o.record_side) sample.side = side;
+
+    const Eigen::Vector3d origin = actual_sensor.translation();
+    for (int i = 0; i < sensor.columns; ++i) {
+      const double theta =
+          (-sensor.half_angle_deg + 2.0 * sensor.half_angle_deg * i / (sensor.columns - 1)) * kDeg;
+      const Eigen::Vector3d dir_sensor(0.0, std::sin(theta), std::cos(theta));
+      const Eigen::Vector3d dir = actual_sensor.linear() * dir_sensor;
+      const Hit hit = CastRay(origin, dir, center, radius, o.background, table_z);
+      double t = hit.t;
+      bool keep = hit.ok;
+      if (!o.noise_free && o.outlier_fraction > 0.0 && uniform(rng) < o.outlier_fraction) {
+        // A spurious return (reflection, dust) anywhere along the ray within range.
+        t = sensor.min_range_mm + (sensor.max_range_mm - sensor.min_range_mm) * uniform(rng);
+        keep = true;
+      }
+      if (!keep || t < sensor.min_range_mm || t > sensor.max_range_mm) continue;
+      Eigen::Vector2d uv(dir_sensor.y() * t, dir_sensor.z() * t);
+      const double nu = gauss(rng);
+      const double nv = gauss(rng);
+      uv += Eigen::Vector2d(nu, nv) * (o.sensor_noise_mm * noise);
+      if (!o.noise_free) {
+        // The sensor reports 0.1 um steps; this also keeps the files small.
+        uv = (uv * 1e4).array().round() / 1e4;
+      }
+      sample.profile.push_back(uv);
+    }
+    sample.base_from_flange = commanded;
+    sample.pose_values = ValuesFromPose(o.convention, commanded, session.LengthToMm());
+    // What a reader of session.json will see: the pose parsed back from its numbers.
+    std::string parse_error;
+    if (!PoseFromValues(o.convention, sample.pose_values, session.LengthToMm(),
+                        &sample.base_from_flange, &parse_error)) {
+      throw std::logic_error("simulator: pose does not read back: " + parse_error);
+    }
+    truth.actual_base_from_flange.push_back(actual);
+    truth.sides.push_back(side);
+    session.samples.push_back(std::move(sample));
+  }
+  return out;
+}
+
+}  // namespace spherecal

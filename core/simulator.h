@@ -1,0 +1,71 @@
+// A synthetic measuring cell (COLMAP-style synthetic data generator): a robot carrying a
+// line-laser scanner measures a calibration sphere. Used by tests, benchmarks and to make the
+// bundled sample session; the ground truth comes with every session.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/session.h"
+
+namespace spherecal {
+
+struct SimulatorOptions {
+  std::string preset = "paper";  // Only "paper" (the paper's cell). Default "paper".
+  unsigned int seed = 1;         // Random seed; the same seed gives the same bytes. Default 1.
+  bool noise_free = false;       // Zero every noise term below. Default false.
+  PoseConvention convention = PoseConvention::kKukaXyzabc;  // Of session.json. Default KUKA.
+  std::string units = "mm";                                 // "mm" or "m". Default "mm".
+  std::array<int, 2> profile_axes = {1, 2};  // Sensor axes of the profile columns. Default y,z.
+  double sensor_noise_mm = 0.02;             // Point noise sigma in the plane, mm. Default 0.02.
+  double robot_repeatability_mm = 0.015;     // Per-pose random position sigma, mm. Default 0.015.
+  // Amplitude of the pose-dependent position error (smooth in position, plus an offset per
+  // flange orientation), mm. Default 0.08.
+  double robot_error_mm = 0.08;
+  double robot_orientation_error_deg = 0.005;  // Per-pose orientation sigma, deg. Default 0.005.
+  double outlier_fraction = 0.0;  // Fraction of points replaced by spurious ones. Default 0.
+  bool background = false;        // Also measure the table plane under the sphere. Default false.
+  int extra_orientations = 0;     // Extra single samples at random orientations. Default 0.
+  int steps_per_group = 10;       // Translation steps per orientation. Default 10 (paper).
+  bool record_side = false;       // Write each sample's true side into session.json. Default false.
+
+  bool IsValid(std::string* error) const;
+};
+
+// Ground truth of a simulated session, in the session's sensor axes, in mm.
+struct SimulationTruth {
+  Eigen::Isometry3d flange_from_sensor = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // In the base frame, mm.
+  double sphere_radius_mm = 0.0;
+  std::vector<Eigen::Isometry3d> actual_base_from_flange;  // Per sample, the perturbed pose.
+  std::vector<int> sides;                                  // Per sample, the true sign s.
+
+  // truth.json text (FORMAT.md), lengths in `units`.
+  std::string ToJson(const std::string& units) const;
+};
+
+struct SimulatedSession {
+  Session session;
+  SimulationTruth truth;
+};
+
+// The laser sensor's geometry used by the simulator and the views (field of view).
+struct SensorModel {
+  int columns = 752;               // Points per profile (SLP-2000). Default 752.
+  double half_angle_deg = 14.0;    // Half opening angle of the laser fan, deg. Default 14.
+  double min_range_mm = 120.0;     // Nearest measurable distance along a ray, mm. Default 120.
+  double max_range_mm = 420.0;     // Farthest measurable distance along a ray, mm. Default 420.
+};
+
+// Simulates a session. Throws InputError if the options are invalid.
+SimulatedSession Simulate(const SimulatorOptions& options,
+                          const SensorModel& sensor = SensorModel());
+
+// The paper's printed hand-eye result, orthonormalised (flange_from_sensor, canonical sensor
+// axes: laser plane x = 0).
+Eigen::Isometry3d PaperHandEye();
+
+}  // namespace spherecal

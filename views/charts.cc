@@ -1,0 +1,471 @@
+#include "views/charts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <vtkAxis.h>
+#include <vtkBrush.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkDoubleArray.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotArea.h>
+#include <vtkPlotPoints.h>
+#include <vtkStringArray.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+
+#include "views/scene.h"
+#include "views/style.h"
+
+namespace spherecal {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+vtkSmartPointer<vtkTable> XyTable(const std::vector<double>& x, const std::vector<double>& y,
+                                  const char* y_name = "y") {
+  auto table = vtkSmartPointer<vtkTable>::New();
+  vtkNew<vtkDoubleArray> xs, ys;
+  xs->SetName("x");
+  ys->SetName(y_name);
+  for (size_t i = 0; i < x.size(); ++i) {
+    xs->InsertNextValue(x[i]);
+    ys->InsertNextValue(y[i]);
+  }
+  table->AddColumn(xs);
+  table->AddColumn(ys);
+  return table;
+}
+
+vtkPlot* AddSeries(vtkChartXY* chart, int type, const std::vector<double>& x,
+                   const std::vector<double>& y, const Rgb& color, float width,
+                   const std::string& label) {
+  vtkPlot* plot = chart->AddPlot(type);
+  plot->SetInputData(XyTable(x, y), 0, 1);
+  plot->SetColor(color[0], color[1], color[2]);
+  plot->SetWidth(width);
+  plot->SetLabel(DisplayText(label));
+  plot->SetLegendVisibility(!label.empty());
+  return plot;
+}
+
+vtkPlot* AddPoints(vtkChartXY* chart, const std::vector<double>& x, const std::vector<double>& y,
+                   const Rgb& color, int marker, float size, const std::string& label) {
+  vtkPlot* plot = AddSeries(chart, vtkChart::POINTS, x, y, color, 1.5f, label);
+  auto* points = vtkPlotPoints::SafeDownCast(plot);
+  points->SetMarkerStyle(marker);
+  points->SetMarkerSize(size);
+  return plot;
+}
+
+vtkPlot* AddLine(vtkChartXY* chart, const std::vector<double>& x, const std::vector<double>& y,
+                 const Rgb& color, float width, int line_type, const std::string& label) {
+  vtkPlot* plot = AddSeries(chart, vtkChart::LINE, x, y, color, width, label);
+  vtkPlotPoints::SafeDownCast(plot)->SetMarkerStyle(vtkPlotPoints::NONE);
+  plot->GetPen()->SetLineType(line_type);
+  return plot;
+}
+
+void StyleAxis(vtkAxis* axis, const std::string& title, const ChartStyle& style) {
+  axis->SetTitle(DisplayText(title));
+  ApplyFont(axis->GetTitleProperties(), FontFace::kSans, style.font_px);
+  ApplyFont(axis->GetLabelProperties(), FontFace::kSans, style.font_px, kMutedTextColor);
+  axis->GetGridPen()->SetColorF(kGridColor[0], kGridColor[1], kGridColor[2]);
+  axis->GetPen()->SetColorF(kMutedTextColor[0], kMutedTextColor[1], kMutedTextColor[2]);
+}
+
+vtkSmartPointer<vtkChartXY> NewChart(const std::string& title, const ChartStyle& style) {
+  auto chart = vtkSmartPointer<vtkChartXY>::New();
+  chart->SetAutoAxes(false);
+  chart->SetTitle(DisplayText(title));
+  ApplyFont(chart->GetTitleProperties(), FontFace::kSansBold,
+            static_cast<int>(std::lround(style.font_px * 1.15)));
+  chart->GetAxis(vtkAxis::RIGHT)->SetVisible(false);
+  chart->GetAxis(vtkAxis::TOP)->SetVisible(false);
+  for (int a : {vtkAxis::LEFT, vtkAxis::BOTTOM}) {
+    chart->GetAxis(a)->SetBehavior(vtkAxis::FIXED);
+  }
+  chart->SetShowLegend(true);
+  vtkChartLegend* legend = chart->GetLegend();
+  legend->SetLabelSize(style.font_px);
+  ApplyFont(legend->GetLabelProperties(), FontFace::kSans, style.font_px);
+  legend->GetBrush()->SetColor(255, 255, 255, 230);
+  legend->GetPen()->SetColor(200, 200, 205, 255);
+  legend->SetHorizontalAlignment(vtkChartLegend::RIGHT);
+  legend->SetVerticalAlignment(vtkChartLegend::TOP);
+  return chart;
+}
+
+void SetRange(vtkAxis* axis, double lo, double hi) {
+  axis->SetBehavior(vtkAxis::FIXED);
+  axis->SetMinimum(lo);
+  axis->SetMaximum(hi);
+  axis->SetRange(lo, hi);
+}
+
+// Round step for about `count` ticks over `span`.
+double NiceStep(double span, int count) {
+  const double raw = span / std::max(1, count);
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 2.5, 5.0}) {
+    if (m * p >= raw) return m * p;
+  }
+  return 10 * p;
+}
+
+// The x axis of the per-sample charts: sample ids as tick labels (every k-th when crowded),
+// group names on the top axis, vertical separators between groups.
+void SetUpSampleAxis(SampleChart* c, const CalibrationResult& result, const ChartStyle& style) {
+  vtkChartXY* chart = c->chart;
+  vtkAxis* bottom = chart->GetAxis(vtkAxis::BOTTOM);
+  StyleAxis(bottom, "sample", style);
+  SetRange(bottom, c->axis.min, c->axis.max);
+  vtkNew<vtkDoubleArray> positions;
+  vtkNew<vtkStringArray> labels;
+  const size_t n = c->axis.order.size();
+  const size_t every = std::max<size_t>(1, (n + 39) / 40);
+  for (size_t k = 0; k < n; k += every) {
+    positions->InsertNextValue(static_cast<double>(k));
+    labels->InsertNextValue(result.samples[c->axis.order[k]].id);
+  }
+  bottom->SetCustomTickPositions(positions, labels);
+  bottom->GetLabelProperties()->SetOrientation(90);
+  bottom->GetLabelProperties()->SetJustificationToRight();
+  bottom->GetLabelProperties()->SetVerticalJustificationToCentered();
+  bottom->SetGridVisible(false);
+
+  vtkAxis* top = chart->GetAxis(vtkAxis::TOP);
+  top->SetVisible(true);
+  StyleAxis(top, "", style);
+  ApplyFont(top->GetLabelProperties(), FontFace::kSansBold, style.font_px);
+  SetRange(top, c->axis.min, c->axis.max);
+  vtkNew<vtkDoubleArray> group_positions;
+  vtkNew<vtkStringArray> group_labels;
+  for (size_t g = 0; g < c->axis.groups.size(); ++g) {
+    group_positions->InsertNextValue(c->axis.group_centers[g]);
+    group_labels->InsertNextValue(DisplayText("group " + c->axis.groups[g]));
+  }
+  top->SetCustomTickPositions(group_positions, group_labels);
+  top->SetTickLength(0);
+  top->SetGridVisible(false);
+
+  for (double s : c->axis.separators) {
+    c->separators.push_back(AddLine(chart, {s, s}, {c->y_min, c->y_max}, kMutedTextColor, 1.0f,
+                                    vtkPen::SOLID_LINE, ""));
+  }
+}
+
+// Used samples as one line a group, rejected ones as markers per status; values above y_max
+// are drawn at y_max.
+void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
+                     const std::vector<std::optional<double>>& values, const ChartStyle& style) {
+  vtkChartXY* chart = c->chart;
+  bool first_used = true;
+  size_t k = 0;
+  for (size_t g = 0; g < c->axis.groups.size(); ++g) {
+    std::vector<double> x, y;
+    for (; k < c->axis.order.size() && result.samples[c->axis.order[k]].group == c->axis.groups[g];
+         ++k) {
+      const int i = c->axis.order[k];
+      if (result.samples[i].status != SampleStatus::kUsed || !values[i]) continue;
+      x.push_back(c->axis.x[i]);
+      y.push_back(std::min(*values[i], c->y_max));
+    }
+    if (x.empty()) continue;
+    vtkPlot* line = AddSeries(chart, vtkChart::LINE, x, y, StatusColor(SampleStatus::kUsed),
+                              style.line_width, first_used ? "used" : "");
+    auto* points = vtkPlotPoints::SafeDownCast(line);
+    points->SetMarkerStyle(vtkPlotPoints::CIRCLE);
+    points->SetMarkerSize(style.marker_size);
+    c->used.push_back(line);
+    first_used = false;
+  }
+  const std::map<SampleStatus, int> markers = {{SampleStatus::kOutsideWindow, vtkPlotPoints::CROSS},
+                                               {SampleStatus::kOperator, vtkPlotPoints::DIAMOND},
+                                               {SampleStatus::kFitFailed, vtkPlotPoints::SQUARE}};
+  for (const auto& [status, marker] : markers) {
+    std::vector<double> x, y;
+    for (int i : c->axis.order) {
+      if (result.samples[i].status != status || !values[i]) continue;
+      x.push_back(c->axis.x[i]);
+      c->off_scale += *values[i] > c->y_max;
+      y.push_back(std::min(*values[i], c->y_max));
+    }
+    if (x.empty()) continue;
+    vtkPlot* plot = AddPoints(chart, x, y, StatusColor(status), marker, style.marker_size * 1.4f,
+                              StatusLabel(status));
+    plot->SetWidth(style.line_width);
+    c->rejected[status] = plot;
+  }
+}
+
+}  // namespace
+
+ChartMargins DefaultMargins(const ChartStyle& style, double bottom_label_lines, bool top_axis) {
+  const int f = style.font_px;
+  ChartMargins m;
+  m.left = static_cast<int>(f * 5.2);
+  m.bottom = static_cast<int>(f * (2.6 + bottom_label_lines));
+  m.right = static_cast<int>(f * 1.2);
+  m.top = static_cast<int>(f * (top_axis ? 3.9 : 2.6));
+  return m;
+}
+
+void PlaceChart(vtkChartXY* chart, int width, int height, const ChartMargins& m) {
+  chart->SetLayoutStrategy(vtkChart::AXES_TO_RECT);
+  chart->SetSize(vtkRectf(static_cast<float>(m.left), static_cast<float>(m.bottom),
+                          static_cast<float>(std::max(10, width - m.left - m.right)),
+                          static_cast<float>(std::max(10, height - m.bottom - m.top))));
+}
+
+SampleAxis MakeSampleAxis(const CalibrationResult& result) {
+  SampleAxis axis;
+  const int n = static_cast<int>(result.samples.size());
+  axis.x.assign(n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const std::string& g = result.samples[i].group;
+    if (std::find(axis.groups.begin(), axis.groups.end(), g) == axis.groups.end()) {
+      axis.groups.push_back(g);
+    }
+  }
+  for (size_t g = 0; g < axis.groups.size(); ++g) {
+    const double first = static_cast<double>(axis.order.size());
+    for (int i = 0; i < n; ++i) {
+      if (result.samples[i].group != axis.groups[g]) continue;
+      axis.x[i] = static_cast<double>(axis.order.size());
+      axis.order.push_back(i);
+    }
+    const double last = static_cast<double>(axis.order.size()) - 1;
+    axis.group_centers.push_back(0.5 * (first + last));
+    if (g + 1 < axis.groups.size()) axis.separators.push_back(last + 0.5);
+  }
+  axis.min = -0.5;
+  axis.max = std::max(0.5, n - 0.5);
+  return axis;
+}
+
+double DefaultDeltaDThreshold(const CalibrationResult& result) {
+  double sum = 0.0;
+  int dof = 0;
+  for (const GroupStats& g : result.groups) {
+    if (g.used < 2) continue;
+    sum += g.sigma * g.sigma * (g.used - 1);
+    dof += g.used - 1;
+  }
+  if (dof > 0) return 2.0 * std::sqrt(sum / dof);
+  double ss = 0.0;
+  int count = 0;
+  for (const SampleResult& s : result.samples) {
+    if (s.status != SampleStatus::kUsed) continue;
+    ss += s.delta_d * s.delta_d;
+    ++count;
+  }
+  return count > 0 ? 2.0 * std::sqrt(ss / count) : 0.0;
+}
+
+DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& style,
+                             std::optional<double> threshold_mm) {
+  DeltaDChart c;
+  c.chart = NewChart("Centre deviation per sample, ΔD (paper eq. 13): consistency", style);
+  c.axis = MakeSampleAxis(result);
+  c.threshold_mm = threshold_mm ? *threshold_mm : DefaultDeltaDThreshold(result);
+  std::vector<std::optional<double>> values(result.samples.size());
+  double top = c.threshold_mm;
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    const SampleResult& s = result.samples[i];
+    if (!s.arc.ok) continue;
+    values[i] = s.delta_d;
+    if (s.status == SampleStatus::kUsed) top = std::max(top, s.delta_d);
+  }
+  // Rejected samples can be far off: the scale follows the used ones and the threshold.
+  if (!(top > 0)) {
+    for (const auto& v : values) top = std::max(top, v.value_or(0.0));
+  }
+  if (!(top > 0)) top = 0.1;
+  c.y_min = 0.0;
+  c.y_max = top * 1.45;  // Room for the legend.
+  vtkAxis* left = c.chart->GetAxis(vtkAxis::LEFT);
+  StyleAxis(left, "ΔD (mm)", style);
+  SetRange(left, c.y_min, c.y_max);
+  left->SetGridVisible(true);
+  SetUpSampleAxis(&c, result, style);
+  if (c.threshold_mm > 0) {
+    c.threshold = AddLine(c.chart, {c.axis.min, c.axis.max}, {c.threshold_mm, c.threshold_mm},
+                          okabe_ito::kVermillion, style.line_width, vtkPen::DASH_LINE,
+                          Format("flag %.3f mm (2× pooled σ)", c.threshold_mm));
+  }
+  AddSampleSeries(&c, result, values, style);
+  return c;
+}
+
+RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& style) {
+  RatioChart c;
+  c.chart = NewChart("Arc radius over sphere radius, r/R", style);
+  c.axis = MakeSampleAxis(result);
+  c.window_applied = result.window.has_value();
+  c.window_bounds = result.window.value_or(std::array<double, 2>{0.6, 0.92});
+  c.y_min = 0.0;
+  c.y_max = 1.25;  // Room for the legend above r/R = 1.
+  vtkAxis* left = c.chart->GetAxis(vtkAxis::LEFT);
+  StyleAxis(left, "r/R", style);
+  SetRange(left, c.y_min, c.y_max);
+  left->SetGridVisible(true);
+  {
+    vtkNew<vtkDoubleArray> ticks;
+    for (double t = 0.0; t <= 1.0001; t += 0.2) ticks->InsertNextValue(t);
+    left->SetCustomTickPositions(ticks);
+  }
+  // The window, shaded.
+  {
+    auto table = vtkSmartPointer<vtkTable>::New();
+    vtkNew<vtkDoubleArray> x, lo, hi;
+    x->SetName("x");
+    lo->SetName("lo");
+    hi->SetName("hi");
+    for (double v : {c.axis.min, c.axis.max}) {
+      x->InsertNextValue(v);
+      lo->InsertNextValue(c.window_bounds[0]);
+      hi->InsertNextValue(c.window_bounds[1]);
+    }
+    table->AddColumn(x);
+    table->AddColumn(lo);
+    table->AddColumn(hi);
+    c.window = vtkPlotArea::SafeDownCast(c.chart->AddPlot(vtkChart::AREA));
+    c.window->SetInputData(table);
+    c.window->SetInputArray(0, "x");
+    c.window->SetInputArray(1, "lo");
+    c.window->SetInputArray(2, "hi");
+    const auto b = ToBytes(okabe_ito::kBluishGreen);
+    c.window->SetColor(b[0], b[1], b[2], c.window_applied ? 60 : 30);
+    c.window->SetLabel(DisplayText(
+        Format(c.window_applied ? "window [%.2f, %.2f]" : "paper window [%.2f, %.2f], not applied",
+               c.window_bounds[0], c.window_bounds[1])));
+  }
+  SetUpSampleAxis(&c, result, style);
+  std::vector<std::optional<double>> values(result.samples.size());
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    if (result.samples[i].arc.ok) values[i] = result.samples[i].r_over_R;
+  }
+  AddSampleSeries(&c, result, values, style);
+  return c;
+}
+
+ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& result,
+                               int sample, const ChartStyle& style, double inlier_threshold_mm) {
+  ProfileChart c;
+  const Sample& s = session.samples[sample];
+  const SampleResult& r = result.samples[sample];
+  const ArcFit& fit = r.arc;
+  const std::string u_name = AxisName(session.profile_axes[0]);
+  const std::string v_name = AxisName(session.profile_axes[1]);
+  std::vector<bool> inlier(s.profile.size(), false);
+  for (int idx : fit.inliers) {
+    if (idx >= 0 && idx < static_cast<int>(inlier.size())) inlier[idx] = true;
+  }
+  const bool have_circle = fit.radius > 0 && std::isfinite(fit.radius);
+  std::vector<double> iu, iv, ou, ov, ir, orr, iru, oru;
+  for (size_t k = 0; k < s.profile.size(); ++k) {
+    const Eigen::Vector2d& p = s.profile[k];
+    if (!p.allFinite()) continue;
+    c.data_bounds.extend(p);
+    (inlier[k] ? iu : ou).push_back(p.x());
+    (inlier[k] ? iv : ov).push_back(p.y());
+  }
+  // Residual scale: about five RMS of the fit, so systematic patterns show; outliers clamp.
+  c.residual_limit_mm = std::max(0.01, 5.0 * fit.rms);
+  {
+    const double p = std::pow(10.0, std::floor(std::log10(c.residual_limit_mm)));
+    for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+      if (m * p >= c.residual_limit_mm * (1 - 1e-9)) {
+        c.residual_limit_mm = m * p;
+        break;
+      }
+    }
+  }
+  if (have_circle) {
+    for (size_t k = 0; k < s.profile.size(); ++k) {
+      const Eigen::Vector2d& p = s.profile[k];
+      if (!p.allFinite()) continue;
+      double e = (p - fit.center).norm() - fit.radius;
+      if (std::abs(e) > c.residual_limit_mm) {
+        e = std::copysign(c.residual_limit_mm, e);
+        ++c.clamped_residuals;
+      }
+      (inlier[k] ? iru : oru).push_back(p.x());
+      (inlier[k] ? ir : orr).push_back(e);
+    }
+  }
+
+  c.profile = NewChart("", style);
+  StyleAxis(c.profile->GetAxis(vtkAxis::BOTTOM), "sensor " + u_name + " (mm)", style);
+  StyleAxis(c.profile->GetAxis(vtkAxis::LEFT), "sensor " + v_name + " (mm)", style);
+  c.profile->GetAxis(vtkAxis::LEFT)->SetGridVisible(true);
+  c.profile->GetAxis(vtkAxis::BOTTOM)->SetGridVisible(true);
+  if (have_circle) {
+    const auto [a0, a1] = ArcAngleRange(s.profile, fit);
+    std::vector<double> au, av, du, dv;
+    constexpr int kSteps = 180;
+    for (int k = 0; k <= kSteps; ++k) {
+      const double a = a0 + (a1 - a0) * k / kSteps;
+      au.push_back(fit.center.x() + fit.radius * std::cos(a));
+      av.push_back(fit.center.y() + fit.radius * std::sin(a));
+      const double b = a1 + (a0 + 2 * kPi - a1) * k / kSteps;
+      du.push_back(fit.center.x() + fit.radius * std::cos(b));
+      dv.push_back(fit.center.y() + fit.radius * std::sin(b));
+    }
+    for (size_t k = 0; k < au.size(); ++k) c.data_bounds.extend(Eigen::Vector2d(au[k], av[k]));
+    c.circle = AddLine(c.profile, du, dv, kMutedTextColor, 1.0f, vtkPen::DASH_LINE,
+                       Format("fitted circle r = %.3f mm", fit.radius));
+    c.arc = AddLine(c.profile, au, av, okabe_ito::kBlack, style.line_width, vtkPen::SOLID_LINE,
+                    "fitted arc");
+  }
+  c.inliers = AddPoints(c.profile, iu, iv, okabe_ito::kSkyBlue, vtkPlotPoints::CIRCLE,
+                        style.marker_size * 0.55f, Format("arc points (%zu)", iu.size()));
+  if (!ou.empty()) {
+    c.outliers = AddPoints(c.profile, ou, ov, okabe_ito::kVermillion, vtkPlotPoints::CROSS,
+                           style.marker_size * 0.8f, Format("other points (%zu)", ou.size()));
+  }
+  if (c.data_bounds.isEmpty()) c.data_bounds.extend(Eigen::Vector2d(-1, -1)).extend(Eigen::Vector2d(1, 1));
+
+  c.residuals = NewChart("", style);
+  StyleAxis(c.residuals->GetAxis(vtkAxis::BOTTOM), "sensor " + u_name + " (mm)", style);
+  StyleAxis(c.residuals->GetAxis(vtkAxis::LEFT), "residual (mm)", style);
+  c.residuals->GetAxis(vtkAxis::LEFT)->SetGridVisible(true);
+  c.residuals->GetAxis(vtkAxis::BOTTOM)->SetGridVisible(true);
+  SetRange(c.residuals->GetAxis(vtkAxis::LEFT), -c.residual_limit_mm * 1.05,
+           c.residual_limit_mm * 1.05);
+  c.residuals->SetShowLegend(false);
+  if (inlier_threshold_mm <= c.residual_limit_mm) {
+    for (double sign : {-1.0, 1.0}) {
+      AddLine(c.residuals, {c.data_bounds.min().x(), c.data_bounds.max().x()},
+              {sign * inlier_threshold_mm, sign * inlier_threshold_mm}, kMutedTextColor, 1.0f,
+              vtkPen::DASH_LINE, "");
+    }
+  }
+  c.inlier_residuals = AddPoints(c.residuals, iru, ir, okabe_ito::kBlue, vtkPlotPoints::CIRCLE,
+                                 style.marker_size * 0.45f, "");
+  if (!oru.empty()) {
+    c.outlier_residuals = AddPoints(c.residuals, oru, orr, okabe_ito::kVermillion,
+                                    vtkPlotPoints::CROSS, style.marker_size * 0.7f, "");
+  }
+  return c;
+}
+
+void SetEqualAspect(vtkChartXY* chart, const Eigen::AlignedBox2d& bounds, int width, int height,
+                    const ChartMargins& m) {
+  const double w = std::max(10, width - m.left - m.right);
+  const double h = std::max(10, height - m.bottom - m.top);
+  const Eigen::Vector2d size = bounds.sizes().cwiseMax(1e-3) * 1.08;
+  const double mm_per_px = std::max(size.x() / w, size.y() / h);
+  const Eigen::Vector2d mid = bounds.center();
+  SetRange(chart->GetAxis(vtkAxis::BOTTOM), mid.x() - 0.5 * w * mm_per_px,
+           mid.x() + 0.5 * w * mm_per_px);
+  SetRange(chart->GetAxis(vtkAxis::LEFT), mid.y() - 0.5 * h * mm_per_px,
+           mid.y() + 0.5 * h * mm_per_px);
+  (void)NiceStep;
+}
+
+}  // namespace spherecal

@@ -1,0 +1,437 @@
+#include "views/scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <vtkActor.h>
+#include <vtkBillboardTextActor3D.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkLookupTable.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSphereSource.h>
+#include <vtkTextProperty.h>
+
+#include "views/style.h"
+
+namespace spherecal {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Largest 1, 2 or 5 times a power of ten not above v (v > 0).
+double NiceFloor(double v) {
+  const double p = std::pow(10.0, std::floor(std::log10(v)));
+  for (double m : {5.0, 2.0, 1.0}) {
+    if (m * p <= v) return m * p;
+  }
+  return p;
+}
+
+// Smallest 1, 2, 2.5 or 5 times a power of ten not below v (v > 0).
+double NiceCeil(double v) {
+  const double p = std::pow(10.0, std::floor(std::log10(v)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    if (m * p >= v * (1 - 1e-9)) return m * p;
+  }
+  return 10 * p;
+}
+
+vtkSmartPointer<vtkPoints> ToPoints(const std::vector<Eigen::Vector3d>& pts) {
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  for (const auto& p : pts) points->InsertNextPoint(p.x(), p.y(), p.z());
+  return points;
+}
+
+vtkSmartPointer<vtkActor> ActorFor(vtkPolyData* data, const Rgb& color) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(data);
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(color[0], color[1], color[2]);
+  return actor;
+}
+
+// A polyline through `pts`, closed if `closed`.
+vtkSmartPointer<vtkActor> LineActor(const std::vector<Eigen::Vector3d>& pts, const Rgb& color,
+                                    double width, bool closed = false) {
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(ToPoints(pts));
+  vtkNew<vtkCellArray> lines;
+  lines->InsertNextCell(static_cast<int>(pts.size()) + (closed ? 1 : 0));
+  for (size_t i = 0; i < pts.size(); ++i) lines->InsertCellPoint(static_cast<vtkIdType>(i));
+  if (closed) lines->InsertCellPoint(0);
+  data->SetLines(lines);
+  auto actor = ActorFor(data, color);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+// A fan patch from its outline (near arc, then far arc back, each n points): quads between
+// the arcs, so the non-convex annular sector is drawn right.
+vtkSmartPointer<vtkActor> PatchActor(const std::vector<Eigen::Vector3d>& outline,
+                                     const Rgb& color, double opacity) {
+  const int n = static_cast<int>(outline.size()) / 2;
+  vtkNew<vtkPolyData> data;
+  data->SetPoints(ToPoints(outline));
+  vtkNew<vtkCellArray> quads;
+  for (int i = 0; i + 1 < n; ++i) {
+    const vtkIdType quad[4] = {i, i + 1, 2 * n - 2 - i, 2 * n - 1 - i};
+    quads->InsertNextCell(4, quad);
+  }
+  data->SetPolys(quads);
+  auto actor = ActorFor(data, color);
+  vtkProperty* p = actor->GetProperty();
+  p->SetOpacity(opacity);
+  p->LightingOff();
+  p->BackfaceCullingOff();
+  return actor;
+}
+
+vtkSmartPointer<vtkBillboardTextActor3D> Label(const std::string& text, const Eigen::Vector3d& at,
+                                               const Rgb& color, int font_px, bool bold) {
+  auto label = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+  label->SetInput(DisplayText(text).c_str());
+  label->SetPosition(at.x(), at.y(), at.z());
+  ApplyFont(label->GetTextProperty(), bold ? FontFace::kSansBold : FontFace::kSans, font_px,
+            color);
+  label->GetTextProperty()->SetJustificationToCentered();
+  label->GetTextProperty()->SetVerticalJustificationToCentered();
+  label->SetForceOpaque(true);
+  return label;
+}
+
+// Three axis lines from `origin` along the columns of `axes`, `length` long, with labels.
+void AddAxes(const Eigen::Vector3d& origin, const Eigen::Matrix3d& axes, double length,
+             const std::array<std::string, 3>& names, const std::string& caption, int font_px,
+             double width, std::vector<vtkSmartPointer<vtkProp>>* props,
+             std::vector<Eigen::Vector3d>* frame_points) {
+  static const Rgb kAxisColors[] = {okabe_ito::kVermillion, okabe_ito::kBluishGreen,
+                                    okabe_ito::kBlue};
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d tip = origin + axes.col(k).normalized() * length;
+    props->push_back(LineActor({origin, tip}, kAxisColors[k], width * 1.4));
+    const Eigen::Vector3d at = origin + axes.col(k).normalized() * length * 1.18;
+    props->push_back(Label(names[k], at, kAxisColors[k], font_px, true));
+    frame_points->push_back(at);
+  }
+  if (!caption.empty()) {
+    const Eigen::Vector3d at = origin - (axes.col(0) + axes.col(1) + axes.col(2)).normalized() *
+                                            length * 0.35;
+    props->push_back(Label(caption, at, kTextColor, font_px, false));
+  }
+  frame_points->push_back(origin);
+}
+
+}  // namespace
+
+void Scene::AddTo(vtkRenderer* renderer) const {
+  for (const SampleProps& s : samples) {
+    for (vtkActor* a : {s.points.Get(), s.arc.Get(), s.center.Get(), s.patch_outline.Get(),
+                        s.patch.Get()}) {
+      if (a != nullptr) renderer->AddActor(a);
+    }
+  }
+  for (const auto& p : base_axes) renderer->AddViewProp(p);
+  for (const auto& p : sensor_frame) renderer->AddViewProp(p);
+  renderer->AddActor(sphere);
+  if (residual_bar) renderer->AddViewProp(residual_bar);
+}
+
+std::pair<double, double> ArcAngleRange(const std::vector<Eigen::Vector2d>& profile,
+                                    const ArcFit& fit) {
+  std::vector<double> a;
+  for (int idx : fit.inliers) {
+    const Eigen::Vector2d d = profile[idx] - fit.center;
+    a.push_back(std::atan2(d.y(), d.x()));
+  }
+  if (a.size() < 2) return {0.0, 2 * kPi};
+  std::sort(a.begin(), a.end());
+  double gap = a.front() + 2 * kPi - a.back();
+  double start = a.front();
+  for (size_t i = 1; i < a.size(); ++i) {
+    if (a[i] - a[i - 1] > gap) {
+      gap = a[i] - a[i - 1];
+      start = a[i];
+    }
+  }
+  return {start, start + 2 * kPi - gap};
+}
+
+Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult& result,
+                                 int sample) {
+  return session.samples[sample].base_from_flange * result.solution.flange_from_sensor;
+}
+
+std::vector<Eigen::Vector3d> FanOutline(const Session& session, const SensorModel& sensor,
+                                        double near_mm, double far_mm, int steps) {
+  std::vector<Eigen::Vector3d> out;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double range = pass == 0 ? near_mm : far_mm;
+    for (int i = 0; i <= steps; ++i) {
+      const int j = pass == 0 ? i : steps - i;
+      const double t = (-sensor.half_angle_deg + 2.0 * sensor.half_angle_deg * j / steps) * kPi /
+                       180.0;
+      out.push_back(session.SensorPoint(Eigen::Vector2d(std::sin(t), std::cos(t)) * range));
+    }
+  }
+  return out;
+}
+
+Scene BuildScene(const Session& session, const CalibrationResult& result,
+                 const SceneOptions& o) {
+  Scene scene;
+  const Eigen::Vector3d c = result.solution.sphere_center;
+  const double radius =
+      result.solution.sphere_radius > 0 ? result.solution.sphere_radius : session.sphere_radius_mm;
+  const int normal_axis = session.NormalAxis();
+  const int n = static_cast<int>(session.samples.size());
+
+  scene.sphere_source = vtkSmartPointer<vtkSphereSource>::New();
+  scene.sphere_source->SetCenter(c.x(), c.y(), c.z());
+  scene.sphere_source->SetRadius(radius);
+  scene.sphere_source->SetThetaResolution(72);
+  scene.sphere_source->SetPhiResolution(48);
+  {
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputConnection(scene.sphere_source->GetOutputPort());
+    scene.sphere = vtkSmartPointer<vtkActor>::New();
+    scene.sphere->SetMapper(mapper);
+    vtkProperty* p = scene.sphere->GetProperty();
+    p->SetColor(kSphereColor[0], kSphereColor[1], kSphereColor[2]);
+    p->SetOpacity(0.28);
+    p->SetSpecular(0.25);
+    p->SetSpecularPower(30);
+  }
+  for (int k = 0; k < 8; ++k) {
+    scene.frame_points.push_back(
+        c + radius * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1));
+  }
+
+  // Residuals of every arc point against the calibrated sphere, for the colour scale.
+  std::vector<std::vector<Eigen::Vector3d>> arc_points(n);
+  std::vector<std::vector<double>> residuals(n);
+  std::vector<double> all_residuals;
+  for (int i = 0; i < n; ++i) {
+    const SampleResult& r = result.samples[i];
+    if (!r.arc.ok) continue;
+    const Eigen::Isometry3d pose = BaseFromSensor(session, result, i);
+    for (int idx : r.arc.inliers) {
+      const Eigen::Vector3d x = pose * session.SensorPoint(session.samples[i].profile[idx]);
+      arc_points[i].push_back(x);
+      residuals[i].push_back(std::abs((x - c).norm() - radius));
+      all_residuals.push_back(residuals[i].back());
+    }
+  }
+  scene.residual_max_mm = o.residual_max_mm;
+  if (!(scene.residual_max_mm > 0)) {
+    double p98 = 0.05;
+    if (!all_residuals.empty()) {
+      const size_t k = static_cast<size_t>(0.98 * (all_residuals.size() - 1));
+      std::nth_element(all_residuals.begin(), all_residuals.begin() + k, all_residuals.end());
+      p98 = std::max(all_residuals[k], 1e-4);
+    }
+    scene.residual_max_mm = NiceCeil(p98);
+  }
+  scene.residual_lut = vtkSmartPointer<vtkLookupTable>::New();
+  scene.residual_lut->SetNumberOfTableValues(256);
+  scene.residual_lut->SetRange(0.0, scene.residual_max_mm);
+  for (int k = 0; k < 256; ++k) {
+    const Rgb col = ResidualColor(k / 255.0, 1.0);
+    scene.residual_lut->SetTableValue(k, col[0], col[1], col[2], 1.0);
+  }
+  scene.residual_lut->Build();
+
+  // Exaggeration of the centre observations' deviations.
+  double max_dev = 0.0;
+  for (const SampleResult& r : result.samples) {
+    if (r.arc.ok && r.status == SampleStatus::kUsed) {
+      max_dev = std::max(max_dev, (r.center_base - c).norm());
+    }
+  }
+  scene.center_exaggeration = o.center_exaggeration;
+  if (!(scene.center_exaggeration > 0)) {
+    scene.center_exaggeration =
+        max_dev > 1e-9 ? std::max(1.0, NiceFloor(0.25 * radius / max_dev)) : 1.0;
+  }
+
+  Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const SampleResult& r = result.samples[i];
+    SampleProps props;
+    props.index = i;
+    props.id = r.id;
+    props.status = r.status;
+    const Rgb color = StatusColor(r.status);
+    const Eigen::Isometry3d pose = BaseFromSensor(session, result, i);
+    Eigen::Vector3d normal = pose.linear().col(normal_axis);
+    if (normal_sum.norm() > 0 && normal.dot(normal_sum) < 0) normal = -normal;
+    normal_sum += normal;
+
+    // Patch: the fan between the ranges within patch_margin * R of the sphere centre.
+    const bool selected = i == o.selected_sample;
+    double near = o.sensor.min_range_mm, far = o.sensor.max_range_mm;
+    if (!selected) {
+      const Eigen::Vector3d cs = pose.inverse() * c;
+      const double rho = std::hypot(cs[session.profile_axes[0]], cs[session.profile_axes[1]]);
+      near = std::clamp(rho - o.patch_margin * radius, o.sensor.min_range_mm, o.sensor.max_range_mm);
+      far = std::clamp(rho + o.patch_margin * radius, o.sensor.min_range_mm, o.sensor.max_range_mm);
+      if (far - near < 1.0) far = std::min(o.sensor.max_range_mm, near + 1.0);
+    }
+    std::vector<Eigen::Vector3d> outline = FanOutline(session, o.sensor, near, far, 24);
+    for (auto& p : outline) p = pose * p;
+    props.patch = PatchActor(outline, color, selected ? 0.10 : 0.045);
+    props.patch_outline = LineActor(outline, color, selected ? 1.5 : 1.0, true);
+    props.patch_outline->GetProperty()->SetOpacity(selected ? 0.9 : 0.35);
+    for (size_t k = 0; k < outline.size(); k += 6) scene.frame_points.push_back(outline[k]);
+    scene.frame_points.push_back(outline.back());
+
+    if (r.arc.ok) {
+      // Arc inliers coloured by residual.
+      vtkNew<vtkPolyData> data;
+      data->SetPoints(ToPoints(arc_points[i]));
+      vtkNew<vtkCellArray> verts;
+      for (vtkIdType k = 0; k < static_cast<vtkIdType>(arc_points[i].size()); ++k) {
+        verts->InsertNextCell(1, &k);
+      }
+      data->SetVerts(verts);
+      vtkNew<vtkDoubleArray> values;
+      values->SetName("residual_mm");
+      for (double v : residuals[i]) values->InsertNextValue(v);
+      data->GetPointData()->SetScalars(values);
+      vtkNew<vtkPolyDataMapper> mapper;
+      mapper->SetInputData(data);
+      mapper->SetLookupTable(scene.residual_lut);
+      mapper->UseLookupTableScalarRangeOn();
+      mapper->ScalarVisibilityOn();
+      props.points = vtkSmartPointer<vtkActor>::New();
+      props.points->SetMapper(mapper);
+      props.points->GetProperty()->SetPointSize(static_cast<float>(o.point_size_px));
+      props.points->GetProperty()->SetRenderPointsAsSpheres(true);
+      props.arc_point_count = static_cast<int>(arc_points[i].size());
+
+      // Fitted arc over the inliers' span.
+      const auto [a0, a1] = ArcAngleRange(session.samples[i].profile, r.arc);
+      std::vector<Eigen::Vector3d> arc;
+      constexpr int kSteps = 64;
+      for (int k = 0; k <= kSteps; ++k) {
+        const double a = a0 + (a1 - a0) * k / kSteps;
+        const Eigen::Vector2d uv = r.arc.center + r.arc.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+        arc.push_back(pose * session.SensorPoint(uv));
+      }
+      props.arc = LineActor(arc, color, o.line_width_px);
+
+      // Centre observation, its deviation exaggerated.
+      Eigen::Vector3d d = (r.center_base - c) * scene.center_exaggeration;
+      if (d.norm() > 0.9 * radius) d *= 0.9 * radius / d.norm();
+      props.center_drawn = c + d;
+      vtkNew<vtkSphereSource> glyph;
+      glyph->SetCenter(props.center_drawn.x(), props.center_drawn.y(), props.center_drawn.z());
+      glyph->SetRadius(0.045 * radius);
+      glyph->SetThetaResolution(16);
+      glyph->SetPhiResolution(12);
+      glyph->Update();
+      props.center = ActorFor(glyph->GetOutput(), color);
+      props.center->GetProperty()->SetSpecular(0.3);
+    }
+    scene.samples.push_back(props);
+  }
+  if (normal_sum.norm() > 0) scene.mean_plane_normal = normal_sum.normalized();
+
+  // The sensor frame of the selected sample.
+  const double axis_length = 0.9 * radius;
+  if (o.selected_sample >= 0 && o.selected_sample < n) {
+    const Eigen::Isometry3d pose = BaseFromSensor(session, result, o.selected_sample);
+    AddAxes(pose.translation(), pose.linear(), axis_length, {"x", "y", "z"},
+            "sensor " + result.samples[o.selected_sample].id, o.font_px, o.line_width_px,
+            &scene.sensor_frame, &scene.frame_points);
+  }
+
+  // Base axes (directions), at the low corner of everything else.
+  Eigen::AlignedBox3d box;
+  for (const auto& p : scene.frame_points) box.extend(p);
+  const Eigen::Vector3d corner(box.min().x(), box.min().y(), c.z() - radius);
+  AddAxes(corner, Eigen::Matrix3d::Identity(), axis_length, {"X", "Y", "Z"}, "base axes",
+          o.font_px, o.line_width_px, &scene.base_axes, &scene.frame_points);
+  for (const auto& p : scene.frame_points) scene.bounds.extend(p);
+
+  scene.residual_bar = vtkSmartPointer<vtkScalarBarActor>::New();
+  scene.residual_bar->SetLookupTable(scene.residual_lut);
+  scene.residual_bar->SetTitle(DisplayText("arc point residual |‖x − c‖ − R| (mm)").c_str());
+  scene.residual_bar->SetOrientationToHorizontal();
+  scene.residual_bar->SetNumberOfLabels(5);
+  scene.residual_bar->SetLabelFormat(scene.residual_max_mm < 0.1 ? "%.3f" : "%.2f");
+  scene.residual_bar->UnconstrainedFontSizeOn();
+  ApplyFont(scene.residual_bar->GetTitleTextProperty(), FontFace::kSans, o.font_px);
+  ApplyFont(scene.residual_bar->GetLabelTextProperty(), FontFace::kSans, o.font_px);
+  scene.residual_bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  scene.residual_bar->SetPosition(0.60, 0.03);
+  scene.residual_bar->SetPosition2(0.38, 0.13);
+  scene.residual_bar->SetBarRatio(0.25);
+  return scene;
+}
+
+void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d h = scene.mean_plane_normal - scene.mean_plane_normal.dot(up) * up;
+  if (h.norm() < 1e-6) h = Eigen::Vector3d::UnitX();
+  h.normalize();
+  const Eigen::Vector3d t = up.cross(h);
+  const double azimuth = 50.0 * kPi / 180.0, elevation = 28.0 * kPi / 180.0;
+  const Eigen::Vector3d to_camera =
+      (std::cos(elevation) * (std::cos(azimuth) * h + std::sin(azimuth) * t) +
+       std::sin(elevation) * up)
+          .normalized();
+  const Eigen::Vector3d forward = -to_camera;
+  const Eigen::Vector3d right = forward.cross(up).normalized();
+  const Eigen::Vector3d cam_up = right.cross(forward);
+
+  constexpr double kViewAngleDeg = 30.0;
+  const double tan_v = std::tan(kViewAngleDeg * kPi / 360.0) * 0.94;  // 6% margin.
+  const double tan_h = tan_v * aspect;
+  Eigen::Vector3d focal = scene.bounds.center();
+  double distance = 1.0;
+  auto fit_distance = [&]() {
+    double d = 1e-3;
+    for (const auto& p : scene.frame_points) {
+      const Eigen::Vector3d q = p - focal;
+      const double w = q.dot(to_camera);
+      d = std::max({d, std::abs(q.dot(right)) / tan_h + w, std::abs(q.dot(cam_up)) / tan_v + w});
+    }
+    return d;
+  };
+  for (int pass = 0; pass < 3; ++pass) {
+    distance = fit_distance();
+    // Centre the projected extent.
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    for (const auto& p : scene.frame_points) {
+      const Eigen::Vector3d q = p - focal;
+      const double depth = distance - q.dot(to_camera);
+      xmin = std::min(xmin, q.dot(right) / depth);
+      xmax = std::max(xmax, q.dot(right) / depth);
+      ymin = std::min(ymin, q.dot(cam_up) / depth);
+      ymax = std::max(ymax, q.dot(cam_up) / depth);
+    }
+    focal += right * (0.5 * (xmin + xmax) * distance) + cam_up * (0.5 * (ymin + ymax) * distance);
+  }
+  distance = fit_distance();
+  vtkCamera* camera = renderer->GetActiveCamera();
+  camera->SetViewAngle(kViewAngleDeg);
+  camera->SetFocalPoint(focal.data());
+  const Eigen::Vector3d position = focal + to_camera * distance;
+  camera->SetPosition(position.data());
+  camera->SetViewUp(cam_up.data());
+  renderer->ResetCameraClippingRange();
+}
+
+}  // namespace spherecal

@@ -1,0 +1,112 @@
+// The 3D scene of a calibration, in the robot base frame: the calibrated sphere, every sample's
+// laser plane, arc points, fitted arc and sphere-centre observation, the base axes and the sensor
+// frame of one selected sample. Pure builders from core results to VTK props: no window, no
+// renderer state beyond what AddTo and FrameCamera set.
+#pragma once
+
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vtkSmartPointer.h>
+
+#include "core/calibration.h"
+#include "core/session.h"
+#include "core/simulator.h"
+
+class vtkActor;
+class vtkActor2D;
+class vtkBillboardTextActor3D;
+class vtkLookupTable;
+class vtkProp;
+class vtkRenderer;
+class vtkScalarBarActor;
+class vtkSphereSource;
+
+namespace spherecal {
+
+struct SceneOptions {
+  SensorModel sensor;  // The laser fan (field of view). Default SensorModel().
+  // Index (session order) of the sample whose sensor frame and whole field of view are drawn;
+  // -1 for none. Default -1.
+  int selected_sample = -1;
+  // Each sample's laser-plane patch is the sensor's fan between the ranges where the plane is
+  // within patch_margin * R of the sphere centre (the whole fan for the selected sample).
+  // Default 1.3.
+  double patch_margin = 1.3;
+  // Sphere-centre observations are drawn at c + k (x_i - c): k = 1 is true scale; 0 chooses a
+  // round k (1, 2, 5 x 10^n) that spreads the used observations over about a quarter of R,
+  // since they lie within a fraction of a millimetre of each other. Displacements are drawn at
+  // most 0.9 R long. Default 0 (automatic).
+  double center_exaggeration = 0.0;
+  // Top of the residual colour scale, mm; 0 chooses a round value at the 98th percentile of the
+  // arc points' residuals. Default 0.
+  double residual_max_mm = 0.0;
+  int font_px = 16;             // Size of labels and the scalar bar's text. Default 16.
+  double point_size_px = 4.0;   // Arc points. Default 4.
+  double line_width_px = 2.5;   // Fitted arcs and axes. Default 2.5.
+};
+
+// The props of one sample. Props a sample cannot have (no arc: no points, arc, centre) are null.
+struct SampleProps {
+  int index = 0;  // In session order.
+  std::string id;
+  SampleStatus status = SampleStatus::kUsed;
+  vtkSmartPointer<vtkActor> patch;          // Translucent fan patch, status colour.
+  vtkSmartPointer<vtkActor> patch_outline;  // Its outline.
+  vtkSmartPointer<vtkActor> points;         // Arc inliers in base, coloured by residual.
+  vtkSmartPointer<vtkActor> arc;            // Fitted arc as a polyline.
+  vtkSmartPointer<vtkActor> center;         // Sphere-centre observation glyph, status colour.
+  int arc_point_count = 0;                  // Points in `points`.
+  Eigen::Vector3d center_drawn = Eigen::Vector3d::Zero();  // Where the glyph is, base, mm.
+};
+
+struct Scene {
+  vtkSmartPointer<vtkSphereSource> sphere_source;  // Centre and radius of the calibration.
+  vtkSmartPointer<vtkActor> sphere;                // Translucent.
+  std::vector<SampleProps> samples;                // In session order.
+  vtkSmartPointer<vtkLookupTable> residual_lut;    // 0 .. residual_max_mm.
+  vtkSmartPointer<vtkScalarBarActor> residual_bar;
+  std::vector<vtkSmartPointer<vtkProp>> base_axes;     // Lines and labels of X, Y, Z (base).
+  std::vector<vtkSmartPointer<vtkProp>> sensor_frame;  // Of the selected sample; may be empty.
+  double center_exaggeration = 1.0;  // The k used.
+  double residual_max_mm = 0.0;      // The colour scale's top used.
+  // Box of the sphere, the patches and the sensor frame: what the camera must show. Base, mm.
+  Eigen::AlignedBox3d bounds;
+  // Points whose projections the camera must contain (corners of the patches, sphere extremes,
+  // axes tips).
+  std::vector<Eigen::Vector3d> frame_points;
+  Eigen::Vector3d mean_plane_normal = Eigen::Vector3d::UnitX();  // Of the laser planes, base.
+
+  // Adds every prop to `renderer`.
+  void AddTo(vtkRenderer* renderer) const;
+};
+
+// Base-frame pose of a sample's sensor: base_from_flange * flange_from_sensor.
+Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult& result,
+                                 int sample);
+
+// Corners of a sample's fan between ranges [near, far] (mm), `steps` + 1 points on each arc:
+// first the near arc from -half_angle to +half_angle, then the far arc back. Sensor frame, mm.
+std::vector<Eigen::Vector3d> FanOutline(const Session& session, const SensorModel& sensor,
+                                        double near_mm, double far_mm, int steps);
+
+// Angles (rad, around fit.center, counter-clockwise from profile axis 0) from the start to the
+// end of the arc the fit's inliers cover: the complement of the largest gap between them.
+// {0, 2 pi} with fewer than two inliers.
+std::pair<double, double> ArcAngleRange(const std::vector<Eigen::Vector2d>& profile,
+                                        const ArcFit& fit);
+
+// Builds the scene. `result` must belong to `session` (same samples, in order).
+Scene BuildScene(const Session& session, const CalibrationResult& result,
+                 const SceneOptions& options = SceneOptions());
+
+// Points the camera of `renderer` at the scene from a 3/4 view from above (base z up, looking
+// obliquely across the laser planes) and moves it so every frame point is inside the view of
+// the given aspect ratio (width / height) with a small margin.
+void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer);
+
+}  // namespace spherecal
