@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/output_set.h"
+#include "app/paths.h"
 #include "app/report_command.h"
 #include "core/calibration.h"
 #include "core/error.h"
@@ -47,19 +48,6 @@ std::pair<double, double> ParseAccuracy(const std::string& text) {
   } catch (const std::exception&) {
     throw InputError("--robot-accuracy: '" + text +
                      "' is not MM,DEG with two positive numbers (e.g. 0.05,0.01)");
-  }
-}
-
-// Refuses an output path inside the session folder: the input folder is never modified.
-void CheckOutputPath(const fs::path& output, const fs::path& session_folder,
-                     const std::string& flag) {
-  std::error_code ec;
-  const fs::path folder = fs::weakly_canonical(session_folder, ec);
-  const fs::path out = fs::weakly_canonical(fs::absolute(output, ec), ec);
-  auto m = std::mismatch(folder.begin(), folder.end(), out.begin(), out.end());
-  if (m.first == folder.end()) {
-    throw InputError(flag + ": '" + output.string() +
-                     "' is inside the session folder; spherecal never writes into its input");
   }
 }
 

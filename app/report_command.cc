@@ -1,24 +1,133 @@
 #include "app/report_command.h"
 
-#include <CLI/CLI.hpp>
+#include <ctime>
+#include <filesystem>
+#include <stdexcept>
 
+#include <CLI/CLI.hpp>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkRendererCollection.h>
+
+#include "app/offscreen_window.h"
+#include "app/paths.h"
+#include "core/calibration.h"
 #include "core/error.h"
+#include "core/result_read.h"
+#include "core/session_io.h"
+#include "views/report_page.h"
 
 namespace spherecal {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kMinSide = 320;
+constexpr int kMaxSide = 8192;
+
+std::string LocalDate() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%d %H:%M", &tm);
+  return buffer;
+}
+
+void ClearRenderers(vtkRenderWindow* window) {
+  vtkRendererCollection* renderers = window->GetRenderers();
+  while (renderers->GetNumberOfItems() > 0) {
+    window->RemoveRenderer(vtkRenderer::SafeDownCast(renderers->GetItemAsObject(0)));
+  }
+}
+
+}  // namespace
+
+std::array<int, 2> ParseReportSize(const std::string& text) {
+  const size_t x = text.find_first_of("xX");
+  int w = 0, h = 0;
+  try {
+    size_t a = 0, b = 0;
+    if (x == std::string::npos || x == 0 || x + 1 >= text.size() || text[0] == '-' ||
+        text[x + 1] == '-' || text[0] == '+' || text[x + 1] == '+') {
+      throw std::invalid_argument("");
+    }
+    w = std::stoi(text.substr(0, x), &a);
+    h = std::stoi(text.substr(x + 1), &b);
+    if (a != x || b != text.size() - x - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw InputError("--size: '" + text + "' is not WxH in pixels (e.g. 1920x1080)");
+  }
+  if (w < kMinSide || h < kMinSide || w > kMaxSide || h > kMaxSide) {
+    throw InputError("--size: '" + text + "': width and height must be " +
+                     std::to_string(kMinSide) + " to " + std::to_string(kMaxSide) + " pixels");
+  }
+  return {w, h};
+}
+
+std::string GalleryPath(const std::string& output) {
+  const fs::path p(output);
+  return (p.parent_path() / (p.stem().string() + "-outliers" + p.extension().string())).string();
+}
 
 void AddReportOptions(CLI::App* report, ReportCommandOptions* o) {
   report->add_option("SESSION", o->session, "Session folder")->required();
   report->add_option("--result", o->result, "result.json to show (default: calibrate first)");
   report->add_option("-o,--output", o->output, "PNG to write")->required();
   report->add_option("--size", o->size, "Page size WxH")->capture_default_str();
-  report->add_option("--outliers", o->outliers, "Also write a gallery of the N worst samples")
+  report->add_option("--outliers", o->outliers,
+                     "Also write a gallery of the N worst samples beside the PNG (NAME-outliers.png)")
       ->capture_default_str();
   report->add_option("--method", o->method, "As calibrate --method")->capture_default_str();
   report->add_option("--window", o->window, "As calibrate --window")->capture_default_str();
 }
 
-int RunReportCommand(const ReportCommandOptions&, std::ostream&) {
-  throw InputError("report: not built yet");
+int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
+  // Everything that can be checked before reading or computing anything.
+  const std::array<int, 2> size = ParseReportSize(o.size);
+  if (o.outliers < 0 || o.outliers > 100) {
+    throw InputError("--outliers: expected 0 to 100, got " + std::to_string(o.outliers));
+  }
+  CalibrationOptions cal;
+  cal.method = o.method;
+  cal.window = ParseWindowSpec(o.window);
+  std::string error;
+  if (!cal.IsValid(&error)) throw InputError("--" + error);
+  if (!o.result.empty() && (o.method != ReportCommandOptions().method ||
+                            o.window != ReportCommandOptions().window)) {
+    throw InputError("--method and --window choose how to calibrate; with --result the file's "
+                     "calibration is shown");
+  }
+  const Session session = ReadSession(o.session);
+  CheckOutputPath(o.output, o.session, "--output");
+  const std::string gallery = GalleryPath(o.output);
+  if (o.outliers > 0) CheckOutputPath(gallery, o.session, "--outliers");
+
+  // The same code path and defaults as `calibrate`, or the file's calibration.
+  const CalibrationResult result =
+      o.result.empty() ? Calibrate(session, cal) : ReadResult(o.result, session);
+
+  auto window = OffscreenWindow::Create(size[0], size[1], &error);
+  if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
+  ReportInput input;
+  input.session = &session;
+  input.result = &result;
+  input.date = LocalDate();
+  input.source = o.result.empty() ? "calibrated for this report"
+                                  : "result " + fs::path(o.result).filename().string();
+  {
+    const ReportPage page = BuildReportPage(input, window->render_window());
+    if (!window->Screenshot(o.output, &error)) throw InputError("--output: " + error);
+  }
+  out << "wrote " << o.output << " (" << size[0] << "x" << size[1] << ")\n";
+  if (o.outliers > 0) {
+    ClearRenderers(window->render_window());
+    const GalleryPage page = BuildGalleryPage(input, o.outliers, window->render_window());
+    if (!window->Screenshot(gallery, &error)) throw InputError("--outliers: " + error);
+    out << "wrote " << gallery << " (" << page.cells.size() << " samples: the " << o.outliers
+        << " worst by ΔD, then rejected ones)\n";
+  }
+  return 0;
 }
 
 }  // namespace spherecal

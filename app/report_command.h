@@ -3,6 +3,7 @@
 // report page and renders it off-screen through EGL into a PNG.
 #pragma once
 
+#include <array>
 #include <ostream>
 #include <string>
 
@@ -24,6 +25,12 @@ struct ReportCommandOptions {
 
 // Registers the report subcommand's options on `report`.
 void AddReportOptions(CLI::App* report, ReportCommandOptions* options);
+
+// Parses --size "WxH" (each 320 to 8192 pixels); InputError otherwise.
+std::array<int, 2> ParseReportSize(const std::string& text);
+
+// The gallery written beside `output`: report.png -> report-outliers.png.
+std::string GalleryPath(const std::string& output);
 
 // Runs the report; throws InputError / CalibrationError like the other commands.
 int RunReportCommand(const ReportCommandOptions& options, std::ostream& out);

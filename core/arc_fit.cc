@@ -124,6 +124,8 @@ struct Selection {
   double* x = nullptr;
   double* y = nullptr;
   int count = 0;
+  double sum_x = 0.0;  // Σx, Σy of the selected points
+  double sum_y = 0.0;
 };
 
 // Selects the n points (x, y) within t of circle c into *out.
@@ -134,37 +136,37 @@ void SelectInliers(const double* x, const double* y, int n, const Circle& c, dou
   double* const sx = out->x;
   double* const sy = out->y;
   int m = 0;
+  double sum_x = 0.0, sum_y = 0.0;
   for (int i = 0; i < n; ++i) {
     const double dx = x[i] - c.cx, dy = y[i] - c.cy;
     const double d2 = dx * dx + dy * dy;
     // Branch-free compaction: always write, advance only for an inlier.
+    const int in = (d2 > band.lo) & (d2 < band.hi);
     index[m] = i;
     sx[m] = x[i];
     sy[m] = y[i];
-    m += (d2 > band.lo) & (d2 < band.hi);
+    sum_x += in ? x[i] : 0.0;
+    sum_y += in ? y[i] : 0.0;
+    m += in;
   }
   out->count = m;
+  out->sum_x = sum_x;
+  out->sum_y = sum_y;
 }
 
 bool SameIndices(const Selection& a, const Selection& b) {
   return a.count == b.count && std::memcmp(a.index, b.index, sizeof(int) * a.count) == 0;
 }
 
-// Taubin's algebraic circle fit (Taubin 1991), solved as in Chernov's "CircleFitByTaubin":
+// Taubin's algebraic circle fit (Taubin 1991), solved as in Chernov's "CircleFitByTaubin",
+// for m points with centroid (mx, my):
 // with centred data (X, Y), Z = X² + Y² and the moments M.., the fit is the smallest root η of the
 // cubic characteristic polynomial P(η) = det(M − η N) (N Taubin's constraint matrix), found by
 // Newton's method from η = 0, which converges monotonically to it. The centre then solves
 //   [Mxx − η, Mxy; Mxy, Myy − η] (a, b)ᵀ = (Mxz, Myz)ᵀ / 2,   r² = a² + b² + Mz.
 // Nearly unbiased on short arcs, unlike Kåsa's fit, and a good start for the geometric fit.
-bool TaubinFit(const double* x, const double* y, int m, Circle* out) {
+bool TaubinFit(const double* x, const double* y, int m, double mx, double my, Circle* out) {
   if (m < 3) return false;
-  double mx = 0.0, my = 0.0;
-  for (int i = 0; i < m; ++i) {
-    mx += x[i];
-    my += y[i];
-  }
-  mx /= m;
-  my /= m;
   double sxx = 0.0, syy = 0.0, sxy = 0.0, sxz = 0.0, syz = 0.0, szz = 0.0;
   for (int i = 0; i < m; ++i) {
     const double xi = x[i] - mx, yi = y[i] - my;
@@ -292,10 +294,20 @@ void RefineGeometric(const double* x, const double* y, int m, Circle* c, double*
     // Gain predicted by the quadratic model: −(δᵀJᵀe + ½ δᵀJᵀJδ).
     const double predicted = -(delta.dot(cur.jte) + 0.5 * delta.dot(cur.jtj * delta));
     const double step = delta.norm();
-    // Converged: the step is below rounding level, or it would lower the cost by a negligible
-    // fraction (|δ| is then ~1e-4 of the noise, far below the fit's own uncertainty).
-    if (step <= 1e-12 * (1.0 + c->r) || !(predicted > 1e-8 * cur.cost)) break;
+    if (step <= 1e-12 * (1.0 + c->r)) break;  // converged to rounding level
     const Circle next{c->cx + delta(0), c->cy + delta(1), c->r + delta(2)};
+    // Near the optimum the Gauss–Newton model is exact to O(|δ|²) relative, and the step is then
+    // taken without evaluating it (saving a pass over the points) and ends the iteration: when it
+    // is below a tenth of the fit's own standard deviation. With σ² ≈ cost / m and covariance
+    // σ² (JᵀJ)⁻¹, the step's Mahalanobis size is sqrt(δᵀJᵀJδ / σ²) ≈ sqrt(2 · predicted · m /
+    // cost) (λ is negligible there); the error left is of order |δ|² / r, far below the noise.
+    if (!(predicted > 5e-3 * cur.cost / m)) {
+      if (predicted > 0.0) {
+        *c = next;
+        cur.cost = std::max(0.0, cur.cost - predicted);
+      }
+      break;
+    }
     Accumulate(x, y, m, next, &cand);
     if (std::isfinite(cand.cost) && cand.cost < cur.cost) {
       *c = next;
@@ -380,6 +392,74 @@ int BucketCount(int m, double max_gap_rad) {
   return std::max(m, static_cast<int>(std::ceil(kTwoPi / max_gap_rad)) + 1);
 }
 
+// Fewest points of a kept cluster, given the largest cluster's size (see AnalyseArc).
+int MinKeptCluster(int biggest) { return std::max(std::min(3, biggest), (biggest + 9) / 10); }
+
+// Exact angle from vector a to vector b, counter-clockwise if ccw, else clockwise, in [0, 2π).
+double OrientedAngle(double ax, double ay, double bx, double by, bool ccw) {
+  const double cross = ax * by - ay * bx;
+  double angle = std::atan2(ccw ? cross : -cross, ax * bx + ay * by);
+  if (angle < 0.0) angle += kTwoPi;
+  return angle;
+}
+
+// AnalyseArc's fast path for points already in angular order: a sensor scans the profile in
+// order and the arc's inliers keep it. Consecutive points are then joined by steps of one sign
+// (cross product v_i × v_i+1), and everything follows from cross and dot products, without any
+// angle: a step exceeds G < 90° iff |v_i × v_i+1| > (v_i · v_i+1) tan G. Requires every step
+// below 90° (positive dot product) and every point within 180° of the first (v_0 × v_i of the
+// steps' sign; with steps < 90° the sequence cannot wind past 360° unseen); otherwise returns
+// false and the general path runs. `cluster` is scratch, one int a point.
+bool AnalyseOrderedArc(const double* x, const double* y, int m, double cx, double cy,
+                       double max_gap_rad, int* cluster, int* cluster_count, int* keep,
+                       ArcExtent* out) {
+  if (m < 3) return false;
+  const double x0 = x[0] - cx, y0 = y[0] - cy;
+  const double xl = x[m - 1] - cx, yl = y[m - 1] - cy;
+  const double first_last = x0 * yl - y0 * xl;
+  if (first_last == 0.0) return false;
+  const bool ccw = first_last > 0.0;
+  const double sign = ccw ? 1.0 : -1.0;
+  // Total angle and the split threshold G = max(max_gap, 3 × mean spacing) of AnalyseArc.
+  const double total = OrientedAngle(x0, y0, xl, yl, ccw);
+  if (total >= kPi) return false;
+  const double split = std::max(max_gap_rad, 3.0 * total / (m - 1));
+  // Every step is below 90°: a split of 90° or more cannot occur.
+  const double tan_split =
+      split < 0.5 * kPi ? std::tan(split) : std::numeric_limits<double>::infinity();
+  int clusters = 0;
+  cluster_count[0] = 1;
+  cluster[0] = 0;
+  double px = x0, py = y0;
+  for (int i = 1; i < m; ++i) {
+    const double vx = x[i] - cx, vy = y[i] - cy;
+    const double step_cross = sign * (px * vy - py * vx);
+    const double step_dot = px * vx + py * vy;
+    const double from_first = sign * (x0 * vy - y0 * vx);
+    if (!(step_cross > 0.0 && step_dot > 0.0 && from_first > 0.0)) return false;
+    if (step_cross > step_dot * tan_split) cluster_count[++clusters] = 0;
+    ++cluster_count[clusters];
+    cluster[i] = clusters;
+    px = vx;
+    py = vy;
+  }
+  const int min_kept =
+      MinKeptCluster(*std::max_element(cluster_count, cluster_count + clusters + 1));
+  int first = -1, last = -1;
+  out->kept = 0;
+  for (int i = 0; i < m; ++i) {
+    keep[i] = cluster_count[cluster[i]] >= min_kept;
+    if (keep[i]) {
+      if (first < 0) first = i;
+      last = i;
+      ++out->kept;
+    }
+  }
+  out->span_deg = (180.0 / kPi) * OrientedAngle(x[first] - cx, y[first] - cy, x[last] - cx,
+                                                y[last] - cy, ccw);
+  return true;
+}
+
 // Angular analysis of m points around centre (cx, cy), in O(m) without sorting.
 //
 // Span: 360° minus the largest gap between angularly consecutive points. The largest of m gaps
@@ -398,6 +478,9 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
                      double max_gap_rad, AngleScratch* s, int* keep) {
   ArcExtent out;
   if (m <= 0) return out;
+  if (AnalyseOrderedArc(x, y, m, cx, cy, max_gap_rad, s->bucket_of, s->cluster_count, keep, &out)) {
+    return out;
+  }
   const int buckets = BucketCount(m, max_gap_rad);
   const double inf = std::numeric_limits<double>::infinity();
   std::fill(s->bmin, s->bmin + buckets, inf);
@@ -457,7 +540,7 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
   }
   const int biggest =
       *std::max_element(s->cluster_count, s->cluster_count + clusters + 1);
-  const int min_kept = std::max(std::min(3, biggest), (biggest + 9) / 10);
+  const int min_kept = MinKeptCluster(biggest);
   int first = -1, last = -1;  // walk positions of the first and last kept buckets
   for (int k = 0; k < k_occ; ++k) {
     const int b = s->occupied[k];
@@ -474,11 +557,8 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
   }
   // The kept points cover the arc from the first kept point counter-clockwise to the last.
   const int i0 = s->imin[s->occupied[first]], i1 = s->imax[s->occupied[last]];
-  const double ax = x[i0] - cx, ay = y[i0] - cy;
-  const double bx = x[i1] - cx, by = y[i1] - cy;
-  double span = std::atan2(ax * by - ay * bx, ax * bx + ay * by);
-  if (span < 0.0) span += kTwoPi;
-  out.span_deg = span * (180.0 / kPi);
+  out.span_deg =
+      (180.0 / kPi) * OrientedAngle(x[i0] - cx, y[i0] - cy, x[i1] - cx, y[i1] - cy, true);
   return out;
 }
 
@@ -594,19 +674,20 @@ double Cost(const Selection& s, const Circle& c) {
 Refined Refine(Workspace* w, double t, const Circle& start) {
   Circle c = start;
   SelectInliers(w->x, w->y, w->n, c, t, &w->cur);
-  Circle taubin;
-  if (TaubinFit(w->cur.x, w->cur.y, w->cur.count, &taubin)) {
-    SelectInliers(w->x, w->y, w->n, taubin, t, &w->other);
-    // Keep the algebraic circle unless it lost much of the consensus (degenerate inlier set).
-    if (w->other.count >= w->cur.count / 2 && w->other.count >= 3) {
-      c = taubin;
-      std::swap(w->cur, w->other);
-    }
-  }
   double cost = 0.0;
   bool cost_valid = false;
   for (int round = 0; round <= kMaxReselections && w->cur.count >= 3; ++round) {
-    RefineGeometric(w->cur.x, w->cur.y, w->cur.count, &c, &cost);
+    // Taubin's fit on the current inliers starts the geometric fit within a small fraction of
+    // the noise of its optimum, so that a single pass usually suffices; it is skipped if far
+    // from the current circle (a degenerate inlier set).
+    const Selection& in = w->cur;
+    Circle taubin;
+    if (TaubinFit(in.x, in.y, in.count, in.sum_x / in.count, in.sum_y / in.count, &taubin) &&
+        std::hypot(taubin.cx - c.cx, taubin.cy - c.cy) < 0.5 * c.r &&
+        std::abs(taubin.r - c.r) < 0.5 * c.r) {
+      c = taubin;
+    }
+    RefineGeometric(in.x, in.y, in.count, &c, &cost);
     SelectInliers(w->x, w->y, w->n, c, t, &w->other);
     cost_valid = SameIndices(w->cur, w->other);
     std::swap(w->cur, w->other);

@@ -12,7 +12,16 @@
 #include "core/error.h"
 
 namespace spherecal {
+
+CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit>& arcs,
+                                const CalibrationOptions& options, bool advise);
+
 namespace {
+
+CalibrationResult CalibrateWithoutAdvice(const Session& session, const std::vector<ArcFit>& arcs,
+                                         const CalibrationOptions& options) {
+  return CalibrateImpl(session, arcs, options, false);
+}
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
@@ -233,6 +242,13 @@ void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warning
       }
     }
   }
+  bool mirrored = false;
+  RotationCost(obs, prep->weights, radius, &mirrored);
+  if (mirrored) {
+    throw CalibrationError(
+        "the sphere-centre signs give a mirrored frame (det R = -1): check the samples' side "
+        "fields in session.json and the order of profile_axes");
+  }
   // 3. Lone samples (and everything, when there are no translation groups): from a preliminary
   // solution, iterated until the signs settle.
   std::vector<size_t> lone;
@@ -244,19 +260,54 @@ void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warning
   if (lone.empty()) return;
   bool have_groups = false;
   for (const auto& [g, members] : groups) have_groups = have_groups || members.size() >= 2;
-  std::vector<double> start_weights = prep->weights;
-  if (!have_groups) {
-    for (size_t i : lone) obs[i].side = 0;  // Start with the plane through the centre.
-  } else {
-    for (size_t i : lone) start_weights[i] = 0.0;
+  if (have_groups) {
+    // The translation groups give a solution without the lone samples; it predicts their signs.
+    std::vector<double> group_weights = prep->weights;
+    for (size_t i : lone) group_weights[i] = 0.0;
+    try {
+      const HandEyeSolution s = SolvePaper(obs, group_weights, radius);
+      for (size_t i : lone) obs[i].side = PredictedSide(obs[i], s);
+    } catch (const CalibrationError&) {
+      have_groups = false;
+    }
   }
-  for (int iteration = 0; iteration < 10; ++iteration) {
+  if (!have_groups) {
+    // No groups: greedy sign flips that lower the closed form's residual (zero for consistent
+    // noise-free signs), from all + and from all -, keeping the better.
+    double best_cost = INFINITY;
+    std::vector<int> best_signs;
+    for (int start : {1, -1}) {
+      for (size_t i : lone) obs[i].side = start;
+      double cost = ClosedFormResidual(obs, prep->weights, radius);
+      for (int sweep = 0; sweep < 4 && lone.size() <= 400; ++sweep) {
+        bool improved = false;
+        for (size_t i : lone) {
+          obs[i].side = -obs[i].side;
+          const double trial = ClosedFormResidual(obs, prep->weights, radius);
+          if (trial < cost * (1.0 - 1e-9)) {
+            cost = trial;
+            improved = true;
+          } else {
+            obs[i].side = -obs[i].side;
+          }
+        }
+        if (!improved) break;
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_signs.clear();
+        for (size_t i : lone) best_signs.push_back(obs[i].side);
+      }
+    }
+    for (size_t k = 0; k < lone.size(); ++k) obs[lone[k]].side = best_signs[k];
+  }
+  // Then let the closed form over everything settle the signs.
+  for (int iteration = 0; iteration < 5; ++iteration) {
     HandEyeSolution s;
     try {
-      s = have_groups && iteration == 0 ? SolvePaper(obs, start_weights, radius)
-                                        : SolveClosedForm(obs, iteration == 0 ? start_weights : prep->weights, radius);
-    } catch (const CalibrationError&) {
       s = SolveClosedForm(obs, prep->weights, radius);
+    } catch (const CalibrationError&) {
+      return;  // CheckMotion and the solver report the cause.
     }
     bool changed = false;
     for (size_t i : lone) {
@@ -264,9 +315,9 @@ void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warning
       changed = changed || side != obs[i].side;
       obs[i].side = side;
     }
-    if (!changed && iteration > 0) return;
+    if (!changed) return;
   }
-  warnings->push_back("the signs of the lone samples did not settle in 10 iterations");
+  warnings->push_back("the signs of the lone samples did not settle in 5 iterations");
 }
 
 // Weak-motion checks before solving: names the motion to add.
@@ -452,8 +503,56 @@ std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options
   return fits;
 }
 
+namespace {
+
+// The narrowest widening of the window that makes the session solvable, as advice.
+std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arcs,
+                          const CalibrationOptions& options) {
+  const double lo = (*options.window)[0], hi = (*options.window)[1];
+  std::vector<double> below = {lo}, above = {hi};
+  for (size_t i = 0; i < arcs.size(); ++i) {
+    if (!arcs[i].ok) continue;
+    const double q = arcs[i].radius / session.sphere_radius_mm;
+    if (q < lo) below.push_back(std::floor(q * 100.0) / 100.0);
+    if (q > hi) above.push_back(std::min(1.0, std::ceil(q * 100.0) / 100.0));
+  }
+  std::sort(below.rbegin(), below.rend());
+  std::sort(above.begin(), above.end());
+  below.erase(std::unique(below.begin(), below.end()), below.end());
+  above.erase(std::unique(above.begin(), above.end()), above.end());
+  // Candidates in order of how far they widen the window.
+  std::vector<std::pair<double, std::array<double, 2>>> candidates;
+  for (double l : below) {
+    for (double h : above) {
+      if (l == lo && h == hi) continue;
+      candidates.push_back({(lo - l) + (h - hi), {l, h}});
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  CalibrationOptions trial = options;
+  int attempts = 0;
+  for (const auto& [width, window] : candidates) {
+    if (++attempts > 40) break;
+    trial.window = window;
+    try {
+      CalibrateWithoutAdvice(session, arcs, trial);
+      return Fmt("--window %.2f,%.2f would keep it solvable", window[0], window[1]);
+    } catch (const CalibrationError&) {
+    }
+  }
+  return "no wider window keeps it solvable; try --window none";
+}
+
+}  // namespace
+
 CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<ArcFit>& arcs,
                                     const CalibrationOptions& options) {
+  return CalibrateImpl(session, arcs, options, true);
+}
+
+CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit>& arcs,
+                                const CalibrationOptions& options, bool advise) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("options: " + error);
   const double radius = session.sphere_radius_mm;
@@ -518,9 +617,20 @@ CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<Ar
     prep.weights[i] = 1.0;
   }
 
-  CheckMotion(prep, options.method);
-  InferSigns(&prep, radius, &result.warnings);
-  HandEyeSolution sol = Solve(prep, radius, options);
+  HandEyeSolution sol;
+  try {
+    CheckMotion(prep, options.method);
+    InferSigns(&prep, radius, &result.warnings);
+    sol = Solve(prep, radius, options);
+  } catch (const CalibrationError& e) {
+    if (!options.window || !advise) throw;
+    throw CalibrationError(std::string(e.what()) + "; the r/R window " +
+                           Fmt("[%.2f, %.2f]", (*options.window)[0], (*options.window)[1]) +
+                           " leaves " +
+                           std::to_string(std::count_if(prep.weights.begin(), prep.weights.end(),
+                                                        [](double w) { return w > 0; })) +
+                           " samples; " + SuggestWindow(session, arcs, options));
+  }
   // Signs settle against the final solution: a sample whose inferred sign the solution
   // contradicts (plane far enough from the centre to tell) is flipped and the solve repeated.
   for (int round = 0; round < 2; ++round) {

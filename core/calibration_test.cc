@@ -1,1 +1,303 @@
+// The calibration pipeline against the simulator's ground truth.
+#include "core/calibration.h"
+
+#include <cmath>
+
 #include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/result_io.h"
+#include "core/simulator.h"
+
+namespace spherecal {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+struct Errors {
+  Eigen::Vector3d translation_mm;  // Estimated minus true translation.
+  Eigen::Vector3d rotation_deg;    // Rotation vector of R_est R_true^T (flange axes).
+  double center_mm;
+};
+
+Errors Compare(const CalibrationResult& r, const SimulationTruth& t) {
+  Errors e;
+  const Eigen::Isometry3d& est = r.solution.flange_from_sensor;
+  e.translation_mm = est.translation() - t.flange_from_sensor.translation();
+  const Eigen::AngleAxisd aa(est.linear() * t.flange_from_sensor.linear().transpose());
+  e.rotation_deg = aa.axis() * aa.angle() * kRadToDeg;
+  e.center_mm = (r.solution.sphere_center - t.sphere_center).norm();
+  return e;
+}
+
+SimulatorOptions NoiseFree() {
+  SimulatorOptions o;
+  o.noise_free = true;
+  return o;
+}
+
+CalibrationOptions Method(const std::string& m) {
+  CalibrationOptions c;
+  c.method = m;
+  return c;
+}
+
+// Recursively: every number in the JSON is finite (nlohmann writes NaN as null, so check the
+// values before they are written too).
+void ExpectFinite(const nlohmann::json& j, const std::string& where = "") {
+  if (j.is_number()) {
+    EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
+  }
+  if (j.is_array() || j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) ExpectFinite(*it, where + "/" + (j.is_object() ? it.key() : ""));
+  }
+}
+
+TEST(CalibrationTest, NoiseFreeExactRecoveryEveryMethodAndConvention) {
+  for (const std::string method : {"eiv", "paper", "joint", "closed_form"}) {
+    for (PoseConvention convention : AllPoseConventions()) {
+      SimulatorOptions o = NoiseFree();
+      o.convention = convention;
+      const SimulatedSession s = Simulate(o);
+      const CalibrationResult r = Calibrate(s.session, Method(method));
+      const Errors e = Compare(r, s.truth);
+      EXPECT_LT(e.translation_mm.norm(), 1e-6) << method << " " << PoseConventionName(convention);
+      EXPECT_LT(e.rotation_deg.norm(), 1e-6) << method << " " << PoseConventionName(convention);
+      EXPECT_LT(e.center_mm, 1e-6) << method;
+      EXPECT_EQ(r.used, 30);
+    }
+  }
+}
+
+TEST(CalibrationTest, NoiseFreeExactRecoveryEveryUnitAndAxisChoice) {
+  const std::vector<std::array<int, 2>> axes = {{1, 2}, {2, 1}, {0, 2}, {2, 0}, {0, 1}, {1, 0}};
+  for (const std::string method : {"eiv", "paper", "joint", "closed_form"}) {
+    for (const std::string units : {"mm", "m"}) {
+      for (const auto& a : axes) {
+        SimulatorOptions o = NoiseFree();
+        o.units = units;
+        o.profile_axes = a;
+        o.convention = PoseConvention::kXyzRotvec;
+        const SimulatedSession s = Simulate(o);
+        const CalibrationResult r = Calibrate(s.session, Method(method));
+        const Errors e = Compare(r, s.truth);
+        EXPECT_LT(e.translation_mm.norm(), 1e-6) << method << " " << units << " " << a[0] << a[1];
+        EXPECT_LT(e.rotation_deg.norm(), 1e-6) << method << " " << units << " " << a[0] << a[1];
+      }
+    }
+  }
+}
+
+TEST(CalibrationTest, NoiseFreeArbitraryPosesOnly) {
+  // Only single samples at random orientations: no translation groups, no recorded sides.
+  SimulatorOptions o = NoiseFree();
+  o.extra_orientations = 20;
+  SimulatedSession s = Simulate(o);
+  s.session.samples.erase(s.session.samples.begin(), s.session.samples.begin() + 30);
+  for (const std::string method : {"eiv", "joint", "closed_form"}) {
+    const CalibrationResult r = Calibrate(s.session, Method(method));
+    const Errors e = Compare(r, s.truth);
+    EXPECT_LT(e.translation_mm.norm(), 1e-6) << method;
+    EXPECT_LT(e.rotation_deg.norm(), 1e-6) << method;
+  }
+  EXPECT_THROW(Calibrate(s.session, Method("paper")), CalibrationError);
+}
+
+TEST(CalibrationTest, InferredSidesMatchTheTruth) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    SimulatorOptions o;
+    o.seed = seed;
+    o.extra_orientations = 4;
+    const SimulatedSession s = Simulate(o);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    for (size_t i = 0; i < r.samples.size(); ++i) {
+      const SampleResult& sr = r.samples[i];
+      EXPECT_TRUE(sr.side_inferred);
+      // Where the plane passes within 0.5 mm of the centre the side does not matter.
+      if (std::abs(sr.center_sensor.x()) > 0.5) {
+        EXPECT_EQ(sr.side, s.truth.sides[i]) << "seed " << seed << " sample " << sr.id;
+      }
+    }
+  }
+}
+
+TEST(CalibrationTest, RecordedSidesAreUsedAndMirroredSidesAreCaught) {
+  SimulatorOptions o;
+  o.record_side = true;
+  SimulatedSession s = Simulate(o);
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  for (const auto& sr : r.samples) EXPECT_FALSE(sr.side_inferred);
+  EXPECT_LT(Compare(r, s.truth).translation_mm.norm(), 1.5);
+  for (Sample& smp : s.session.samples) smp.side = -*smp.side;
+  for (const std::string method : {"eiv", "paper"}) {
+    try {
+      Calibrate(s.session, Method(method));
+      ADD_FAILURE() << method << ": mirrored sides not caught";
+    } catch (const CalibrationError& e) {
+      EXPECT_NE(std::string(e.what()).find("mirrored"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Tolerances from the accuracy study (README): default noise, the eiv method's RMS errors are
+// about 0.3 mm and 0.06 deg; 4x that bounds every seed here.
+TEST(CalibrationTest, DefaultNoiseWithinTolerance) {
+  for (unsigned seed : {11u, 12u, 13u, 14u, 15u}) {
+    SimulatorOptions o;
+    o.seed = seed;
+    const SimulatedSession s = Simulate(o);
+    for (const std::string method : {"eiv", "paper"}) {
+      const CalibrationResult r = Calibrate(s.session, Method(method));
+      const Errors e = Compare(r, s.truth);
+      EXPECT_LT(e.translation_mm.norm(), 1.2) << method << " seed " << seed;
+      EXPECT_LT(e.rotation_deg.norm(), 0.25) << method << " seed " << seed;
+      EXPECT_LT(e.center_mm, 1.2) << method << " seed " << seed;
+    }
+  }
+}
+
+TEST(CalibrationTest, OutliersAndBackgroundAreAbsorbed) {
+  SimulatorOptions o;
+  o.seed = 21;
+  o.outlier_fraction = 0.05;
+  o.background = true;
+  const SimulatedSession s = Simulate(o);
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  const Errors e = Compare(r, s.truth);
+  EXPECT_LT(e.translation_mm.norm(), 1.2);
+  EXPECT_LT(e.rotation_deg.norm(), 0.25);
+  for (const auto& sr : r.samples) {
+    if (sr.arc.ok) {
+      EXPECT_LT(sr.arc.rms, 0.05) << sr.id;  // The table and spurious points are out.
+    }
+  }
+}
+
+TEST(CalibrationTest, EstimateRadiusRecoversTheRadius) {
+  SimulatedSession s = Simulate(NoiseFree());
+  s.session.sphere_radius_mm = 34.9;  // A wrong certificate.
+  CalibrationOptions c;
+  c.estimate_radius = true;
+  const CalibrationResult r = Calibrate(s.session, c);
+  EXPECT_NEAR(r.solution.sphere_radius, 34.75, 1e-6);
+  EXPECT_LT(Compare(r, s.truth).translation_mm.norm(), 1e-5);
+}
+
+TEST(CalibrationTest, PaperWindowRejectsWithReasonAndStillEvaluates) {
+  const SimulatedSession s = Simulate(SimulatorOptions());
+  CalibrationOptions c;
+  c.window = ParseWindowSpec("paper");
+  const CalibrationResult r = Calibrate(s.session, c);
+  int rejected = 0;
+  for (const auto& sr : r.samples) {
+    const bool inside = sr.r_over_R >= 0.6 && sr.r_over_R <= 0.92;
+    EXPECT_EQ(sr.status == SampleStatus::kUsed, inside) << sr.id;
+    if (!inside) {
+      ++rejected;
+      EXPECT_EQ(sr.reason.find("r/R "), 0u) << sr.reason;
+      EXPECT_NE(sr.reason.find("outside [0.60, 0.92]"), std::string::npos) << sr.reason;
+      EXPECT_GT(sr.delta_d, 0.0);  // Still evaluated against the final solution.
+      EXPECT_EQ(SampleStatusName(sr.status), "rejected");
+    }
+  }
+  EXPECT_GT(rejected, 10);
+  EXPECT_EQ(r.used, 30 - rejected);
+}
+
+TEST(CalibrationTest, WindowThatBreaksTheSolveSaysWhichWindowWouldWork) {
+  SimulatorOptions o;
+  o.steps_per_group = 9;  // One sample per group passes through the centre (r/R = 1).
+  const SimulatedSession s = Simulate(o);
+  CalibrationOptions c;
+  c.window = std::array<double, 2>{0.99, 1.0};
+  try {
+    Calibrate(s.session, c);
+    FAIL() << "expected CalibrationError";
+  } catch (const CalibrationError& e) {
+    const std::string m = e.what();
+    // Samples through the centre have r/R = 1 +- noise: some fall just outside.
+    EXPECT_NE(m.find("usable samples; at least 4 are needed"), std::string::npos) << m;
+    EXPECT_NE(m.find("the r/R window [0.99, 1.00] leaves"), std::string::npos) << m;
+    EXPECT_NE(m.find("would keep it solvable"), std::string::npos) << m;
+  }
+}
+
+TEST(CalibrationTest, OperatorRejectionAndFailedArcs) {
+  SimulatedSession s = Simulate(SimulatorOptions());
+  s.session.samples[4].profile.resize(5);
+  CalibrationOptions c;
+  c.operator_rejected = {"y03"};
+  const CalibrationResult r = Calibrate(s.session, c);
+  EXPECT_EQ(r.used, 28);
+  EXPECT_EQ(r.samples[4].status, SampleStatus::kFitFailed);
+  EXPECT_NE(r.samples[4].reason.find("arc fit failed"), std::string::npos) << r.samples[4].reason;
+  EXPECT_EQ(r.samples[12].id, "y03");
+  EXPECT_EQ(r.samples[12].status, SampleStatus::kOperator);
+  EXPECT_EQ(r.samples[12].reason, "operator");
+  const nlohmann::json j = ResultToJson(s.session, r);
+  ExpectFinite(j);
+  EXPECT_EQ(j["samples"][4]["status"], "rejected");
+  EXPECT_TRUE(j["samples"][4]["r"].is_null());
+  EXPECT_EQ(j["format"], "spherecal-result/1");
+  EXPECT_EQ(j["hand_eye"]["conventions"].size(), 6u);
+}
+
+TEST(CalibrationTest, DegenerateMotionNamesTheMotionToAdd) {
+  const SimulatedSession full = Simulate(SimulatorOptions());
+  auto only = [&](const std::string& groups) {
+    Session s = full.session;
+    s.samples.clear();
+    for (const Sample& x : full.session.samples) {
+      if (groups.find(x.group) != std::string::npos) s.samples.push_back(x);
+    }
+    return s;
+  };
+  auto message = [](const Session& s, const std::string& method) {
+    try {
+      Calibrate(s, Method(method));
+    } catch (const CalibrationError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const std::string method : {"eiv", "paper", "joint"}) {
+    EXPECT_NE(message(only("x"), method).find("share one flange orientation"), std::string::npos);
+    const std::string one_axis = message(only("xy"), method);
+    EXPECT_NE(one_axis.find("rotation about one axis"), std::string::npos) << one_axis;
+    EXPECT_NE(one_axis.find("add a pose rotated about the flange's"), std::string::npos) << one_axis;
+    Session three = full.session;
+    three.samples = {full.session.samples[0], full.session.samples[10], full.session.samples[20]};
+    EXPECT_NE(message(three, method).find("only 3 usable samples"), std::string::npos);
+  }
+}
+
+TEST(CalibrationTest, ReportsUncertaintyAndConsistency) {
+  const SimulatedSession s = Simulate(SimulatorOptions());
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  ASSERT_TRUE(r.has_std);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(r.std_translation_mm[k], 0.005);
+    EXPECT_LT(r.std_translation_mm[k], 2.0);
+    EXPECT_GT(r.std_rotation_deg[k], 0.001);
+  }
+  ASSERT_EQ(r.groups.size(), 3u);
+  EXPECT_EQ(r.between_groups.size(), 3u);
+  const std::string brief = r.BriefReport(s.session.convention, s.session.units);
+  EXPECT_NE(brief.find("not accuracy"), std::string::npos);
+  EXPECT_NE(brief.find("+- "), std::string::npos);
+}
+
+TEST(CalibrationTest, InvalidOptionsAreInputErrors) {
+  const SimulatedSession s = Simulate(NoiseFree());
+  EXPECT_THROW(Calibrate(s.session, Method("magic")), InputError);
+  CalibrationOptions c;
+  c.window = std::array<double, 2>{0.9, 0.5};
+  EXPECT_THROW(Calibrate(s.session, c), InputError);
+  EXPECT_THROW(ParseWindowSpec("0.5"), InputError);
+  EXPECT_THROW(ParseWindowSpec("a,b"), InputError);
+  EXPECT_EQ((*ParseWindowSpec("0.5,0.9"))[1], 0.9);
+  EXPECT_FALSE(ParseWindowSpec("none").has_value());
+}
+
+}  // namespace
+}  // namespace spherecal

@@ -198,15 +198,16 @@ HandEyeSolution SolvePaper(const std::vector<CenterObservation>& obs,
   return sol;
 }
 
-HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
-                                const std::vector<double>& weights, double sphere_radius) {
+namespace {
+
+// The closed form's linear system: rows R_m,i M p_i + R_m,i T_t - c = -T_m,i, unknowns
+// (M row-major, T_t, c).
+void ClosedFormSystem(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
+                      double sphere_radius, Eigen::MatrixXd* a, Eigen::VectorXd* b) {
   int rows = 0;
   for (double w : weights) rows += w > 0 ? 3 : 0;
-  if (rows < 15) {
-    throw CalibrationError("closed-form start: needs at least 5 usable samples");
-  }
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(rows, 15);
-  Eigen::VectorXd b(rows);
+  a->setZero(rows, 15);
+  b->resize(rows);
   int row = 0;
   for (size_t i = 0; i < obs.size(); ++i) {
     if (!(weights[i] > 0)) continue;
@@ -216,13 +217,36 @@ HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
     for (int r = 0; r < 3; ++r) {
       // Row r of R_m M p: sum_a sum_b R_m(r, a) M(a, b) p(b).
       for (int ma = 0; ma < 3; ++ma) {
-        for (int mb = 0; mb < 3; ++mb) a(row + r, 3 * ma + mb) = sw * rm(r, ma) * p(mb);
+        for (int mb = 0; mb < 3; ++mb) (*a)(row + r, 3 * ma + mb) = sw * rm(r, ma) * p(mb);
       }
-      a.block<1, 3>(row + r, 9) = sw * rm.row(r);
-      a(row + r, 12 + r) = -sw;
+      a->block<1, 3>(row + r, 9) = sw * rm.row(r);
+      (*a)(row + r, 12 + r) = -sw;
     }
-    b.segment<3>(row) = -sw * obs[i].base_from_flange.translation();
+    b->segment<3>(row) = -sw * obs[i].base_from_flange.translation();
     row += 3;
+  }
+}
+
+}  // namespace
+
+double ClosedFormResidual(const std::vector<CenterObservation>& obs,
+                          const std::vector<double>& weights, double sphere_radius) {
+  Eigen::MatrixXd a;
+  Eigen::VectorXd b;
+  ClosedFormSystem(obs, weights, sphere_radius, &a, &b);
+  if (a.rows() < 15) return INFINITY;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  if (qr.rank() < 15) return INFINITY;
+  return (a * qr.solve(b) - b).squaredNorm();
+}
+
+HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
+                                const std::vector<double>& weights, double sphere_radius) {
+  Eigen::MatrixXd a;
+  Eigen::VectorXd b;
+  ClosedFormSystem(obs, weights, sphere_radius, &a, &b);
+  if (a.rows() < 15) {
+    throw CalibrationError("closed-form start: needs at least 5 usable samples");
   }
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   if (qr.rank() < 15) {

@@ -70,6 +70,11 @@ HandEyeSolution SolvePaper(const std::vector<CenterObservation>& obs,
 HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
                                 const std::vector<double>& weights, double sphere_radius);
 
+// Sum of squared residuals of the closed form's linear system (a consistency measure for a
+// sign pattern: zero for noise-free data with the right signs); infinity if rank-deficient.
+double ClosedFormResidual(const std::vector<CenterObservation>& obs,
+                          const std::vector<double>& weights, double sphere_radius);
+
 struct EivOptions {
   double robot_position_sigma_mm = 0.05;    // Prior robot position error, mm. Default 0.05.
   double robot_orientation_sigma_deg = 0.01;  // Prior robot orientation error, deg. Default 0.01.

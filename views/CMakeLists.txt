@@ -1,7 +1,17 @@
 # spherecal_views: turns core results into VTK scenes and charts. No window code.
 add_library(spherecal_views STATIC
-  placeholder.cc
+  charts.cc
+  report_page.cc
+  scene.cc
+  style.cc
 )
 target_include_directories(spherecal_views PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(spherecal_views PUBLIC spherecal_core ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS spherecal_views MODULES ${VTK_LIBRARIES})
+
+spherecal_test(spherecal_views_test
+  SOURCES charts_test.cc report_page_test.cc scene_test.cc
+  LIBS spherecal_views)
+if(TARGET spherecal_views_test)
+  vtk_module_autoinit(TARGETS spherecal_views_test MODULES ${VTK_LIBRARIES})
+endif()

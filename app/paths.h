@@ -1,0 +1,28 @@
+// Output path rules shared by the commands.
+#pragma once
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+#include "core/error.h"
+
+namespace spherecal {
+
+// Refuses an output path inside the session folder: the input folder is never modified.
+// Throws InputError naming `flag`.
+inline void CheckOutputPath(const std::filesystem::path& output,
+                            const std::filesystem::path& session_folder, const std::string& flag) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path folder = fs::weakly_canonical(session_folder, ec);
+  const fs::path out = fs::weakly_canonical(fs::absolute(output, ec), ec);
+  auto m = std::mismatch(folder.begin(), folder.end(), out.begin(), out.end());
+  if (m.first == folder.end()) {
+    throw InputError(flag + ": '" + output.string() +
+                     "' is inside the session folder; spherecal never writes into its input");
+  }
+}
+
+}  // namespace spherecal

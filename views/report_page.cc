@@ -1,0 +1,502 @@
+#include "views/report_page.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <vtkAxis.h>
+#include <vtkChartXY.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include "core/pose.h"
+#include "views/style.h"
+
+namespace spherecal {
+namespace {
+
+// Pixel rectangle of a viewport, origin bottom left.
+struct Box {
+  int x = 0, y = 0, w = 0, h = 0;
+};
+
+vtkSmartPointer<vtkRenderer> AddRenderer(vtkRenderWindow* window, const Box& b, const Rgb& bg) {
+  int* size = window->GetSize();
+  const double w = std::max(1, size[0]), h = std::max(1, size[1]);
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->SetViewport(b.x / w, b.y / h, (b.x + b.w) / w, (b.y + b.h) / h);
+  renderer->SetBackground(bg[0], bg[1], bg[2]);
+  renderer->SetBackgroundAlpha(1.0);
+  window->AddRenderer(renderer);
+  return renderer;
+}
+
+// A text actor at pixel (x, y) of its renderer's viewport.
+vtkSmartPointer<vtkTextActor> Text(vtkRenderer* renderer, const std::string& text, double x,
+                                   double y, FontFace face, int size, const Rgb& color,
+                                   bool right = false, bool top = false) {
+  auto actor = vtkSmartPointer<vtkTextActor>::New();
+  actor->SetInput(DisplayText(text).c_str());
+  ApplyFont(actor->GetTextProperty(), face, size, color);
+  if (right) actor->GetTextProperty()->SetJustificationToRight();
+  if (top) actor->GetTextProperty()->SetVerticalJustificationToTop();
+  actor->SetPosition(x, y);
+  renderer->AddActor2D(actor);
+  return actor;
+}
+
+void AddChart(vtkRenderer* renderer, vtkChartXY* chart) {
+  vtkNew<vtkContextActor> actor;
+  actor->GetScene()->AddItem(chart);
+  renderer->AddActor(actor);
+}
+
+std::string Num(double v, int decimals) {
+  std::string s = Format("%.*f", decimals, v);
+  if (s.find_first_not_of("-0.") == std::string::npos && s[0] == '-') s.erase(0, 1);  // "-0.000"
+  return s;
+}
+
+// Splits `text` into lines of at most `width` characters at spaces.
+std::vector<std::string> Wrap(const std::string& text, size_t width) {
+  std::vector<std::string> lines;
+  std::istringstream words(text);
+  std::string word, line;
+  while (words >> word) {
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      lines.push_back(line);
+      line = "  " + word;
+    } else {
+      line += (line.empty() ? "" : " ") + word;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+// The title bar: report name and session on the left, date and version on the right, and a
+// line with the method and the data.
+void BuildTitleBar(vtkRenderer* r, const Box& b, const ReportInput& in, const std::string& what,
+                   int page_height) {
+  const Session& s = *in.session;
+  const CalibrationResult& res = *in.result;
+  const int big = ScaledFontPx(27, page_height);
+  const int small = ScaledFontPx(15, page_height);
+  const double pad = 0.9 * big;
+  const Rgb white = {1, 1, 1};
+  const Rgb light = {0.80, 0.85, 0.90};
+  std::string name = s.name.empty() ? s.folder.filename().string() : s.name;
+  if (name.empty()) name = "unnamed session";
+  Text(r, what + " — " + name, pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, false,
+       true);
+  Text(r, in.date, b.w - pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, true, true);
+  std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
+  std::string window = res.window ? Format("r/R window [%.2f, %.2f]", (*res.window)[0],
+                                           (*res.window)[1])
+                                  : "no r/R window";
+  Text(r,
+       folder + std::to_string(s.samples.size()) + " samples · method " + res.method + " · " +
+           window + (in.source.empty() ? "" : " · " + in.source),
+       pad, 0.45 * small + 2, FontFace::kSans, small, light);
+  Text(r, in.version, b.w - pad, 0.45 * small + 2, FontFace::kSans, small, light, true);
+}
+
+int WorstUsedSample(const CalibrationResult& result) {
+  int best = -1;
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    const SampleResult& s = result.samples[i];
+    if (s.status != SampleStatus::kUsed || !s.arc.ok) continue;
+    if (best < 0 || s.delta_d > result.samples[best].delta_d) best = static_cast<int>(i);
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationResult& result,
+                                      size_t wrap) {
+  std::vector<TextLine> out;
+  auto add = [&](const std::string& text, TextLine::Style style = TextLine::kBody,
+                 const Rgb& color = kTextColor) { out.push_back({text, style, color}); };
+  auto gap = [&]() { add("", TextLine::kBody); };
+  const std::string u = session.units;
+  const double to_mm = session.LengthToMm();
+  const int ld = u == "m" ? 7 : 4;  // Decimals of lengths.
+  const Eigen::Isometry3d& he = result.solution.flange_from_sensor;
+  const bool std_ok = result.has_std;
+
+  add("Hand-eye: flange ← sensor", TextLine::kHeading);
+  add("M_T_S maps sensor to flange coordinates (" + u + ")", TextLine::kNote, kMutedTextColor);
+  for (int i = 0; i < 4; ++i) {
+    std::string row = i == 0 ? "⎡" : i == 3 ? "⎣" : "⎢";
+    for (int j = 0; j < 4; ++j) {
+      const double v = j == 3 && i < 3 ? he(i, j) / to_mm : he(i, j);
+      row += Format(j == 3 ? "%12s" : "%10s", Num(v, j == 3 ? ld : 6).c_str());
+    }
+    row += i == 0 ? " ⎤" : i == 3 ? " ⎦" : " ⎥";
+    add(row, TextLine::kMono);
+  }
+  const char* axes[] = {"x", "y", "z"};
+  add("translation (" + u + ")" + (std_ok ? ", ± 1σ uncertainty" : ""), TextLine::kBody);
+  for (int k = 0; k < 3; ++k) {
+    std::string line = Format("  %s %12s", axes[k], Num(he.translation()[k] / to_mm, ld).c_str());
+    if (std_ok) line += Format("  ± %s", Num(result.std_translation_mm[k] / to_mm, ld).c_str());
+    add(line, TextLine::kMono);
+  }
+  if (session.convention != PoseConvention::kMatrix) {
+    const std::vector<double> values = ValuesFromPose(session.convention, he, to_mm);
+    const std::vector<std::string> names = PoseValueNames(session.convention);
+    const std::vector<std::string> units = PoseValueUnits(session.convention, u);
+    add("rotation, " + PoseConventionName(session.convention) + " (as the controller takes it)");
+    std::string line = " ";
+    for (size_t k = 3; k < values.size(); ++k) {
+      const int decimals = units[k] == "deg" ? 4 : 6;
+      line += Format(" %s %s%s", names[k].c_str(), Num(values[k], decimals).c_str(),
+                     units[k] == "deg" ? "°" : units[k].empty() ? "" : (" " + units[k]).c_str());
+    }
+    add(line, TextLine::kMono);
+  }
+  if (std_ok) {
+    add(Format("  1σ about flange x, y, z: %.4f, %.4f, %.4f°", result.std_rotation_deg[0],
+               result.std_rotation_deg[1], result.std_rotation_deg[2]),
+        TextLine::kMono);
+  }
+  Eigen::Quaterniond q(he.linear());
+  if (q.w() < 0) q.coeffs() *= -1.0;
+  add("quaternion (w, x, y, z)");
+  add(Format("  %.6f  %.6f  %.6f  %.6f", q.w(), q.x(), q.y(), q.z()), TextLine::kMono);
+  gap();
+
+  add("Sphere, base frame", TextLine::kHeading);
+  const Eigen::Vector3d& c = result.solution.sphere_center;
+  const char* base_axes[] = {"X", "Y", "Z"};
+  for (int k = 0; k < 3; ++k) {
+    std::string line = Format("  %s %12s", base_axes[k], Num(c[k] / to_mm, ld).c_str());
+    if (std_ok) line += Format("  ± %s", Num(result.std_center_mm[k] / to_mm, ld).c_str());
+    add(line + " " + u, TextLine::kMono);
+  }
+  const double certified = session.sphere_radius_mm;
+  if (result.std_radius_mm > 0) {
+    add(Format("  R %s ± %s %s (estimated; certified %s)",
+               Num(result.solution.sphere_radius / to_mm, ld).c_str(),
+               Num(result.std_radius_mm / to_mm, ld).c_str(), u.c_str(),
+               Num(certified / to_mm, ld).c_str()),
+        TextLine::kMono);
+  } else {
+    add(Format("  R %s %s (certified, fixed)", Num(result.solution.sphere_radius / to_mm, ld).c_str(),
+               u.c_str()),
+        TextLine::kMono);
+  }
+  gap();
+
+  add("Consistency (paper eq. 12–13), not accuracy", TextLine::kHeading);
+  std::map<std::string, int> total;
+  for (const SampleResult& s : result.samples) ++total[s.group];
+  add(Format("  %-8s %8s %12s", "group", "used", "σ (mm)"), TextLine::kMono, kMutedTextColor);
+  for (const GroupStats& g : result.groups) {
+    add(Format("  %-8s %5d/%-3d %11s", g.name.c_str(), g.used, total[g.name],
+               g.used > 1 ? Num(g.sigma, 4).c_str() : "–"),
+        TextLine::kMono);
+  }
+  if (!result.between_groups.empty()) {
+    std::string line = "ΔD between group means (mm):";
+    std::vector<std::string> parts;
+    for (const BetweenGroups& b : result.between_groups) {
+      parts.push_back(b.a + "–" + b.b + " " + Num(b.delta_d, 4));
+    }
+    std::string joined;
+    for (const auto& p : parts) joined += (joined.empty() ? "" : ", ") + p;
+    for (const auto& l : Wrap(line + " " + joined, wrap)) add(l);
+  }
+  {
+    double max_dd = 0.0, sum = 0.0;
+    int count = 0;
+    std::string worst;
+    for (const SampleResult& s : result.samples) {
+      if (s.status != SampleStatus::kUsed) continue;
+      sum += s.delta_d;
+      ++count;
+      if (s.delta_d >= max_dd) {
+        max_dd = s.delta_d;
+        worst = s.id;
+      }
+    }
+    if (count > 0) {
+      add(Format("ΔD per used sample: mean %.4f, max %.4f mm (%s)", sum / count, max_dd,
+                 worst.c_str()));
+    }
+  }
+  gap();
+
+  std::map<SampleStatus, int> counts;
+  for (const SampleResult& s : result.samples) ++counts[s.status];
+  add(Format("Samples: %zu, %d used, %zu rejected", result.samples.size(),
+             counts[SampleStatus::kUsed], result.samples.size() - counts[SampleStatus::kUsed]),
+      TextLine::kHeading);
+  for (SampleStatus st :
+       {SampleStatus::kOutsideWindow, SampleStatus::kOperator, SampleStatus::kFitFailed}) {
+    if (counts[st] > 0) add(Format("  ● %d %s", counts[st], StatusLabel(st).c_str()), TextLine::kBody, StatusColor(st));
+  }
+  int listed = 0;
+  int rejected = 0;
+  for (const SampleResult& s : result.samples) {
+    if (s.status == SampleStatus::kUsed) continue;
+    ++rejected;
+    if (listed >= 6) continue;
+    ++listed;
+    for (const auto& l : Wrap("  " + s.id + ": " + s.reason, wrap)) add(l, TextLine::kBody, StatusColor(s.status));
+  }
+  if (rejected > listed) add(Format("  … and %d more (see the gallery page)", rejected - listed));
+  if (!result.warnings.empty()) {
+    gap();
+    add("Warnings", TextLine::kHeading, okabe_ito::kVermillion);
+    for (const std::string& w : result.warnings) {
+      for (const auto& l : Wrap("• " + w, wrap)) add(l, TextLine::kWarning, okabe_ito::kVermillion);
+    }
+  }
+  return out;
+}
+
+ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
+  ReportPage page;
+  const Session& session = *in.session;
+  const CalibrationResult& result = *in.result;
+  int* size = window->GetSize();
+  const int W = size[0], H = size[1];
+  const int title_h = static_cast<int>(std::lround(84.0 * H / 1080.0));
+  const int panel_w = static_cast<int>(std::lround(W * 0.30));
+  const int left_w = W - panel_w;
+  const int body_h = H - title_h;
+  const int chart_h = static_cast<int>(std::lround(body_h * 0.42));
+  const int view_h = body_h - chart_h;
+  const int delta_w = static_cast<int>(std::lround(left_w * 0.54));
+
+  page.title_bar = AddRenderer(window, {0, H - title_h, W, title_h}, kTitleBackground);
+  BuildTitleBar(page.title_bar, {0, H - title_h, W, title_h}, in, "Hand-eye calibration report", H);
+
+  // 3D view.
+  const Box view_box{0, chart_h, left_w, view_h};
+  page.view3d = AddRenderer(window, view_box, kPageBackground);
+  page.selected_sample = WorstUsedSample(result);
+  SceneOptions so;
+  so.sensor = in.sensor;
+  so.selected_sample = page.selected_sample;
+  so.font_px = ScaledFontPx(15, H);
+  so.point_size_px = std::max(2.0, 4.0 * H / 1080.0);
+  so.line_width_px = std::max(1.5, 2.5 * H / 1080.0);
+  page.scene = BuildScene(session, result, so);
+  page.scene.AddTo(page.view3d);
+  // Leave the caption (top) and legend/scalar bar (bottom) strips free.
+  FrameCamera(page.scene, static_cast<double>(view_box.w) / view_box.h, page.view3d);
+  page.view3d->SetUseFXAA(true);
+  {
+    const int f = ScaledFontPx(15, H);
+    const double pad = 0.9 * f;
+    Text(page.view3d, "3D view, robot base frame (mm)", pad, view_box.h - pad,
+         FontFace::kSansBold, ScaledFontPx(17, H), kTextColor, false, true);
+    std::string sel = page.selected_sample >= 0
+                          ? "; sensor frame and whole field of view of " +
+                                result.samples[page.selected_sample].id + " (largest ΔD)"
+                          : "";
+    Text(page.view3d,
+         Format("Sphere R %.3f mm at the calibrated centre; laser planes near the sphere%s",
+                result.solution.sphere_radius, sel.c_str()),
+         pad, view_box.h - pad - 1.6 * f, FontFace::kSans, f, kMutedTextColor, false, true);
+    Text(page.view3d,
+         Format("Sphere-centre observations inside the sphere: deviations from the centre "
+                "drawn ×%g",
+                page.scene.center_exaggeration),
+         pad, view_box.h - pad - 3.0 * f, FontFace::kSans, f, kMutedTextColor, false, true);
+    // Status legend.
+    std::map<SampleStatus, int> counts;
+    for (const SampleResult& s : result.samples) ++counts[s.status];
+    double y = pad;
+    for (SampleStatus st : {SampleStatus::kFitFailed, SampleStatus::kOperator,
+                            SampleStatus::kOutsideWindow, SampleStatus::kUsed}) {
+      if (counts[st] == 0) continue;
+      Text(page.view3d, "●", pad, y, FontFace::kSans, f, StatusColor(st));
+      Text(page.view3d, Format("%s (%d)", StatusLabel(st).c_str(), counts[st]), pad + 1.3 * f, y,
+           FontFace::kSans, f, kTextColor);
+      y += 1.45 * f;
+    }
+    Text(page.view3d, "planes, arcs and centres by status:", pad, y, FontFace::kSans, f,
+         kMutedTextColor);
+  }
+
+  // Charts.
+  ChartStyle cs;
+  cs.font_px = ScaledFontPx(14, H);
+  cs.line_width = static_cast<float>(std::max(1.5, 2.0 * H / 1080.0));
+  cs.marker_size = static_cast<float>(std::max(5.0, 8.0 * H / 1080.0));
+  size_t longest_id = 1;
+  for (const SampleResult& s : result.samples) longest_id = std::max(longest_id, s.id.size());
+  const ChartMargins margins =
+      DefaultMargins(cs, 0.62 * static_cast<double>(std::min<size_t>(longest_id, 12)), true);
+  page.delta_d = BuildDeltaDChart(result, cs, in.delta_d_threshold_mm);
+  page.delta_d_view = AddRenderer(window, {0, 0, delta_w, chart_h}, kPageBackground);
+  PlaceChart(page.delta_d.chart, delta_w, chart_h, margins);
+  AddChart(page.delta_d_view, page.delta_d.chart);
+  page.ratio = BuildRatioChart(result, cs);
+  page.ratio_view = AddRenderer(window, {delta_w, 0, left_w - delta_w, chart_h}, kPageBackground);
+  PlaceChart(page.ratio.chart, left_w - delta_w, chart_h, margins);
+  AddChart(page.ratio_view, page.ratio.chart);
+
+  // Text panel, its font shrunk if the lines would not fit.
+  const Box panel{left_w, 0, panel_w, body_h};
+  page.text_panel = AddRenderer(window, panel, kPanelBackground);
+  int f = ScaledFontPx(16, H);
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const size_t wrap = static_cast<size_t>((panel.w - 2.2 * f) / (0.60 * f));
+    page.text = ReportTextLines(session, result, wrap);
+    double needed = 2.0 * f;
+    for (const TextLine& l : page.text) needed += (l.style == TextLine::kHeading ? 1.9 : 1.38) * f;
+    needed += 4 * 1.3 * f;  // Footer.
+    if (needed <= panel.h || f <= 7) break;
+    f = std::max(7, static_cast<int>(f * 0.92));
+  }
+  page.font_px = f;
+  {
+    const double pad = 1.1 * f;
+    double y = panel.h - pad;
+    for (const TextLine& l : page.text) {
+      const bool heading = l.style == TextLine::kHeading;
+      if (heading) y -= 0.45 * f;
+      const FontFace face = heading                        ? FontFace::kSansBold
+                            : l.style == TextLine::kMono ? FontFace::kMono
+                                                         : FontFace::kSans;
+      const int size = heading ? static_cast<int>(std::lround(f * 1.12))
+                       : l.style == TextLine::kNote ? std::max(7, f - 2)
+                                                    : f;
+      if (!l.text.empty()) Text(page.text_panel, l.text, pad, y, face, size, l.color, false, true);
+      y -= (heading ? 1.45 : 1.38) * f;
+    }
+    const int nf = std::max(7, f - 3);
+    const std::string note =
+        "± values are 1σ uncertainty from the solver's covariance. σ and ΔD (paper eq. 12–13) "
+        "measure how consistently the samples agree with each other, not accuracy: a biased "
+        "hand-eye can be perfectly consistent.";
+    const auto lines = Wrap(note, static_cast<size_t>((panel.w - 2.2 * f) / (0.58 * nf)));
+    double fy = pad * 0.8 + (lines.size() - 1) * 1.3 * nf;
+    for (const auto& l : lines) {
+      Text(page.text_panel, l, pad, fy, FontFace::kSans, nf, kMutedTextColor);
+      fy -= 1.3 * nf;
+    }
+  }
+  return page;
+}
+
+std::vector<int> GallerySamples(const CalibrationResult& result, int count) {
+  std::vector<int> used, rejected;
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    (result.samples[i].status == SampleStatus::kUsed ? used : rejected).push_back(static_cast<int>(i));
+  }
+  auto by_dd = [&](int a, int b) {
+    const SampleResult& x = result.samples[a];
+    const SampleResult& y = result.samples[b];
+    const int rank_x = x.status == SampleStatus::kFitFailed ? 0 : 1;
+    const int rank_y = y.status == SampleStatus::kFitFailed ? 0 : 1;
+    if (rank_x != rank_y) return rank_x < rank_y;
+    return x.delta_d > y.delta_d;
+  };
+  std::stable_sort(used.begin(), used.end(), by_dd);
+  std::stable_sort(rejected.begin(), rejected.end(), by_dd);
+  std::vector<int> out;
+  for (size_t k = 0; k < used.size() && static_cast<int>(k) < count; ++k) out.push_back(used[k]);
+  for (size_t k = 0; k < rejected.size() && static_cast<int>(k) < count; ++k) out.push_back(rejected[k]);
+  return out;
+}
+
+GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* window) {
+  GalleryPage page;
+  const Session& session = *in.session;
+  const CalibrationResult& result = *in.result;
+  int* size = window->GetSize();
+  const int W = size[0], H = size[1];
+  const int title_h = static_cast<int>(std::lround(84.0 * H / 1080.0));
+  page.title_bar = AddRenderer(window, {0, H - title_h, W, title_h}, kTitleBackground);
+  BuildTitleBar(page.title_bar, {0, H - title_h, W, title_h}, in, "Worst samples", H);
+  const std::vector<int> samples = GallerySamples(result, count);
+  const int body_h = H - title_h;
+  if (samples.empty()) {
+    auto r = AddRenderer(window, {0, 0, W, body_h}, kPageBackground);
+    Text(r, "No samples to show.", W / 2.0, body_h / 2.0, FontFace::kSans, ScaledFontPx(20, H),
+         kTextColor);
+    return page;
+  }
+  // The grid whose cells come closest to 4:3 while being largest.
+  const int m = static_cast<int>(samples.size());
+  double best = -1;
+  for (int cols = 1; cols <= m; ++cols) {
+    const int rows = (m + cols - 1) / cols;
+    const double cw = static_cast<double>(W) / cols, ch = static_cast<double>(body_h) / rows;
+    const double score = std::min(cw, ch * 4.0 / 3.0);
+    if (score > best) {
+      best = score;
+      page.columns = cols;
+      page.rows = rows;
+    }
+  }
+  const int cw = W / page.columns, ch = body_h / page.rows;
+  const double scale = std::min(1.0, std::min(cw / 640.0, ch / 480.0) * 1.25);
+  ChartStyle cs;
+  cs.font_px = std::max(7, static_cast<int>(std::lround(ScaledFontPx(14, H) * std::max(0.7, scale))));
+  cs.line_width = static_cast<float>(std::max(1.5, 2.0 * H / 1080.0));
+  cs.marker_size = static_cast<float>(std::max(5.0, 8.0 * H / 1080.0 * std::max(0.7, scale)));
+  const int f = cs.font_px;
+  const ArcFitOptions arc_options;
+  for (int k = 0; k < m; ++k) {
+    GalleryCell cell;
+    cell.sample = samples[k];
+    const SampleResult& r = result.samples[cell.sample];
+    const Box box{(k % page.columns) * cw, body_h - (k / page.columns + 1) * ch, cw, ch};
+    cell.renderer = AddRenderer(window, box, k % 2 == (k / page.columns) % 2 ? kPageBackground
+                                                                            : kPanelBackground);
+    cell.chart = BuildProfileChart(session, result, cell.sample, cs, arc_options.inlier_threshold_mm);
+    const int caption_h = static_cast<int>(3.4 * f);
+    const int plot_h = ch - caption_h;
+    const int resid_h = static_cast<int>(plot_h * 0.30);
+    const int prof_h = plot_h - resid_h;
+    ChartMargins pm = DefaultMargins(cs, 1.0);
+    pm.top = static_cast<int>(0.8 * f);
+    pm.bottom += resid_h;
+    pm.top += caption_h;
+    pm.bottom -= static_cast<int>(1.9 * f);  // No x title on the profile: the residuals have it.
+    ChartMargins rm = DefaultMargins(cs, 1.0);
+    rm.top = prof_h + caption_h - static_cast<int>(1.2 * f);
+    PlaceChart(cell.chart.profile, cw, ch, pm);
+    SetEqualAspect(cell.chart.profile, cell.chart.data_bounds, cw, ch, pm);
+    cell.chart.profile->GetAxis(vtkAxis::BOTTOM)->SetTitle("");
+    PlaceChart(cell.chart.residuals, cw, ch, rm);
+    vtkAxis* pb = cell.chart.profile->GetAxis(vtkAxis::BOTTOM);
+    vtkAxis* rb = cell.chart.residuals->GetAxis(vtkAxis::BOTTOM);
+    rb->SetBehavior(vtkAxis::FIXED);
+    rb->SetMinimum(pb->GetMinimum());
+    rb->SetMaximum(pb->GetMaximum());
+    rb->SetRange(pb->GetMinimum(), pb->GetMaximum());
+    vtkNew<vtkContextActor> actor;
+    actor->GetScene()->AddItem(cell.chart.profile);
+    actor->GetScene()->AddItem(cell.chart.residuals);
+    cell.renderer->AddActor(actor);
+
+    const std::string value = r.arc.ok ? Format("r/R %.3f · ΔD %.4f mm · fit RMS %.4f mm",
+                                                r.r_over_R, r.delta_d, r.arc.rms)
+                                       : Format("%d points, %d on the best circle", r.arc.points,
+                                                r.arc.arc_points);
+    cell.caption = {r.id + "  (group " + r.group + ")", StatusLabel(r.status), value, r.reason};
+    const double pad = 0.8 * f;
+    Text(cell.renderer, r.id, pad, ch - pad, FontFace::kSansBold, static_cast<int>(f * 1.25),
+         kTextColor, false, true);
+    Text(cell.renderer, "group " + r.group + " · " + value, pad + (r.id.size() + 1.5) * 0.75 * f,
+         ch - pad - 0.15 * f, FontFace::kSans, f, kTextColor, false, true);
+    Text(cell.renderer, "● " + StatusLabel(r.status) + (r.reason.empty() ? "" : ": " + r.reason),
+         pad, ch - pad - 1.75 * f, FontFace::kSans, f, StatusColor(r.status), false, true);
+  }
+  return page;
+}
+
+}  // namespace spherecal
