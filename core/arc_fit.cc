@@ -57,6 +57,9 @@ constexpr int kMaxLmIterations = 50;
 // When no acceptable arc is found, a second consensus admits circles up to this factor times the
 // largest accepted radius, to report "r > R" rather than a vaguer reason.
 constexpr double kDiagnosticRadiusFactor = 4.0;
+// When no acceptable arc is found, structures (lines, short arcs) are removed and the search
+// repeated at most this many times.
+constexpr int kMaxRemovedStructures = 3;
 
 struct Circle {
   double cx = 0.0;
@@ -586,8 +589,10 @@ struct Workspace {
   Selection other;                  // candidate inliers (swapped with cur)
   AngleScratch angles;              // span and stray analysis
   int* keep = nullptr;              // per inlier
-  int m = 0;                        // score subsample size
-  double sub_x[kScoreSubsample];
+  int m = 0;                        // points hypotheses are scored on
+  const double* score_x = nullptr;  // them: a subsample, or all points
+  const double* score_y = nullptr;
+  double sub_x[kScoreSubsample];    // the subsample
   double sub_y[kScoreSubsample];
 };
 
@@ -598,9 +603,10 @@ bool Consensus(const Workspace& w, double t, double r_min, double r_max,
   const double* x = w.x;
   const double* y = w.y;
   // Half of the samples are local: profiles are usually ordered along the sensor's scan line, so
-  // three points close in index most likely lie on the same structure (NAPSAC-like); this helps
-  // when the arc holds a minority of the points. The other half is uniform, which needs no order.
-  const int window = std::max(8, n / 8);
+  // three points close in index most likely lie on the same structure (NAPSAC-like); this finds
+  // arcs holding a minority of the points. Local windows alternate between n/8 and n/32 points
+  // either side (large and small arcs). The other half is uniform, which needs no order.
+  const int wide_window = std::max(8, n / 8), narrow_window = std::max(8, n / 32);
   Rng rng(0x5EED5EEDull ^ (static_cast<uint64_t>(options.seed) * 0x9E3779B97F4A7C15ull));
   const double t2 = t * t;
   const double log_fail = std::log(1.0 - kConfidence);
@@ -615,6 +621,7 @@ bool Consensus(const Workspace& w, double t, double r_min, double r_max,
       j = rng.Below(n);
       k = rng.Below(n);
     } else {
+      const int window = (it & 2) ? narrow_window : wide_window;
       const int lo = std::max(0, i - window), hi = std::min(n - 1, i + window);
       j = lo + rng.Below(hi - lo + 1);
       k = lo + rng.Below(hi - lo + 1);
@@ -629,7 +636,7 @@ bool Consensus(const Workspace& w, double t, double r_min, double r_max,
     double score = 0.0;
     int count = 0;
     for (int s = 0; s < m; ++s) {
-      const double dx = w.sub_x[s] - h.cx, dy = w.sub_y[s] - h.cy;
+      const double dx = w.score_x[s] - h.cx, dy = w.score_y[s] - h.cy;
       const double e = (dx * dx + dy * dy - r2) * inv_2r;
       const double e2 = e * e;
       count += e2 < t2;
@@ -790,7 +797,7 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
   Scratch& scratch = 7 * np + 2 * nb <= kMaxCachedScratch ? ThreadScratch() : local;
   double* x = scratch.Doubles(7 * np + 2 * nb);
   double* y = x + np;
-  int* orig = scratch.Ints(5 * np + 5 * nb);
+  int* orig = scratch.Ints(6 * np + 5 * nb);
   Workspace w;
   w.cur = {orig + np, y + np, y + 2 * np, 0};
   w.other = {orig + 2 * np, y + 3 * np, y + 4 * np, 0};
@@ -804,15 +811,14 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
   w.angles.count = w.angles.imax + nb;
   w.angles.occupied = w.angles.count + nb;
   w.angles.cluster_count = w.angles.occupied + nb;
+  int* removed = w.angles.cluster_count + nb;  // per point, for the sequential attempts
 
+  // Finite points, centred on their mean (conditioning of the polynomial fits).
   int n = 0;
   double sum_x = 0.0, sum_y = 0.0;
   for (int i = 0; i < total; ++i) {
     const Eigen::Vector2d& p = points[i];
     if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
-    x[n] = p.x();
-    y[n] = p.y();
-    orig[n] = i;
     sum_x += p.x();
     sum_y += p.y();
     ++n;
@@ -823,10 +829,21 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     return fit;
   }
   const double ox = sum_x / n, oy = sum_y / n;
-  for (int i = 0; i < n; ++i) {
-    x[i] -= ox;
-    y[i] -= oy;
-  }
+  // Loads them into x, y and their input indices into orig; returns their number.
+  auto load_points = [&]() {
+    int k = 0;
+    for (int i = 0; i < total; ++i) {
+      const Eigen::Vector2d& p = points[i];
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
+      x[k] = p.x() - ox;
+      y[k] = p.y() - oy;
+      orig[k] = i;
+      ++k;
+    }
+    w.n = k;
+    return k;
+  };
+  load_points();
   w.n = n;
   w.x = x;
   w.y = y;
@@ -837,21 +854,23 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     w.sub_x[k] = x[i];
     w.sub_y[k] = y[i];
   }
+  w.score_x = w.sub_x;
+  w.score_y = w.sub_y;
 
-  // Fits from a consensus with radius limit r_hi and fills `fit`; returns false with the reason
-  // set if the result is unusable.
+  // Fits from a consensus with radius limit r_hi and fills *f; on failure, with the reason set.
+  enum Outcome { kOk, kTooLarge, kFailed };  // kTooLarge: a good arc, but r > r_max
   auto fit_once = [&](double r_hi, ArcFit* f) {
     Circle best;
     if (!Consensus(w, t, r_min, r_hi, options, &best)) {
       Fail(f, Format("no circle with %.2f mm <= r <= %.2f mm through the points (collinear?)",
                      r_min, r_hi));
-      return false;
+      return kFailed;
     }
     Refined rf = Refine(&w, t, best);
     Selection& in = w.cur;
     if (!IsFinite(rf.c) || !std::isfinite(rf.cost)) {
       Fail(f, "the refinement diverged");
-      return false;
+      return kFailed;
     }
     ArcExtent extent =
         AnalyseArc(in.x, in.y, in.count, rf.c.cx, rf.c.cy, max_gap_rad, &w.angles, w.keep);
@@ -878,7 +897,7 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     const int count = in.count;
     if (!IsFinite(c) || !std::isfinite(rf.cost)) {
       Fail(f, "the refinement diverged");
-      return false;
+      return kFailed;
     }
     f->center = Eigen::Vector2d(c.cx + ox, c.cy + oy);
     f->radius = c.r;
@@ -887,30 +906,78 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     f->span_deg = extent.span_deg;
     f->inliers.resize(count);
     for (int k = 0; k < count; ++k) f->inliers[k] = orig[in.index[k]];
-    if (c.r > r_max) {
-      Fail(f, Format("r %.2f mm > R %.2f mm", c.r, sphere_radius_mm));
-    } else if (c.r < r_min) {
-      Fail(f, Format("r %.2f mm < %.2f mm (too small)", c.r, r_min));
-    } else if (count < options.min_arc_points) {
+    if (count < options.min_arc_points) {
       Fail(f, Format("%d points on the arc (< %d)", count, options.min_arc_points));
     } else if (f->span_deg < options.min_arc_span_deg) {
       Fail(f, Format("arc spans %.1f deg (< %g deg)", f->span_deg, options.min_arc_span_deg));
+    } else if (c.r > r_max) {
+      Fail(f, Format("r %.2f mm > R %.2f mm", c.r, sphere_radius_mm));
+      return kTooLarge;
+    } else if (c.r < r_min) {
+      Fail(f, Format("r %.2f mm < %.2f mm (too small)", c.r, r_min));
     } else {
       f->ok = true;
       f->reason.clear();
+      return kOk;
     }
-    return f->ok;
+    return kFailed;
   };
-  if (fit_once(r_max, &fit) || fit.radius > r_max) return fit;
 
-  // Diagnosis of a failure: if the profile holds a good arc of a circle larger than the sphere
-  // (which the consensus above may not even have sampled), say so rather than "no circle".
-  ArcFit larger;
-  larger.points = n;
-  fit_once(kDiagnosticRadiusFactor * r_max, &larger);
-  if (larger.radius > r_max && larger.arc_points >= options.min_arc_points &&
-      larger.span_deg >= options.min_arc_span_deg) {
-    return larger;
+  // Attempts, until one succeeds:
+  //  1. the consensus scored on the subsample (the fast, usual case);
+  //  2. scored on every point: a small arc among many other points may have too few points in
+  //     the subsample to win;
+  //  3. sequential consensus: a structure that is not an acceptable arc (a table line, which
+  //     circles up to R can hug over more points than a small arc has) is removed with its
+  //     inliers and the search repeated on the rest, up to kMaxRemovedStructures times;
+  //  4. to explain a failure, circles up to kDiagnosticRadiusFactor times larger admitted.
+  // The reason returned is that of attempt 1, unless an attempt found a good arc of a circle
+  // larger than the sphere.
+  const Outcome first = fit_once(r_max, &fit);
+  if (first == kOk) return fit;
+  ArcFit too_large;
+  if (first == kTooLarge) too_large = fit;
+  if (w.m < n) {
+    w.m = n;
+    w.score_x = x;
+    w.score_y = y;
+    ArcFit full;
+    full.points = fit.points;
+    const Outcome outcome = fit_once(r_max, &full);
+    if (outcome == kOk) return full;
+    if (outcome == kTooLarge && too_large.reason.empty()) too_large = full;
+  }
+  for (int round = 0; round < kMaxRemovedStructures && w.cur.count > 0; ++round) {
+    std::fill(removed, removed + n, 0);
+    for (int k = 0; k < w.cur.count; ++k) removed[w.cur.index[k]] = 1;
+    int kept = 0;
+    for (int i = 0; i < n; ++i) {
+      if (removed[i]) continue;
+      x[kept] = x[i];
+      y[kept] = y[i];
+      orig[kept] = orig[i];
+      ++kept;
+    }
+    if (kept == n || kept < options.min_arc_points) break;
+    n = kept;
+    w.n = n;
+    w.m = n;
+    ArcFit rest;
+    rest.points = fit.points;
+    const Outcome outcome = fit_once(r_max, &rest);
+    if (outcome == kOk) return rest;
+    if (outcome == kTooLarge && too_large.reason.empty()) too_large = rest;
+  }
+  if (!too_large.reason.empty()) return too_large;
+  if (first != kTooLarge) {
+    // Back to all the points for the diagnosis.
+    ArcFit larger;
+    larger.points = fit.points;
+    n = load_points();
+    w.m = n;
+    w.score_x = x;
+    w.score_y = y;
+    if (fit_once(kDiagnosticRadiusFactor * r_max, &larger) == kTooLarge) return larger;
   }
   return fit;
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -312,6 +313,109 @@ INSTANTIATE_TEST_SUITE_P(ArcProfiles, ArcFitTable,
                              // Table close under the arc ends (sphere on a short stem).
                              TableCase{false, 451, 301, -10.0}));
 
+TEST(ArcFit, FindsSmallArcAmongManyTablePoints) {
+  // 40 arc points among 712 on the table: the score subsample holds only ~3 of them.
+  const Circle k{{10.0, 60.0}, 28.0};
+  const Points p = SensorProfile(k, 65.0, false, 40, 712, 25.0, 0.02, 3);
+  const ArcFit f = FitArc(p, kR);
+  ASSERT_TRUE(f.ok) << f.reason;
+  EXPECT_EQ(f.arc_points, 40);
+  EXPECT_NEAR(f.radius, k.r, 0.05);
+  EXPECT_NEAR((f.center - k.c).norm(), 0.0, 0.05);
+}
+
+TEST(ArcFit, SmallNoisyCircleNearTheSphereEdge) {
+  // The plane grazes the sphere: r = 8 mm, 120 points, 0.02 mm depth noise.
+  const Circle k{{-4.0, 150.0}, 8.0};
+  for (bool below : {false, true}) {
+    const Points p = SensorProfile(k, 60.0, below, 120, 200, k.c.y() + (below ? 40 : -40), 0.02,
+                                   21);
+    const ArcFit f = FitArc(p, kR);
+    ASSERT_TRUE(f.ok) << f.reason;
+    EXPECT_EQ(f.arc_points, 120);
+    Points arc_truth(p.begin() + 100, p.begin() + 220);
+    const double side = below ? -1.0 : 1.0;
+    for (Eigen::Vector2d& q : arc_truth) {
+      q.y() = k.c.y() + side * std::sqrt(k.r * k.r - std::pow(q.x() - k.c.x(), 2));
+    }
+    const Eigen::Vector3d crlb = CramerRaoStd(arc_truth, k, 0.02);
+    EXPECT_NEAR(f.center.x(), k.c.x(), 6.0 * crlb(0));
+    EXPECT_NEAR(f.center.y(), k.c.y(), 6.0 * crlb(1));
+    EXPECT_NEAR(f.radius, k.r, 6.0 * crlb(2));
+    EXPECT_NEAR(f.span_deg, 120.0, 0.5);
+  }
+}
+
+TEST(ArcFit, ResultIsTheGeometricLeastSquaresOptimum) {
+  // A noisy short arc, where an algebraic fit differs from the geometric one: at the reported
+  // circle the Gauss-Newton step of Σ (‖p − c‖ − r)² over the reported inliers must vanish.
+  const Circle k{{0.0, 40.0}, 30.0};
+  const Points p = Arc(k, 70.0, 45.0, 200, 0.1, 17);
+  const ArcFit f = FitArc(p, kR);
+  ASSERT_TRUE(f.ok) << f.reason;
+  ASSERT_GE(f.arc_points, 195);  // the 0.3 mm band is 3 sigma here
+  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d jte = Eigen::Vector3d::Zero();
+  double cost = 0.0;
+  for (int i : f.inliers) {
+    const Eigen::Vector2d v = p[i] - f.center;
+    const double e = v.norm() - f.radius;
+    const Eigen::Vector3d j(-v.x() / v.norm(), -v.y() / v.norm(), -1.0);
+    jtj += j * j.transpose();
+    jte += j * e;
+    cost += e * e;
+  }
+  const Eigen::Vector3d step = jtj.ldlt().solve(-jte);
+  const Eigen::Vector3d crlb = CramerRaoStd(Arc(k, 70.0, 45.0, 200), k, 0.1);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(step(i)), 1e-4 * crlb(i)) << i;
+  // The last, negligible Gauss-Newton step is taken unevaluated: rms from the model, to ~1e-6.
+  EXPECT_NEAR(f.rms, std::sqrt(cost / f.arc_points), 1e-5 * f.rms);
+}
+
+TEST(ArcFit, KeepsBothPartsOfAnArcSplitByADropout) {
+  // A specular dropout removes 30° from the middle of a 140° arc: both parts are the sphere.
+  const Circle k{{0.0, 60.0}, 28.0};
+  Points p = Arc(k, 20.0, 55.0, 200);
+  const Points right = Arc(k, 105.0, 55.0, 200);
+  p.insert(p.end(), right.begin(), right.end());
+  const ArcFit f = FitArc(p, kR);
+  ASSERT_TRUE(f.ok) << f.reason;
+  EXPECT_EQ(f.arc_points, 400);
+  EXPECT_NEAR(f.span_deg, 140.0, 1e-6);
+  EXPECT_NEAR(f.radius, k.r, 1e-9);
+}
+
+TEST(ArcFit, DropsStrayInliersBeyondAGap) {
+  // Two stray points lie on the circle's unseen far side (within the inlier band): they are not
+  // part of the visible arc and must not stretch its span or pull the fit. In scan order and
+  // shuffled (the general path of the angular analysis).
+  const Circle k{{5.0, 60.0}, 28.0};
+  Points p = Arc(k, 30.0, 120.0, 300, 0.02, 8);
+  p.push_back(OnCircle(k, 250.0) + Eigen::Vector2d(0.0, 0.2));
+  p.push_back(OnCircle(k, 290.0) - Eigen::Vector2d(0.15, 0.0));
+  for (bool shuffle : {false, true}) {
+    Points q = p;
+    if (shuffle) {
+      std::mt19937 rng(1);
+      std::shuffle(q.begin(), q.end(), rng);
+    }
+    const ArcFit f = FitArc(q, kR);
+    ASSERT_TRUE(f.ok) << f.reason;
+    EXPECT_EQ(f.arc_points, 300);
+    EXPECT_NEAR(f.span_deg, 120.0, 0.2);
+    for (int i : f.inliers) EXPECT_GT(q[i].y(), 60.0) << "stray point " << i << " kept";
+    const Eigen::Vector3d crlb = CramerRaoStd(Arc(k, 30.0, 120.0, 300), k, 0.02);
+    EXPECT_NEAR(f.radius, k.r, 5.0 * crlb(2));
+  }
+  // With the stray filter disabled the far-side points are inliers and the span grows.
+  ArcFitOptions o;
+  o.max_arc_gap_deg = 360.0;
+  const ArcFit f = FitArc(p, kR, o);
+  ASSERT_TRUE(f.ok) << f.reason;
+  EXPECT_EQ(f.arc_points, 302);
+  EXPECT_GT(f.span_deg, 250.0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Rejections, each with its reason.
 
@@ -462,6 +566,50 @@ TEST(ArcFit, IsDeterministic) {
   ASSERT_TRUE(c.ok) << c.reason;
   EXPECT_NEAR(c.radius, a.radius, 1e-6);
   EXPECT_EQ(c.inliers, a.inliers);
+}
+
+TEST(ArcFit, IsThreadSafe) {
+  // FitArc keeps per-thread scratch memory: concurrent fits give the serial results.
+  std::vector<Points> profiles;
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    profiles.push_back(SensorProfile({{10.0, 60.0}, 20.0 + seed}, 65.0, seed % 2 == 0,
+                                     300 + 40 * seed, 100 * seed, 20.0, 0.02, seed));
+  }
+  std::vector<ArcFit> serial;
+  for (const Points& p : profiles) serial.push_back(FitArc(p, kR));
+  std::vector<std::vector<ArcFit>> parallel(2);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&, t] {
+      for (int rep = 0; rep < 50; ++rep) {
+        for (const Points& p : profiles) parallel[t].push_back(FitArc(p, kR));
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int t = 0; t < 2; ++t) {
+    ASSERT_EQ(parallel[t].size(), 50 * profiles.size());
+    for (size_t i = 0; i < parallel[t].size(); ++i) {
+      const ArcFit& a = serial[i % profiles.size()];
+      const ArcFit& b = parallel[t][i];
+      ASSERT_TRUE(a.ok) << a.reason;
+      EXPECT_EQ(a.center, b.center);
+      EXPECT_EQ(a.radius, b.radius);
+      EXPECT_EQ(a.inliers, b.inliers);
+    }
+  }
+}
+
+TEST(ArcFit, HandlesVeryLongProfiles) {
+  // Beyond the cached scratch size (a dense 20000-point scan), then a normal profile again.
+  const Circle k{{0.0, 60.0}, 30.0};
+  const ArcFit big = FitArc(Arc(k, 30.0, 120.0, 20000, 0.02), kR);
+  ASSERT_TRUE(big.ok) << big.reason;
+  EXPECT_EQ(big.arc_points, 20000);
+  EXPECT_NEAR(big.radius, k.r, 0.002);
+  const ArcFit small = FitArc(Arc(k, 30.0, 120.0, 100), kR);
+  ASSERT_TRUE(small.ok) << small.reason;
+  EXPECT_NEAR(small.radius, k.r, 1e-9);
 }
 
 TEST(ArcFit, GarbageNeverCrashesOrReturnsNaN) {

@@ -1,3 +1,13 @@
-# Whole-program tests and studies.
+# Whole-program tests (the executable as a user runs it) and studies.
+spherecal_test(spherecal_cli_test SOURCES cli_test.cc LIBS nlohmann_json::nlohmann_json)
+if(TARGET spherecal_cli_test)
+  target_compile_definitions(spherecal_cli_test PRIVATE SPHERECAL_EXE="$<TARGET_FILE:spherecal>")
+  add_dependencies(spherecal_cli_test spherecal)
+endif()
+
+# Uncertainty coverage over many simulated sessions (METHOD and README: "coverage study").
+spherecal_test(spherecal_coverage_test SOURCES coverage_test.cc LIBS spherecal_core LABELS long)
+
+# The study behind the README's accuracy table: spherecal_accuracy_study [N] [methods...]
 add_executable(spherecal_accuracy_study accuracy_study.cc)
 target_link_libraries(spherecal_accuracy_study PRIVATE spherecal_core)

@@ -10,14 +10,13 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <vtkChartXY.h>
+#include <vtkPlot.h>
+#include <vtkPlotArea.h>
 #include <vtkSmartPointer.h>
 
 #include "core/calibration.h"
 #include "core/session.h"
-
-class vtkChartXY;
-class vtkPlot;
-class vtkPlotArea;
 
 namespace spherecal {
 

@@ -197,21 +197,18 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   add("Consistency (paper eq. 12–13), not accuracy", TextLine::kHeading);
   std::map<std::string, int> total;
   for (const SampleResult& s : result.samples) ++total[s.group];
-  add(Format("  %-8s %8s %12s", "group", "used", "σ (mm)"), TextLine::kMono, kMutedTextColor);
+  add(Format("  %-8s %8s %13s", "group", "used", "σ (mm)"), TextLine::kMono, kMutedTextColor);
   for (const GroupStats& g : result.groups) {
     add(Format("  %-8s %5d/%-3d %11s", g.name.c_str(), g.used, total[g.name],
                g.used > 1 ? Num(g.sigma, 4).c_str() : "–"),
         TextLine::kMono);
   }
   if (!result.between_groups.empty()) {
-    std::string line = "ΔD between group means (mm):";
-    std::vector<std::string> parts;
+    add("ΔD between group means (mm)");
     for (const BetweenGroups& b : result.between_groups) {
-      parts.push_back(b.a + "–" + b.b + " " + Num(b.delta_d, 4));
+      add(Format("  %-8s %11s", (b.a + "–" + b.b).c_str(), Num(b.delta_d, 4).c_str()),
+          TextLine::kMono);
     }
-    std::string joined;
-    for (const auto& p : parts) joined += (joined.empty() ? "" : ", ") + p;
-    for (const auto& l : Wrap(line + " " + joined, wrap)) add(l);
   }
   {
     double max_dd = 0.0, sum = 0.0;
@@ -285,31 +282,43 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
   page.selected_sample = WorstUsedSample(result);
   SceneOptions so;
   so.sensor = in.sensor;
-  so.selected_sample = page.selected_sample;
   so.font_px = ScaledFontPx(15, H);
   so.point_size_px = std::max(2.0, 4.0 * H / 1080.0);
   so.line_width_px = std::max(1.5, 2.5 * H / 1080.0);
   page.scene = BuildScene(session, result, so);
   page.scene.AddTo(page.view3d);
-  // Leave the caption (top) and legend/scalar bar (bottom) strips free.
   FrameCamera(page.scene, static_cast<double>(view_box.w) / view_box.h, page.view3d);
   page.view3d->SetUseFXAA(true);
+  // Inset: where the sensor of the selected sample was, with its whole field of view.
+  if (page.selected_sample >= 0) {
+    const Box inset{view_box.x + view_box.w - static_cast<int>(view_box.w * 0.27) - 8,
+                    view_box.y + view_box.h - static_cast<int>(view_box.h * 0.62) - 8,
+                    static_cast<int>(view_box.w * 0.27), static_cast<int>(view_box.h * 0.62)};
+    page.overview = AddRenderer(window, inset, kPanelBackground);
+    SceneOptions oo = so;
+    oo.selected_sample = page.selected_sample;
+    oo.only_selected = true;
+    oo.residual_bar = false;
+    oo.font_px = ScaledFontPx(13, H);
+    page.overview_scene = BuildScene(session, result, oo);
+    page.overview_scene.AddTo(page.overview);
+    FrameCamera(page.overview_scene, static_cast<double>(inset.w) / inset.h, page.overview);
+    page.overview->SetUseFXAA(true);
+    const int f = ScaledFontPx(13, H);
+    Text(page.overview, "sensor frame of " + result.samples[page.selected_sample].id +
+         " and its whole field of view", 0.7 * f, inset.h - 0.6 * f, FontFace::kSans, f, kTextColor, false, true);
+  }
   {
     const int f = ScaledFontPx(15, H);
     const double pad = 0.9 * f;
     Text(page.view3d, "3D view, robot base frame (mm)", pad, view_box.h - pad,
          FontFace::kSansBold, ScaledFontPx(17, H), kTextColor, false, true);
-    std::string sel = page.selected_sample >= 0
-                          ? "; sensor frame and whole field of view of " +
-                                result.samples[page.selected_sample].id + " (largest ΔD)"
-                          : "";
     Text(page.view3d,
-         Format("Sphere R %.3f mm at the calibrated centre; laser planes near the sphere%s",
-                result.solution.sphere_radius, sel.c_str()),
+         Format("Sphere R %.3f mm at the calibrated centre, laser planes near it, arc points",
+                result.solution.sphere_radius),
          pad, view_box.h - pad - 1.6 * f, FontFace::kSans, f, kMutedTextColor, false, true);
     Text(page.view3d,
-         Format("Sphere-centre observations inside the sphere: deviations from the centre "
-                "drawn ×%g",
+         Format("Dots inside: sphere-centre observations, deviation from the centre drawn ×%g",
                 page.scene.center_exaggeration),
          pad, view_box.h - pad - 3.0 * f, FontFace::kSans, f, kMutedTextColor, false, true);
     // Status legend.
@@ -349,7 +358,7 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
   // Text panel, its font shrunk if the lines would not fit.
   const Box panel{left_w, 0, panel_w, body_h};
   page.text_panel = AddRenderer(window, panel, kPanelBackground);
-  int f = ScaledFontPx(16, H);
+  int f = ScaledFontPx(18, H);
   for (int attempt = 0; attempt < 8; ++attempt) {
     const size_t wrap = static_cast<size_t>((panel.w - 2.2 * f) / (0.60 * f));
     page.text = ReportTextLines(session, result, wrap);
@@ -495,6 +504,7 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
          ch - pad - 0.15 * f, FontFace::kSans, f, kTextColor, false, true);
     Text(cell.renderer, "● " + StatusLabel(r.status) + (r.reason.empty() ? "" : ": " + r.reason),
          pad, ch - pad - 1.75 * f, FontFace::kSans, f, StatusColor(r.status), false, true);
+    page.cells.push_back(std::move(cell));
   }
   return page;
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
 #include "core/calibration.h"
@@ -18,9 +19,9 @@
 #include "core/simulator.h"
 #include "views/charts.h"
 #include "views/scene.h"
+#include "views/style.h"
 
 class vtkRenderWindow;
-class vtkRenderer;
 
 namespace spherecal {
 
@@ -50,11 +51,13 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
 
 struct ReportPage {
   vtkSmartPointer<vtkRenderer> title_bar, view3d, text_panel, delta_d_view, ratio_view;
-  Scene scene;
+  vtkSmartPointer<vtkRenderer> overview;  // Inset of the 3D view; null without a used sample.
+  Scene scene;           // The 3D view: every sample near the sphere.
+  Scene overview_scene;  // The inset: the selected sample's sensor and whole field of view.
   DeltaDChart delta_d;
   RatioChart ratio;
   std::vector<TextLine> text;
-  int selected_sample = -1;  // The sample whose sensor frame the 3D view shows.
+  int selected_sample = -1;  // The sample the inset shows: the used one of largest ΔD.
   int font_px = 16;          // Body text size used.
 };
 

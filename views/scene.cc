@@ -173,15 +173,14 @@ Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult
   return session.samples[sample].base_from_flange * result.solution.flange_from_sensor;
 }
 
-std::vector<Eigen::Vector3d> FanOutline(const Session& session, const SensorModel& sensor,
-                                        double near_mm, double far_mm, int steps) {
+std::vector<Eigen::Vector3d> FanOutline(const Session& session, double near_mm, double far_mm,
+                                        double from_deg, double to_deg, int steps) {
   std::vector<Eigen::Vector3d> out;
   for (int pass = 0; pass < 2; ++pass) {
     const double range = pass == 0 ? near_mm : far_mm;
     for (int i = 0; i <= steps; ++i) {
       const int j = pass == 0 ? i : steps - i;
-      const double t = (-sensor.half_angle_deg + 2.0 * sensor.half_angle_deg * j / steps) * kPi /
-                       180.0;
+      const double t = (from_deg + (to_deg - from_deg) * j / steps) * kPi / 180.0;
       out.push_back(session.SensorPoint(Eigen::Vector2d(std::sin(t), std::cos(t)) * range));
     }
   }
@@ -278,21 +277,30 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
     if (normal_sum.norm() > 0 && normal.dot(normal_sum) < 0) normal = -normal;
     normal_sum += normal;
 
-    // Patch: the fan between the ranges within patch_margin * R of the sphere centre.
     const bool selected = i == o.selected_sample;
-    double near = o.sensor.min_range_mm, far = o.sensor.max_range_mm;
+    if (o.only_selected && !selected) continue;
+    // Patch: the part of the fan within patch_margin * R of the sphere centre.
+    const double half = o.sensor.half_angle_deg;
+    double near = o.sensor.min_range_mm, far = o.sensor.max_range_mm, from = -half, to = half;
     if (!selected) {
       const Eigen::Vector3d cs = pose.inverse() * c;
-      const double rho = std::hypot(cs[session.profile_axes[0]], cs[session.profile_axes[1]]);
-      near = std::clamp(rho - o.patch_margin * radius, o.sensor.min_range_mm, o.sensor.max_range_mm);
-      far = std::clamp(rho + o.patch_margin * radius, o.sensor.min_range_mm, o.sensor.max_range_mm);
+      const double cu = cs[session.profile_axes[0]], cv = cs[session.profile_axes[1]];
+      const double rho = std::hypot(cu, cv);
+      const double m = o.patch_margin * radius;
+      near = std::clamp(rho - m, o.sensor.min_range_mm, o.sensor.max_range_mm);
+      far = std::clamp(rho + m, o.sensor.min_range_mm, o.sensor.max_range_mm);
       if (far - near < 1.0) far = std::min(o.sensor.max_range_mm, near + 1.0);
+      const double mid = std::atan2(cu, cv) * 180.0 / kPi;
+      const double width = std::atan2(m, std::max(rho, 1.0)) * 180.0 / kPi;
+      from = std::clamp(mid - width, -half, half);
+      to = std::clamp(mid + width, -half, half);
+      if (to - from < 0.5) to = std::min(half, from + 0.5);
     }
-    std::vector<Eigen::Vector3d> outline = FanOutline(session, o.sensor, near, far, 24);
+    std::vector<Eigen::Vector3d> outline = FanOutline(session, near, far, from, to, 24);
     for (auto& p : outline) p = pose * p;
-    props.patch = PatchActor(outline, color, selected ? 0.10 : 0.045);
+    props.patch = PatchActor(outline, color, selected ? 0.12 : 0.025);
     props.patch_outline = LineActor(outline, color, selected ? 1.5 : 1.0, true);
-    props.patch_outline->GetProperty()->SetOpacity(selected ? 0.9 : 0.35);
+    props.patch_outline->GetProperty()->SetOpacity(selected ? 0.9 : 0.22);
     for (size_t k = 0; k < outline.size(); k += 6) scene.frame_points.push_back(outline[k]);
     scene.frame_points.push_back(outline.back());
 
@@ -365,12 +373,26 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
           o.font_px, o.line_width_px, &scene.base_axes, &scene.frame_points);
   for (const auto& p : scene.frame_points) scene.bounds.extend(p);
 
+  if (!o.residual_bar) return scene;
   scene.residual_bar = vtkSmartPointer<vtkScalarBarActor>::New();
   scene.residual_bar->SetLookupTable(scene.residual_lut);
   scene.residual_bar->SetTitle(DisplayText("arc point residual |‖x − c‖ − R| (mm)").c_str());
   scene.residual_bar->SetOrientationToHorizontal();
-  scene.residual_bar->SetNumberOfLabels(5);
-  scene.residual_bar->SetLabelFormat(scene.residual_max_mm < 0.1 ? "%.3f" : "%.2f");
+  {
+    // Labels at round values (the top is 1, 2, 2.5 or 5 times a power of ten).
+    const double p = std::pow(10.0, std::floor(std::log10(scene.residual_max_mm) + 1e-9));
+    const double m = scene.residual_max_mm / p;
+    const int labels = m > 1.5 && m < 2.2 ? 5 : 6;
+    const double step = scene.residual_max_mm / (labels - 1);
+    int decimals = 0;
+    while (decimals < 6 && std::abs(std::round(step * std::pow(10.0, decimals)) -
+                                    step * std::pow(10.0, decimals)) > 1e-6) {
+      ++decimals;
+    }
+    scene.residual_bar->SetNumberOfLabels(labels);
+    scene.residual_bar->SetLabelFormat(Format("%%.%df", decimals).c_str());
+  }
+  scene.residual_bar->SetTextPositionToSucceedScalarBar();
   scene.residual_bar->UnconstrainedFontSizeOn();
   ApplyFont(scene.residual_bar->GetTitleTextProperty(), FontFace::kSans, o.font_px);
   ApplyFont(scene.residual_bar->GetLabelTextProperty(), FontFace::kSans, o.font_px);

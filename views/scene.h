@@ -11,20 +11,18 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vtkActor.h>
+#include <vtkLookupTable.h>
+#include <vtkProp.h>
+#include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
+#include <vtkSphereSource.h>
 
 #include "core/calibration.h"
 #include "core/session.h"
 #include "core/simulator.h"
 
-class vtkActor;
-class vtkActor2D;
-class vtkBillboardTextActor3D;
-class vtkLookupTable;
-class vtkProp;
 class vtkRenderer;
-class vtkScalarBarActor;
-class vtkSphereSource;
 
 namespace spherecal {
 
@@ -33,10 +31,14 @@ struct SceneOptions {
   // Index (session order) of the sample whose sensor frame and whole field of view are drawn;
   // -1 for none. Default -1.
   int selected_sample = -1;
-  // Each sample's laser-plane patch is the sensor's fan between the ranges where the plane is
-  // within patch_margin * R of the sphere centre (the whole fan for the selected sample).
-  // Default 1.3.
-  double patch_margin = 1.3;
+  // Draw only the selected sample (with the sphere and the axes): an overview of where the
+  // sensor was. Default false.
+  bool only_selected = false;
+  // Each sample's laser-plane patch is the part of the sensor's fan within patch_margin * R of
+  // the sphere centre, in range and across (the whole fan for the selected sample).
+  // Default 1.25.
+  double patch_margin = 1.25;
+  bool residual_bar = true;  // Show the residual scalar bar. Default true.
   // Sphere-centre observations are drawn at c + k (x_i - c): k = 1 is true scale; 0 chooses a
   // round k (1, 2, 5 x 10^n) that spreads the used observations over about a quarter of R,
   // since they lie within a fraction of a millimetre of each other. Displacements are drawn at
@@ -89,10 +91,11 @@ struct Scene {
 Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult& result,
                                  int sample);
 
-// Corners of a sample's fan between ranges [near, far] (mm), `steps` + 1 points on each arc:
-// first the near arc from -half_angle to +half_angle, then the far arc back. Sensor frame, mm.
-std::vector<Eigen::Vector3d> FanOutline(const Session& session, const SensorModel& sensor,
-                                        double near_mm, double far_mm, int steps);
+// Outline of a part of a sample's fan: ranges [near, far] (mm), fan angles [from, to] (deg,
+// 0 = straight ahead, within +-half angle), `steps` + 1 points on each arc: first the near arc
+// from `from` to `to`, then the far arc back. Sensor frame, mm.
+std::vector<Eigen::Vector3d> FanOutline(const Session& session, double near_mm, double far_mm,
+                                        double from_deg, double to_deg, int steps);
 
 // Angles (rad, around fit.center, counter-clockwise from profile axis 0) from the start to the
 // end of the arc the fit's inliers cover: the complement of the largest gap between them.

@@ -1,0 +1,194 @@
+// The spherecal executable as a user runs it: exit codes, one-line errors, outputs written
+// whole or not at all, and the input folder left byte-for-byte unchanged.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status = -1;
+  std::string out, err;
+};
+
+// Runs the executable with arguments (no shell quoting needed: no spaces in our paths).
+Outcome Spherecal(const std::string& args) {
+  const fs::path out = fs::temp_directory_path() / ("cli_out_" + std::to_string(::getpid()));
+  const fs::path err = fs::temp_directory_path() / ("cli_err_" + std::to_string(::getpid()));
+  const std::string command = std::string(SPHERECAL_EXE) + " " + args + " >" + out.string() +
+                              " 2>" + err.string() + " </dev/null";
+  Outcome r;
+  const int raw = std::system(command.c_str());
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+// Every file of a folder with its content.
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    std::ifstream in(e.path(), std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    files[fs::relative(e.path(), dir).string()] = ss.str();
+  }
+  return files;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("spherecal_cli_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    session_ = root_ / "session";
+    const Outcome r = Spherecal("simulate --out " + session_.string() + " --seed 5 --background");
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  static fs::path root_, session_;
+};
+fs::path CliTest::root_, CliTest::session_;
+
+TEST_F(CliTest, CheckPrintsCounts) {
+  const Outcome r = Spherecal("check " + session_.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("samples: 30\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("groups (from session.json): 3\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pose convention: kuka_xyzabc"), std::string::npos);
+  EXPECT_NE(r.out.find("OK\n"), std::string::npos);
+}
+
+TEST_F(CliTest, CalibrateWritesEveryOutputAndLeavesTheSessionUnchanged) {
+  const auto before = Snapshot(session_);
+  const fs::path out = root_ / "cal";
+  fs::create_directories(out);
+  const Outcome r = Spherecal("calibrate " + session_.string() + " -o " + (out / "result.json").string() +
+                          " --opencv-yaml " + (out / "he.yaml").string() + " --samples-csv " +
+                          (out / "samples.csv").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(Snapshot(session_), before);
+  EXPECT_NE(r.out.find("flange_from_sensor (kuka_xyzabc"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("+- "), std::string::npos);
+  const auto files = Snapshot(out);
+  ASSERT_EQ(files.size(), 3u);  // No temporaries left.
+  const auto j = nlohmann::json::parse(files.at("result.json"));
+  EXPECT_EQ(j["format"], "spherecal-result/1");
+  EXPECT_EQ(j["samples"].size(), 30u);
+  EXPECT_NE(files.at("he.yaml").find("R_cam2gripper"), std::string::npos);
+  EXPECT_NE(files.at("he.yaml").find("%YAML:1.0"), std::string::npos);
+  EXPECT_EQ(std::count(files.at("samples.csv").begin(), files.at("samples.csv").end(), '\n'), 31);
+}
+
+TEST_F(CliTest, OutputInsideTheSessionIsRefused) {
+  const auto before = Snapshot(session_);
+  const Outcome r = Spherecal("calibrate " + session_.string() + " -o " + (session_ / "result.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("inside the session folder"), std::string::npos) << r.err;
+  EXPECT_EQ(Snapshot(session_), before);
+}
+
+TEST_F(CliTest, BadInputIsOneLineExit2AndWritesNothing) {
+  const fs::path bad = root_ / "bad";
+  fs::remove_all(bad);
+  fs::copy(session_, bad, fs::copy_options::recursive);
+  {
+    auto j = nlohmann::json::parse(std::ifstream(bad / "session.json"));
+    j["samples"][3]["pose"] = {1, 2};
+    std::ofstream(bad / "session.json") << j.dump(1);
+  }
+  const auto before = Snapshot(bad);
+  const fs::path out = root_ / "bad_out";
+  fs::create_directories(out);
+  for (const std::string command : {"check", "calibrate"}) {
+    const Outcome r = Spherecal(command + " " + bad.string() + " -o " + (out / "r.json").string());
+    if (command == "check") continue;  // check takes no -o: a usage error, also exit 2.
+    EXPECT_EQ(r.status, 2);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("session.json: samples[3].pose: expected 6 numbers for kuka_xyzabc, got 2"),
+              std::string::npos)
+        << r.err;
+  }
+  EXPECT_TRUE(fs::is_empty(out));
+  EXPECT_EQ(Snapshot(bad), before);
+  const Outcome check = Spherecal("check " + bad.string());
+  EXPECT_EQ(check.status, 2);
+}
+
+TEST_F(CliTest, UsageErrorsAreExit2) {
+  for (const std::string& args : std::vector<std::string>{"", "frobnicate", "calibrate", "calibrate /nonexistent",
+                                 "calibrate " + session_.string() + " --window 0.9",
+                                 "calibrate " + session_.string() + " --method magic",
+                                 "calibrate " + session_.string() + " --robot-accuracy x",
+                                 "simulate --out " + (root_ / "s2").string() + " --convention nope",
+                                 "simulate --out " + (root_ / "s3").string() + " --outliers 2"}) {
+    const Outcome r = Spherecal(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(root_ / "s2"));
+  EXPECT_FALSE(fs::exists(root_ / "s3"));
+}
+
+TEST_F(CliTest, ImpossibleCalibrationIsExit3WithTheReason) {
+  const fs::path one = root_ / "one_orientation";
+  fs::remove_all(one);
+  fs::copy(session_, one, fs::copy_options::recursive);
+  auto j = nlohmann::json::parse(std::ifstream(one / "session.json"));
+  nlohmann::json keep = nlohmann::json::array();
+  for (const auto& s : j["samples"]) {
+    if (s["group"] == "x") keep.push_back(s);
+  }
+  j["samples"] = keep;
+  std::ofstream(one / "session.json") << j.dump(1);
+  const Outcome r = Spherecal("calibrate " + one.string() + " -o " + (root_ / "never.json").string());
+  EXPECT_EQ(r.status, 3);
+  EXPECT_NE(r.err.find("add poses rotated by >= 15 deg about two different axes"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(root_ / "never.json"));
+}
+
+TEST_F(CliTest, SimulateRefusesToOverwriteWithoutForce) {
+  const Outcome r = Spherecal("simulate --out " + session_.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("already exists"), std::string::npos);
+}
+
+TEST_F(CliTest, BundledSampleSessionChecksAndCalibrates) {
+  const fs::path sample = fs::path(SPHERECAL_SOURCE_DIR) / "resources" / "sample-session";
+  const Outcome check = Spherecal("check " + sample.string());
+  EXPECT_EQ(check.status, 0) << check.err;
+  EXPECT_NE(check.out.find("samples: 30\n"), std::string::npos);
+  const Outcome cal = Spherecal("calibrate " + sample.string() + " -o " + (root_ / "sample.json").string());
+  EXPECT_EQ(cal.status, 0) << cal.err;
+  // Against the bundled truth: within the tolerance of the accuracy study (4x RMS).
+  const auto truth = nlohmann::json::parse(std::ifstream(sample / "truth.json"));
+  const auto result = nlohmann::json::parse(std::ifstream(root_ / "sample.json"));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(result["hand_eye"]["matrix"][k][3].get<double>(), truth["hand_eye"][k][3].get<double>(), 1.2);
+  }
+}
+
+}  // namespace
