@@ -1,6 +1,9 @@
 #include "app/report_command.h"
 
 #include <ctime>
+#include <chrono>
+#include <iostream>
+#define TIMING(label) std::cerr << label << " " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << "\n"
 #include <filesystem>
 #include <stdexcept>
 
@@ -98,7 +101,9 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
     throw InputError("--method and --window choose how to calibrate; with --result the file's "
                      "calibration is shown");
   }
+  auto t0 = std::chrono::steady_clock::now();
   const Session session = ReadSession(o.session);
+  TIMING("read");
   CheckOutputPath(o.output, o.session, "--output");
   const std::string gallery = GalleryPath(o.output);
   if (o.outliers > 0) CheckOutputPath(gallery, o.session, "--outliers");
@@ -107,7 +112,9 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
   const CalibrationResult result =
       o.result.empty() ? Calibrate(session, cal) : ReadResult(o.result, session);
 
+  TIMING("calibrated");
   auto window = OffscreenWindow::Create(size[0], size[1], &error);
+  TIMING("window");
   if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
   ReportInput input;
   input.session = &session;
@@ -117,8 +124,12 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
                                   : "result " + fs::path(o.result).filename().string();
   {
     const ReportPage page = BuildReportPage(input, window->render_window());
+    TIMING("built");
+    window->Render();
+    TIMING("rendered");
     if (!window->Screenshot(o.output, &error)) throw InputError("--output: " + error);
   }
+  TIMING("shot");
   out << "wrote " << o.output << " (" << size[0] << "x" << size[1] << ")\n";
   if (o.outliers > 0) {
     ClearRenderers(window->render_window());

@@ -21,6 +21,6 @@ spherecal_test(spherecal_core_test
   LIBS spherecal_core)
 
 if(SPHERECAL_BUILD_BENCHMARKS)
-  add_executable(spherecal_core_benchmark core_benchmark.cc)
+  add_executable(spherecal_core_benchmark core_benchmark.cc calibration_benchmark.cc)
   target_link_libraries(spherecal_core_benchmark PRIVATE spherecal_core benchmark::benchmark)
 endif()

@@ -1,21 +1,27 @@
 // Profile -> arc (METHOD.md section 2, paper eq. 4).
 //
-// Pipeline, for one profile of n finite points:
-//  1. Consensus (MSAC): random minimal samples of 3 points give circles; each is scored on a fixed
+// Pipeline, for one profile of n finite points (centred on their mean for conditioning):
+//  1. Consensus (MSAC): minimal samples of 3 points give circles; each is scored on a fixed
 //     subsample of at most kScoreSubsample points with the truncated quadratic loss
-//     sum min(e², t²), e the radial residual. The iteration count adapts to the best inlier
-//     ratio seen. Hypotheses with r outside [min_r_over_R, max_r_over_R] * R are discarded.
-//  2. The best hypothesis selects its inliers among all n points (|e| < t); Taubin's algebraic
-//     fit on them gives a nearly unbiased start.
-//  3. Levenberg–Marquardt on (cx, cy, r) minimising sum (‖p − c‖ − r)² over the inliers, then the
-//     inliers are re-selected with the refined circle and the fit repeated while they change
-//     (at most kMaxReselections times).
-//  4. Span: the angle the inliers cover around the centre, 360° minus the largest angular gap
-//     between consecutive inliers, found in O(n) with buckets (no sort).
+//     Σ min(e², t²), e the radial residual, t = inlier_threshold_mm. The iteration count adapts
+//     to the best inlier ratio seen. Hypotheses with r outside [min_r_over_R, max_r_over_R] · R
+//     are discarded.
+//  2. The best hypothesis selects its inliers among all n points (|e| < t). Taubin's algebraic
+//     fit on them starts a Levenberg–Marquardt fit of (cx, cy, r) minimising Σ (‖p − c‖ − r)²;
+//     the inliers are re-selected with the refined circle, and the two fits repeated while they
+//     change (at most kMaxReselections times).
+//  3. Angular analysis of the inliers around the centre: the span (360° minus the largest gap
+//     between angularly consecutive inliers, in O(n) without sorting) and stray inliers cut off
+//     from the arc by a wide gap, which are dropped before a last geometric fit.
+//  4. Acceptance: enough inliers, enough span, r within the limits. On failure, further
+//     attempts (scoring on all points, removing non-arc structures such as a table line) before
+//     giving up with the first attempt's reason.
 //
-// Speed: all per-point loops run on flat arrays of the centred points, allocation free; the
-// consensus and the inlier tests need no square root ((r − t)² < d² < (r + t)²), only the
-// geometric refinement and the final span evaluate ‖p − c‖.
+// Speed (a 752-point profile in ~10 µs): per-point loops run on flat arrays from a per-thread
+// scratch, allocation free; the consensus and the inlier tests need no square root
+// ((r − t)² < d² < (r + t)²); Taubin's start lets the geometric fit converge in about one pass
+// over the points; the geometric pass and the angle computation have SSE2 forms; ordered
+// profiles take a fast path in the angular analysis.
 #include "core/arc_fit.h"
 
 #include <algorithm>
@@ -82,18 +88,15 @@ class Rng {
     return z ^ (z >> 31);
   }
   // Uniform integer in [0, n), n >= 1 (Lemire's multiply-shift; bias < n / 2^32, negligible).
-  int Below(int n) {
-    return static_cast<int>(((Next() >> 32) * static_cast<uint64_t>(n)) >> 32);
-  }
+  int Below(int n) { return static_cast<int>(((Next() >> 32) * static_cast<uint64_t>(n)) >> 32); }
 
  private:
   uint64_t state_;
 };
 
-// Circle through three points (coordinates relative to the first point a):
-// the centre c' satisfies u·c' = |u|²/2 and v·c' = |v|²/2 with u = b − a, v = c − a
-// (equidistance from a, b and from a, c), a 2×2 linear system solved by Cramer's rule.
-// Returns false for (nearly) collinear or coincident points.
+// Circle through the points a, b, c. Relative to a, the centre p satisfies u·p = |u|²/2 and
+// v·p = |v|²/2 with u = b − a, v = c − a (it is as far from b and from c as from a), a 2×2 linear
+// system solved by Cramer's rule. Returns false for (nearly) collinear or coincident points.
 bool CircleFrom3(double ax, double ay, double bx, double by, double cx, double cy, Circle* out) {
   const double ux = bx - ax, uy = by - ay;
   const double vx = cx - ax, vy = cy - ay;
@@ -299,11 +302,12 @@ void RefineGeometric(const double* x, const double* y, int m, Circle* c, double*
     const double step = delta.norm();
     if (step <= 1e-12 * (1.0 + c->r)) break;  // converged to rounding level
     const Circle next{c->cx + delta(0), c->cy + delta(1), c->r + delta(2)};
-    // Near the optimum the Gauss–Newton model is exact to O(|δ|²) relative, and the step is then
-    // taken without evaluating it (saving a pass over the points) and ends the iteration: when it
-    // is below a tenth of the fit's own standard deviation. With σ² ≈ cost / m and covariance
-    // σ² (JᵀJ)⁻¹, the step's Mahalanobis size is sqrt(δᵀJᵀJδ / σ²) ≈ sqrt(2 · predicted · m /
-    // cost) (λ is negligible there); the error left is of order |δ|² / r, far below the noise.
+    // A step that is small compared with the fit's own uncertainty is taken without evaluating
+    // it (saving a pass over the points) and ends the iteration: the Gauss–Newton model is
+    // accurate there, and what is left is far below the noise. Size in units of the fit's standard
+    // deviation (Mahalanobis, covariance σ² (JᵀJ)⁻¹ with σ² ≈ cost / m, λ negligible):
+    // sqrt(δᵀJᵀJδ / σ²) ≈ sqrt(2 · predicted · m / cost); the limit is 0.1, i.e.
+    // predicted < 0.005 · cost / m. The cost is then taken from the model.
     if (!(predicted > 5e-3 * cur.cost / m)) {
       if (predicted > 0.0) {
         *c = next;
@@ -328,8 +332,7 @@ void RefineGeometric(const double* x, const double* y, int m, Circle* c, double*
 // by Abramowitz & Stegun 4.4.47 and octant symmetry. Branch-free, so the compiler can vectorise
 // it. Only for bucketing and gaps; reported angles use std::atan2.
 void Angles(const double* x, const double* y, int m, double cx, double cy, double* angle) {
-  constexpr double c1 = 0.9998660, c3 = -0.3302995, c5 = 0.1801410, c7 = -0.0851330,
-                   c9 = 0.0208351;
+  constexpr double c1 = 0.9998660, c3 = -0.3302995, c5 = 0.1801410, c7 = -0.0851330, c9 = 0.0208351;
   constexpr double kTiny = 1e-300;  // 0 / (0 + tiny) = 0 for a point at the centre
   int i = 0;
 #if SPHERECAL_ARC_FIT_SSE2
@@ -374,15 +377,15 @@ void Angles(const double* x, const double* y, int m, double cx, double cy, doubl
 
 // Scratch of the angular analysis (per bucket, except bucket_of: per point).
 struct AngleScratch {
-  double* bmin = nullptr;       // per bucket: smallest angle in it
-  double* bmax = nullptr;       // largest angle
-  int* imin = nullptr;          // the points holding them
+  double* bmin = nullptr;  // per bucket: smallest angle in it
+  double* bmax = nullptr;  // largest angle
+  int* imin = nullptr;     // the points holding them
   int* imax = nullptr;
-  int* count = nullptr;         // points in the bucket; later its cluster, then its keep flag
-  int* occupied = nullptr;      // occupied buckets in angular order
+  int* count = nullptr;          // points in the bucket; later its cluster, then its keep flag
+  int* occupied = nullptr;       // occupied buckets in angular order
   int* cluster_count = nullptr;  // points per cluster
-  int* bucket_of = nullptr;     // per point: its bucket
-  double* angle = nullptr;      // per point: its angle
+  int* bucket_of = nullptr;      // per point: its bucket
+  double* angle = nullptr;       // per point: its angle
 };
 
 struct ArcExtent {
@@ -458,8 +461,8 @@ bool AnalyseOrderedArc(const double* x, const double* y, int m, double cx, doubl
       ++out->kept;
     }
   }
-  out->span_deg = (180.0 / kPi) * OrientedAngle(x[first] - cx, y[first] - cy, x[last] - cx,
-                                                y[last] - cy, ccw);
+  out->span_deg =
+      (180.0 / kPi) * OrientedAngle(x[first] - cx, y[first] - cy, x[last] - cx, y[last] - cy, ccw);
   return true;
 }
 
@@ -541,8 +544,7 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
     s->cluster_count[clusters] += s->count[b];
     s->count[b] = clusters;  // from here on: the bucket's cluster
   }
-  const int biggest =
-      *std::max_element(s->cluster_count, s->cluster_count + clusters + 1);
+  const int biggest = *std::max_element(s->cluster_count, s->cluster_count + clusters + 1);
   const int min_kept = MinKeptCluster(biggest);
   int first = -1, last = -1;  // walk positions of the first and last kept buckets
   for (int k = 0; k < k_occ; ++k) {
@@ -579,8 +581,7 @@ void Fail(ArcFit* fit, const std::string& why) {
   fit->reason = "arc fit failed: " + why;
 }
 
-
-// Scratch and data of one FitArc call; every array is allocated once per call.
+// Data and scratch of one FitArc call.
 struct Workspace {
   int n = 0;                  // finite points
   const double* x = nullptr;  // their centred coordinates, n each
@@ -592,11 +593,12 @@ struct Workspace {
   int m = 0;                        // points hypotheses are scored on
   const double* score_x = nullptr;  // them: a subsample, or all points
   const double* score_y = nullptr;
-  double sub_x[kScoreSubsample];    // the subsample
+  double sub_x[kScoreSubsample];  // the subsample
   double sub_y[kScoreSubsample];
 };
 
-// Step 1, consensus (MSAC). Returns false if no sample gave a circle with r in [r_min, r_max].
+// Step 1, consensus (MSAC) on the points w.x, w.y, scored on w.score_x, w.score_y. Returns false if
+// no sample gave a circle with r in [r_min, r_max].
 bool Consensus(const Workspace& w, double t, double r_min, double r_max,
                const ArcFitOptions& options, Circle* best) {
   const int n = w.n, m = w.m;
@@ -676,8 +678,8 @@ double Cost(const Selection& s, const Circle& c) {
   return ne.cost;
 }
 
-// Steps 2 and 3: algebraic fit on the consensus set, then geometric refinement with inlier
-// re-selection. The final inliers are left in w->cur.
+// Step 2: algebraic then geometric fit on the consensus set, with inlier re-selection. The final
+// inliers are left in w->cur.
 Refined Refine(Workspace* w, double t, const Circle& start) {
   Circle c = start;
   SelectInliers(w->x, w->y, w->n, c, t, &w->cur);

@@ -37,15 +37,15 @@ struct ArcFitOptions {
 };
 
 struct ArcFit {
-  bool ok = false;              // False: no usable arc; `reason` says why.
-  std::string reason;           // e.g. "arc fit failed: 11 points".
-  int points = 0;               // Finite points in the profile (non-finite ones are skipped).
-  int arc_points = 0;           // Inliers of the final fit.
+  bool ok = false;     // False: no usable arc; `reason` says why.
+  std::string reason;  // e.g. "arc fit failed: 11 points".
+  int points = 0;      // Finite points in the profile (non-finite ones are skipped).
+  int arc_points = 0;  // Inliers of the final fit.
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  // Circle centre in the plane, mm.
-  double radius = 0.0;          // r, mm.
-  double rms = 0.0;             // RMS of the inliers' geometric residuals, mm.
-  double span_deg = 0.0;        // Angle the inliers span around the centre, degrees.
-  std::vector<int> inliers;     // Indices into the input of the final inliers.
+  double radius = 0.0;                               // r, mm.
+  double rms = 0.0;                                  // RMS of the inliers' geometric residuals, mm.
+  double span_deg = 0.0;     // Angle the inliers span around the centre, degrees.
+  std::vector<int> inliers;  // Indices into the input of the final inliers.
 };
 
 // Fits the sphere's arc in `points` (mm, in the laser plane). sphere_radius_mm is the certified

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 namespace spherecal {
 namespace {
@@ -57,8 +57,7 @@ Points SensorProfile(const Circle& k, double half_span_deg, bool below, int arc_
   Points p;
   const int left = table_n / 2;
   for (int i = 0; i < left; ++i) {
-    p.emplace_back(k.c.x() - kR - 60.0 + 55.0 * i / std::max(1, left - 1),
-                   table_z + noise(rng));
+    p.emplace_back(k.c.x() - kR - 60.0 + 55.0 * i / std::max(1, left - 1), table_z + noise(rng));
   }
   for (int i = 0; i < arc_n; ++i) {
     const double y = k.c.x() - half_width + 2.0 * half_width * i / (arc_n - 1);
@@ -139,10 +138,10 @@ TEST(ArcFitOptions, EachBadFieldIsNamed) {
 
 TEST(ArcResidual, IsTheAbsoluteRadialDistance) {
   const Eigen::Vector2d c(1.0, 2.0);
-  EXPECT_DOUBLE_EQ(CircleResidual({4.0, 6.0}, c, 5.0), 0.0);   // 3-4-5 triangle
-  EXPECT_DOUBLE_EQ(CircleResidual({4.0, 6.0}, c, 4.5), 0.5);   // outside
+  EXPECT_DOUBLE_EQ(CircleResidual({4.0, 6.0}, c, 5.0), 0.0);    // 3-4-5 triangle
+  EXPECT_DOUBLE_EQ(CircleResidual({4.0, 6.0}, c, 4.5), 0.5);    // outside
   EXPECT_DOUBLE_EQ(CircleResidual({4.0, 6.0}, c, 5.25), 0.25);  // inside
-  EXPECT_DOUBLE_EQ(CircleResidual(c, c, 3.0), 3.0);              // at the centre
+  EXPECT_DOUBLE_EQ(CircleResidual(c, c, 3.0), 3.0);             // at the centre
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -268,7 +267,7 @@ TEST(ArcFit, FindsArcAmongTenPercentOutliers) {
 }
 
 struct TableCase {
-  bool below;       // arc below its centre (the other sensor z sign)
+  bool below;  // arc below its centre (the other sensor z sign)
   int arc_n, table_n;
   double table_gap;  // distance of the table line from the centre, mm, away from the arc
 };
@@ -328,8 +327,8 @@ TEST(ArcFit, SmallNoisyCircleNearTheSphereEdge) {
   // The plane grazes the sphere: r = 8 mm, 120 points, 0.02 mm depth noise.
   const Circle k{{-4.0, 150.0}, 8.0};
   for (bool below : {false, true}) {
-    const Points p = SensorProfile(k, 60.0, below, 120, 200, k.c.y() + (below ? 40 : -40), 0.02,
-                                   21);
+    const Points p =
+        SensorProfile(k, 60.0, below, 120, 200, k.c.y() + (below ? 40 : -40), 0.02, 21);
     const ArcFit f = FitArc(p, kR);
     ASSERT_TRUE(f.ok) << f.reason;
     EXPECT_EQ(f.arc_points, 120);

@@ -62,33 +62,38 @@ struct Prepared {
   std::vector<std::string> groups;  // Effective group names.
 };
 
-// Horn residual of a group's sphere centres against its flange translations for a sign
-// pattern: the smaller, the more rigid the motion looks (p_i - p_j = -R_s^T (T_i - T_j)).
-double GroupSignCost(const std::vector<const CenterObservation*>& members,
-                     const std::vector<int>& signs, double radius) {
-  std::vector<Eigen::Vector3d> a, b;
-  Eigen::Vector3d pm = Eigen::Vector3d::Zero(), tm = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < members.size(); ++k) {
-    CenterObservation o = *members[k];
-    o.side = signs[k];
-    a.push_back(o.SensorCenter(radius));
-    b.push_back(-o.base_from_flange.translation());
-    pm += a.back();
-    tm += b.back();
+// The best rigid fit of point pairs (a_k, b_k), min over R, t of sum ||R a_k + t - b_k||^2,
+// from running sums, so that changing one pair costs O(1): the optimum is
+// sum |a_k - a_mean|^2 + sum |b_k - b_mean|^2 - 2 lambda_max(K), K Davenport's matrix of the
+// centred correlation (see HornRotation).
+class RigidFitSums {
+ public:
+  void Add(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double weight) {
+    sba_ += weight * b * a.transpose();
+    sa_ += weight * a;
+    sb_ += weight * b;
+    saa_ += weight * a.squaredNorm();
+    sbb_ += weight * b.squaredNorm();
+    n_ += weight;
   }
-  pm /= static_cast<double>(members.size());
-  tm /= static_cast<double>(members.size());
-  for (auto& v : a) v -= pm;
-  for (auto& v : b) v -= tm;
-  const Eigen::Matrix3d r = HornRotation(a, b);
-  double cost = 0.0;
-  for (size_t k = 0; k < a.size(); ++k) cost += (r * a[k] - b[k]).squaredNorm();
-  return cost;
-}
+  double Cost() const {
+    if (n_ < 2) return 0.0;
+    const Eigen::Vector3d am = sa_ / n_, bm = sb_ / n_;
+    const Eigen::Matrix3d s = sba_ - n_ * bm * am.transpose();
+    return std::max(0.0, saa_ - n_ * am.squaredNorm() + sbb_ - n_ * bm.squaredNorm() -
+                             2.0 * DavenportMaxEigenvalue(s));
+  }
 
-// Infers the signs of one translation group's samples up to one flip of the whole group:
-// candidates are every split along the main direction of motion (a sweep across the sphere
-// changes sign once), then single flips while they lower the cost.
+ private:
+  Eigen::Matrix3d sba_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sa_ = Eigen::Vector3d::Zero(), sb_ = Eigen::Vector3d::Zero();
+  double saa_ = 0.0, sbb_ = 0.0, n_ = 0.0;
+};
+
+// Infers the signs of one translation group's samples up to one flip of the whole group, by
+// the rigidity of the motion: p_i - p_j = -R_s^T (T_i - T_j) (the pattern with the smallest
+// rigid-fit residual). Candidates are every split along the main direction of motion (a sweep
+// across the sphere changes sign once), then single flips while they lower the cost.
 std::vector<int> InferGroupSigns(const std::vector<const CenterObservation*>& members,
                                  const std::vector<bool>& fixed, double radius) {
   const size_t n = members.size();
@@ -100,48 +105,81 @@ std::vector<int> InferGroupSigns(const std::vector<const CenterObservation*>& me
     const Eigen::Vector3d d = m->base_from_flange.translation() - mean;
     scatter += d * d.transpose();
   }
-  const Eigen::Vector3d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(2);
+  const Eigen::Vector3d axis =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(2);
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::vector<double> lambda(n);
-  for (size_t k = 0; k < n; ++k) lambda[k] = axis.dot(members[k]->base_from_flange.translation() - mean);
+  for (size_t k = 0; k < n; ++k) {
+    lambda[k] = axis.dot(members[k]->base_from_flange.translation() - mean);
+  }
   std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return lambda[x] < lambda[y]; });
+  // a_k(s) = p_k(+1) + (s - 1) h_k e_n: only the normal coordinate depends on the sign.
+  std::vector<Eigen::Vector3d> plus(n), b(n);
+  std::vector<double> h(n);
+  for (size_t k = 0; k < n; ++k) {
+    CenterObservation o = *members[k];
+    o.side = 1;
+    plus[k] = o.SensorCenter(radius);
+    h[k] = plus[k][o.normal_axis] - o.circle_center[o.normal_axis];
+    b[k] = -members[k]->base_from_flange.translation();
+  }
+  auto point = [&](size_t k, int sign) {
+    Eigen::Vector3d a = plus[k];
+    if (sign < 0) a[members[k]->normal_axis] -= 2.0 * h[k];
+    return a;
+  };
+  auto feasible = [&](size_t k, int sign) { return !fixed[k] || sign == members[k]->side; };
 
   std::vector<int> best(n, 1);
   double best_cost = INFINITY;
-  auto consider = [&](const std::vector<int>& signs) {
+  for (int first : {-1, 1}) {
+    // Split 0: every sample has sign -first; then move the samples across one by one.
+    std::vector<int> signs(n, -first);
+    RigidFitSums sums;
+    int infeasible = 0;
     for (size_t k = 0; k < n; ++k) {
-      if (fixed[k] && signs[k] != members[k]->side) return;
+      sums.Add(point(k, signs[k]), b[k], 1.0);
+      infeasible += !feasible(k, signs[k]);
     }
-    const double cost = GroupSignCost(members, signs, radius);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = signs;
-    }
-  };
-  for (size_t split = 0; split <= n; ++split) {
-    for (int first : {-1, 1}) {
-      std::vector<int> signs(n);
-      for (size_t k = 0; k < n; ++k) signs[order[k]] = k < split ? first : -first;
-      consider(signs);
+    for (size_t split = 0; split <= n; ++split) {
+      if (split > 0) {
+        const size_t k = order[split - 1];
+        infeasible -= !feasible(k, signs[k]);
+        sums.Add(point(k, signs[k]), b[k], -1.0);
+        signs[k] = first;
+        sums.Add(point(k, signs[k]), b[k], 1.0);
+        infeasible += !feasible(k, signs[k]);
+      }
+      if (infeasible > 0) continue;
+      const double cost = sums.Cost();
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = signs;
+      }
     }
   }
   if (!std::isfinite(best_cost)) {
     // Fixed signs contradict every split: start from them.
-    for (size_t k = 0; k < n; ++k) best[k] = members[k]->side;
-    best_cost = GroupSignCost(members, best, radius);
+    for (size_t k = 0; k < n; ++k) best[k] = fixed[k] ? members[k]->side : 1;
   }
+  RigidFitSums sums;
+  for (size_t k = 0; k < n; ++k) sums.Add(point(k, best[k]), b[k], 1.0);
+  best_cost = sums.Cost();
   for (int sweep = 0; sweep < 3; ++sweep) {
     bool improved = false;
     for (size_t k = 0; k < n; ++k) {
       if (fixed[k]) continue;
-      std::vector<int> trial = best;
-      trial[k] = -trial[k];
-      const double cost = GroupSignCost(members, trial, radius);
+      sums.Add(point(k, best[k]), b[k], -1.0);
+      sums.Add(point(k, -best[k]), b[k], 1.0);
+      const double cost = sums.Cost();
       if (cost < best_cost * (1.0 - 1e-9)) {
-        best = trial;
+        best[k] = -best[k];
         best_cost = cost;
         improved = true;
+      } else {
+        sums.Add(point(k, -best[k]), b[k], -1.0);
+        sums.Add(point(k, best[k]), b[k], 1.0);
       }
     }
     if (!improved) break;
@@ -721,6 +759,8 @@ std::string CalibrationResult::BriefReport(PoseConvention convention, const std:
   if (has_std) {
     out << Fmt("  rotation std about flange x y z: %.4f %.4f %.4f deg (1 sigma)\n", std_rotation_deg[0],
                std_rotation_deg[1], std_rotation_deg[2]);
+  } else {
+    out << "  (this method reports no uncertainty; the default method eiv does)\n";
   }
   out << Fmt("sphere centre (base): %.4f %.4f %.4f mm", solution.sphere_center[0],
              solution.sphere_center[1], solution.sphere_center[2])

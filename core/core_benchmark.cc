@@ -3,8 +3,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Core>
 #include <benchmark/benchmark.h>
+#include <Eigen/Core>
 
 #include "core/arc_fit.h"
 

@@ -71,12 +71,11 @@ Eigen::Vector3d CenterObservation::SensorCenter(double sphere_radius) const {
   return SensorCenterT<double>(*this, sphere_radius);
 }
 
-Eigen::Matrix3d HornRotation(const std::vector<Eigen::Vector3d>& a,
-                             const std::vector<Eigen::Vector3d>& b, bool* mirror_better) {
-  // S = sum b a^T; Davenport's K matrix; the optimal unit quaternion is the eigenvector of K's
-  // largest eigenvalue.
-  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
-  for (size_t k = 0; k < a.size(); ++k) s += b[k] * a[k].transpose();
+namespace {
+
+// Davenport's symmetric 4x4 matrix K of S = sum b_k a_k^T: for a unit quaternion q,
+// q^T K q = sum b_k^T R(q) a_k.
+Eigen::Matrix4d DavenportMatrix(const Eigen::Matrix3d& s) {
   const double sxx = s(0, 0), sxy = s(0, 1), sxz = s(0, 2);
   const double syx = s(1, 0), syy = s(1, 1), syz = s(1, 2);
   const double szx = s(2, 0), szy = s(2, 1), szz = s(2, 2);
@@ -85,7 +84,23 @@ Eigen::Matrix3d HornRotation(const std::vector<Eigen::Vector3d>& a,
       szy - syz, sxx - syy - szz, sxy + syx, sxz + szx,    //
       sxz - szx, sxy + syx, -sxx + syy - szz, syz + szy,   //
       syx - sxy, sxz + szx, syz + szy, -sxx - syy + szz;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(k);
+  return k;
+}
+
+}  // namespace
+
+double DavenportMaxEigenvalue(const Eigen::Matrix3d& s) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(DavenportMatrix(s), Eigen::EigenvaluesOnly)
+      .eigenvalues()[3];
+}
+
+Eigen::Matrix3d HornRotation(const std::vector<Eigen::Vector3d>& a,
+                             const std::vector<Eigen::Vector3d>& b, bool* mirror_better) {
+  // S = sum b a^T; the optimal unit quaternion is the eigenvector of the largest eigenvalue of
+  // Davenport's matrix K(S).
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  for (size_t k = 0; k < a.size(); ++k) s += b[k] * a[k].transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(DavenportMatrix(s));
   const Eigen::Vector4d q = eig.eigenvectors().col(3);
   const Eigen::Matrix3d r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
   if (mirror_better) {

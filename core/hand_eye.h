@@ -51,6 +51,10 @@ struct HandEyeSolution {
 Eigen::Matrix3d HornRotation(const std::vector<Eigen::Vector3d>& a,
                              const std::vector<Eigen::Vector3d>& b, bool* mirror_better = nullptr);
 
+// The largest eigenvalue of Davenport's matrix of S = sum b_k a_k^T: max over rotations R of
+// sum b_k^T R a_k (used for O(1) residual updates while searching sign patterns).
+double DavenportMaxEigenvalue(const Eigen::Matrix3d& s);
+
 // Translation and sphere centre for a known rotation, by least squares over all samples at
 // once: R_m,i T_t - c = -(R_m,i R_t p_i + T_m,i) (METHOD.md section 4), solved by a
 // column-pivoting QR. Sets condition_number (ratio of extreme singular values).

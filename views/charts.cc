@@ -325,7 +325,8 @@ RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& st
     x->SetName("x");
     lo->SetName("lo");
     hi->SetName("hi");
-    for (double v : {c.axis.min, c.axis.max}) {
+    // Three points: vtkPlotArea (9.1) draws nothing for a strip of only two.
+    for (double v : {c.axis.min, 0.5 * (c.axis.min + c.axis.max), c.axis.max}) {
       x->InsertNextValue(v);
       lo->InsertNextValue(c.window_bounds[0]);
       hi->InsertNextValue(c.window_bounds[1]);
@@ -339,7 +340,7 @@ RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& st
     c.window->SetInputArray(1, "lo");
     c.window->SetInputArray(2, "hi");
     const auto b = ToBytes(okabe_ito::kBluishGreen);
-    c.window->SetColor(b[0], b[1], b[2], c.window_applied ? 60 : 30);
+    c.window->SetColor(b[0], b[1], b[2], c.window_applied ? 70 : 40);
     c.window->SetLabel(DisplayText(
         Format(c.window_applied ? "window [%.2f, %.2f]" : "paper window [%.2f, %.2f], not applied",
                c.window_bounds[0], c.window_bounds[1])));
@@ -400,27 +401,36 @@ ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& 
   }
 
   c.profile = NewChart("", style);
+  c.profile->GetLegend()->SetHorizontalAlignment(vtkChartLegend::CENTER);
   StyleAxis(c.profile->GetAxis(vtkAxis::BOTTOM), "sensor " + u_name + " (mm)", style);
   StyleAxis(c.profile->GetAxis(vtkAxis::LEFT), "sensor " + v_name + " (mm)", style);
   c.profile->GetAxis(vtkAxis::LEFT)->SetGridVisible(true);
   c.profile->GetAxis(vtkAxis::BOTTOM)->SetGridVisible(true);
   if (have_circle) {
     const auto [a0, a1] = ArcAngleRange(s.profile, fit);
-    std::vector<double> au, av, du, dv;
-    constexpr int kSteps = 180;
-    for (int k = 0; k <= kSteps; ++k) {
-      const double a = a0 + (a1 - a0) * k / kSteps;
-      au.push_back(fit.center.x() + fit.radius * std::cos(a));
-      av.push_back(fit.center.y() + fit.radius * std::sin(a));
-      const double b = a1 + (a0 + 2 * kPi - a1) * k / kSteps;
-      du.push_back(fit.center.x() + fit.radius * std::cos(b));
-      dv.push_back(fit.center.y() + fit.radius * std::sin(b));
+    auto arc = [&](double from, double to, int steps, std::vector<double>* u,
+                   std::vector<double>* v) {
+      for (int k = 0; k <= steps; ++k) {
+        const double a = from + (to - from) * k / steps;
+        u->push_back(fit.center.x() + fit.radius * std::cos(a));
+        v->push_back(fit.center.y() + fit.radius * std::sin(a));
+        c.data_bounds.extend(Eigen::Vector2d(u->back(), v->back()));
+      }
+    };
+    // The circle continued a little beyond the arc, dashed, so its curvature shows.
+    const double extra = std::min(20.0 * kPi / 180.0, 0.5 * (2 * kPi - (a1 - a0)));
+    if (extra > 0) {
+      std::vector<double> u1, v1, u2, v2;
+      arc(a1, a1 + extra, 24, &u1, &v1);
+      arc(a0 - extra, a0, 24, &u2, &v2);
+      c.circle = AddLine(c.profile, u1, v1, kMutedTextColor, 1.2f, vtkPen::DASH_LINE,
+                         Format("fitted circle, r = %.3f mm", fit.radius));
+      AddLine(c.profile, u2, v2, kMutedTextColor, 1.2f, vtkPen::DASH_LINE, "");
     }
-    for (size_t k = 0; k < au.size(); ++k) c.data_bounds.extend(Eigen::Vector2d(au[k], av[k]));
-    c.circle = AddLine(c.profile, du, dv, kMutedTextColor, 1.0f, vtkPen::DASH_LINE,
-                       Format("fitted circle r = %.3f mm", fit.radius));
+    std::vector<double> au, av;
+    arc(a0, a1, 180, &au, &av);
     c.arc = AddLine(c.profile, au, av, okabe_ito::kBlack, style.line_width, vtkPen::SOLID_LINE,
-                    "fitted arc");
+                    extra > 0 ? "fitted arc" : Format("fitted circle, r = %.3f mm", fit.radius));
   }
   c.inliers = AddPoints(c.profile, iu, iv, okabe_ito::kSkyBlue, vtkPlotPoints::CIRCLE,
                         style.marker_size * 0.55f, Format("arc points (%zu)", iu.size()));

@@ -287,8 +287,14 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
   so.line_width_px = std::max(1.5, 2.5 * H / 1080.0);
   page.scene = BuildScene(session, result, so);
   page.scene.AddTo(page.view3d);
-  FrameCamera(page.scene, static_cast<double>(view_box.w) / view_box.h, page.view3d);
+  FrameCamera(page.scene, static_cast<double>(view_box.w) / view_box.h, page.view3d, 0.13, 0.12);
   page.view3d->SetUseFXAA(true);
+  const int triad_side = static_cast<int>(std::lround(130.0 * H / 1080.0));
+  page.triad = AddRenderer(window, {view_box.x + 4, view_box.y + 4, triad_side, triad_side},
+                           kPageBackground);
+  page.scene.AddTriadTo(page.triad);
+  SyncTriadCamera(page.view3d, page.triad);
+  Text(page.triad, "base", 4, 4, FontFace::kSans, ScaledFontPx(13, H), kMutedTextColor);
   // Inset: where the sensor of the selected sample was, with its whole field of view.
   if (page.selected_sample >= 0) {
     const Box inset{view_box.x + view_box.w - static_cast<int>(view_box.w * 0.27) - 8,
@@ -302,7 +308,8 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
     oo.font_px = ScaledFontPx(13, H);
     page.overview_scene = BuildScene(session, result, oo);
     page.overview_scene.AddTo(page.overview);
-    FrameCamera(page.overview_scene, static_cast<double>(inset.w) / inset.h, page.overview);
+    FrameCamera(page.overview_scene, static_cast<double>(inset.w) / inset.h, page.overview, 0.1,
+                0.0);
     page.overview->SetUseFXAA(true);
     const int f = ScaledFontPx(13, H);
     Text(page.overview, "sensor frame of " + result.samples[page.selected_sample].id +
@@ -324,16 +331,17 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
     // Status legend.
     std::map<SampleStatus, int> counts;
     for (const SampleResult& s : result.samples) ++counts[s.status];
+    const double lx = triad_side + 2.0 * pad;
     double y = pad;
     for (SampleStatus st : {SampleStatus::kFitFailed, SampleStatus::kOperator,
                             SampleStatus::kOutsideWindow, SampleStatus::kUsed}) {
       if (counts[st] == 0) continue;
-      Text(page.view3d, "●", pad, y, FontFace::kSans, f, StatusColor(st));
-      Text(page.view3d, Format("%s (%d)", StatusLabel(st).c_str(), counts[st]), pad + 1.3 * f, y,
+      Text(page.view3d, "●", lx, y, FontFace::kSans, f, StatusColor(st));
+      Text(page.view3d, Format("%s (%d)", StatusLabel(st).c_str(), counts[st]), lx + 1.3 * f, y,
            FontFace::kSans, f, kTextColor);
       y += 1.45 * f;
     }
-    Text(page.view3d, "planes, arcs and centres by status:", pad, y, FontFace::kSans, f,
+    Text(page.view3d, "planes, arcs and centres by status:", lx, y, FontFace::kSans, f,
          kMutedTextColor);
   }
 
@@ -466,22 +474,24 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
     cell.renderer = AddRenderer(window, box, k % 2 == (k / page.columns) % 2 ? kPageBackground
                                                                             : kPanelBackground);
     cell.chart = BuildProfileChart(session, result, cell.sample, cs, arc_options.inlier_threshold_mm);
-    const int caption_h = static_cast<int>(3.4 * f);
-    const int plot_h = ch - caption_h;
-    const int resid_h = static_cast<int>(plot_h * 0.30);
-    const int prof_h = plot_h - resid_h;
-    ChartMargins pm = DefaultMargins(cs, 1.0);
-    pm.top = static_cast<int>(0.8 * f);
-    pm.bottom += resid_h;
-    pm.top += caption_h;
-    pm.bottom -= static_cast<int>(1.9 * f);  // No x title on the profile: the residuals have it.
-    ChartMargins rm = DefaultMargins(cs, 1.0);
-    rm.top = prof_h + caption_h - static_cast<int>(1.2 * f);
+    // Caption on top; the profile with equal axes; the residuals below it on the same x axis
+    // (whose tick labels and title only the residuals carry).
+    const int caption_h = static_cast<int>(3.3 * f);
+    const ChartMargins base = DefaultMargins(cs, 1.0);
+    const int plot_h = ch - caption_h - static_cast<int>(0.6 * f) - base.bottom;
+    const int resid_h = static_cast<int>(plot_h * 0.26);
+    const int gap = static_cast<int>(0.7 * f);
+    ChartMargins rm = base;
+    rm.top = ch - base.bottom - resid_h;
+    ChartMargins pm = base;
+    pm.top = caption_h + static_cast<int>(0.6 * f);
+    pm.bottom = base.bottom + resid_h + gap;
     PlaceChart(cell.chart.profile, cw, ch, pm);
     SetEqualAspect(cell.chart.profile, cell.chart.data_bounds, cw, ch, pm);
-    cell.chart.profile->GetAxis(vtkAxis::BOTTOM)->SetTitle("");
-    PlaceChart(cell.chart.residuals, cw, ch, rm);
     vtkAxis* pb = cell.chart.profile->GetAxis(vtkAxis::BOTTOM);
+    pb->SetTitle("");
+    pb->SetLabelsVisible(false);
+    PlaceChart(cell.chart.residuals, cw, ch, rm);
     vtkAxis* rb = cell.chart.residuals->GetAxis(vtkAxis::BOTTOM);
     rb->SetBehavior(vtkAxis::FIXED);
     rb->SetMinimum(pb->GetMinimum());

@@ -52,6 +52,7 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
 struct ReportPage {
   vtkSmartPointer<vtkRenderer> title_bar, view3d, text_panel, delta_d_view, ratio_view;
   vtkSmartPointer<vtkRenderer> overview;  // Inset of the 3D view; null without a used sample.
+  vtkSmartPointer<vtkRenderer> triad;     // Base axes in the 3D view's corner.
   Scene scene;           // The 3D view: every sample near the sphere.
   Scene overview_scene;  // The inset: the selected sample's sensor and whole field of view.
   DeltaDChart delta_d;

@@ -142,7 +142,6 @@ void Scene::AddTo(vtkRenderer* renderer) const {
       if (a != nullptr) renderer->AddActor(a);
     }
   }
-  for (const auto& p : base_axes) renderer->AddViewProp(p);
   for (const auto& p : sensor_frame) renderer->AddViewProp(p);
   renderer->AddActor(sphere);
   if (residual_bar) renderer->AddViewProp(residual_bar);
@@ -166,6 +165,10 @@ std::pair<double, double> ArcAngleRange(const std::vector<Eigen::Vector2d>& prof
     }
   }
   return {start, start + 2 * kPi - gap};
+}
+
+void Scene::AddTriadTo(vtkRenderer* renderer) const {
+  for (const auto& p : base_axes) renderer->AddViewProp(p);
 }
 
 Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult& result,
@@ -261,7 +264,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
   scene.center_exaggeration = o.center_exaggeration;
   if (!(scene.center_exaggeration > 0)) {
     scene.center_exaggeration =
-        max_dev > 1e-9 ? std::max(1.0, NiceFloor(0.25 * radius / max_dev)) : 1.0;
+        max_dev > 1e-9 ? std::max(1.0, NiceFloor(0.4 * radius / max_dev)) : 1.0;
   }
 
   Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
@@ -345,7 +348,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
       props.center_drawn = c + d;
       vtkNew<vtkSphereSource> glyph;
       glyph->SetCenter(props.center_drawn.x(), props.center_drawn.y(), props.center_drawn.z());
-      glyph->SetRadius(0.045 * radius);
+      glyph->SetRadius(0.03 * radius);
       glyph->SetThetaResolution(16);
       glyph->SetPhiResolution(12);
       glyph->Update();
@@ -361,16 +364,25 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
   if (o.selected_sample >= 0 && o.selected_sample < n) {
     const Eigen::Isometry3d pose = BaseFromSensor(session, result, o.selected_sample);
     AddAxes(pose.translation(), pose.linear(), axis_length, {"x", "y", "z"},
-            "sensor " + result.samples[o.selected_sample].id, o.font_px, o.line_width_px,
-            &scene.sensor_frame, &scene.frame_points);
+            o.only_selected ? "" : "sensor " + result.samples[o.selected_sample].id, o.font_px,
+            o.line_width_px, &scene.sensor_frame, &scene.frame_points);
+    // The rays bounding the fan, from the sensor origin to the farthest range.
+    const Rgb color = StatusColor(result.samples[o.selected_sample].status);
+    for (double t : {-o.sensor.half_angle_deg, o.sensor.half_angle_deg}) {
+      const std::vector<Eigen::Vector3d> ray =
+          FanOutline(session, 0.0, o.sensor.max_range_mm, t, t, 1);
+      auto line = LineActor({pose * ray[0], pose * ray[2]}, color, 1.0);
+      line->GetProperty()->SetOpacity(0.6);
+      scene.sensor_frame.push_back(line);
+    }
   }
 
-  // Base axes (directions), at the low corner of everything else.
-  Eigen::AlignedBox3d box;
-  for (const auto& p : scene.frame_points) box.extend(p);
-  const Eigen::Vector3d corner(box.min().x(), box.min().y(), c.z() - radius);
-  AddAxes(corner, Eigen::Matrix3d::Identity(), axis_length, {"X", "Y", "Z"}, "base axes",
-          o.font_px, o.line_width_px, &scene.base_axes, &scene.frame_points);
+  // Base axes: a triad at the origin.
+  {
+    std::vector<Eigen::Vector3d> ignored;
+    AddAxes(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 1.0, {"X", "Y", "Z"}, "",
+            o.font_px, o.line_width_px, &scene.base_axes, &ignored);
+  }
   for (const auto& p : scene.frame_points) scene.bounds.extend(p);
 
   if (!o.residual_bar) return scene;
@@ -397,13 +409,14 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
   ApplyFont(scene.residual_bar->GetTitleTextProperty(), FontFace::kSans, o.font_px);
   ApplyFont(scene.residual_bar->GetLabelTextProperty(), FontFace::kSans, o.font_px);
   scene.residual_bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  scene.residual_bar->SetPosition(0.60, 0.03);
-  scene.residual_bar->SetPosition2(0.38, 0.13);
+  scene.residual_bar->SetPosition(0.58, 0.03);
+  scene.residual_bar->SetPosition2(0.36, 0.13);
   scene.residual_bar->SetBarRatio(0.25);
   return scene;
 }
 
-void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer) {
+void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, double free_top,
+                 double free_bottom) {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d h = scene.mean_plane_normal - scene.mean_plane_normal.dot(up) * up;
   if (h.norm() < 1e-6) h = Eigen::Vector3d::UnitX();
@@ -419,8 +432,9 @@ void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer) {
   const Eigen::Vector3d cam_up = right.cross(forward);
 
   constexpr double kViewAngleDeg = 30.0;
-  const double tan_v = std::tan(kViewAngleDeg * kPi / 360.0) * 0.94;  // 6% margin.
-  const double tan_h = tan_v * aspect;
+  const double tan_full = std::tan(kViewAngleDeg * kPi / 360.0);
+  const double tan_v = tan_full * 0.94 * std::max(0.2, 1.0 - free_top - free_bottom);
+  const double tan_h = tan_full * 0.94 * aspect;
   Eigen::Vector3d focal = scene.bounds.center();
   double distance = 1.0;
   auto fit_distance = [&]() {
@@ -447,6 +461,8 @@ void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer) {
     focal += right * (0.5 * (xmin + xmax) * distance) + cam_up * (0.5 * (ymin + ymax) * distance);
   }
   distance = fit_distance();
+  // Move the content's middle to the middle of the free band.
+  focal -= cam_up * ((free_bottom - free_top) * tan_full * distance);
   vtkCamera* camera = renderer->GetActiveCamera();
   camera->SetViewAngle(kViewAngleDeg);
   camera->SetFocalPoint(focal.data());
@@ -454,6 +470,23 @@ void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer) {
   camera->SetPosition(position.data());
   camera->SetViewUp(cam_up.data());
   renderer->ResetCameraClippingRange();
+}
+
+}  // namespace spherecal
+
+namespace spherecal {
+
+void SyncTriadCamera(vtkRenderer* view, vtkRenderer* triad) {
+  vtkCamera* from = view->GetActiveCamera();
+  vtkCamera* to = triad->GetActiveCamera();
+  double dop[3];
+  from->GetDirectionOfProjection(dop);
+  to->SetFocalPoint(0, 0, 0);
+  to->SetPosition(-dop[0] * 10, -dop[1] * 10, -dop[2] * 10);
+  to->SetViewUp(from->GetViewUp());
+  to->ParallelProjectionOn();
+  to->SetParallelScale(1.45);
+  to->SetClippingRange(1, 20);
 }
 
 }  // namespace spherecal

@@ -72,7 +72,9 @@ struct Scene {
   std::vector<SampleProps> samples;                // In session order.
   vtkSmartPointer<vtkLookupTable> residual_lut;    // 0 .. residual_max_mm.
   vtkSmartPointer<vtkScalarBarActor> residual_bar;
-  std::vector<vtkSmartPointer<vtkProp>> base_axes;     // Lines and labels of X, Y, Z (base).
+  // Base axes X, Y, Z as an orientation triad at the origin, 1 long (a corner renderer shows
+  // them: AddTriadTo, SyncTriadCamera); not added by AddTo.
+  std::vector<vtkSmartPointer<vtkProp>> base_axes;
   std::vector<vtkSmartPointer<vtkProp>> sensor_frame;  // Of the selected sample; may be empty.
   double center_exaggeration = 1.0;  // The k used.
   double residual_max_mm = 0.0;      // The colour scale's top used.
@@ -83,8 +85,10 @@ struct Scene {
   std::vector<Eigen::Vector3d> frame_points;
   Eigen::Vector3d mean_plane_normal = Eigen::Vector3d::UnitX();  // Of the laser planes, base.
 
-  // Adds every prop to `renderer`.
+  // Adds every prop but the base axes to `renderer`.
   void AddTo(vtkRenderer* renderer) const;
+  // Adds the base axes triad to `renderer` (a small corner viewport).
+  void AddTriadTo(vtkRenderer* renderer) const;
 };
 
 // Base-frame pose of a sample's sensor: base_from_flange * flange_from_sensor.
@@ -109,7 +113,13 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
 
 // Points the camera of `renderer` at the scene from a 3/4 view from above (base z up, looking
 // obliquely across the laser planes) and moves it so every frame point is inside the view of
-// the given aspect ratio (width / height) with a small margin.
-void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer);
+// the given aspect ratio (width / height) with a small margin, leaving the top and bottom
+// fractions of the view free (for captions and legends).
+void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer,
+                 double free_top = 0.0, double free_bottom = 0.0);
+
+// Gives `triad`'s camera the viewing direction of `view`'s, looking at the origin (where
+// Scene::base_axes are), in parallel projection showing the unit axes whole.
+void SyncTriadCamera(vtkRenderer* view, vtkRenderer* triad);
 
 }  // namespace spherecal
