@@ -104,7 +104,9 @@ bool CircleFrom3(double ax, double ay, double bx, double by, double cx, double c
   const double uu = ux * ux + uy * uy;
   const double vv = vx * vx + vy * vy;
   // |det| = |u||v| sin(angle): reject when the three points are within ~1e-9 rad of a line.
-  if (!(std::abs(det) > 1e-9 * std::sqrt(uu * vv))) return false;
+  if (!(std::abs(det) > 1e-9 * std::sqrt(uu * vv))) {
+    return false;
+  }
   const double inv = 0.5 / det;
   const double px = (uu * vy - vv * uy) * inv;
   const double py = (vv * ux - uu * vx) * inv;
@@ -172,7 +174,9 @@ bool SameIndices(const Selection& a, const Selection& b) {
 //   [Mxx − η, Mxy; Mxy, Myy − η] (a, b)ᵀ = (Mxz, Myz)ᵀ / 2,   r² = a² + b² + Mz.
 // Nearly unbiased on short arcs, unlike Kåsa's fit, and a good start for the geometric fit.
 bool TaubinFit(const double* x, const double* y, int m, double mx, double my, Circle* out) {
-  if (m < 3) return false;
+  if (m < 3) {
+    return false;
+  }
   double sxx = 0.0, syy = 0.0, sxy = 0.0, sxz = 0.0, syz = 0.0, szz = 0.0;
   for (int i = 0; i < m; ++i) {
     const double xi = x[i] - mx, yi = y[i] - my;
@@ -200,18 +204,26 @@ bool TaubinFit(const double* x, const double* y, int m, double mx, double my, Ci
   for (int it = 0; it < 99; ++it) {
     const double dp = A1 + eta * (A22 + A33 * eta);
     const double eta_new = eta - p / dp;
-    if (!std::isfinite(eta_new) || eta_new == eta) break;
+    if (!std::isfinite(eta_new) || eta_new == eta) {
+      break;
+    }
     const double p_new = A0 + eta_new * (A1 + eta_new * (A2 + eta_new * A3));
-    if (std::abs(p_new) >= std::abs(p)) break;
+    if (std::abs(p_new) >= std::abs(p)) {
+      break;
+    }
     eta = eta_new;
     p = p_new;
   }
   const double det = eta * eta - eta * Mz + cov_xy;
-  if (!(std::abs(det) > 0.0)) return false;
+  if (!(std::abs(det) > 0.0)) {
+    return false;
+  }
   const double a = (Mxz * (Myy - eta) - Myz * Mxy) / (2.0 * det);
   const double b = (Myz * (Mxx - eta) - Mxz * Mxy) / (2.0 * det);
   Circle c{a + mx, b + my, std::sqrt(a * a + b * b + Mz)};
-  if (!IsFinite(c)) return false;
+  if (!IsFinite(c)) {
+    return false;
+  }
   *out = c;
   return true;
 }
@@ -237,7 +249,9 @@ void Accumulate(const double* x, const double* y, int m, const Circle& c, Normal
     const __m128d cx = _mm_set1_pd(c.cx), cy = _mm_set1_pd(c.cy), r = _mm_set1_pd(c.r);
     const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
     __m128d acc[9];
-    for (__m128d& v : acc) v = zero;
+    for (__m128d& v : acc) {
+      v = zero;
+    }
     for (; i + 2 <= m; i += 2) {
       const __m128d dx = _mm_sub_pd(_mm_loadu_pd(x + i), cx);
       const __m128d dy = _mm_sub_pd(_mm_loadu_pd(y + i), cy);
@@ -296,11 +310,15 @@ void RefineGeometric(const double* x, const double* y, int m, Circle* c, double*
     a.diagonal() *= 1.0 + lambda;
     // Solve (JᵀJ + λ diag JᵀJ) δ = −Jᵀe.
     const Eigen::Vector3d delta = a.ldlt().solve(-cur.jte);
-    if (!delta.allFinite()) break;
+    if (!delta.allFinite()) {
+      break;
+    }
     // Gain predicted by the quadratic model: −(δᵀJᵀe + ½ δᵀJᵀJδ).
     const double predicted = -(delta.dot(cur.jte) + 0.5 * delta.dot(cur.jtj * delta));
     const double step = delta.norm();
-    if (step <= 1e-12 * (1.0 + c->r)) break;  // converged to rounding level
+    if (step <= 1e-12 * (1.0 + c->r)) {
+      break;  // converged to rounding level
+    }
     const Circle next{c->cx + delta(0), c->cy + delta(1), c->r + delta(2)};
     // A step that is small compared with the fit's own uncertainty is taken without evaluating
     // it (saving a pass over the points) and ends the iteration: the Gauss–Newton model is
@@ -322,7 +340,9 @@ void RefineGeometric(const double* x, const double* y, int m, Circle* c, double*
       lambda = std::max(lambda * 0.1, 1e-12);
     } else {
       lambda *= 10.0;
-      if (lambda > 1e8) break;
+      if (lambda > 1e8) {
+        break;
+      }
     }
   }
   *cost = cur.cost;
@@ -405,7 +425,9 @@ int MinKeptCluster(int biggest) { return std::max(std::min(3, biggest), (biggest
 double OrientedAngle(double ax, double ay, double bx, double by, bool ccw) {
   const double cross = ax * by - ay * bx;
   double angle = std::atan2(ccw ? cross : -cross, ax * bx + ay * by);
-  if (angle < 0.0) angle += kTwoPi;
+  if (angle < 0.0) {
+    angle += kTwoPi;
+  }
   return angle;
 }
 
@@ -419,16 +441,22 @@ double OrientedAngle(double ax, double ay, double bx, double by, bool ccw) {
 bool AnalyseOrderedArc(const double* x, const double* y, int m, double cx, double cy,
                        double max_gap_rad, int* cluster, int* cluster_count, int* keep,
                        ArcExtent* out) {
-  if (m < 3) return false;
+  if (m < 3) {
+    return false;
+  }
   const double x0 = x[0] - cx, y0 = y[0] - cy;
   const double xl = x[m - 1] - cx, yl = y[m - 1] - cy;
   const double first_last = x0 * yl - y0 * xl;
-  if (first_last == 0.0) return false;
+  if (first_last == 0.0) {
+    return false;
+  }
   const bool ccw = first_last > 0.0;
   const double sign = ccw ? 1.0 : -1.0;
   // Total angle and the split threshold G = max(max_gap, 3 × mean spacing) of AnalyseArc.
   const double total = OrientedAngle(x0, y0, xl, yl, ccw);
-  if (total >= kPi) return false;
+  if (total >= kPi) {
+    return false;
+  }
   const double split = std::max(max_gap_rad, 3.0 * total / (m - 1));
   // Every step is below 90°: a split of 90° or more cannot occur.
   const double tan_split =
@@ -442,8 +470,12 @@ bool AnalyseOrderedArc(const double* x, const double* y, int m, double cx, doubl
     const double step_cross = sign * (px * vy - py * vx);
     const double step_dot = px * vx + py * vy;
     const double from_first = sign * (x0 * vy - y0 * vx);
-    if (!(step_cross > 0.0 && step_dot > 0.0 && from_first > 0.0)) return false;
-    if (step_cross > step_dot * tan_split) cluster_count[++clusters] = 0;
+    if (!(step_cross > 0.0 && step_dot > 0.0 && from_first > 0.0)) {
+      return false;
+    }
+    if (step_cross > step_dot * tan_split) {
+      cluster_count[++clusters] = 0;
+    }
     ++cluster_count[clusters];
     cluster[i] = clusters;
     px = vx;
@@ -456,7 +488,9 @@ bool AnalyseOrderedArc(const double* x, const double* y, int m, double cx, doubl
   for (int i = 0; i < m; ++i) {
     keep[i] = cluster_count[cluster[i]] >= min_kept;
     if (keep[i]) {
-      if (first < 0) first = i;
+      if (first < 0) {
+        first = i;
+      }
       last = i;
       ++out->kept;
     }
@@ -483,7 +517,9 @@ bool AnalyseOrderedArc(const double* x, const double* y, int m, double cx, doubl
 ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double cy,
                      double max_gap_rad, AngleScratch* s, int* keep) {
   ArcExtent out;
-  if (m <= 0) return out;
+  if (m <= 0) {
+    return out;
+  }
   if (AnalyseOrderedArc(x, y, m, cx, cy, max_gap_rad, s->bucket_of, s->cluster_count, keep, &out)) {
     return out;
   }
@@ -510,7 +546,9 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
   }
   int k_occ = 0;
   for (int b = 0; b < buckets; ++b) {
-    if (s->count[b] > 0) s->occupied[k_occ++] = b;
+    if (s->count[b] > 0) {
+      s->occupied[k_occ++] = b;
+    }
   }
   // Gap after occupied bucket k (to the next one, circularly).
   auto gap_after = [&](int k) {
@@ -538,8 +576,12 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
     if (k > 0) {
       const int prev = s->occupied[k - 1];
       double g = s->bmin[b] - s->bmax[prev];
-      if (g < 0.0) g += kTwoPi;
-      if (g > split) s->cluster_count[++clusters] = 0;
+      if (g < 0.0) {
+        g += kTwoPi;
+      }
+      if (g > split) {
+        s->cluster_count[++clusters] = 0;
+      }
     }
     s->cluster_count[clusters] += s->count[b];
     s->count[b] = clusters;  // from here on: the bucket's cluster
@@ -552,7 +594,9 @@ ArcExtent AnalyseArc(const double* x, const double* y, int m, double cx, double 
     const bool kept = s->cluster_count[s->count[b]] >= min_kept;
     s->count[b] = kept ? 1 : 0;  // from here on: the bucket's keep flag
     if (kept) {
-      if (first < 0) first = k;
+      if (first < 0) {
+        first = k;
+      }
       last = k;
     }
   }
@@ -628,10 +672,16 @@ bool Consensus(const Workspace& w, double t, double r_min, double r_max,
       j = lo + rng.Below(hi - lo + 1);
       k = lo + rng.Below(hi - lo + 1);
     }
-    if (i == j || j == k || i == k) continue;
+    if (i == j || j == k || i == k) {
+      continue;
+    }
     Circle h;
-    if (!CircleFrom3(x[i], y[i], x[j], y[j], x[k], y[k], &h)) continue;
-    if (h.r > r_max || h.r < r_min) continue;
+    if (!CircleFrom3(x[i], y[i], x[j], y[j], x[k], y[k], &h)) {
+      continue;
+    }
+    if (h.r > r_max || h.r < r_min) {
+      continue;
+    }
     // Truncated quadratic loss; near the circle e = (d² − r²) / (d + r) ≈ (d² − r²) / (2r),
     // exact to a relative t / r for |e| < t ≪ r, plenty for ranking hypotheses.
     const double inv_2r = 0.5 / h.r, r2 = h.r * h.r;
@@ -657,7 +707,9 @@ bool Consensus(const Workspace& w, double t, double r_min, double r_max,
         needed = 0;
       } else if (q3 > 0.0) {
         const double nd = std::ceil(log_fail / std::log1p(-q3));
-        if (nd < max_iterations) needed = static_cast<int>(nd);
+        if (nd < max_iterations) {
+          needed = static_cast<int>(nd);
+        }
       }
       max_iterations =
           std::min(options.ransac_iterations, std::max(min_iterations, std::max(needed, it + 1)));
@@ -700,9 +752,13 @@ Refined Refine(Workspace* w, double t, const Circle& start) {
     SelectInliers(w->x, w->y, w->n, c, t, &w->other);
     cost_valid = SameIndices(w->cur, w->other);
     std::swap(w->cur, w->other);
-    if (cost_valid) break;
+    if (cost_valid) {
+      break;
+    }
   }
-  if (!cost_valid) cost = Cost(w->cur, c);
+  if (!cost_valid) {
+    cost = Cost(w->cur, c);
+  }
   return {c, cost};
 }
 
@@ -764,7 +820,9 @@ bool ArcFitOptions::IsValid(std::string* error) const {
   } else {
     return true;
   }
-  if (error != nullptr) *error = why;
+  if (error != nullptr) {
+    *error = why;
+  }
   return false;
 }
 
@@ -820,7 +878,9 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
   double sum_x = 0.0, sum_y = 0.0;
   for (int i = 0; i < total; ++i) {
     const Eigen::Vector2d& p = points[i];
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
+      continue;
+    }
     sum_x += p.x();
     sum_y += p.y();
     ++n;
@@ -836,7 +896,9 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     int k = 0;
     for (int i = 0; i < total; ++i) {
       const Eigen::Vector2d& p = points[i];
-      if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
+        continue;
+      }
       x[k] = p.x() - ox;
       y[k] = p.y() - oy;
       orig[k] = i;
@@ -852,7 +914,7 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
   // Score subsample: m points evenly spaced in input order.
   w.m = std::min(n, kScoreSubsample);
   for (int k = 0; k < w.m; ++k) {
-    const int i = static_cast<int>((static_cast<int64_t>(2 * k + 1) * n) / (2 * w.m));
+    const int i = static_cast<int>((static_cast<int64_t>(2 * k + 1) * n) / (int64_t{2} * w.m));
     w.sub_x[k] = x[i];
     w.sub_y[k] = y[i];
   }
@@ -881,7 +943,9 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
       // them back).
       int kept = 0;
       for (int k = 0; k < in.count; ++k) {
-        if (!w.keep[k]) continue;
+        if (!w.keep[k]) {
+          continue;
+        }
         in.index[kept] = in.index[k];
         in.x[kept] = in.x[k];
         in.y[kept] = in.y[k];
@@ -907,7 +971,9 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     f->rms = count > 0 ? std::sqrt(rf.cost / count) : 0.0;
     f->span_deg = extent.span_deg;
     f->inliers.resize(count);
-    for (int k = 0; k < count; ++k) f->inliers[k] = orig[in.index[k]];
+    for (int k = 0; k < count; ++k) {
+      f->inliers[k] = orig[in.index[k]];
+    }
     if (count < options.min_arc_points) {
       Fail(f, Format("%d points on the arc (< %d)", count, options.min_arc_points));
     } else if (f->span_deg < options.min_arc_span_deg) {
@@ -936,9 +1002,13 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
   // The reason returned is that of attempt 1, unless an attempt found a good arc of a circle
   // larger than the sphere.
   const Outcome first = fit_once(r_max, &fit);
-  if (first == kOk) return fit;
+  if (first == kOk) {
+    return fit;
+  }
   ArcFit too_large;
-  if (first == kTooLarge) too_large = fit;
+  if (first == kTooLarge) {
+    too_large = fit;
+  }
   if (w.m < n) {
     w.m = n;
     w.score_x = x;
@@ -946,31 +1016,47 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     ArcFit full;
     full.points = fit.points;
     const Outcome outcome = fit_once(r_max, &full);
-    if (outcome == kOk) return full;
-    if (outcome == kTooLarge && too_large.reason.empty()) too_large = full;
+    if (outcome == kOk) {
+      return full;
+    }
+    if (outcome == kTooLarge && too_large.reason.empty()) {
+      too_large = full;
+    }
   }
   for (int round = 0; round < kMaxRemovedStructures && w.cur.count > 0; ++round) {
     std::fill(removed, removed + n, 0);
-    for (int k = 0; k < w.cur.count; ++k) removed[w.cur.index[k]] = 1;
+    for (int k = 0; k < w.cur.count; ++k) {
+      removed[w.cur.index[k]] = 1;
+    }
     int kept = 0;
     for (int i = 0; i < n; ++i) {
-      if (removed[i]) continue;
+      if (removed[i]) {
+        continue;
+      }
       x[kept] = x[i];
       y[kept] = y[i];
       orig[kept] = orig[i];
       ++kept;
     }
-    if (kept == n || kept < options.min_arc_points) break;
+    if (kept == n || kept < options.min_arc_points) {
+      break;
+    }
     n = kept;
     w.n = n;
     w.m = n;
     ArcFit rest;
     rest.points = fit.points;
     const Outcome outcome = fit_once(r_max, &rest);
-    if (outcome == kOk) return rest;
-    if (outcome == kTooLarge && too_large.reason.empty()) too_large = rest;
+    if (outcome == kOk) {
+      return rest;
+    }
+    if (outcome == kTooLarge && too_large.reason.empty()) {
+      too_large = rest;
+    }
   }
-  if (!too_large.reason.empty()) return too_large;
+  if (!too_large.reason.empty()) {
+    return too_large;
+  }
   if (first != kTooLarge) {
     // Back to all the points for the diagnosis.
     ArcFit larger;
@@ -979,7 +1065,9 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     w.m = n;
     w.score_x = x;
     w.score_y = y;
-    if (fit_once(kDiagnosticRadiusFactor * r_max, &larger) == kTooLarge) return larger;
+    if (fit_once(kDiagnosticRadiusFactor * r_max, &larger) == kTooLarge) {
+      return larger;
+    }
   }
   return fit;
 }

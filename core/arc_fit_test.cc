@@ -38,7 +38,9 @@ Points Arc(const Circle& k, double start_deg, double span_deg, int n, double sig
   Points p;
   for (int i = 0; i < n; ++i) {
     Eigen::Vector2d q = OnCircle(k, start_deg + span_deg * i / (n - 1));
-    if (sigma > 0.0) q += Eigen::Vector2d(noise(rng), noise(rng));
+    if (sigma > 0.0) {
+      q += Eigen::Vector2d(noise(rng), noise(rng));
+    }
     p.push_back(q);
   }
   return p;
@@ -169,7 +171,9 @@ TEST_P(ArcFitExact, RecoversTheGeneratingCircle) {
   EXPECT_EQ(f.points, e.n);
   EXPECT_EQ(f.arc_points, e.n);
   ASSERT_EQ(static_cast<int>(f.inliers.size()), e.n);
-  for (int i = 0; i < e.n; ++i) EXPECT_EQ(f.inliers[i], i);
+  for (int i = 0; i < e.n; ++i) {
+    EXPECT_EQ(f.inliers[i], i);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -210,7 +214,9 @@ TEST(ArcFit, NoisyArcMatchesCramerRaoBound) {
     ASSERT_TRUE(f.ok) << f.reason;
     ASSERT_EQ(f.arc_points, n);  // the 0.3 mm threshold is 15 sigma: every point is an inlier
     const Eigen::Vector3d err = Eigen::Vector3d(f.center.x(), f.center.y(), f.radius) - truth;
-    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(err(i)), 5.0 * crlb(i)) << "run " << run;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LT(std::abs(err(i)), 5.0 * crlb(i)) << "run " << run;
+    }
     sum += err;
     sum2 += err.cwiseProduct(err);
     rms_sum += f.rms;
@@ -366,7 +372,9 @@ TEST(ArcFit, ResultIsTheGeometricLeastSquaresOptimum) {
   }
   const Eigen::Vector3d step = jtj.ldlt().solve(-jte);
   const Eigen::Vector3d crlb = CramerRaoStd(Arc(k, 70.0, 45.0, 200), k, 0.1);
-  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(step(i)), 1e-4 * crlb(i)) << i;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(step(i)), 1e-4 * crlb(i)) << i;
+  }
   // The last, negligible Gauss-Newton step is taken unevaluated: rms from the model, to ~1e-6.
   EXPECT_NEAR(f.rms, std::sqrt(cost / f.arc_points), 1e-5 * f.rms);
 }
@@ -402,7 +410,9 @@ TEST(ArcFit, DropsStrayInliersBeyondAGap) {
     ASSERT_TRUE(f.ok) << f.reason;
     EXPECT_EQ(f.arc_points, 300);
     EXPECT_NEAR(f.span_deg, 120.0, 0.2);
-    for (int i : f.inliers) EXPECT_GT(q[i].y(), 60.0) << "stray point " << i << " kept";
+    for (int i : f.inliers) {
+      EXPECT_GT(q[i].y(), 60.0) << "stray point " << i << " kept";
+    }
     const Eigen::Vector3d crlb = CramerRaoStd(Arc(k, 30.0, 120.0, 300), k, 0.02);
     EXPECT_NEAR(f.radius, k.r, 5.0 * crlb(2));
   }
@@ -444,7 +454,9 @@ TEST(ArcFit, RejectsTooFewArcPointsAmongOthers) {
   Points p = Arc({{0.0, 50.0}, 30.0}, 30.0, 120.0, 8);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-100.0, 100.0);
-  for (int i = 0; i < 30; ++i) p.emplace_back(u(rng), u(rng));
+  for (int i = 0; i < 30; ++i) {
+    p.emplace_back(u(rng), u(rng));
+  }
   const ArcFit f = FitArc(p, kR);
   EXPECT_FALSE(f.ok);
   EXPECT_EQ(f.reason.rfind("arc fit failed: ", 0), 0u) << f.reason;
@@ -484,7 +496,9 @@ TEST(ArcFit, RejectsCircleLargerThanSphere) {
 
 TEST(ArcFit, RejectsCollinearAndCoincidentPoints) {
   Points line;
-  for (int i = 0; i < 200; ++i) line.emplace_back(-50.0 + 0.5 * i, 3.0 + 0.25 * i);
+  for (int i = 0; i < 200; ++i) {
+    line.emplace_back(-50.0 + 0.5 * i, 3.0 + 0.25 * i);
+  }
   ArcFit f = FitArc(line, kR);
   EXPECT_FALSE(f.ok);
   EXPECT_EQ(f.reason.rfind("arc fit failed: no circle", 0), 0u) << f.reason;
@@ -498,7 +512,9 @@ TEST(ArcFit, RejectsCollinearAndCoincidentPoints) {
   // A noisy flat line (a profile of the table alone) is no arc either.
   std::mt19937 rng(2);
   std::normal_distribution<double> noise(0.0, 0.02);
-  for (Eigen::Vector2d& q : line) q.y() += noise(rng);
+  for (Eigen::Vector2d& q : line) {
+    q.y() += noise(rng);
+  }
   f = FitArc(line, kR);
   EXPECT_FALSE(f.ok) << f.radius << " " << f.span_deg;
   ExpectFinite(f);
@@ -525,8 +541,12 @@ TEST(ArcFit, SkipsNonFinitePoints) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (int i = 0; i < static_cast<int>(clean.size()); ++i) {
-    if (i % 7 == 0) dirty.emplace_back(nan, 1.0);  // sensor "no return"
-    if (i % 11 == 0) dirty.emplace_back(2.0, -inf);
+    if (i % 7 == 0) {
+      dirty.emplace_back(nan, 1.0);  // sensor "no return"
+    }
+    if (i % 11 == 0) {
+      dirty.emplace_back(2.0, -inf);
+    }
     index_of_clean.push_back(static_cast<int>(dirty.size()));
     dirty.push_back(clean[i]);
   }
@@ -575,17 +595,25 @@ TEST(ArcFit, IsThreadSafe) {
                                      300 + 40 * seed, 100 * seed, 20.0, 0.02, seed));
   }
   std::vector<ArcFit> serial;
-  for (const Points& p : profiles) serial.push_back(FitArc(p, kR));
+  serial.reserve(profiles.size());
+  for (const Points& p : profiles) {
+    serial.push_back(FitArc(p, kR));
+  }
   std::vector<std::vector<ArcFit>> parallel(2);
   std::vector<std::thread> threads;
+  threads.reserve(2);
   for (int t = 0; t < 2; ++t) {
     threads.emplace_back([&, t] {
       for (int rep = 0; rep < 50; ++rep) {
-        for (const Points& p : profiles) parallel[t].push_back(FitArc(p, kR));
+        for (const Points& p : profiles) {
+          parallel[t].push_back(FitArc(p, kR));
+        }
       }
     });
   }
-  for (std::thread& t : threads) t.join();
+  for (std::thread& t : threads) {
+    t.join();
+  }
   for (int t = 0; t < 2; ++t) {
     ASSERT_EQ(parallel[t].size(), 50 * profiles.size());
     for (size_t i = 0; i < parallel[t].size(); ++i) {
@@ -639,7 +667,9 @@ TEST(ArcFit, GarbageNeverCrashesOrReturnsNaN) {
     ExpectFinite(f);
     EXPECT_EQ(f.ok, f.reason.empty()) << f.reason;
     EXPECT_EQ(f.arc_points, static_cast<int>(f.inliers.size()));
-    for (int i : f.inliers) ASSERT_TRUE(i >= 0 && i < n);
+    for (int i : f.inliers) {
+      ASSERT_TRUE(i >= 0 && i < n);
+    }
     if (f.ok) {
       EXPECT_LE(f.radius, 1.02 * kR);
       EXPECT_GE(f.arc_points, 12);

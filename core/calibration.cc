@@ -358,8 +358,32 @@ void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warning
   warnings->push_back("the signs of the lone samples did not settle in 5 iterations");
 }
 
+// Warnings an operator should act on: groups that disagree, samples far off the others.
+void AddConsistencyWarnings(CalibrationResult* result) {
+  for (const BetweenGroups& b : result->between_groups) {
+    if (b.delta_d > 2.0) {
+      result->warnings.push_back("groups " + b.a + " and " + b.b + Fmt(" disagree by %.2f mm", b.delta_d) +
+                                 ": check the group assignment, the sides and the poses");
+    }
+  }
+  std::vector<double> dd;
+  for (const SampleResult& s : result->samples) {
+    if (s.status == SampleStatus::kUsed) dd.push_back(s.delta_d);
+  }
+  if (dd.size() < 4) return;
+  std::nth_element(dd.begin(), dd.begin() + dd.size() / 2, dd.end());
+  const double median = std::max(dd[dd.size() / 2], 1e-3);
+  for (const SampleResult& s : result->samples) {
+    if (s.status == SampleStatus::kUsed && s.delta_d > 5.0 * median && s.delta_d > 0.2) {
+      result->warnings.push_back("sample " + s.id + Fmt(": dD %.3f mm is %.0fx the median; review it", s.delta_d,
+                                                        s.delta_d / median));
+    }
+  }
+}
+
 // Weak-motion checks before solving: names the motion to add.
-void CheckMotion(const Prepared& prep, const std::string& method) {
+void CheckMotion(const Prepared& prep, const std::string& method,
+                 std::vector<std::string>* warnings) {
   std::vector<Eigen::Matrix3d> orientations;
   int used = 0;
   for (size_t i = 0; i < prep.obs.size(); ++i) {
@@ -413,6 +437,11 @@ void CheckMotion(const Prepared& prep, const std::string& method) {
                                "unobservable; add a pose rotated about the flange's ",
                                axis.x(), axis.y(), axis.z()) +
                            AxisName(best) + " axis by >= 15 deg");
+  }
+  if (max_angle < 10.0 && warnings) {
+    warnings->push_back(Fmt("the flange orientations differ by %.1f deg at most: the sensor's "
+                            "position is weakly determined; rotations of >= 15 deg are recommended",
+                            max_angle));
   }
   if (method == "paper") {
     bool any_group = false;
@@ -657,7 +686,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
 
   HandEyeSolution sol;
   try {
-    CheckMotion(prep, options.method);
+    CheckMotion(prep, options.method, &result.warnings);
     InferSigns(&prep, radius, &result.warnings);
     sol = Solve(prep, radius, options);
   } catch (const CalibrationError& e) {
@@ -728,6 +757,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     if (cov.rows() >= 10) result.std_radius_mm = std::sqrt(std::max(0.0, cov(9, 9)));
   }
   for (const auto& w : sol.warnings) result.warnings.push_back(w);
+  AddConsistencyWarnings(&result);
   if (!result.IsSolutionUsable()) throw CalibrationError("the solver returned no finite solution");
   return result;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "core/error.h"
 #include "core/result_io.h"
@@ -285,6 +286,33 @@ TEST(CalibrationTest, ReportsUncertaintyAndConsistency) {
   const std::string brief = r.BriefReport(s.session.convention, s.session.units);
   EXPECT_NE(brief.find("not accuracy"), std::string::npos);
   EXPECT_NE(brief.find("+- "), std::string::npos);
+}
+
+TEST(CalibrationTest, OpenCvYamlReadsBackWithFileStorage) {
+  const SimulatedSession s = Simulate(SimulatorOptions());
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  const std::string yaml = ResultToOpenCvYaml(s.session, r);
+  cv::FileStorage fs(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  cv::Mat rot, t;
+  fs["R_cam2gripper"] >> rot;
+  fs["t_cam2gripper"] >> t;
+  ASSERT_EQ(rot.rows, 3);
+  ASSERT_EQ(t.rows, 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(t.at<double>(i), r.solution.flange_from_sensor.translation()[i], 1e-12);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(rot.at<double>(i, k), r.solution.flange_from_sensor(i, k), 1e-12);
+  }
+  EXPECT_EQ(static_cast<std::string>(fs["units"]), "mm");
+}
+
+TEST(CalibrationTest, InconsistentSampleIsFlaggedForReview) {
+  SimulatedSession s = Simulate(SimulatorOptions());
+  // A pose typed wrong by 3 mm.
+  s.session.samples[5].base_from_flange.translation().x() += 3.0;
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  bool flagged = false;
+  for (const auto& w : r.warnings) flagged = flagged || w.find("sample x06: dD") == 0;
+  EXPECT_TRUE(flagged);
 }
 
 TEST(CalibrationTest, InvalidOptionsAreInputErrors) {

@@ -30,8 +30,10 @@ std::vector<Eigen::Vector2d> MakeProfile(double table_fraction, double outlier_f
   const int outliers = static_cast<int>(std::lround(outlier_fraction * kPoints));
   const int arc = kPoints - table - outliers;
   std::vector<Eigen::Vector2d> p;
-  for (int i = 0; i < table / 2; ++i) {  // table, left of the sphere's shadow
-    p.emplace_back(cy - 95.0 + 55.0 * i / (table / 2), cz - 35.0 + noise(rng));
+  p.reserve(kPoints);
+  const int left = table / 2;
+  for (int i = 0; i < left; ++i) {  // table, left of the sphere's shadow
+    p.emplace_back(cy - 95.0 + 55.0 * i / left, cz - 35.0 + noise(rng));
   }
   int placed = 0;  // spurious returns (reflections, dust) interleaved with the arc
   for (int i = 0; i < arc; ++i) {
@@ -41,7 +43,7 @@ std::vector<Eigen::Vector2d> MakeProfile(double table_fraction, double outlier_f
       p.emplace_back(cy + 40.0 * (u(rng) - 0.5), cz - 10.0 + 45.0 * u(rng));
     }
   }
-  const int right = table - table / 2;
+  const int right = table - left;
   for (int i = 0; i < right; ++i) {  // table, right of the shadow
     p.emplace_back(cy + 40.0 + 55.0 * i / right, cz - 35.0 + noise(rng));
   }
@@ -53,7 +55,9 @@ void BM_FitArc(benchmark::State& state) {
   for (auto _ : state) {
     ArcFit fit = FitArc(profile, kSphereRadius);
     benchmark::DoNotOptimize(fit);
-    if (!fit.ok) state.SkipWithError("fit failed");
+    if (!fit.ok) {
+      state.SkipWithError("fit failed");
+    }
   }
   state.counters["points"] = static_cast<double>(profile.size());
 }
@@ -65,11 +69,32 @@ void BM_FitArcTablePlane(benchmark::State& state) {
   for (auto _ : state) {
     ArcFit fit = FitArc(profile, kSphereRadius);
     benchmark::DoNotOptimize(fit);
-    if (!fit.ok) state.SkipWithError("fit failed");
+    if (!fit.ok) {
+      state.SkipWithError("fit failed");
+    }
   }
   state.counters["points"] = static_cast<double>(profile.size());
 }
 BENCHMARK(BM_FitArcTablePlane)->Unit(benchmark::kMicrosecond);
+
+// The failure path: a profile of the table alone (no sphere), every fallback attempt runs.
+void BM_FitArcTableOnly(benchmark::State& state) {
+  std::vector<Eigen::Vector2d> profile;
+  profile.reserve(752);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  for (int i = 0; i < 752; ++i) {
+    profile.emplace_back(-60.0 + 0.16 * i, 145.0 + noise(rng));
+  }
+  for (auto _ : state) {
+    ArcFit fit = FitArc(profile, kSphereRadius);
+    benchmark::DoNotOptimize(fit);
+    if (fit.ok) {
+      state.SkipWithError("a line taken for an arc");
+    }
+  }
+}
+BENCHMARK(BM_FitArcTableOnly)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace spherecal

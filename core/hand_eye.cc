@@ -1,6 +1,7 @@
 #include "core/hand_eye.h"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include <ceres/ceres.h>
@@ -209,6 +210,14 @@ HandEyeSolution SolvePaper(const std::vector<CenterObservation>& obs,
     SolveTranslationAndCenter(obs, weights, sphere_radius, &sol);
     tt = sol.flange_from_sensor.translation();
     ++sol.iterations;
+  }
+  if (sol.condition_number > 1e3) {
+    char text[160];
+    std::snprintf(text, sizeof(text),
+                  "the translation stage is ill-conditioned (condition number %.3g): add poses "
+                  "rotated by >= 15 deg about two different axes",
+                  sol.condition_number);
+    sol.warnings.push_back(text);
   }
   return sol;
 }

@@ -121,6 +121,12 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
       {"groups", groups},
       {"between_groups", between},
       {"warnings", result.warnings},
+      {"solver",
+       {{"iterations", result.solution.iterations},
+        {"condition_number", result.solution.condition_number > 0
+                                 ? Num(result.solution.condition_number)
+                                 : json(nullptr)},
+        {"robot_sigma_over_prior", Num(result.solution.variance_factor)}}},
       {"used", result.used},
   };
   return root;
