@@ -5,6 +5,13 @@ if(TARGET spherecal_cli_test)
   add_dependencies(spherecal_cli_test spherecal)
 endif()
 
+# The malformed-input corpus (tests/corpus/, made by scripts/make-corpus.py).
+spherecal_test(spherecal_corpus_test SOURCES corpus_test.cc LIBS)
+if(TARGET spherecal_corpus_test)
+  target_compile_definitions(spherecal_corpus_test PRIVATE SPHERECAL_EXE="$<TARGET_FILE:spherecal>")
+  add_dependencies(spherecal_corpus_test spherecal)
+endif()
+
 # Uncertainty coverage over many simulated sessions (METHOD and README: "coverage study").
 spherecal_test(spherecal_coverage_test SOURCES coverage_test.cc LIBS spherecal_core LABELS long)
 
