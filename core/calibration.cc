@@ -57,7 +57,7 @@ Eigen::Matrix3d CircleCovariance(const std::vector<Eigen::Vector2d>& points, con
 
 struct Prepared {
   std::vector<CenterObservation> obs;
-  std::vector<double> weights;      // 0 for samples not used.
+  std::vector<double> weights;  // 0 for samples not used.
   std::vector<bool> side_given;
   std::vector<std::string> groups;  // Effective group names.
 };
@@ -189,8 +189,7 @@ std::vector<int> InferGroupSigns(const std::vector<const CenterObservation*>& me
 
 // Sign of the normal component of the sphere centre predicted by a solution.
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {
-  const Eigen::Vector3d p =
-      (o.base_from_flange * s.flange_from_sensor).inverse() * s.sphere_center;
+  const Eigen::Vector3d p = (o.base_from_flange * s.flange_from_sensor).inverse() * s.sphere_center;
   return p[o.normal_axis] >= 0 ? 1 : -1;
 }
 
@@ -292,7 +291,8 @@ void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warning
   std::vector<size_t> lone;
   for (size_t i = 0; i < obs.size(); ++i) {
     if (prep->side_given[i]) continue;
-    const bool in_group = obs[i].group >= 0 && groups.count(obs[i].group) && groups[obs[i].group].size() >= 2;
+    const bool in_group =
+        obs[i].group >= 0 && groups.count(obs[i].group) && groups[obs[i].group].size() >= 2;
     if (!in_group) lone.push_back(i);
   }
   if (lone.empty()) return;
@@ -362,7 +362,8 @@ void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warning
 void AddConsistencyWarnings(CalibrationResult* result) {
   for (const BetweenGroups& b : result->between_groups) {
     if (b.delta_d > 2.0) {
-      result->warnings.push_back("groups " + b.a + " and " + b.b + Fmt(" disagree by %.2f mm", b.delta_d) +
+      result->warnings.push_back("groups " + b.a + " and " + b.b +
+                                 Fmt(" disagree by %.2f mm", b.delta_d) +
                                  ": check the group assignment, the sides and the poses");
     }
   }
@@ -375,8 +376,9 @@ void AddConsistencyWarnings(CalibrationResult* result) {
   const double median = std::max(dd[dd.size() / 2], 1e-3);
   for (const SampleResult& s : result->samples) {
     if (s.status == SampleStatus::kUsed && s.delta_d > 5.0 * median && s.delta_d > 0.2) {
-      result->warnings.push_back("sample " + s.id + Fmt(": dD %.3f mm is %.0fx the median; review it", s.delta_d,
-                                                        s.delta_d / median));
+      result->warnings.push_back(
+          "sample " + s.id +
+          Fmt(": dD %.3f mm is %.0fx the median; review it", s.delta_d, s.delta_d / median));
     }
   }
 }
@@ -421,9 +423,11 @@ void CheckMotion(const Prepared& prep, const std::string& method,
     }
   }
   if (axes.empty()) {
-    throw CalibrationError(Fmt("the flange orientations differ by %.2f deg at most, so the sensor's "
-                               "position is unobservable; add poses rotated by >= 15 deg about "
-                               "two different axes", max_angle));
+    throw CalibrationError(
+        Fmt("the flange orientations differ by %.2f deg at most, so the sensor's "
+            "position is unobservable; add poses rotated by >= 15 deg about "
+            "two different axes",
+            max_angle));
   }
   if (!two_axes) {
     // Name the sensor axis most perpendicular to the one rotation axis, in flange terms.
@@ -439,15 +443,17 @@ void CheckMotion(const Prepared& prep, const std::string& method,
                            AxisName(best) + " axis by >= 15 deg");
   }
   if (max_angle < 10.0 && warnings) {
-    warnings->push_back(Fmt("the flange orientations differ by %.1f deg at most: the sensor's "
-                            "position is weakly determined; rotations of >= 15 deg are recommended",
-                            max_angle));
+    warnings->push_back(
+        Fmt("the flange orientations differ by %.1f deg at most: the sensor's "
+            "position is weakly determined; rotations of >= 15 deg are recommended",
+            max_angle));
   }
   if (method == "paper") {
     bool any_group = false;
     std::map<int, int> counts;
     for (size_t i = 0; i < prep.obs.size(); ++i) {
-      if (prep.weights[i] > 0 && prep.obs[i].group >= 0) any_group = ++counts[prep.obs[i].group] >= 2 || any_group;
+      if (prep.weights[i] > 0 && prep.obs[i].group >= 0)
+        any_group = ++counts[prep.obs[i].group] >= 2 || any_group;
     }
     if (!any_group) {
       throw CalibrationError(
@@ -465,7 +471,8 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   {
     std::map<int, int> counts;
     for (size_t i = 0; i < prep.obs.size(); ++i) {
-      if (prep.weights[i] > 0 && prep.obs[i].group >= 0) have_groups = ++counts[prep.obs[i].group] >= 2 || have_groups;
+      if (prep.weights[i] > 0 && prep.obs[i].group >= 0)
+        have_groups = ++counts[prep.obs[i].group] >= 2 || have_groups;
     }
   }
   try {
@@ -503,10 +510,14 @@ bool CalibrationOptions::IsValid(std::string* error) const {
       return fail("window: expected 0 <= LO < HI <= 1");
     }
   }
-  if (!(robot_accuracy_mm > 0 && robot_accuracy_mm < 100)) return fail("robot-accuracy: mm must be in (0, 100)");
-  if (!(robot_accuracy_deg > 0 && robot_accuracy_deg < 10)) return fail("robot-accuracy: deg must be in (0, 10)");
-  if (!(group_tolerance_deg > 0 && group_tolerance_deg < 10)) return fail("group tolerance: expected (0, 10) deg");
-  if (method == "paper" && estimate_radius) return fail("estimate-radius: not available with the paper method");
+  if (!(robot_accuracy_mm > 0 && robot_accuracy_mm < 100))
+    return fail("robot-accuracy: mm must be in (0, 100)");
+  if (!(robot_accuracy_deg > 0 && robot_accuracy_deg < 10))
+    return fail("robot-accuracy: deg must be in (0, 10)");
+  if (!(group_tolerance_deg > 0 && group_tolerance_deg < 10))
+    return fail("group tolerance: expected (0, 10) deg");
+  if (method == "paper" && estimate_radius)
+    return fail("estimate-radius: not available with the paper method");
   return arc.IsValid(error);
 }
 
@@ -566,7 +577,8 @@ std::vector<std::string> EffectiveGroups(const Session& session, double toleranc
 std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options) {
   std::vector<ArcFit> fits;
   fits.reserve(session.samples.size());
-  for (const Sample& s : session.samples) fits.push_back(FitArc(s.profile, session.sphere_radius_mm, options));
+  for (const Sample& s : session.samples)
+    fits.push_back(FitArc(s.profile, session.sphere_radius_mm, options));
   return fits;
 }
 
@@ -676,9 +688,11 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
       sr.reason = "operator";
       continue;
     }
-    if (options.window && (sr.r_over_R < (*options.window)[0] || sr.r_over_R > (*options.window)[1])) {
+    if (options.window &&
+        (sr.r_over_R < (*options.window)[0] || sr.r_over_R > (*options.window)[1])) {
       sr.status = SampleStatus::kOutsideWindow;
-      sr.reason = Fmt("r/R %.3f outside [%.2f, %.2f]", sr.r_over_R, (*options.window)[0], (*options.window)[1]);
+      sr.reason = Fmt("r/R %.3f outside [%.2f, %.2f]", sr.r_over_R, (*options.window)[0],
+                      (*options.window)[1]);
       continue;
     }
     prep.weights[i] = 1.0;
@@ -705,8 +719,10 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     for (size_t i = 0; i < n; ++i) {
       if (!(prep.weights[i] > 0) || prep.side_given[i]) continue;
       const CenterObservation& o = prep.obs[i];
-      const double h = std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
-      const double sigma_h = o.circle_radius / std::max(h, 1e-3) * std::sqrt(o.circle_covariance(2, 2));
+      const double h =
+          std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
+      const double sigma_h =
+          o.circle_radius / std::max(h, 1e-3) * std::sqrt(o.circle_covariance(2, 2));
       if (h > 3.0 * sigma_h + 0.05 && PredictedSide(o, sol) != o.side) {
         prep.obs[i].side = -o.side;
         flipped = true;
@@ -734,7 +750,8 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     sr.weight = prep.weights[i];
     if (used[i]) ++result.used;
     if (prep.side_given[i] && used[i] && PredictedSide(o, sol) != o.side) {
-      const double h = std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
+      const double h =
+          std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
       if (h > 1.0) {
         result.warnings.push_back("sample " + sr.id + ": the recorded side '" +
                                   (o.side > 0 ? "+" : "-") + "' disagrees with the solution");
@@ -768,27 +785,31 @@ CalibrationResult Calibrate(const Session& session, const CalibrationOptions& op
   return CalibrateFromArcs(session, FitArcs(session, options.arc), options);
 }
 
-std::string CalibrationResult::BriefReport(PoseConvention convention, const std::string& units) const {
+std::string CalibrationResult::BriefReport(PoseConvention convention,
+                                           const std::string& units) const {
   std::ostringstream out;
   const double to_mm = units == "m" ? 1000.0 : 1.0;
   const std::vector<double> values = ValuesFromPose(convention, solution.flange_from_sensor, to_mm);
   const std::vector<std::string> names = PoseValueNames(convention);
   const std::vector<std::string> value_units = PoseValueUnits(convention, units);
-  out << "flange_from_sensor (" << PoseConventionName(convention) << ", method " << method << "):\n";
+  out << "flange_from_sensor (" << PoseConventionName(convention) << ", method " << method
+      << "):\n";
   for (size_t k = 0; k < values.size(); ++k) {
     char line[128];
-    std::snprintf(line, sizeof(line), "  %-3s %14.6f %s", names[k].c_str(), values[k], value_units[k].c_str());
+    std::snprintf(line, sizeof(line), "  %-3s %14.6f %s", names[k].c_str(), values[k],
+                  value_units[k].c_str());
     out << line;
     if (has_std && k < 3 && convention != PoseConvention::kMatrix) {
       char s[64];
-      std::snprintf(s, sizeof(s), "  +- %.4f %s (1 sigma)", std_translation_mm[k] / to_mm, units.c_str());
+      std::snprintf(s, sizeof(s), "  +- %.4f %s (1 sigma)", std_translation_mm[k] / to_mm,
+                    units.c_str());
       out << s;
     }
     out << "\n";
   }
   if (has_std) {
-    out << Fmt("  rotation std about flange x y z: %.4f %.4f %.4f deg (1 sigma)\n", std_rotation_deg[0],
-               std_rotation_deg[1], std_rotation_deg[2]);
+    out << Fmt("  rotation std about flange x y z: %.4f %.4f %.4f deg (1 sigma)\n",
+               std_rotation_deg[0], std_rotation_deg[1], std_rotation_deg[2]);
   } else {
     out << "  (this method reports no uncertainty; the default method eiv does)\n";
   }
@@ -812,7 +833,8 @@ std::string CalibrationResult::BriefReport(PoseConvention convention, const std:
     ++count;
   }
   if (count > 0) out << Fmt("  dD per sample: mean %.4f mm, max %.4f mm\n", sum_dd / count, max_dd);
-  for (const auto& b : between_groups) out << "  dD " << b.a << "-" << b.b << Fmt(": %.4f mm\n", b.delta_d);
+  for (const auto& b : between_groups)
+    out << "  dD " << b.a << "-" << b.b << Fmt(": %.4f mm\n", b.delta_d);
   for (const auto& s : samples) {
     if (s.status != SampleStatus::kUsed) out << "rejected " << s.id << ": " << s.reason << "\n";
   }

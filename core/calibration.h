@@ -26,9 +26,9 @@ struct CalibrationOptions {
   // Hard r/R window [lo, hi]: samples outside are rejected. Default none (samples are weighted
   // by their sensitivity instead).
   std::optional<std::array<double, 2>> window;
-  bool estimate_radius = false;       // Estimate R (certified value as start). Default false.
-  double robot_accuracy_mm = 0.05;    // Robot position error prior, mm. Default 0.05.
-  double robot_accuracy_deg = 0.01;   // Robot orientation error prior, deg. Default 0.01.
+  bool estimate_radius = false;      // Estimate R (certified value as start). Default false.
+  double robot_accuracy_mm = 0.05;   // Robot position error prior, mm. Default 0.05.
+  double robot_accuracy_deg = 0.01;  // Robot orientation error prior, deg. Default 0.01.
   // Samples whose flange orientations differ by less than this form one translation group when
   // session.json names no groups, deg. Default 0.5 (real cells drift by up to 0.08 deg).
   double group_tolerance_deg = 0.5;

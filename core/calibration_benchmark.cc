@@ -46,11 +46,17 @@ void BM_CalibrateFromArcs(benchmark::State& state, const std::string& method) {
   state.SetComplexityN(3 * state.range(0));
 }
 BENCHMARK_CAPTURE(BM_CalibrateFromArcs, paper, std::string("paper"))
-    ->Arg(10)->Unit(benchmark::kMicrosecond);
+    ->Arg(10)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_CalibrateFromArcs, eiv, std::string("eiv"))
-    ->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond)->Complexity();
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 BENCHMARK_CAPTURE(BM_CalibrateFromArcs, joint, std::string("joint"))
-    ->Arg(10)->Unit(benchmark::kMillisecond);
+    ->Arg(10)
+    ->Unit(benchmark::kMillisecond);
 
 // The whole pipeline including the arc fits, 30 samples.
 void BM_Calibrate30(benchmark::State& state) {

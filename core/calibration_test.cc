@@ -50,7 +50,8 @@ void ExpectFinite(const nlohmann::json& j, const std::string& where = "") {
     EXPECT_TRUE(std::isfinite(j.get<double>())) << where;
   }
   if (j.is_array() || j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) ExpectFinite(*it, where + "/" + (j.is_object() ? it.key() : ""));
+    for (auto it = j.begin(); it != j.end(); ++it)
+      ExpectFinite(*it, where + "/" + (j.is_object() ? it.key() : ""));
   }
 }
 
@@ -265,7 +266,8 @@ TEST(CalibrationTest, DegenerateMotionNamesTheMotionToAdd) {
     EXPECT_NE(message(only("x"), method).find("share one flange orientation"), std::string::npos);
     const std::string one_axis = message(only("xy"), method);
     EXPECT_NE(one_axis.find("rotation about one axis"), std::string::npos) << one_axis;
-    EXPECT_NE(one_axis.find("add a pose rotated about the flange's"), std::string::npos) << one_axis;
+    EXPECT_NE(one_axis.find("add a pose rotated about the flange's"), std::string::npos)
+        << one_axis;
     Session three = full.session;
     three.samples = {full.session.samples[0], full.session.samples[10], full.session.samples[20]};
     EXPECT_NE(message(three, method).find("only 3 usable samples"), std::string::npos);
@@ -300,7 +302,8 @@ TEST(CalibrationTest, OpenCvYamlReadsBackWithFileStorage) {
   ASSERT_EQ(t.rows, 3);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(t.at<double>(i), r.solution.flange_from_sensor.translation()[i], 1e-12);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(rot.at<double>(i, k), r.solution.flange_from_sensor(i, k), 1e-12);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(rot.at<double>(i, k), r.solution.flange_from_sensor(i, k), 1e-12);
   }
   EXPECT_EQ(static_cast<std::string>(fs["units"]), "mm");
 }

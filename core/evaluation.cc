@@ -23,7 +23,8 @@ std::vector<GroupStats> ComputeGroupStats(const std::vector<Eigen::Vector3d>& ce
   }
   std::vector<double> sum_sq(stats.size(), 0.0);
   for (size_t i = 0; i < centers.size(); ++i) {
-    if (used[i]) sum_sq[index[groups[i]]] += (centers[i] - stats[index[groups[i]]].mean).squaredNorm();
+    if (used[i])
+      sum_sq[index[groups[i]]] += (centers[i] - stats[index[groups[i]]].mean).squaredNorm();
   }
   for (size_t k = 0; k < stats.size(); ++k) {
     stats[k].sigma = stats[k].used > 1 ? std::sqrt(sum_sq[k] / (stats[k].used - 1)) : 0.0;

@@ -12,8 +12,8 @@ namespace spherecal {
 
 struct GroupStats {
   std::string name;
-  int used = 0;                                   // Samples that entered the mean.
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero(); // Eq. 11, mm.
+  int used = 0;                                    // Samples that entered the mean.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();  // Eq. 11, mm.
   double sigma = 0.0;  // Eq. 12: sqrt(sum ||x_i - mean||^2 / (n - 1)), mm; 0 when n < 2.
 };
 

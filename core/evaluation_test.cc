@@ -16,7 +16,8 @@ struct Table {
 
 Table ReadPaperTable() {
   Table t;
-  std::ifstream in(std::string(SPHERECAL_SOURCE_DIR) + "/resources/reference-data/paper-table1.csv");
+  std::ifstream in(std::string(SPHERECAL_SOURCE_DIR) +
+                   "/resources/reference-data/paper-table1.csv");
   EXPECT_TRUE(in.good());
   std::string line;
   bool header = true;

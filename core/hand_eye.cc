@@ -82,8 +82,8 @@ Eigen::Matrix4d DavenportMatrix(const Eigen::Matrix3d& s) {
   const double szx = s(2, 0), szy = s(2, 1), szz = s(2, 2);
   Eigen::Matrix4d k;
   k << sxx + syy + szz, szy - syz, sxz - szx, syx - sxy,  //
-      szy - syz, sxx - syy - szz, sxy + syx, sxz + szx,    //
-      sxz - szx, sxy + syx, -sxx + syy - szz, syz + szy,   //
+      szy - syz, sxx - syy - szz, sxy + syx, sxz + szx,   //
+      sxz - szx, sxy + syx, -sxx + syy - szz, syz + szy,  //
       syx - sxy, sxz + szx, syz + szy, -sxx - syy + szz;
   return k;
 }
@@ -103,7 +103,8 @@ Eigen::Matrix3d HornRotation(const std::vector<Eigen::Vector3d>& a,
   for (size_t k = 0; k < a.size(); ++k) s += b[k] * a[k].transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(DavenportMatrix(s));
   const Eigen::Vector4d q = eig.eigenvectors().col(3);
-  const Eigen::Matrix3d r = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
+  const Eigen::Matrix3d r =
+      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
   if (mirror_better) {
     // Compare the proper fit with the best orthogonal matrix of either determinant.
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(s, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -133,8 +134,8 @@ void SolveTranslationAndCenter(const std::vector<CenterObservation>& obs,
     const Eigen::Matrix3d& rm = obs[i].base_from_flange.linear();
     a.block<3, 3>(row, 0) = sw * rm;
     a.block<3, 3>(row, 3) = -sw * Eigen::Matrix3d::Identity();
-    b.segment<3>(row) =
-        -sw * (rm * rt * obs[i].SensorCenter(sphere_radius) + obs[i].base_from_flange.translation());
+    b.segment<3>(row) = -sw * (rm * rt * obs[i].SensorCenter(sphere_radius) +
+                               obs[i].base_from_flange.translation());
     row += 3;
   }
   const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(a).singularValues();
@@ -169,8 +170,8 @@ HandEyeSolution SolvePaper(const std::vector<CenterObservation>& obs,
       for (size_t i : members) {
         const Eigen::Matrix3d& rm = obs[i].base_from_flange.linear();
         const Eigen::Vector3d pi = obs[i].SensorCenter(sphere_radius);
-        const Eigen::Vector3d drift = iteration == 0 ? Eigen::Vector3d::Zero()
-                                                     : Eigen::Vector3d((rm - rbar) * rt * pi);
+        const Eigen::Vector3d drift =
+            iteration == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((rm - rbar) * rt * pi);
         const Eigen::Vector3d b =
             rbar.transpose() * (-rm * tt - obs[i].base_from_flange.translation() - drift);
         p.push_back(pi);
@@ -274,10 +275,9 @@ HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
   }
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   if (qr.rank() < 15) {
-    throw CalibrationError(
-        "closed-form start: the poses do not determine the hand-eye (rank " +
-        std::to_string(qr.rank()) +
-        " of 15); add poses rotated by >= 15 deg about two different axes");
+    throw CalibrationError("closed-form start: the poses do not determine the hand-eye (rank " +
+                           std::to_string(qr.rank()) +
+                           " of 15); add poses rotated by >= 15 deg about two different axes");
   }
   const Eigen::VectorXd x = qr.solve(b);
   Eigen::Matrix3d m;
@@ -430,7 +430,8 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
   const int unknowns = 9 + (options.estimate_radius ? 1 : 0);
   const int dof = 3 * used - unknowns;
   if (dof <= 0) {
-    throw CalibrationError("too few usable samples for the hand-eye (" + std::to_string(used) + ")");
+    throw CalibrationError("too few usable samples for the hand-eye (" + std::to_string(used) +
+                           ")");
   }
 
   std::unique_ptr<ceres::Problem> problem;
@@ -454,10 +455,10 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
       const Eigen::Matrix3d whiten = Eigen::LLT<Eigen::Matrix3d>(sigma[i].inverse()).matrixU();
       ceres::LossFunction* loss =
           options.huber_threshold > 0 ? new ceres::HuberLoss(options.huber_threshold) : nullptr;
-      problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<EivCenterCost, 3, 3, 3, 3, 1, 12>(
-              new EivCenterCost(obs[i], r0, whiten, d[i])),
-          loss, w, tt.data(), c.data(), &radius, group_error[GroupKey(obs[i], i)].data());
+      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<EivCenterCost, 3, 3, 3, 3, 1, 12>(
+                                    new EivCenterCost(obs[i], r0, whiten, d[i])),
+                                loss, w, tt.data(), c.data(), &radius,
+                                group_error[GroupKey(obs[i], i)].data());
     }
     const double sigma_offset = std::max(options.offset_prior_factor * sigma_pos, 1e-6);
     const double sigma_gradient =
@@ -495,8 +496,8 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
   }
   sol.variance_factor = sigma_pos / options.robot_position_sigma_mm;
   Eigen::MatrixXd cov;
-  const bool have_cov =
-      CeresCovariance(problem.get(), w, tt.data(), c.data(), &radius, options.estimate_radius, &cov);
+  const bool have_cov = CeresCovariance(problem.get(), w, tt.data(), c.data(), &radius,
+                                        options.estimate_radius, &cov);
   ApplyRotationCorrection(w, &r0);
   sol.flange_from_sensor.linear() = r0;
   sol.flange_from_sensor.translation() = tt;
@@ -566,7 +567,8 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
   }
   sol.variance_factor = sum_sq / std::max<double>(1.0, static_cast<double>(count) - 10.0);
   Eigen::MatrixXd cov;
-  if (CeresCovariance(problem.get(), w, tt.data(), c.data(), &radius, options.estimate_radius, &cov)) {
+  if (CeresCovariance(problem.get(), w, tt.data(), c.data(), &radius, options.estimate_radius,
+                      &cov)) {
     sol.covariance = cov * sol.variance_factor;
   } else {
     sol.warnings.push_back("the covariance could not be computed (near-singular problem)");

@@ -80,9 +80,9 @@ double ClosedFormResidual(const std::vector<CenterObservation>& obs,
                           const std::vector<double>& weights, double sphere_radius);
 
 struct EivOptions {
-  double robot_position_sigma_mm = 0.05;    // Prior robot position error, mm. Default 0.05.
+  double robot_position_sigma_mm = 0.05;      // Prior robot position error, mm. Default 0.05.
   double robot_orientation_sigma_deg = 0.01;  // Prior robot orientation error, deg. Default 0.01.
-  bool estimate_radius = false;             // Also estimate R. Default false.
+  bool estimate_radius = false;               // Also estimate R. Default false.
   bool estimate_variance = true;  // Scale the robot error so chi^2/dof = 1. Default true.
   double huber_threshold = 3.0;   // Robust loss on whitened residuals (sigmas). Default 3.
   int outer_iterations = 3;       // Re-linearisations of the weights. Default 3.

@@ -115,8 +115,8 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
       {"pose_convention", PoseConventionName(session.convention)},
       {"hand_eye", hand_eye},
       {"sphere", sphere},
-      {"window", result.window ? json::array({(*result.window)[0], (*result.window)[1]})
-                               : json(nullptr)},
+      {"window",
+       result.window ? json::array({(*result.window)[0], (*result.window)[1]}) : json(nullptr)},
       {"samples", samples},
       {"groups", groups},
       {"between_groups", between},
@@ -163,10 +163,10 @@ std::string ResultToSamplesCsv(const Session& session, const CalibrationResult& 
   const double s = 1.0 / session.LengthToMm();
   const std::string u = session.units;
   std::ostringstream out;
-  out << "id,group,status,reason,points,arc_points,r_" << u << ",r_over_R,side,side_inferred,fit_rms_"
-      << u << ",arc_span_deg,center_sensor_x_" << u << ",center_sensor_y_" << u
-      << ",center_sensor_z_" << u << ",center_base_x_" << u << ",center_base_y_" << u
-      << ",center_base_z_" << u << ",delta_d_" << u << "\n";
+  out << "id,group,status,reason,points,arc_points,r_" << u
+      << ",r_over_R,side,side_inferred,fit_rms_" << u << ",arc_span_deg,center_sensor_x_" << u
+      << ",center_sensor_y_" << u << ",center_sensor_z_" << u << ",center_base_x_" << u
+      << ",center_base_y_" << u << ",center_base_z_" << u << ",delta_d_" << u << "\n";
   auto num = [](double v) { return std::isfinite(v) ? FormatDouble(v) : std::string(); };
   for (const SampleResult& r : result.samples) {
     out << CsvField(r.id) << "," << CsvField(r.group) << "," << SampleStatusName(r.status) << ","

@@ -29,8 +29,14 @@ class SessionIoTest : public ::testing::Test {
              {"sphere", {{"radius", 34.75}}},
              {"pose_convention", "kuka_xyzabc"},
              {"samples",
-              {{{"id", "a"}, {"group", "x"}, {"pose", {1, 2, 3, 90, 0, 0}}, {"profile", "profiles/a.csv"}},
-               {{"id", "b"}, {"pose", {4, 5, 6, 0, 0, 0}}, {"profile", "profiles/b.csv"}, {"side", "-"}}}}};
+              {{{"id", "a"},
+                {"group", "x"},
+                {"pose", {1, 2, 3, 90, 0, 0}},
+                {"profile", "profiles/a.csv"}},
+               {{"id", "b"},
+                {"pose", {4, 5, 6, 0, 0, 0}},
+                {"profile", "profiles/b.csv"},
+                {"side", "-"}}}}};
     WriteProfile("a.csv", "# comment\ny,z\n1.5,2.5\n,3\nnan,4\n-.5,+6e1\n");
     WriteProfile("b.csv", "y,z\r\n1,2\r\n");
   }
@@ -70,7 +76,8 @@ TEST_F(SessionIoTest, ReadsAValidSession) {
   EXPECT_DOUBLE_EQ(a.profile[1].x(), -0.5);
   EXPECT_DOUBLE_EQ(a.profile[1].y(), 60.0);
   // KUKA A = 90: x axis to y axis.
-  EXPECT_TRUE((a.base_from_flange.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_TRUE((a.base_from_flange.linear() * Eigen::Vector3d::UnitX())
+                  .isApprox(Eigen::Vector3d::UnitY(), 1e-12));
   EXPECT_TRUE(a.base_from_flange.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
   EXPECT_FALSE(a.side.has_value());
   EXPECT_EQ(*s.samples[1].side, -1);
@@ -105,36 +112,60 @@ TEST_F(SessionIoTest, FieldErrorsNameTheFieldAndExpectation) {
   };
   const std::vector<Case> cases = {
       {[](json& j) { j.erase("format"); }, "format: missing"},
-      {[](json& j) { j["format"] = "spherecal-session/2"; }, "format: 'spherecal-session/2' is not supported"},
+      {[](json& j) { j["format"] = "spherecal-session/2"; },
+       "format: 'spherecal-session/2' is not supported"},
       {[](json& j) { j["format"] = 1; }, "format: expected a string, got a number"},
       {[](json& j) { j["units"] = "inch"; }, "units: 'inch' is not a unit; expected 'mm' or 'm'"},
       {[](json& j) { j.erase("sphere"); }, "sphere: missing"},
       {[](json& j) { j["sphere"] = 5; }, "sphere: expected an object"},
       {[](json& j) { j["sphere"]["radius"] = -1; }, "sphere.radius: expected a positive number"},
-      {[](json& j) { j["sphere"]["radius"] = "34"; }, "sphere.radius: expected a number, got a string"},
-      {[](json& j) { j["pose_convention"] = "abb"; }, "pose_convention: 'abb' is unknown; expected one of matrix"},
+      {[](json& j) { j["sphere"]["radius"] = "34"; },
+       "sphere.radius: expected a number, got a string"},
+      {[](json& j) { j["pose_convention"] = "abb"; },
+       "pose_convention: 'abb' is unknown; expected one of matrix"},
       {[](json& j) { j.erase("pose_convention"); }, "pose_convention: missing"},
       {[](json& j) { j["profile_axes"] = {"y"}; }, "profile_axes: expected two axis names"},
-      {[](json& j) { j["profile_axes"] = {"y", "w"}; }, "profile_axes[1]: 'w' is not x, y or z"},
-      {[](json& j) { j["profile_axes"] = {"y", "y"}; }, "profile_axes: the two axes must differ"},
+      {[](json& j) {
+         j["profile_axes"] = {"y", "w"};
+       },
+       "profile_axes[1]: 'w' is not x, y or z"},
+      {[](json& j) {
+         j["profile_axes"] = {"y", "y"};
+       },
+       "profile_axes: the two axes must differ"},
       {[](json& j) { j["samples"] = json::array(); }, "samples: expected at least one sample"},
       {[](json& j) { j["samples"] = 3; }, "samples: expected an array, got a number"},
       {[](json& j) { j["samples"][1] = 3; }, "samples[1]: expected an object, got a number"},
-      {[](json& j) { j["samples"][1]["id"] = "a"; }, "samples[1].id: 'a' is used by an earlier sample"},
+      {[](json& j) { j["samples"][1]["id"] = "a"; },
+       "samples[1].id: 'a' is used by an earlier sample"},
       {[](json& j) { j["samples"][1]["id"] = ""; }, "samples[1].id: expected a non-empty id"},
       {[](json& j) { j["samples"][0].erase("id"); }, "samples[0].id: missing"},
       {[](json& j) { j["samples"][0]["group"] = 4; }, "samples[0].group: expected a string"},
-      {[](json& j) { j["samples"][0]["pose"] = {1, 2, 3}; }, "samples[0].pose: expected 6 numbers for kuka_xyzabc, got 3"},
-      {[](json& j) { j["samples"][0]["pose"][2] = "x"; }, "samples[0].pose[2]: expected a number, got a string"},
-      {[](json& j) { j["samples"][0]["pose"] = "1 2 3"; }, "samples[0].pose: expected an array of numbers"},
-      {[](json& j) { j["samples"][0]["pose"][0] = 1e300; }, "samples[0].pose: translation out of range"},
+      {[](json& j) {
+         j["samples"][0]["pose"] = {1, 2, 3};
+       },
+       "samples[0].pose: expected 6 numbers for kuka_xyzabc, got 3"},
+      {[](json& j) { j["samples"][0]["pose"][2] = "x"; },
+       "samples[0].pose[2]: expected a number, got a string"},
+      {[](json& j) { j["samples"][0]["pose"] = "1 2 3"; },
+       "samples[0].pose: expected an array of numbers"},
+      {[](json& j) { j["samples"][0]["pose"][0] = 1e300; },
+       "samples[0].pose: translation out of range"},
       {[](json& j) { j["samples"][0].erase("profile"); }, "samples[0].profile: missing"},
-      {[](json& j) { j["samples"][0]["profile"] = "profiles/none.csv"; }, "samples[0].profile: file 'profiles/none.csv' not found"},
-      {[](json& j) { j["samples"][0]["profile"] = "../x.csv"; }, "samples[0].profile: '../x.csv' leaves the session folder"},
-      {[](json& j) { j["samples"][0]["profile"] = "/etc/passwd"; }, "samples[0].profile: '/etc/passwd' is absolute"},
-      {[](json& j) { j["samples"][0]["profile"] = "profiles"; }, "samples[0].profile: 'profiles' is not a regular file"},
+      {[](json& j) { j["samples"][0]["profile"] = "profiles/none.csv"; },
+       "samples[0].profile: file 'profiles/none.csv' not found"},
+      {[](json& j) { j["samples"][0]["profile"] = "../x.csv"; },
+       "samples[0].profile: '../x.csv' leaves the session folder"},
+      {[](json& j) { j["samples"][0]["profile"] = "/etc/passwd"; },
+       "samples[0].profile: '/etc/passwd' is absolute"},
+      {[](json& j) { j["samples"][0]["profile"] = "profiles"; },
+       "samples[0].profile: 'profiles' is not a regular file"},
       {[](json& j) { j["samples"][1]["side"] = "left"; }, "samples[1].side: 'left' is not a side"},
-      {[](json& j) { j["pose_convention"] = "xyz_quat_wxyz"; j["samples"][0]["pose"] = {0, 0, 0, 2, 0, 0, 0}; }, "samples[0].pose: quaternion norm"},
+      {[](json& j) {
+         j["pose_convention"] = "xyz_quat_wxyz";
+         j["samples"][0]["pose"] = {0, 0, 0, 2, 0, 0, 0};
+       },
+       "samples[0].pose: quaternion norm"},
   };
   for (const Case& c : cases) {
     SetUp();
@@ -151,7 +182,8 @@ TEST_F(SessionIoTest, JsonSyntaxErrorsNameTheLine) {
     ReadSession(dir_);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("session.json:3: invalid JSON"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("session.json:3: invalid JSON"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -176,7 +208,8 @@ TEST_F(SessionIoTest, ProfileErrorsNameTheLine) {
   for (const auto& [text, expected] : cases) {
     WriteProfile("a.csv", text);
     const std::string message = ReadError();
-    EXPECT_NE(message.find(expected), std::string::npos) << "got: " << message << "\nexpected: " << expected;
+    EXPECT_NE(message.find(expected), std::string::npos)
+        << "got: " << message << "\nexpected: " << expected;
   }
 }
 

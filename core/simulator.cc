@@ -96,7 +96,7 @@ bool SimulatorOptions::IsValid(std::string* error) const {
 
 Eigen::Isometry3d PaperHandEye() {
   Eigen::Matrix3d r;
-  r << 0.732825, 0.667160, 0.133661,  //
+  r << 0.732825, 0.667160, 0.133661,   //
       -0.671510, 0.740821, -0.016061,  //
       -0.109734, -0.077985, 0.990897;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -178,9 +178,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
                            amplitude * std::sin(wave[1] * p[2] + phase[1]),
                            amplitude * std::sin(wave[2] * p[0] + phase[2]));
   };
-  auto random_unit = [&]() {
-    return gauss3().normalized();
-  };
+  auto random_unit = [&]() { return gauss3().normalized(); };
 
   struct Planned {
     std::string id, group;
@@ -222,9 +220,9 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     p.id = id;
     p.group = id;
     p.base_from_sensor_rot = nominal * Rot(random_unit(), 10.0 + 20.0 * uniform(rng));
-    p.center_in_sensor = Eigen::Vector3d(radius * (-0.8 + 1.6 * uniform(rng)),
-                                         -10.0 + 20.0 * uniform(rng),
-                                         kStandoffMm - 20.0 + 40.0 * uniform(rng));
+    p.center_in_sensor =
+        Eigen::Vector3d(radius * (-0.8 + 1.6 * uniform(rng)), -10.0 + 20.0 * uniform(rng),
+                        kStandoffMm - 20.0 + 40.0 * uniform(rng));
     p.orientation = 3 + e;
     plan.push_back(p);
   }
@@ -245,10 +243,10 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     const Eigen::Vector3d repeat = gauss3() * (o.robot_repeatability_mm * noise);
     const Eigen::Vector3d position_error = smooth + orientation_offset[p.orientation] + repeat;
     actual.translation() = commanded.translation() + position_error;
-    const Eigen::Vector3d dtheta =
-        gauss3() * (o.robot_orientation_error_deg * kDeg * noise);
+    const Eigen::Vector3d dtheta = gauss3() * (o.robot_orientation_error_deg * kDeg * noise);
     if (dtheta.norm() > 0) {
-      actual.linear() = actual.linear() * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
+      actual.linear() = actual.linear() *
+                        Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
     }
     const Eigen::Isometry3d actual_sensor = actual * flange_from_sensor_canonical;
 

@@ -54,10 +54,10 @@ struct SimulatedSession {
 
 // The laser sensor's geometry used by the simulator and the views (field of view).
 struct SensorModel {
-  int columns = 752;               // Points per profile (SLP-2000). Default 752.
-  double half_angle_deg = 14.0;    // Half opening angle of the laser fan, deg. Default 14.
-  double min_range_mm = 120.0;     // Nearest measurable distance along a ray, mm. Default 120.
-  double max_range_mm = 420.0;     // Farthest measurable distance along a ray, mm. Default 420.
+  int columns = 752;             // Points per profile (SLP-2000). Default 752.
+  double half_angle_deg = 14.0;  // Half opening angle of the laser fan, deg. Default 14.
+  double min_range_mm = 120.0;   // Nearest measurable distance along a ray, mm. Default 120.
+  double max_range_mm = 420.0;   // Farthest measurable distance along a ray, mm. Default 420.
 };
 
 // Simulates a session. Throws InputError if the options are invalid.

@@ -14,7 +14,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("spherecal_sim_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("spherecal_sim_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   return p;
 }
@@ -75,7 +76,8 @@ TEST(SimulatorTest, SweepsCrossTheSphere) {
   for (int g = 0; g < 3; ++g) {
     EXPECT_EQ(s.truth.sides[10 * g], -s.truth.sides[10 * g + 9]);
     int changes = 0;
-    for (int k = 1; k < 10; ++k) changes += s.truth.sides[10 * g + k] != s.truth.sides[10 * g + k - 1];
+    for (int k = 1; k < 10; ++k)
+      changes += s.truth.sides[10 * g + k] != s.truth.sides[10 * g + k - 1];
     EXPECT_EQ(changes, 1);
   }
 }

@@ -12,8 +12,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> methods;
   for (int i = 2; i < argc; ++i) methods.push_back(argv[i]);
   if (methods.empty()) methods = {"paper", "joint", "eiv"};
-  std::printf("| regime | method | sessions | translation error RMS (mm) | rotation error RMS (deg) | "
-              "in +-1 sigma: translation / rotation |\n|---|---|---|---|---|---|\n");
+  std::printf(
+      "| regime | method | sessions | translation error RMS (mm) | rotation error RMS (deg) | "
+      "in +-1 sigma: translation / rotation |\n|---|---|---|---|---|---|\n");
   for (const NoiseRegime& g : StudyRegimes()) {
     for (const std::string& m : methods) {
       const StudyResult r = RunStudy(g, m, n);

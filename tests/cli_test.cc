@@ -85,9 +85,10 @@ TEST_F(CliTest, CalibrateWritesEveryOutputAndLeavesTheSessionUnchanged) {
   const auto before = Snapshot(session_);
   const fs::path out = root_ / "cal";
   fs::create_directories(out);
-  const Outcome r = Spherecal("calibrate " + session_.string() + " -o " + (out / "result.json").string() +
-                          " --opencv-yaml " + (out / "he.yaml").string() + " --samples-csv " +
-                          (out / "samples.csv").string());
+  const Outcome r =
+      Spherecal("calibrate " + session_.string() + " -o " + (out / "result.json").string() +
+                " --opencv-yaml " + (out / "he.yaml").string() + " --samples-csv " +
+                (out / "samples.csv").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(Snapshot(session_), before);
   EXPECT_NE(r.out.find("flange_from_sensor (kuka_xyzabc"), std::string::npos) << r.out;
@@ -104,7 +105,8 @@ TEST_F(CliTest, CalibrateWritesEveryOutputAndLeavesTheSessionUnchanged) {
 
 TEST_F(CliTest, OutputInsideTheSessionIsRefused) {
   const auto before = Snapshot(session_);
-  const Outcome r = Spherecal("calibrate " + session_.string() + " -o " + (session_ / "result.json").string());
+  const Outcome r =
+      Spherecal("calibrate " + session_.string() + " -o " + (session_ / "result.json").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("inside the session folder"), std::string::npos) << r.err;
   EXPECT_EQ(Snapshot(session_), before);
@@ -127,8 +129,9 @@ TEST_F(CliTest, BadInputIsOneLineExit2AndWritesNothing) {
     if (command == "check") continue;  // check takes no -o: a usage error, also exit 2.
     EXPECT_EQ(r.status, 2);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_NE(r.err.find("session.json: samples[3].pose: expected 6 numbers for kuka_xyzabc, got 2"),
-              std::string::npos)
+    EXPECT_NE(
+        r.err.find("session.json: samples[3].pose: expected 6 numbers for kuka_xyzabc, got 2"),
+        std::string::npos)
         << r.err;
   }
   EXPECT_TRUE(fs::is_empty(out));
@@ -138,12 +141,13 @@ TEST_F(CliTest, BadInputIsOneLineExit2AndWritesNothing) {
 }
 
 TEST_F(CliTest, UsageErrorsAreExit2) {
-  for (const std::string& args : std::vector<std::string>{"", "frobnicate", "calibrate", "calibrate /nonexistent",
-                                 "calibrate " + session_.string() + " --window 0.9",
-                                 "calibrate " + session_.string() + " --method magic",
-                                 "calibrate " + session_.string() + " --robot-accuracy x",
-                                 "simulate --out " + (root_ / "s2").string() + " --convention nope",
-                                 "simulate --out " + (root_ / "s3").string() + " --outliers 2"}) {
+  for (const std::string& args :
+       std::vector<std::string>{"", "frobnicate", "calibrate", "calibrate /nonexistent",
+                                "calibrate " + session_.string() + " --window 0.9",
+                                "calibrate " + session_.string() + " --method magic",
+                                "calibrate " + session_.string() + " --robot-accuracy x",
+                                "simulate --out " + (root_ / "s2").string() + " --convention nope",
+                                "simulate --out " + (root_ / "s3").string() + " --outliers 2"}) {
     const Outcome r = Spherecal(args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
@@ -163,9 +167,11 @@ TEST_F(CliTest, ImpossibleCalibrationIsExit3WithTheReason) {
   }
   j["samples"] = keep;
   std::ofstream(one / "session.json") << j.dump(1);
-  const Outcome r = Spherecal("calibrate " + one.string() + " -o " + (root_ / "never.json").string());
+  const Outcome r =
+      Spherecal("calibrate " + one.string() + " -o " + (root_ / "never.json").string());
   EXPECT_EQ(r.status, 3);
-  EXPECT_NE(r.err.find("add poses rotated by >= 15 deg about two different axes"), std::string::npos)
+  EXPECT_NE(r.err.find("add poses rotated by >= 15 deg about two different axes"),
+            std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(root_ / "never.json"));
 }
@@ -181,13 +187,15 @@ TEST_F(CliTest, BundledSampleSessionChecksAndCalibrates) {
   const Outcome check = Spherecal("check " + sample.string());
   EXPECT_EQ(check.status, 0) << check.err;
   EXPECT_NE(check.out.find("samples: 30\n"), std::string::npos);
-  const Outcome cal = Spherecal("calibrate " + sample.string() + " -o " + (root_ / "sample.json").string());
+  const Outcome cal =
+      Spherecal("calibrate " + sample.string() + " -o " + (root_ / "sample.json").string());
   EXPECT_EQ(cal.status, 0) << cal.err;
   // Against the bundled truth: within the tolerance of the accuracy study (4x RMS).
   const auto truth = nlohmann::json::parse(std::ifstream(sample / "truth.json"));
   const auto result = nlohmann::json::parse(std::ifstream(root_ / "sample.json"));
   for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(result["hand_eye"]["matrix"][k][3].get<double>(), truth["hand_eye"][k][3].get<double>(), 1.2);
+    EXPECT_NEAR(result["hand_eye"]["matrix"][k][3].get<double>(),
+                truth["hand_eye"][k][3].get<double>(), 1.2);
   }
 }
 

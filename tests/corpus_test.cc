@@ -79,8 +79,8 @@ TEST_P(CorpusCase, Exit2OneLineNoOutputInputUnchanged) {
   ReplaceAll(&args, "{out}", (scratch / "out").string());
   ReplaceAll(&args, "{case}", scratch.string());
   const fs::path err = scratch / "stderr.txt";
-  const std::string command = std::string(SPHERECAL_EXE) + " " + args + " >/dev/null 2>" +
-                              err.string() + " </dev/null";
+  const std::string command =
+      std::string(SPHERECAL_EXE) + " " + args + " >/dev/null 2>" + err.string() + " </dev/null";
   const int raw = std::system(command.c_str());
   const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   const std::string message = Slurp(err);
@@ -88,7 +88,8 @@ TEST_P(CorpusCase, Exit2OneLineNoOutputInputUnchanged) {
 
   EXPECT_EQ(status, 2) << args << "\n" << message;
   EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
-  EXPECT_NE(message.find(expect), std::string::npos) << "stderr: " << message << "expected: " << expect;
+  EXPECT_NE(message.find(expect), std::string::npos)
+      << "stderr: " << message << "expected: " << expect;
   EXPECT_TRUE(fs::is_empty(scratch / "out")) << "an output was written";
   EXPECT_EQ(Snapshot(scratch / "session"), before) << "the input changed";
   fs::remove_all(scratch);

@@ -30,7 +30,7 @@ inline std::vector<NoiseRegime> StudyRegimes() {
 
 struct StudyResult {
   int sessions = 0, failed = 0;
-  double rms_translation_mm = 0.0, rms_rotation_deg = 0.0;  // RMS of the error vector norms.
+  double rms_translation_mm = 0.0, rms_rotation_deg = 0.0;     // RMS of the error vector norms.
   double coverage_translation = 0.0, coverage_rotation = 0.0;  // Fraction of components in 1 sigma.
 };
 
