@@ -1,6 +1,7 @@
 # spherecal_app: CLI commands, the GLFW/ImGui window, the headless EGL renderer.
 add_library(spherecal_app STATIC
   commands.cc
+  import_command.cc
   output_set.cc
   report_command.cc
   egl_context.cc
@@ -10,6 +11,27 @@ target_include_directories(spherecal_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(spherecal_app PUBLIC spherecal_views CLI11::CLI11 glfw PkgConfig::IMGUI
   OpenGL::OpenGL OpenGL::EGL Threads::Threads ${CMAKE_DL_LIBS})
 vtk_module_autoinit(TARGETS spherecal_app MODULES ${VTK_LIBRARIES})
+
+# The operator's window (`spherecal gui`): app/gui/, one file per panel.
+target_sources(spherecal_app PRIVATE
+  gui_command.cc
+  gui/app_state.cc gui/export.cc gui/gui_frame.cc gui/gui_views.cc gui/layout.cc gui/panels.cc
+  gui/recent.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
+  gui/solver.cc gui/window_panel.cc)
+spherecal_test(spherecal_gui_test
+  SOURCES gui/app_state_test.cc gui/screenshot_test.cc glew_shim.cc
+  LIBS spherecal_app)
+if(TARGET spherecal_gui_test)
+  target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
+  vtk_module_autoinit(TARGETS spherecal_gui_test MODULES ${VTK_LIBRARIES})
+endif()
+# The window under Xvfb with real input events (xdotool); skipped (77) without them.
+if(SPHERECAL_BUILD_TESTS)
+  add_test(NAME spherecal_gui_xvfb
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/gui_xvfb_test.sh $<TARGET_FILE:spherecal>)
+  set_tests_properties(spherecal_gui_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+    RESOURCE_LOCK xvfb_display_99)
+endif()
 
 # core/result_read.cc belongs to spherecal_core (no VTK); it is added from here so that
 # core/CMakeLists.txt, which others are editing, stays untouched. Move it there when merging.
@@ -26,6 +48,7 @@ vtk_module_autoinit(TARGETS spherecal MODULES ${VTK_LIBRARIES})
 
 spherecal_test(spherecal_app_test
   SOURCES commands_test.cc offscreen_window_test.cc report_command_test.cc glew_shim.cc
+    import_command_test.cc
   LIBS spherecal_app)
 if(TARGET spherecal_app_test)
   target_link_options(spherecal_app_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})

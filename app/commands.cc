@@ -9,6 +9,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/gui_command.h"
+#include "app/import_command.h"
 #include "app/output_set.h"
 #include "app/paths.h"
 #include "app/report_command.h"
@@ -158,6 +160,17 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   CLI::App* report = app.add_subcommand("report", "Calibrate (or read a result) and render a PNG report");
   AddReportOptions(report, &report_options);
 
+  // gui
+  GuiCommandOptions gui_options;
+  CLI::App* gui = app.add_subcommand("gui", "The operator's window (or --screenshot without a display)");
+  AddGuiOptions(gui, &gui_options);
+
+  // import
+  ImportCommandOptions import_options;
+  CLI::App* import =
+      app.add_subcommand("import", "Build a session from a robot program and profile files");
+  AddImportOptions(import, &import_options);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -208,6 +221,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       return kExitOk;
     }
     if (report->parsed()) return RunReportCommand(report_options, out);
+    if (gui->parsed()) return RunGuiCommand(gui_options, out, err);
+    if (import->parsed()) return RunImportCommand(import_options, out);
   } catch (const InputError& e) {
     err << "spherecal: " << e.what() << "\n";
     return kExitBadInput;

@@ -10,7 +10,8 @@
 
 namespace spherecal {
 
-// Refuses an output path inside the session folder: the input folder is never modified.
+// Refuses an output path inside the session folder (the input folder is never modified), one
+// whose folder does not exist, and one that is itself a folder, before any work is done.
 // Throws InputError naming `flag`.
 inline void CheckOutputPath(const std::filesystem::path& output,
                             const std::filesystem::path& session_folder, const std::string& flag) {
@@ -22,6 +23,13 @@ inline void CheckOutputPath(const std::filesystem::path& output,
   if (m.first == folder.end()) {
     throw InputError(flag + ": '" + output.string() +
                      "' is inside the session folder; spherecal never writes into its input");
+  }
+  const fs::path parent = fs::absolute(output, ec).parent_path();
+  if (!fs::is_directory(parent, ec)) {
+    throw InputError(flag + ": folder '" + parent.string() + "' does not exist");
+  }
+  if (fs::is_directory(output, ec)) {
+    throw InputError(flag + ": '" + output.string() + "' is a folder; expected a file name");
   }
 }
 

@@ -1,16 +1,13 @@
 #include "app/report_command.h"
 
 #include <ctime>
-#include <chrono>
-#include <iostream>
-#define TIMING(label) std::cerr << label << " " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << "\n"
 #include <filesystem>
 #include <stdexcept>
 
-#include <CLI/CLI.hpp>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkRendererCollection.h>
+#include <CLI/CLI.hpp>
 
 #include "app/offscreen_window.h"
 #include "app/paths.h"
@@ -25,7 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kMinSide = 320;
+// Below 640x360 the page's text no longer fits its panels.
+constexpr int kMinWidth = 640;
+constexpr int kMinHeight = 360;
 constexpr int kMaxSide = 8192;
 
 std::string LocalDate() {
@@ -48,22 +47,17 @@ void ClearRenderers(vtkRenderWindow* window) {
 
 std::array<int, 2> ParseReportSize(const std::string& text) {
   const size_t x = text.find_first_of("xX");
-  int w = 0, h = 0;
-  try {
-    size_t a = 0, b = 0;
-    if (x == std::string::npos || x == 0 || x + 1 >= text.size() || text[0] == '-' ||
-        text[x + 1] == '-' || text[0] == '+' || text[x + 1] == '+') {
-      throw std::invalid_argument("");
-    }
-    w = std::stoi(text.substr(0, x), &a);
-    h = std::stoi(text.substr(x + 1), &b);
-    if (a != x || b != text.size() - x - 1) throw std::invalid_argument("");
-  } catch (const std::exception&) {
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 5 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (x == std::string::npos || !digits(text.substr(0, x)) || !digits(text.substr(x + 1))) {
     throw InputError("--size: '" + text + "' is not WxH in pixels (e.g. 1920x1080)");
   }
-  if (w < kMinSide || h < kMinSide || w > kMaxSide || h > kMaxSide) {
-    throw InputError("--size: '" + text + "': width and height must be " +
-                     std::to_string(kMinSide) + " to " + std::to_string(kMaxSide) + " pixels");
+  const int w = std::stoi(text.substr(0, x)), h = std::stoi(text.substr(x + 1));
+  if (w < kMinWidth || h < kMinHeight || w > kMaxSide || h > kMaxSide) {
+    throw InputError("--size: '" + text + "': expected " + std::to_string(kMinWidth) + "x" +
+                     std::to_string(kMinHeight) + " to " + std::to_string(kMaxSide) + "x" +
+                     std::to_string(kMaxSide) + " pixels");
   }
   return {w, h};
 }
@@ -78,8 +72,9 @@ void AddReportOptions(CLI::App* report, ReportCommandOptions* o) {
   report->add_option("--result", o->result, "result.json to show (default: calibrate first)");
   report->add_option("-o,--output", o->output, "PNG to write")->required();
   report->add_option("--size", o->size, "Page size WxH")->capture_default_str();
-  report->add_option("--outliers", o->outliers,
-                     "Also write a gallery of the N worst samples beside the PNG (NAME-outliers.png)")
+  report
+      ->add_option("--outliers", o->outliers,
+                   "Also write a gallery of the N worst samples beside the PNG (NAME-outliers.png)")
       ->capture_default_str();
   report->add_option("--method", o->method, "As calibrate --method")->capture_default_str();
   report->add_option("--window", o->window, "As calibrate --window")->capture_default_str();
@@ -96,25 +91,28 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
   cal.window = ParseWindowSpec(o.window);
   std::string error;
   if (!cal.IsValid(&error)) throw InputError("--" + error);
-  if (!o.result.empty() && (o.method != ReportCommandOptions().method ||
-                            o.window != ReportCommandOptions().window)) {
-    throw InputError("--method and --window choose how to calibrate; with --result the file's "
-                     "calibration is shown");
+  if (!o.result.empty() &&
+      (o.method != ReportCommandOptions().method || o.window != ReportCommandOptions().window)) {
+    throw InputError(
+        "--method and --window choose how to calibrate; with --result the file's "
+        "calibration is shown");
   }
-  auto t0 = std::chrono::steady_clock::now();
   const Session session = ReadSession(o.session);
-  TIMING("read");
   CheckOutputPath(o.output, o.session, "--output");
   const std::string gallery = GalleryPath(o.output);
   if (o.outliers > 0) CheckOutputPath(gallery, o.session, "--outliers");
+  {
+    std::error_code ec;
+    const fs::path folder = fs::absolute(o.output, ec).parent_path();
+    if (!fs::is_directory(folder, ec)) {
+      throw InputError("--output: folder '" + folder.string() + "' does not exist");
+    }
+  }
 
   // The same code path and defaults as `calibrate`, or the file's calibration.
   const CalibrationResult result =
       o.result.empty() ? Calibrate(session, cal) : ReadResult(o.result, session);
-
-  TIMING("calibrated");
   auto window = OffscreenWindow::Create(size[0], size[1], &error);
-  TIMING("window");
   if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
   ReportInput input;
   input.session = &session;
@@ -124,19 +122,18 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
                                   : "result " + fs::path(o.result).filename().string();
   {
     const ReportPage page = BuildReportPage(input, window->render_window());
-    TIMING("built");
-    window->Render();
-    TIMING("rendered");
     if (!window->Screenshot(o.output, &error)) throw InputError("--output: " + error);
   }
-  TIMING("shot");
   out << "wrote " << o.output << " (" << size[0] << "x" << size[1] << ")\n";
   if (o.outliers > 0) {
     ClearRenderers(window->render_window());
     const GalleryPage page = BuildGalleryPage(input, o.outliers, window->render_window());
     if (!window->Screenshot(gallery, &error)) throw InputError("--outliers: " + error);
-    out << "wrote " << gallery << " (" << page.cells.size() << " samples: the " << o.outliers
-        << " worst by ΔD, then rejected ones)\n";
+    int used = 0;
+    for (const GalleryCell& c : page.cells)
+      used += result.samples[c.sample].status == SampleStatus::kUsed;
+    out << "wrote " << gallery << " (" << used << " used samples of largest ΔD, "
+        << page.cells.size() - used << " rejected)\n";
   }
   return 0;
 }

@@ -14,19 +14,19 @@ class App;
 namespace spherecal {
 
 struct ReportCommandOptions {
-  std::string session;           // Session folder (required).
-  std::string result;            // result.json to show instead of calibrating. Default none.
-  std::string output;            // PNG to write (required).
+  std::string session;             // Session folder (required).
+  std::string result;              // result.json to show instead of calibrating. Default none.
+  std::string output;              // PNG to write (required).
   std::string size = "1920x1080";  // Page size WxH in pixels. Default 1920x1080.
-  int outliers = 0;              // Also write a gallery of the N worst samples. Default 0.
-  std::string method = "eiv";    // As `calibrate --method`. Default eiv.
-  std::string window = "none";   // As `calibrate --window`. Default none.
+  int outliers = 0;                // Also write a gallery of the N worst samples. Default 0.
+  std::string method = "eiv";      // As `calibrate --method`. Default eiv.
+  std::string window = "none";     // As `calibrate --window`. Default none.
 };
 
 // Registers the report subcommand's options on `report`.
 void AddReportOptions(CLI::App* report, ReportCommandOptions* options);
 
-// Parses --size "WxH" (each 320 to 8192 pixels); InputError otherwise.
+// Parses --size "WxH" (640x360 to 8192x8192 pixels); InputError otherwise.
 std::array<int, 2> ParseReportSize(const std::string& text);
 
 // The gallery written beside `output`: report.png -> report-outliers.png.

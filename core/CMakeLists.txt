@@ -5,6 +5,10 @@ add_library(spherecal_core STATIC
   calibration.cc
   evaluation.cc
   hand_eye.cc
+  import_pairing.cc
+  import_poses.cc
+  import_profiles.cc
+  import_text.cc
   pose.cc
   result_io.cc
   session.cc
@@ -17,7 +21,7 @@ target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_co
 
 spherecal_test(spherecal_core_test
   SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc pose_test.cc session_io_test.cc
-    simulator_test.cc
+    simulator_test.cc import_test.cc
   LIBS spherecal_core)
 
 if(SPHERECAL_BUILD_BENCHMARKS)

@@ -67,8 +67,8 @@ struct PoseImportOptions {
 
 // One pose as the controller wrote it.
 struct ImportedPose {
-  std::string name;           // As in the program: "P[12]", "XP3", "pts{2}", "Waypoint_1_p".
-  std::optional<int> number;  // The last number in the name (12, 3, 2, 1), or a CSV's row.
+  std::string name;            // As in the program: "P[12]", "XP3", "pts{2}", "Waypoint_1_p".
+  std::optional<int> number;   // The last number in the name (12, 3, 2, 1), or a CSV's row.
   std::vector<double> values;  // In convention order and the file's units, as written.
   PoseConvention convention = PoseConvention::kMatrix;
   std::string units = "mm";  // "mm" or "m".
@@ -78,17 +78,17 @@ struct ImportedPose {
   // The frames the pose is expressed in, where the file says: FANUC "UF 0, UT 1", KUKA
   // "BASE_NO 0, TOOL_NO 1" (from FDAT), ABB "wobj0, tool0" (from the motion). Empty if unknown.
   std::string frame;
-  int line = 0;                                         // 1-based line of the declaration.
+  int line = 0;                                                 // 1-based line of the declaration.
   Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();  // The pose, translation in mm.
 };
 
 // A parsed pose file.
 struct PoseFile {
-  std::string path;                   // As given.
-  std::string format;                 // "FANUC TP listing", "KUKA .dat", "ABB RAPID", ...
+  std::string path;    // As given.
+  std::string format;  // "FANUC TP listing", "KUKA .dat", "ABB RAPID", ...
   PoseConvention convention = PoseConvention::kMatrix;
   std::string units = "mm";
-  bool units_assumed = false;         // True when the units were neither given nor written.
+  bool units_assumed = false;          // True when the units were neither given nor written.
   std::vector<ImportedPose> declared;  // Every pose, in declaration order.
   // Indices into `declared` in the order the program's motion instructions first visit them;
   // nullopt when the file has no motion instructions.
@@ -177,7 +177,7 @@ enum class PairBy {
 
 struct Pairing {
   std::vector<std::pair<size_t, size_t>> pairs;  // (pose index, profile index), in pose order.
-  std::vector<size_t> unpaired_poses;  // kName only: poses no profile names (e.g. home).
+  std::vector<size_t> unpaired_poses;            // kName only: poses no profile names (e.g. home).
   std::vector<std::string> warnings;
 };
 

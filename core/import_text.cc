@@ -110,7 +110,8 @@ std::vector<Token> Tokenize(const SourceText& source, size_t begin, size_t end,
       ++i;
       while (i < end && s[i] != c && s[i] != '\n') ++i;
       if (i >= end || s[i] != c) {
-        source.Fail(source.LineAt(start), "unterminated string " + Excerpt(s.substr(start, i - start)));
+        source.Fail(source.LineAt(start),
+                    "unterminated string " + Excerpt(s.substr(start, i - start)));
       }
       make(TokenKind::kString, start + 1, i, start);
       ++i;

@@ -20,9 +20,9 @@ class SourceText {
   const std::string& name() const { return name_; }
   const std::string& text() const { return text_; }
   int LineCount() const { return static_cast<int>(line_starts_.size()); }
-  int LineAt(size_t offset) const;    // 1-based line of a byte offset.
-  size_t LineStart(int line) const;   // Offset of a 1-based line.
-  size_t LineEnd(int line) const;     // Offset of its '\n' (or the text's end).
+  int LineAt(size_t offset) const;   // 1-based line of a byte offset.
+  size_t LineStart(int line) const;  // Offset of a 1-based line.
+  size_t LineEnd(int line) const;    // Offset of its '\n' (or the text's end).
   std::string_view Line(int line) const;
 
   // Throws InputError "NAME:LINE: message" (or "NAME: message" for line 0).
@@ -43,7 +43,7 @@ enum class TokenKind { kIdent, kNumber, kString, kPunct, kEnd };
 struct Token {
   TokenKind kind = TokenKind::kEnd;
   std::string_view text;
-  size_t offset = 0;  // Into SourceText::text().
+  size_t offset = 0;                  // Into SourceText::text().
   bool Is(std::string_view s) const;  // Same text; identifiers compare case-insensitively.
 };
 

@@ -69,7 +69,8 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
   if (root.contains("window") && !root["window"].is_null()) {
     const json& w = root["window"];
     if (!w.is_array() || w.size() != 2) in.Fail("window", "expected null or [LO, HI]");
-    result.window = std::array<double, 2>{in.Number(w[0], "window[0]"), in.Number(w[1], "window[1]")};
+    result.window =
+        std::array<double, 2>{in.Number(w[0], "window[0]"), in.Number(w[1], "window[1]")};
   }
 
   // Hand-eye.
@@ -82,15 +83,16 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
       in.Fail("hand_eye.matrix", "expected 4 rows of 4 numbers");
     }
     for (int j = 0; j < 4; ++j) {
-      mat(i, j) = in.Number(m[i][j], "hand_eye.matrix[" + std::to_string(i) + "][" +
-                                         std::to_string(j) + "]");
+      mat(i, j) = in.Number(
+          m[i][j], "hand_eye.matrix[" + std::to_string(i) + "][" + std::to_string(j) + "]");
     }
   }
   const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
   if ((rot.transpose() * rot - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-4 ||
       rot.determinant() <= 0 ||
       (mat.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
-    in.Fail("hand_eye.matrix", "expected a rigid transform (orthonormal rotation, last row 0 0 0 1)");
+    in.Fail("hand_eye.matrix",
+            "expected a rigid transform (orthonormal rotation, last row 0 0 0 1)");
   }
   HandEyeSolution& sol = result.solution;
   sol.flange_from_sensor.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
@@ -101,14 +103,16 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
         in.Vec3(in.Child(he["std"], "translation", "hand_eye.std.translation"),
                 "hand_eye.std.translation") *
         to_mm;
-    result.std_rotation_deg = in.Vec3(
-        in.Child(he["std"], "rotation_deg", "hand_eye.std.rotation_deg"), "hand_eye.std.rotation_deg");
+    result.std_rotation_deg =
+        in.Vec3(in.Child(he["std"], "rotation_deg", "hand_eye.std.rotation_deg"),
+                "hand_eye.std.rotation_deg");
   }
 
   // Sphere.
   const json& sphere = in.Child(root, "sphere", "sphere");
   sol.sphere_center = in.Vec3(in.Child(sphere, "center", "sphere.center"), "sphere.center") * to_mm;
-  sol.sphere_radius = in.Number(in.Child(sphere, "radius", "sphere.radius"), "sphere.radius") * to_mm;
+  sol.sphere_radius =
+      in.Number(in.Child(sphere, "radius", "sphere.radius"), "sphere.radius") * to_mm;
   if (!(sol.sphere_radius > 0)) in.Fail("sphere.radius", "expected a positive number");
   if (sphere.contains("std") && sphere["std"].is_array()) {
     result.std_center_mm = in.Vec3(sphere["std"], "sphere.std") * to_mm;
@@ -131,15 +135,16 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
     const json& id = in.Child(samples[k], "id", field + ".id");
     if (!id.is_string()) in.Fail(field + ".id", "expected a string");
     const json& status = in.Child(samples[k], "status", field + ".status");
-    if (!status.is_string() || (status.get<std::string>() != "used" &&
-                                status.get<std::string>() != "rejected")) {
+    if (!status.is_string() ||
+        (status.get<std::string>() != "used" && status.get<std::string>() != "rejected")) {
       in.Fail(field + ".status", "expected \"used\" or \"rejected\"");
     }
     by_id[id.get<std::string>()] = &samples[k];
   }
 
   const std::vector<ArcFit> fits = FitArcs(session, arc);
-  const std::vector<std::string> inferred = EffectiveGroups(session, CalibrationOptions().group_tolerance_deg);
+  const std::vector<std::string> inferred =
+      EffectiveGroups(session, CalibrationOptions().group_tolerance_deg);
   const size_t n = session.samples.size();
   const double certified = session.sphere_radius_mm;
   result.samples.resize(n);
@@ -157,10 +162,12 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
     const json* js = it == by_id.end() ? nullptr : it->second;
     if (js != nullptr) {
       ++matched;
-      if (js->contains("group") && (*js)["group"].is_string()) r.group = (*js)["group"].get<std::string>();
+      if (js->contains("group") && (*js)["group"].is_string())
+        r.group = (*js)["group"].get<std::string>();
       const bool file_used = (*js)["status"].get<std::string>() == "used";
-      const std::string reason =
-          js->contains("reason") && (*js)["reason"].is_string() ? (*js)["reason"].get<std::string>() : "";
+      const std::string reason = js->contains("reason") && (*js)["reason"].is_string()
+                                     ? (*js)["reason"].get<std::string>()
+                                     : "";
       if (file_used) {
         r.status = SampleStatus::kUsed;
       } else if (reason == "operator") {

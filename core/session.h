@@ -23,6 +23,9 @@ struct Sample {
   Eigen::Isometry3d base_from_flange;  // The same pose, translation in mm.
   std::string profile_path;            // Relative to the session folder, as written.
   std::optional<int> side;             // +1 / -1: sign s of METHOD.md section 2, if recorded.
+  // Robot configuration as the controller wrote it (FANUC CONFIG, KUKA S/T, ABB confdata):
+  // metadata only, written as session.json's optional "config". Empty if none.
+  std::string config;
   // Profile points in the laser plane, mm: column 0 is sensor axis profile_axes[0], column 1 is
   // profile_axes[1]. "No return" points are not stored.
   std::vector<Eigen::Vector2d> profile;
@@ -32,9 +35,9 @@ struct Sample {
 // A whole session.
 struct Session {
   std::string format = "spherecal-session/1";
-  std::string name;                        // Free text.
-  std::string units = "mm";                // "mm" or "m", as written.
-  double sphere_radius_mm = 0.0;           // Certified radius.
+  std::string name;               // Free text.
+  std::string units = "mm";       // "mm" or "m", as written.
+  double sphere_radius_mm = 0.0;  // Certified radius.
   PoseConvention convention = PoseConvention::kMatrix;
   std::array<int, 2> profile_axes = {1, 2};  // Sensor axes (0=x,1=y,2=z) of the two columns.
   std::vector<Sample> samples;

@@ -151,8 +151,8 @@ fs::path ResolveProfilePath(const fs::path& folder, const std::string& relative,
   const fs::path real_folder = fs::canonical(folder, ec);
   const fs::path real_file = fs::canonical(full, ec);
   if (ec) reader.Fail(field, "cannot resolve '" + Excerpt(relative) + "': " + ec.message());
-  auto mismatch = std::mismatch(real_folder.begin(), real_folder.end(), real_file.begin(),
-                                real_file.end());
+  auto mismatch =
+      std::mismatch(real_folder.begin(), real_folder.end(), real_file.begin(), real_file.end());
   if (mismatch.first != real_folder.end()) {
     reader.Fail(field, "'" + Excerpt(relative) + "' is a link that leaves the session folder");
   }
@@ -235,8 +235,7 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
                        ": expected 2 comma-separated values (" + expected_header + "), got '" +
                        Excerpt(trimmed) + "'");
     }
-    const std::string fields[2] = {Trim(trimmed.substr(0, comma)),
-                                   Trim(trimmed.substr(comma + 1))};
+    const std::string fields[2] = {Trim(trimmed.substr(0, comma)), Trim(trimmed.substr(comma + 1))};
     double v[2];
     bool no_return = false;
     for (int k = 0; k < 2; ++k) {
@@ -298,7 +297,8 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   s.folder = folder;
   s.format = r.String(r.Require(root, "format", "format"), "format");
   if (s.format != "spherecal-session/1") {
-    r.Fail("format", "'" + Excerpt(s.format) + "' is not supported; expected 'spherecal-session/1'");
+    r.Fail("format",
+           "'" + Excerpt(s.format) + "' is not supported; expected 'spherecal-session/1'");
   }
   if (auto it = root.find("name"); it != root.end()) s.name = r.String(*it, "name");
   if (auto it = root.find("units"); it != root.end()) {
@@ -308,7 +308,8 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
     }
   }
   const json& sphere = r.Require(root, "sphere", "sphere");
-  if (!sphere.is_object()) r.Fail("sphere", std::string("expected an object, got ") + JsonTypeName(sphere));
+  if (!sphere.is_object())
+    r.Fail("sphere", std::string("expected an object, got ") + JsonTypeName(sphere));
   const double radius = r.Number(r.Require(sphere, "radius", "sphere.radius"), "sphere.radius");
   if (!(radius > 0.0)) r.Fail("sphere.radius", "expected a positive number");
   s.sphere_radius_mm = radius * s.LengthToMm();
@@ -319,7 +320,8 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   auto parsed = ParsePoseConvention(convention);
   if (!parsed) {
     std::string names;
-    for (auto c : AllPoseConventions()) names += (names.empty() ? "" : ", ") + PoseConventionName(c);
+    for (auto c : AllPoseConventions())
+      names += (names.empty() ? "" : ", ") + PoseConventionName(c);
     r.Fail("pose_convention", "'" + Excerpt(convention) + "' is unknown; expected one of " + names);
   }
   s.convention = *parsed;
@@ -338,7 +340,8 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   }
 
   const json& samples = r.Require(root, "samples", "samples");
-  if (!samples.is_array()) r.Fail("samples", std::string("expected an array, got ") + JsonTypeName(samples));
+  if (!samples.is_array())
+    r.Fail("samples", std::string("expected an array, got ") + JsonTypeName(samples));
   if (samples.empty()) r.Fail("samples", "expected at least one sample");
   if (samples.size() > options.max_samples) {
     r.Fail("samples", std::to_string(samples.size()) + " samples exceed the limit of " +
@@ -354,13 +357,15 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
     sample.id = r.String(r.Require(js, "id", at + ".id"), at + ".id");
     if (sample.id.empty()) r.Fail(at + ".id", "expected a non-empty id");
     if (!ids.insert(sample.id).second) {
-      r.Fail(at + ".id", "'" + Excerpt(sample.id) + "' is used by an earlier sample; ids must be unique");
+      r.Fail(at + ".id",
+             "'" + Excerpt(sample.id) + "' is used by an earlier sample; ids must be unique");
     }
     if (auto it = js.find("group"); it != js.end() && !it->is_null()) {
       sample.group = r.String(*it, at + ".group");
     }
     const json& pose = r.Require(js, "pose", at + ".pose");
-    if (!pose.is_array()) r.Fail(at + ".pose", std::string("expected an array of numbers, got ") + JsonTypeName(pose));
+    if (!pose.is_array())
+      r.Fail(at + ".pose", std::string("expected an array of numbers, got ") + JsonTypeName(pose));
     if (pose.size() != count) {
       r.Fail(at + ".pose", "expected " + std::to_string(count) + " numbers for " + convention +
                                ", got " + std::to_string(pose.size()));
@@ -386,6 +391,9 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
       } else {
         r.Fail(at + ".side", "'" + Excerpt(side) + "' is not a side; expected \"+\" or \"-\"");
       }
+    }
+    if (auto it = js.find("config"); it != js.end() && !it->is_null()) {
+      sample.config = r.String(*it, at + ".config");
     }
     const fs::path profile = ResolveProfilePath(folder, sample.profile_path, r, at + ".profile");
     const std::string profile_text = ReadFileLimited(profile, options.max_profile_bytes);
@@ -452,6 +460,7 @@ void WriteSession(const Session& session, const fs::path& folder, bool overwrite
                        : sample.pose_values;  // As read: a session reads back unchanged.
       js["profile"] = sample.profile_path;
       if (sample.side) js["side"] = *sample.side > 0 ? "+" : "-";
+      if (!sample.config.empty()) js["config"] = sample.config;
       samples.push_back(js);
 
       std::string csv = "# sample " + sample.id + ", " + session.units + "\n" +
@@ -469,7 +478,8 @@ void WriteSession(const Session& session, const fs::path& folder, bool overwrite
     for (const auto& [name, content] : extra_files) WriteFileAtomically(tmp / name, content);
     if (fs::exists(folder, ec)) fs::remove_all(folder, ec);
     fs::rename(tmp, folder, ec);
-    if (ec) throw InputError(folder.string() + ": cannot move the output into place: " + ec.message());
+    if (ec)
+      throw InputError(folder.string() + ": cannot move the output into place: " + ec.message());
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

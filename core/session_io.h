@@ -27,8 +27,8 @@ Session ReadSession(const std::filesystem::path& folder,
 // Parses one profile CSV's text (used by ReadSession; public for tests and importers).
 // `display_name` is used in error messages. Points are returned in mm (values * length_to_mm).
 void ParseProfileCsv(const std::string& text, const std::string& display_name,
-                     const std::array<int, 2>& axes, double length_to_mm,
-                     std::size_t max_points, Sample* sample);
+                     const std::array<int, 2>& axes, double length_to_mm, std::size_t max_points,
+                     Sample* sample);
 
 // Writes `session` as a session folder at `folder`: session.json plus one CSV per sample at its
 // profile_path, values in the session's units. Everything is written into a temporary sibling

@@ -106,16 +106,6 @@ void SetRange(vtkAxis* axis, double lo, double hi) {
   axis->SetRange(lo, hi);
 }
 
-// Round step for about `count` ticks over `span`.
-double NiceStep(double span, int count) {
-  const double raw = span / std::max(1, count);
-  const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 2.5, 5.0}) {
-    if (m * p >= raw) return m * p;
-  }
-  return 10 * p;
-}
-
 // The x axis of the per-sample charts: sample ids as tick labels (every k-th when crowded),
 // group names on the top axis, vertical separators between groups.
 void SetUpSampleAxis(SampleChart* c, const CalibrationResult& result, const ChartStyle& style) {
@@ -144,9 +134,9 @@ void SetUpSampleAxis(SampleChart* c, const CalibrationResult& result, const Char
   SetRange(top, c->axis.min, c->axis.max);
   vtkNew<vtkDoubleArray> group_positions;
   vtkNew<vtkStringArray> group_labels;
-  for (size_t g = 0; g < c->axis.groups.size(); ++g) {
-    group_positions->InsertNextValue(c->axis.group_centers[g]);
-    group_labels->InsertNextValue(DisplayText("group " + c->axis.groups[g]));
+  for (size_t b = 0; b < c->axis.label_texts.size(); ++b) {
+    group_positions->InsertNextValue(c->axis.label_centers[b]);
+    group_labels->InsertNextValue(DisplayText(c->axis.label_texts[b]));
   }
   top->SetCustomTickPositions(group_positions, group_labels);
   top->SetTickLength(0);
@@ -177,12 +167,14 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
     if (x.empty()) continue;
     vtkPlot* line = AddSeries(chart, vtkChart::LINE, x, y, StatusColor(SampleStatus::kUsed),
                               style.line_width, first_used ? "used" : "");
+    if (first_used) c->legend.push_back({"●", StatusColor(SampleStatus::kUsed), "used"});
     auto* points = vtkPlotPoints::SafeDownCast(line);
     points->SetMarkerStyle(vtkPlotPoints::CIRCLE);
     points->SetMarkerSize(style.marker_size);
     c->used.push_back(line);
     first_used = false;
   }
+  const int off_scale_before = c->off_scale;
   const std::map<SampleStatus, int> markers = {{SampleStatus::kOutsideWindow, vtkPlotPoints::CROSS},
                                                {SampleStatus::kOperator, vtkPlotPoints::DIAMOND},
                                                {SampleStatus::kFitFailed, vtkPlotPoints::SQUARE}};
@@ -191,14 +183,24 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
     for (int i : c->axis.order) {
       if (result.samples[i].status != status || !values[i]) continue;
       x.push_back(c->axis.x[i]);
-      c->off_scale += *values[i] > c->y_max;
-      y.push_back(std::min(*values[i], c->y_max));
+      // Off-scale values just inside the top edge, so their markers show whole.
+      const double top = c->y_max - 0.015 * (c->y_max - c->y_min);
+      c->off_scale += *values[i] > top;
+      y.push_back(std::min(*values[i], top));
     }
     if (x.empty()) continue;
     vtkPlot* plot = AddPoints(chart, x, y, StatusColor(status), marker, style.marker_size * 1.4f,
                               StatusLabel(status));
     plot->SetWidth(style.line_width);
     c->rejected[status] = plot;
+    const char* symbol = marker == vtkPlotPoints::CROSS     ? "×"
+                         : marker == vtkPlotPoints::DIAMOND ? "◆"
+                                                            : "■";
+    c->legend.push_back({symbol, StatusColor(status), StatusLabel(status)});
+  }
+  if (c->off_scale > off_scale_before) {
+    c->legend.push_back(
+        {"↑", kMutedTextColor, Format("%d above the top edge", c->off_scale - off_scale_before)});
   }
 }
 
@@ -231,6 +233,7 @@ SampleAxis MakeSampleAxis(const CalibrationResult& result) {
       axis.groups.push_back(g);
     }
   }
+  std::vector<int> sizes;
   for (size_t g = 0; g < axis.groups.size(); ++g) {
     const double first = static_cast<double>(axis.order.size());
     for (int i = 0; i < n; ++i) {
@@ -240,7 +243,23 @@ SampleAxis MakeSampleAxis(const CalibrationResult& result) {
     }
     const double last = static_cast<double>(axis.order.size()) - 1;
     axis.group_centers.push_back(0.5 * (first + last));
-    if (g + 1 < axis.groups.size()) axis.separators.push_back(last + 0.5);
+    sizes.push_back(static_cast<int>(last - first + 1));
+  }
+  // Blocks: each group of 3 or more, and each run of smaller groups.
+  constexpr int kBlock = 3;
+  size_t g = 0;
+  while (g < axis.groups.size()) {
+    size_t end = g + 1;
+    if (sizes[g] < kBlock) {
+      while (end < axis.groups.size() && sizes[end] < kBlock) ++end;
+    }
+    const double first = axis.group_centers[g] - 0.5 * (sizes[g] - 1);
+    const double last = axis.group_centers[end - 1] + 0.5 * (sizes[end - 1] - 1);
+    axis.label_centers.push_back(0.5 * (first + last));
+    axis.label_texts.push_back(end == g + 1 ? (sizes[g] >= kBlock ? "group " : "") + axis.groups[g]
+                                            : axis.groups[g] + "–" + axis.groups[end - 1]);
+    if (end < axis.groups.size()) axis.separators.push_back(last + 0.5);
+    g = end;
   }
   axis.min = -0.5;
   axis.max = std::max(0.5, n - 0.5);
@@ -286,7 +305,7 @@ DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& 
   }
   if (!(top > 0)) top = 0.1;
   c.y_min = 0.0;
-  c.y_max = top * 1.45;  // Room for the legend.
+  c.y_max = top * 1.12;
   vtkAxis* left = c.chart->GetAxis(vtkAxis::LEFT);
   StyleAxis(left, "ΔD (mm)", style);
   SetRange(left, c.y_min, c.y_max);
@@ -296,8 +315,12 @@ DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& 
     c.threshold = AddLine(c.chart, {c.axis.min, c.axis.max}, {c.threshold_mm, c.threshold_mm},
                           okabe_ito::kVermillion, style.line_width, vtkPen::DASH_LINE,
                           Format("flag %.3f mm (2× pooled σ)", c.threshold_mm));
+    c.legend.push_back(
+        {"╌╌", okabe_ito::kVermillion,
+         Format(threshold_mm ? "flag %.3f mm" : "flag %.3f mm (2× pooled σ)", c.threshold_mm)});
   }
   AddSampleSeries(&c, result, values, style);
+  c.chart->SetShowLegend(false);
   return c;
 }
 
@@ -308,7 +331,7 @@ RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& st
   c.window_applied = result.window.has_value();
   c.window_bounds = result.window.value_or(std::array<double, 2>{0.6, 0.92});
   c.y_min = 0.0;
-  c.y_max = 1.25;  // Room for the legend above r/R = 1.
+  c.y_max = 1.08;
   vtkAxis* left = c.chart->GetAxis(vtkAxis::LEFT);
   StyleAxis(left, "r/R", style);
   SetRange(left, c.y_min, c.y_max);
@@ -341,9 +364,15 @@ RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& st
     c.window->SetInputArray(2, "hi");
     const auto b = ToBytes(okabe_ito::kBluishGreen);
     c.window->SetColor(b[0], b[1], b[2], c.window_applied ? 70 : 40);
-    c.window->SetLabel(DisplayText(
+    const std::string label =
         Format(c.window_applied ? "window [%.2f, %.2f]" : "paper window [%.2f, %.2f], not applied",
-               c.window_bounds[0], c.window_bounds[1])));
+               c.window_bounds[0], c.window_bounds[1]);
+    c.window->SetLabel(DisplayText(label));
+    const double a = c.window_applied ? 70 / 255.0 : 40 / 255.0;
+    const Rgb shade = {1 - a + a * okabe_ito::kBluishGreen[0],
+                       1 - a + a * okabe_ito::kBluishGreen[1],
+                       1 - a + a * okabe_ito::kBluishGreen[2]};
+    c.legend.push_back({"█", shade, label});
   }
   SetUpSampleAxis(&c, result, style);
   std::vector<std::optional<double>> values(result.samples.size());
@@ -351,11 +380,12 @@ RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& st
     if (result.samples[i].arc.ok) values[i] = result.samples[i].r_over_R;
   }
   AddSampleSeries(&c, result, values, style);
+  c.chart->SetShowLegend(false);
   return c;
 }
 
-ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& result,
-                               int sample, const ChartStyle& style, double inlier_threshold_mm) {
+ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& result, int sample,
+                               const ChartStyle& style, double inlier_threshold_mm) {
   ProfileChart c;
   const Sample& s = session.samples[sample];
   const SampleResult& r = result.samples[sample];
@@ -379,7 +409,7 @@ ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& 
   c.residual_limit_mm = std::max(0.01, 5.0 * fit.rms);
   {
     const double p = std::pow(10.0, std::floor(std::log10(c.residual_limit_mm)));
-    for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    for (double m : {1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0}) {
       if (m * p >= c.residual_limit_mm * (1 - 1e-9)) {
         c.residual_limit_mm = m * p;
         break;
@@ -427,26 +457,74 @@ ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& 
                          Format("fitted circle, r = %.3f mm", fit.radius));
       AddLine(c.profile, u2, v2, kMutedTextColor, 1.2f, vtkPen::DASH_LINE, "");
     }
-    std::vector<double> au, av;
-    arc(a0, a1, 180, &au, &av);
-    c.arc = AddLine(c.profile, au, av, okabe_ito::kBlack, style.line_width, vtkPen::SOLID_LINE,
-                    extra > 0 ? "fitted arc" : Format("fitted circle, r = %.3f mm", fit.radius));
   }
-  c.inliers = AddPoints(c.profile, iu, iv, okabe_ito::kSkyBlue, vtkPlotPoints::CIRCLE,
-                        style.marker_size * 0.55f, Format("arc points (%zu)", iu.size()));
+  c.inliers =
+      AddPoints(c.profile, iu, iv, okabe_ito::kSkyBlue, vtkPlotPoints::CIRCLE,
+                style.marker_size * 0.55f, iu.empty() ? "" : Format("arc points (%zu)", iu.size()));
   if (!ou.empty()) {
     c.outliers = AddPoints(c.profile, ou, ov, okabe_ito::kVermillion, vtkPlotPoints::CROSS,
                            style.marker_size * 0.8f, Format("other points (%zu)", ou.size()));
   }
-  if (c.data_bounds.isEmpty()) c.data_bounds.extend(Eigen::Vector2d(-1, -1)).extend(Eigen::Vector2d(1, 1));
+  if (have_circle) {
+    // Over the points, thin, so the fit shows through the band of points.
+    const auto [a0, a1] = ArcAngleRange(s.profile, fit);
+    std::vector<double> au, av;
+    for (int k = 0; k <= 180; ++k) {
+      const double a = a0 + (a1 - a0) * k / 180;
+      au.push_back(fit.center.x() + fit.radius * std::cos(a));
+      av.push_back(fit.center.y() + fit.radius * std::sin(a));
+      c.data_bounds.extend(Eigen::Vector2d(au.back(), av.back()));
+    }
+    c.arc = AddLine(c.profile, au, av, okabe_ito::kBlack, std::max(1.0f, style.line_width * 0.6f),
+                    vtkPen::SOLID_LINE,
+                    c.circle ? "fitted arc" : Format("fitted circle, r = %.3f mm", fit.radius));
+  }
+  if (!iu.empty())
+    c.legend.push_back({"●", okabe_ito::kSkyBlue, Format("arc points (%zu)", iu.size())});
+  if (c.arc != nullptr)
+    c.legend.push_back({"━", okabe_ito::kBlack, c.circle ? "fitted arc" : "fitted circle"});
+  if (c.circle != nullptr) {
+    c.legend.push_back(
+        {"╌╌", kMutedTextColor, Format("circle continued, r = %.3f mm", fit.radius)});
+  }
+  if (have_circle && fit.ok) {
+    // Zoom on the arc: points far from it (the table, stray returns) would shrink it to a dot.
+    Eigen::AlignedBox2d arc_box;
+    for (vtkPlot* plot : {c.arc, c.circle}) {
+      if (plot == nullptr) continue;
+      for (vtkIdType k = 0; k < plot->GetInput()->GetNumberOfRows(); ++k) {
+        arc_box.extend(Eigen::Vector2d(plot->GetInput()->GetValue(k, 0).ToDouble(),
+                                       plot->GetInput()->GetValue(k, 1).ToDouble()));
+      }
+    }
+    const Eigen::Vector2d grow = (arc_box.sizes() * 0.12).cwiseMax(Eigen::Vector2d::Constant(2.0));
+    c.data_bounds = Eigen::AlignedBox2d(arc_box.min() - grow, arc_box.max() + grow);
+    for (const Eigen::Vector2d& p : s.profile) {
+      c.points_outside_view += p.allFinite() && !c.data_bounds.contains(p);
+    }
+    if (c.outliers != nullptr && c.points_outside_view > 0) {
+      c.outliers->SetLabel(DisplayText(
+          Format("other points (%zu, %d outside the view)", ou.size(), c.points_outside_view)));
+    }
+  }
+  if (c.outliers != nullptr) {
+    c.legend.push_back({"×", okabe_ito::kVermillion, c.outliers->GetLabel()});
+  }
+  if (c.data_bounds.isEmpty())
+    c.data_bounds.extend(Eigen::Vector2d(-1, -1)).extend(Eigen::Vector2d(1, 1));
 
   c.residuals = NewChart("", style);
   StyleAxis(c.residuals->GetAxis(vtkAxis::BOTTOM), "sensor " + u_name + " (mm)", style);
   StyleAxis(c.residuals->GetAxis(vtkAxis::LEFT), "residual (mm)", style);
   c.residuals->GetAxis(vtkAxis::LEFT)->SetGridVisible(true);
   c.residuals->GetAxis(vtkAxis::BOTTOM)->SetGridVisible(true);
-  SetRange(c.residuals->GetAxis(vtkAxis::LEFT), -c.residual_limit_mm * 1.05,
-           c.residual_limit_mm * 1.05);
+  SetRange(c.residuals->GetAxis(vtkAxis::LEFT), -c.residual_limit_mm * 1.12,
+           c.residual_limit_mm * 1.12);
+  {
+    vtkNew<vtkDoubleArray> ticks;
+    for (double t : {-c.residual_limit_mm, 0.0, c.residual_limit_mm}) ticks->InsertNextValue(t);
+    c.residuals->GetAxis(vtkAxis::LEFT)->SetCustomTickPositions(ticks);
+  }
   c.residuals->SetShowLegend(false);
   if (inlier_threshold_mm <= c.residual_limit_mm) {
     for (double sign : {-1.0, 1.0}) {
@@ -475,7 +553,6 @@ void SetEqualAspect(vtkChartXY* chart, const Eigen::AlignedBox2d& bounds, int wi
            mid.x() + 0.5 * w * mm_per_px);
   SetRange(chart->GetAxis(vtkAxis::LEFT), mid.y() - 0.5 * h * mm_per_px,
            mid.y() + 0.5 * h * mm_per_px);
-  (void)NiceStep;
 }
 
 }  // namespace spherecal

@@ -9,14 +9,15 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <vtkChartXY.h>
 #include <vtkPlot.h>
 #include <vtkPlotArea.h>
 #include <vtkSmartPointer.h>
+#include <Eigen/Geometry>
 
 #include "core/calibration.h"
 #include "core/session.h"
+#include "views/style.h"
 
 namespace spherecal {
 
@@ -43,12 +44,16 @@ void PlaceChart(vtkChartXY* chart, int width, int height, const ChartMargins& ma
 // The x axis shared by the per-sample charts: samples grouped by group (in order of first
 // appearance), session order within a group, one unit apart, no gap between groups.
 struct SampleAxis {
-  std::vector<int> order;          // Session indices in chart order.
-  std::vector<double> x;           // Per session index: the sample's x position.
-  std::vector<std::string> groups;      // Group names, chart order.
-  std::vector<double> group_centers;    // x of each group's middle.
-  std::vector<double> separators;       // x between consecutive groups.
-  double min = -0.5, max = 0.5;         // Axis range.
+  std::vector<int> order;             // Session indices in chart order.
+  std::vector<double> x;              // Per session index: the sample's x position.
+  std::vector<std::string> groups;    // Group names, chart order.
+  std::vector<double> group_centers;  // x of each group's middle.
+  // x between consecutive labelled blocks: a group of 3 or more samples is a block, and so is
+  // a run of consecutive smaller groups (single samples at their own orientation).
+  std::vector<double> separators;
+  std::vector<double> label_centers;     // x of each block's label.
+  std::vector<std::string> label_texts;  // "group x", or "e01–e06" for a run of small groups.
+  double min = -0.5, max = 0.5;          // Axis range.
 };
 SampleAxis MakeSampleAxis(const CalibrationResult& result);
 
@@ -56,15 +61,24 @@ SampleAxis MakeSampleAxis(const CalibrationResult& result);
 // of the used samples' deviations when no group has two used samples; 0 if nothing is used.
 double DefaultDeltaDThreshold(const CalibrationResult& result);
 
+// One entry of a legend a page draws itself (the per-sample charts have no VTK legend, so that
+// it never hides data): a symbol in a colour, then a label.
+struct LegendEntry {
+  std::string symbol;  // e.g. "●", "×", "◆", "╌╌", "█" (UTF-8).
+  Rgb color;
+  std::string label;
+};
+
 // Common parts of the two per-sample charts.
 struct SampleChart {
   vtkSmartPointer<vtkChartXY> chart;
   SampleAxis axis;
-  std::vector<vtkPlot*> used;                   // Used samples: one line with markers a group.
-  std::map<SampleStatus, vtkPlot*> rejected;    // Rejected samples with a value, per status.
-  std::vector<vtkPlot*> separators;             // Vertical lines between groups.
-  double y_min = 0.0, y_max = 1.0;              // Fixed y range.
-  int off_scale = 0;  // Rejected values above y_max, drawn at the top edge.
+  std::vector<vtkPlot*> used;                 // Used samples: one line with markers a group.
+  std::map<SampleStatus, vtkPlot*> rejected;  // Rejected samples with a value, per status.
+  std::vector<vtkPlot*> separators;           // Vertical lines between groups.
+  double y_min = 0.0, y_max = 1.0;            // Fixed y range.
+  int off_scale = 0;                          // Rejected values above y_max, drawn at the top edge.
+  std::vector<LegendEntry> legend;
 };
 
 // Eq. 13: deviation of each sample's sphere centre from its group mean, mm, with a threshold
@@ -92,17 +106,21 @@ struct ProfileChart {
   vtkSmartPointer<vtkChartXY> profile;
   vtkSmartPointer<vtkChartXY> residuals;
   vtkPlot* inliers = nullptr;
-  vtkPlot* outliers = nullptr;       // Null when every point is an inlier.
-  vtkPlot* arc = nullptr;            // Null without a circle.
-  vtkPlot* circle = nullptr;         // The rest of the circle, dashed; null without a circle.
+  vtkPlot* outliers = nullptr;  // Null when every point is an inlier.
+  vtkPlot* arc = nullptr;       // Null without a circle.
+  vtkPlot* circle = nullptr;    // The rest of the circle, dashed; null without a circle.
   vtkPlot* inlier_residuals = nullptr;
   vtkPlot* outlier_residuals = nullptr;
-  Eigen::AlignedBox2d data_bounds;   // Of the points and the arc, mm.
-  double residual_limit_mm = 0.0;    // The residual axis shows +- this; larger values clamp.
-  int clamped_residuals = 0;         // Points drawn at the residual axis' edge.
+  // What the profile chart should show, mm: the fitted arc (and its dashed continuation) with
+  // a margin when the fit succeeded, so the arc is large; else every point.
+  Eigen::AlignedBox2d data_bounds;
+  int points_outside_view = 0;      // Points outside data_bounds (not visible), e.g. the table.
+  std::vector<LegendEntry> legend;  // The profile chart's legend, for a page to draw instead.
+  double residual_limit_mm = 0.0;   // The residual axis shows +- this; larger values clamp.
+  int clamped_residuals = 0;        // Points drawn at the residual axis' edge.
 };
-ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& result,
-                               int sample, const ChartStyle& style,
+ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& result, int sample,
+                               const ChartStyle& style,
                                double inlier_threshold_mm = ArcFitOptions().inlier_threshold_mm);
 
 // Sets both axes of `chart` (already placed with PlaceChart in a width x height scene) so that

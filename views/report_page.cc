@@ -13,6 +13,7 @@
 #include <vtkRenderer.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTextRenderer.h>
 
 #include "core/pose.h"
 #include "views/style.h"
@@ -56,6 +57,80 @@ void AddChart(vtkRenderer* renderer, vtkChartXY* chart) {
   renderer->AddActor(actor);
 }
 
+// Width of `text` in pixels as a vtkTextActor draws it.
+double TextWidth(const std::string& text, FontFace face, int size) {
+  vtkNew<vtkTextProperty> p;
+  ApplyFont(p, face, size);
+  int bbox[4] = {0, 0, 0, 0};
+  if (!vtkTextRenderer::GetInstance()->GetBoundingBox(p, DisplayText(text), bbox, 72)) {
+    return 0.6 * size * text.size();
+  }
+  return bbox[1] - bbox[0];
+}
+
+// The legend's entries split into lines no wider than `width` pixels.
+std::vector<std::vector<LegendEntry>> LegendLines(const std::vector<LegendEntry>& entries,
+                                                  double width, int f) {
+  std::vector<std::vector<LegendEntry>> lines(1);
+  double used = 0;
+  for (const LegendEntry& e : entries) {
+    const double w = TextWidth(e.symbol, FontFace::kSans, f) + 0.5 * f +
+                     TextWidth(e.label, FontFace::kSans, f) + 1.7 * f;
+    if (!lines.back().empty() && used + w > width) {
+      lines.emplace_back();
+      used = 0;
+    }
+    lines.back().push_back(e);
+    used += w;
+  }
+  return lines;
+}
+
+// Legend lines centred at cx, the first with its baseline at y, the next below.
+void DrawLegend(vtkRenderer* renderer, const std::vector<std::vector<LegendEntry>>& lines,
+                double cx, double y, int f) {
+  const double gap = 1.7 * f, inner = 0.5 * f;
+  for (const auto& entries : lines) {
+    double total = 0;
+    for (const LegendEntry& e : entries) {
+      total += TextWidth(e.symbol, FontFace::kSans, f) + inner +
+               TextWidth(e.label, FontFace::kSans, f) + gap;
+    }
+    double x = cx - 0.5 * (total - gap);
+    for (const LegendEntry& e : entries) {
+      Text(renderer, e.symbol, x, y, FontFace::kSans, f, e.color);
+      x += TextWidth(e.symbol, FontFace::kSans, f) + inner;
+      Text(renderer, e.label, x, y, FontFace::kSans, f, kTextColor);
+      x += TextWidth(e.label, FontFace::kSans, f) + gap;
+    }
+    y -= 1.45 * f;
+  }
+}
+
+// A per-sample chart in its own renderer: title on top, then the legend, then the chart.
+void LayOutSampleChart(vtkRenderWindow* window, const Box& box, SampleChart* chart,
+                       const ChartMargins& base, const ChartStyle& cs,
+                       vtkSmartPointer<vtkRenderer>* renderer) {
+  *renderer = AddRenderer(window, box, kPageBackground);
+  const int f = cs.font_px;
+  const int tf = static_cast<int>(std::lround(f * 1.15));
+  const std::string title = chart->chart->GetTitle();
+  chart->chart->SetTitle("");
+  ChartMargins m = base;
+  const double plot_w = box.w - m.left - m.right;
+  const auto lines = LegendLines(chart->legend, plot_w, f);
+  const double title_y = box.h - 0.5 * tf;
+  const double legend_y = title_y - 1.75 * tf - f;
+  m.top = static_cast<int>(box.h - legend_y + (lines.size() - 1) * 1.45 * f + 2.6 * f);
+  PlaceChart(chart->chart, box.w, box.h, m);
+  AddChart(*renderer, chart->chart);
+  Text(*renderer, title, m.left + 0.5 * plot_w, title_y, FontFace::kSansBold, tf, kTextColor, false,
+       true)
+      ->GetTextProperty()
+      ->SetJustificationToCentered();
+  DrawLegend(*renderer, lines, m.left + 0.5 * plot_w, legend_y, f);
+}
+
 std::string Num(double v, int decimals) {
   std::string s = Format("%.*f", decimals, v);
   if (s.find_first_not_of("-0.") == std::string::npos && s[0] == '-') s.erase(0, 1);  // "-0.000"
@@ -92,13 +167,12 @@ void BuildTitleBar(vtkRenderer* r, const Box& b, const ReportInput& in, const st
   const Rgb light = {0.80, 0.85, 0.90};
   std::string name = s.name.empty() ? s.folder.filename().string() : s.name;
   if (name.empty()) name = "unnamed session";
-  Text(r, what + " — " + name, pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, false,
-       true);
+  Text(r, what + " — " + name, pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, false, true);
   Text(r, in.date, b.w - pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, true, true);
   std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
-  std::string window = res.window ? Format("r/R window [%.2f, %.2f]", (*res.window)[0],
-                                           (*res.window)[1])
-                                  : "no r/R window";
+  std::string window = res.window
+                           ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1])
+                           : "no r/R window";
   Text(r,
        folder + std::to_string(s.samples.size()) + " samples · method " + res.method + " · " +
            window + (in.source.empty() ? "" : " · " + in.source),
@@ -122,7 +196,12 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
                                       size_t wrap) {
   std::vector<TextLine> out;
   auto add = [&](const std::string& text, TextLine::Style style = TextLine::kBody,
-                 const Rgb& color = kTextColor) { out.push_back({text, style, color}); };
+                 const Rgb& color = kTextColor) {
+    out.push_back({text, style, color, {}});
+  };
+  auto add_bullet = [&](const std::string& text, const Rgb& bullet) {
+    out.push_back({text, TextLine::kBody, kTextColor, bullet});
+  };
   auto gap = [&]() { add("", TextLine::kBody); };
   const std::string u = session.units;
   const double to_mm = session.LengthToMm();
@@ -157,7 +236,9 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
     for (size_t k = 3; k < values.size(); ++k) {
       const int decimals = units[k] == "deg" ? 4 : 6;
       line += Format(" %s %s%s", names[k].c_str(), Num(values[k], decimals).c_str(),
-                     units[k] == "deg" ? "°" : units[k].empty() ? "" : (" " + units[k]).c_str());
+                     units[k] == "deg"  ? "°"
+                     : units[k].empty() ? ""
+                                        : (" " + units[k]).c_str());
     }
     add(line, TextLine::kMono);
   }
@@ -188,8 +269,8 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
                Num(certified / to_mm, ld).c_str()),
         TextLine::kMono);
   } else {
-    add(Format("  R %s %s (certified, fixed)", Num(result.solution.sphere_radius / to_mm, ld).c_str(),
-               u.c_str()),
+    add(Format("  R %s %s (certified, fixed)",
+               Num(result.solution.sphere_radius / to_mm, ld).c_str(), u.c_str()),
         TextLine::kMono);
   }
   gap();
@@ -198,16 +279,48 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   std::map<std::string, int> total;
   for (const SampleResult& s : result.samples) ++total[s.group];
   add(Format("  %-8s %8s %13s", "group", "used", "σ (mm)"), TextLine::kMono, kMutedTextColor);
+  std::vector<std::string> singles;
+  std::map<std::string, bool> spread;  // Groups with a sigma.
+  int rows = 0;
   for (const GroupStats& g : result.groups) {
+    spread[g.name] = g.used > 1;
+    if (total[g.name] < 2) {
+      singles.push_back(g.name);
+      continue;
+    }
+    if (++rows > 8) continue;
     add(Format("  %-8s %5d/%-3d %11s", g.name.c_str(), g.used, total[g.name],
                g.used > 1 ? Num(g.sigma, 4).c_str() : "–"),
         TextLine::kMono);
   }
+  if (rows > 8) add(Format("  … and %d more groups", rows - 8));
+  if (!singles.empty()) {
+    add(Format("  %zu single-sample groups (%s%s%s): no σ", singles.size(), singles.front().c_str(),
+               singles.size() > 1 ? "…" : "", singles.size() > 1 ? singles.back().c_str() : ""));
+  }
   if (!result.between_groups.empty()) {
-    add("ΔD between group means (mm)");
+    std::vector<const BetweenGroups*> pairs, others;
     for (const BetweenGroups& b : result.between_groups) {
-      add(Format("  %-8s %11s", (b.a + "–" + b.b).c_str(), Num(b.delta_d, 4).c_str()),
+      (spread[b.a] && spread[b.b] ? pairs : others).push_back(&b);
+    }
+    if (!pairs.empty()) add("ΔD between group means (mm)");
+    std::stable_sort(pairs.begin(), pairs.end(),
+                     [&](const BetweenGroups* x, const BetweenGroups* y) {
+                       return pairs.size() > 6 && x->delta_d > y->delta_d;
+                     });
+    for (size_t k = 0; k < pairs.size() && k < 6; ++k) {
+      add(Format("  %-8s %11s", (pairs[k]->a + "–" + pairs[k]->b).c_str(),
+                 Num(pairs[k]->delta_d, 4).c_str()),
           TextLine::kMono);
+    }
+    if (pairs.size() > 6) add(Format("  … %zu more pairs, the largest listed", pairs.size() - 6));
+    if (!others.empty()) {
+      const BetweenGroups* worst = others.front();
+      for (const BetweenGroups* b : others) {
+        if (b->delta_d > worst->delta_d) worst = b;
+      }
+      add(Format("ΔD with single-sample groups: %zu pairs, max %.4f mm (%s–%s)", others.size(),
+                 worst->delta_d, worst->a.c_str(), worst->b.c_str()));
     }
   }
   {
@@ -237,7 +350,8 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
       TextLine::kHeading);
   for (SampleStatus st :
        {SampleStatus::kOutsideWindow, SampleStatus::kOperator, SampleStatus::kFitFailed}) {
-    if (counts[st] > 0) add(Format("  ● %d %s", counts[st], StatusLabel(st).c_str()), TextLine::kBody, StatusColor(st));
+    if (counts[st] > 0)
+      add_bullet(Format("%d %s", counts[st], StatusLabel(st).c_str()), StatusColor(st));
   }
   int listed = 0;
   int rejected = 0;
@@ -246,7 +360,14 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
     ++rejected;
     if (listed >= 6) continue;
     ++listed;
-    for (const auto& l : Wrap("  " + s.id + ": " + s.reason, wrap)) add(l, TextLine::kBody, StatusColor(s.status));
+    const auto lines = Wrap(s.id + ": " + s.reason, wrap - 3);
+    for (size_t k = 0; k < lines.size(); ++k) {
+      if (k == 0) {
+        add_bullet(lines[k], StatusColor(s.status));
+      } else {
+        add("   " + lines[k]);
+      }
+    }
   }
   if (rejected > listed) add(Format("  … and %d more (see the gallery page)", rejected - listed));
   if (!result.warnings.empty()) {
@@ -312,14 +433,16 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
                 0.0);
     page.overview->SetUseFXAA(true);
     const int f = ScaledFontPx(13, H);
-    Text(page.overview, "sensor frame of " + result.samples[page.selected_sample].id +
-         " and its whole field of view", 0.7 * f, inset.h - 0.6 * f, FontFace::kSans, f, kTextColor, false, true);
+    Text(page.overview,
+         "sensor frame of " + result.samples[page.selected_sample].id +
+             " and its whole field of view",
+         0.7 * f, inset.h - 0.6 * f, FontFace::kSans, f, kTextColor, false, true);
   }
   {
     const int f = ScaledFontPx(15, H);
     const double pad = 0.9 * f;
-    Text(page.view3d, "3D view, robot base frame (mm)", pad, view_box.h - pad,
-         FontFace::kSansBold, ScaledFontPx(17, H), kTextColor, false, true);
+    Text(page.view3d, "3D view, robot base frame (mm)", pad, view_box.h - pad, FontFace::kSansBold,
+         ScaledFontPx(17, H), kTextColor, false, true);
     Text(page.view3d,
          Format("Sphere R %.3f mm at the calibrated centre, laser planes near it, arc points",
                 result.solution.sphere_radius),
@@ -355,13 +478,11 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
   const ChartMargins margins =
       DefaultMargins(cs, 0.62 * static_cast<double>(std::min<size_t>(longest_id, 12)), true);
   page.delta_d = BuildDeltaDChart(result, cs, in.delta_d_threshold_mm);
-  page.delta_d_view = AddRenderer(window, {0, 0, delta_w, chart_h}, kPageBackground);
-  PlaceChart(page.delta_d.chart, delta_w, chart_h, margins);
-  AddChart(page.delta_d_view, page.delta_d.chart);
+  LayOutSampleChart(window, {0, 0, delta_w, chart_h}, &page.delta_d, margins, cs,
+                    &page.delta_d_view);
   page.ratio = BuildRatioChart(result, cs);
-  page.ratio_view = AddRenderer(window, {delta_w, 0, left_w - delta_w, chart_h}, kPageBackground);
-  PlaceChart(page.ratio.chart, left_w - delta_w, chart_h, margins);
-  AddChart(page.ratio_view, page.ratio.chart);
+  LayOutSampleChart(window, {delta_w, 0, left_w - delta_w, chart_h}, &page.ratio, margins, cs,
+                    &page.ratio_view);
 
   // Text panel, its font shrunk if the lines would not fit.
   const Box panel{left_w, 0, panel_w, body_h};
@@ -373,7 +494,7 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
     double needed = 2.0 * f;
     for (const TextLine& l : page.text) needed += (l.style == TextLine::kHeading ? 1.9 : 1.38) * f;
     needed += 4 * 1.3 * f;  // Footer.
-    if (needed <= panel.h || f <= 7) break;
+    if (needed <= panel.h || f <= std::max(7, ScaledFontPx(13, H))) break;
     f = std::max(7, static_cast<int>(f * 0.92));
   }
   page.font_px = f;
@@ -383,13 +504,18 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
     for (const TextLine& l : page.text) {
       const bool heading = l.style == TextLine::kHeading;
       if (heading) y -= 0.45 * f;
-      const FontFace face = heading                        ? FontFace::kSansBold
+      const FontFace face = heading                      ? FontFace::kSansBold
                             : l.style == TextLine::kMono ? FontFace::kMono
                                                          : FontFace::kSans;
-      const int size = heading ? static_cast<int>(std::lround(f * 1.12))
+      const int size = heading                      ? static_cast<int>(std::lround(f * 1.12))
                        : l.style == TextLine::kNote ? std::max(7, f - 2)
                                                     : f;
-      if (!l.text.empty()) Text(page.text_panel, l.text, pad, y, face, size, l.color, false, true);
+      double x = pad;
+      if (l.bullet) {
+        Text(page.text_panel, "●", pad + 0.6 * f, y, FontFace::kSans, size, *l.bullet, false, true);
+        x = pad + 1.9 * f;
+      }
+      if (!l.text.empty()) Text(page.text_panel, l.text, x, y, face, size, l.color, false, true);
       y -= (heading ? 1.45 : 1.38) * f;
     }
     const int nf = std::max(7, f - 3);
@@ -410,7 +536,8 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
 std::vector<int> GallerySamples(const CalibrationResult& result, int count) {
   std::vector<int> used, rejected;
   for (size_t i = 0; i < result.samples.size(); ++i) {
-    (result.samples[i].status == SampleStatus::kUsed ? used : rejected).push_back(static_cast<int>(i));
+    (result.samples[i].status == SampleStatus::kUsed ? used : rejected)
+        .push_back(static_cast<int>(i));
   }
   auto by_dd = [&](int a, int b) {
     const SampleResult& x = result.samples[a];
@@ -424,7 +551,8 @@ std::vector<int> GallerySamples(const CalibrationResult& result, int count) {
   std::stable_sort(rejected.begin(), rejected.end(), by_dd);
   std::vector<int> out;
   for (size_t k = 0; k < used.size() && static_cast<int>(k) < count; ++k) out.push_back(used[k]);
-  for (size_t k = 0; k < rejected.size() && static_cast<int>(k) < count; ++k) out.push_back(rejected[k]);
+  for (size_t k = 0; k < rejected.size() && static_cast<int>(k) < count; ++k)
+    out.push_back(rejected[k]);
   return out;
 }
 
@@ -461,7 +589,8 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
   const int cw = W / page.columns, ch = body_h / page.rows;
   const double scale = std::min(1.0, std::min(cw / 640.0, ch / 480.0) * 1.25);
   ChartStyle cs;
-  cs.font_px = std::max(7, static_cast<int>(std::lround(ScaledFontPx(14, H) * std::max(0.7, scale))));
+  cs.font_px =
+      std::max(7, static_cast<int>(std::lround(ScaledFontPx(14, H) * std::max(0.7, scale))));
   cs.line_width = static_cast<float>(std::max(1.5, 2.0 * H / 1080.0));
   cs.marker_size = static_cast<float>(std::max(5.0, 8.0 * H / 1080.0 * std::max(0.7, scale)));
   const int f = cs.font_px;
@@ -471,12 +600,15 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
     cell.sample = samples[k];
     const SampleResult& r = result.samples[cell.sample];
     const Box box{(k % page.columns) * cw, body_h - (k / page.columns + 1) * ch, cw, ch};
-    cell.renderer = AddRenderer(window, box, k % 2 == (k / page.columns) % 2 ? kPageBackground
-                                                                            : kPanelBackground);
-    cell.chart = BuildProfileChart(session, result, cell.sample, cs, arc_options.inlier_threshold_mm);
+    cell.renderer = AddRenderer(
+        window, box, k % 2 == (k / page.columns) % 2 ? kPageBackground : kPanelBackground);
+    cell.chart =
+        BuildProfileChart(session, result, cell.sample, cs, arc_options.inlier_threshold_mm);
     // Caption on top; the profile with equal axes; the residuals below it on the same x axis
     // (whose tick labels and title only the residuals carry).
-    const int caption_h = static_cast<int>(3.3 * f);
+    cell.chart.profile->SetShowLegend(false);
+    const auto legend_lines = LegendLines(cell.chart.legend, cw - 2.0 * f, f);
+    const int caption_h = static_cast<int>((3.3 + 1.45 * legend_lines.size()) * f);
     const ChartMargins base = DefaultMargins(cs, 1.0);
     const int plot_h = ch - caption_h - static_cast<int>(0.6 * f) - base.bottom;
     const int resid_h = static_cast<int>(plot_h * 0.26);
@@ -502,18 +634,24 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
     actor->GetScene()->AddItem(cell.chart.residuals);
     cell.renderer->AddActor(actor);
 
-    const std::string value = r.arc.ok ? Format("r/R %.3f · ΔD %.4f mm · fit RMS %.4f mm",
-                                                r.r_over_R, r.delta_d, r.arc.rms)
-                                       : Format("%d points, %d on the best circle", r.arc.points,
-                                                r.arc.arc_points);
+    const std::string value =
+        r.arc.ok
+            ? Format("r/R %.3f · ΔD %.4f mm · fit RMS %.4f mm", r.r_over_R, r.delta_d, r.arc.rms)
+            : Format("%d points, %d on the best circle", r.arc.points, r.arc.arc_points);
     cell.caption = {r.id + "  (group " + r.group + ")", StatusLabel(r.status), value, r.reason};
     const double pad = 0.8 * f;
     Text(cell.renderer, r.id, pad, ch - pad, FontFace::kSansBold, static_cast<int>(f * 1.25),
          kTextColor, false, true);
     Text(cell.renderer, "group " + r.group + " · " + value, pad + (r.id.size() + 1.5) * 0.75 * f,
          ch - pad - 0.15 * f, FontFace::kSans, f, kTextColor, false, true);
-    Text(cell.renderer, "● " + StatusLabel(r.status) + (r.reason.empty() ? "" : ": " + r.reason),
-         pad, ch - pad - 1.75 * f, FontFace::kSans, f, StatusColor(r.status), false, true);
+    Text(cell.renderer, "●", pad, ch - pad - 1.75 * f, FontFace::kSans, f, StatusColor(r.status),
+         false, true);
+    Text(cell.renderer,
+         r.status == SampleStatus::kUsed || r.status == SampleStatus::kOperator || r.reason.empty()
+             ? StatusLabel(r.status)
+             : r.reason,
+         pad + 1.3 * f, ch - pad - 1.75 * f, FontFace::kSans, f, kTextColor, false, true);
+    DrawLegend(cell.renderer, legend_lines, 0.5 * cw, ch - pad - 4.0 * f, f);
     page.cells.push_back(std::move(cell));
   }
   return page;

@@ -28,10 +28,10 @@ namespace spherecal {
 struct ReportInput {
   const Session* session = nullptr;           // Required.
   const CalibrationResult* result = nullptr;  // Required; belongs to *session.
-  std::string date;     // Shown in the title bar, e.g. "2026-12-01 14:03". Default empty.
-  std::string source;   // Where the result comes from, e.g. "result.json". Default empty.
+  std::string date;    // Shown in the title bar, e.g. "2026-12-01 14:03". Default empty.
+  std::string source;  // Where the result comes from, e.g. "result.json". Default empty.
   std::string version = "spherecal 0.1.0";  // Shown in the title bar.
-  SensorModel sensor;   // The laser fan drawn in the 3D view. Default SensorModel().
+  SensorModel sensor;  // The laser fan drawn in the 3D view. Default SensorModel().
   std::optional<double> delta_d_threshold_mm;  // Default DefaultDeltaDThreshold.
 };
 
@@ -40,6 +40,7 @@ struct TextLine {
   std::string text;
   enum Style { kHeading, kBody, kMono, kNote, kWarning } style = kBody;
   Rgb color = kTextColor;
+  std::optional<Rgb> bullet;  // A "●" of this colour before the text (a status colour).
 };
 
 // The lines of the main page's text panel: hand-eye (matrix, translation, rotation in the
@@ -53,7 +54,7 @@ struct ReportPage {
   vtkSmartPointer<vtkRenderer> title_bar, view3d, text_panel, delta_d_view, ratio_view;
   vtkSmartPointer<vtkRenderer> overview;  // Inset of the 3D view; null without a used sample.
   vtkSmartPointer<vtkRenderer> triad;     // Base axes in the 3D view's corner.
-  Scene scene;           // The 3D view: every sample near the sphere.
+  Scene scene;                            // The 3D view: every sample near the sphere.
   Scene overview_scene;  // The inset: the selected sample's sensor and whole field of view.
   DeltaDChart delta_d;
   RatioChart ratio;

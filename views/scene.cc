@@ -79,8 +79,8 @@ vtkSmartPointer<vtkActor> LineActor(const std::vector<Eigen::Vector3d>& pts, con
 
 // A fan patch from its outline (near arc, then far arc back, each n points): quads between
 // the arcs, so the non-convex annular sector is drawn right.
-vtkSmartPointer<vtkActor> PatchActor(const std::vector<Eigen::Vector3d>& outline,
-                                     const Rgb& color, double opacity) {
+vtkSmartPointer<vtkActor> PatchActor(const std::vector<Eigen::Vector3d>& outline, const Rgb& color,
+                                     double opacity) {
   const int n = static_cast<int>(outline.size()) / 2;
   vtkNew<vtkPolyData> data;
   data->SetPoints(ToPoints(outline));
@@ -103,8 +103,7 @@ vtkSmartPointer<vtkBillboardTextActor3D> Label(const std::string& text, const Ei
   auto label = vtkSmartPointer<vtkBillboardTextActor3D>::New();
   label->SetInput(DisplayText(text).c_str());
   label->SetPosition(at.x(), at.y(), at.z());
-  ApplyFont(label->GetTextProperty(), bold ? FontFace::kSansBold : FontFace::kSans, font_px,
-            color);
+  ApplyFont(label->GetTextProperty(), bold ? FontFace::kSansBold : FontFace::kSans, font_px, color);
   label->GetTextProperty()->SetJustificationToCentered();
   label->GetTextProperty()->SetVerticalJustificationToCentered();
   label->SetForceOpaque(true);
@@ -126,8 +125,8 @@ void AddAxes(const Eigen::Vector3d& origin, const Eigen::Matrix3d& axes, double 
     frame_points->push_back(at);
   }
   if (!caption.empty()) {
-    const Eigen::Vector3d at = origin - (axes.col(0) + axes.col(1) + axes.col(2)).normalized() *
-                                            length * 0.35;
+    const Eigen::Vector3d at =
+        origin - (axes.col(0) + axes.col(1) + axes.col(2)).normalized() * length * 0.35;
     props->push_back(Label(caption, at, kTextColor, font_px, false));
   }
   frame_points->push_back(origin);
@@ -137,8 +136,8 @@ void AddAxes(const Eigen::Vector3d& origin, const Eigen::Matrix3d& axes, double 
 
 void Scene::AddTo(vtkRenderer* renderer) const {
   for (const SampleProps& s : samples) {
-    for (vtkActor* a : {s.points.Get(), s.arc.Get(), s.center.Get(), s.patch_outline.Get(),
-                        s.patch.Get()}) {
+    for (vtkActor* a :
+         {s.points.Get(), s.arc.Get(), s.center.Get(), s.patch_outline.Get(), s.patch.Get()}) {
       if (a != nullptr) renderer->AddActor(a);
     }
   }
@@ -148,7 +147,7 @@ void Scene::AddTo(vtkRenderer* renderer) const {
 }
 
 std::pair<double, double> ArcAngleRange(const std::vector<Eigen::Vector2d>& profile,
-                                    const ArcFit& fit) {
+                                        const ArcFit& fit) {
   std::vector<double> a;
   for (int idx : fit.inliers) {
     const Eigen::Vector2d d = profile[idx] - fit.center;
@@ -190,8 +189,7 @@ std::vector<Eigen::Vector3d> FanOutline(const Session& session, double near_mm, 
   return out;
 }
 
-Scene BuildScene(const Session& session, const CalibrationResult& result,
-                 const SceneOptions& o) {
+Scene BuildScene(const Session& session, const CalibrationResult& result, const SceneOptions& o) {
   Scene scene;
   const Eigen::Vector3d c = result.solution.sphere_center;
   const double radius =
@@ -337,7 +335,8 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
       constexpr int kSteps = 64;
       for (int k = 0; k <= kSteps; ++k) {
         const double a = a0 + (a1 - a0) * k / kSteps;
-        const Eigen::Vector2d uv = r.arc.center + r.arc.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+        const Eigen::Vector2d uv =
+            r.arc.center + r.arc.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
         arc.push_back(pose * session.SensorPoint(uv));
       }
       props.arc = LineActor(arc, color, o.line_width_px);

@@ -9,14 +9,14 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <vtkActor.h>
 #include <vtkLookupTable.h>
 #include <vtkProp.h>
 #include <vtkScalarBarActor.h>
 #include <vtkSmartPointer.h>
 #include <vtkSphereSource.h>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "core/calibration.h"
 #include "core/session.h"
@@ -36,8 +36,8 @@ struct SceneOptions {
   bool only_selected = false;
   // Each sample's laser-plane patch is the part of the sensor's fan within patch_margin * R of
   // the sphere centre, in range and across (the whole fan for the selected sample).
-  // Default 1.25.
-  double patch_margin = 1.25;
+  // Default 1.15.
+  double patch_margin = 1.15;
   bool residual_bar = true;  // Show the residual scalar bar. Default true.
   // Sphere-centre observations are drawn at c + k (x_i - c): k = 1 is true scale; 0 chooses a
   // round k (1, 2, 5 x 10^n) that spreads the used observations over about a quarter of R,
@@ -47,9 +47,9 @@ struct SceneOptions {
   // Top of the residual colour scale, mm; 0 chooses a round value at the 98th percentile of the
   // arc points' residuals. Default 0.
   double residual_max_mm = 0.0;
-  int font_px = 16;             // Size of labels and the scalar bar's text. Default 16.
-  double point_size_px = 4.0;   // Arc points. Default 4.
-  double line_width_px = 2.5;   // Fitted arcs and axes. Default 2.5.
+  int font_px = 16;            // Size of labels and the scalar bar's text. Default 16.
+  double point_size_px = 4.0;  // Arc points. Default 4.
+  double line_width_px = 2.5;  // Fitted arcs and axes. Default 2.5.
 };
 
 // The props of one sample. Props a sample cannot have (no arc: no points, arc, centre) are null.
@@ -76,8 +76,8 @@ struct Scene {
   // them: AddTriadTo, SyncTriadCamera); not added by AddTo.
   std::vector<vtkSmartPointer<vtkProp>> base_axes;
   std::vector<vtkSmartPointer<vtkProp>> sensor_frame;  // Of the selected sample; may be empty.
-  double center_exaggeration = 1.0;  // The k used.
-  double residual_max_mm = 0.0;      // The colour scale's top used.
+  double center_exaggeration = 1.0;                    // The k used.
+  double residual_max_mm = 0.0;                        // The colour scale's top used.
   // Box of the sphere, the patches and the sensor frame: what the camera must show. Base, mm.
   Eigen::AlignedBox3d bounds;
   // Points whose projections the camera must contain (corners of the patches, sphere extremes,
@@ -115,8 +115,8 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
 // obliquely across the laser planes) and moves it so every frame point is inside the view of
 // the given aspect ratio (width / height) with a small margin, leaving the top and bottom
 // fractions of the view free (for captions and legends).
-void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer,
-                 double free_top = 0.0, double free_bottom = 0.0);
+void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, double free_top = 0.0,
+                 double free_bottom = 0.0);
 
 // Gives `triad`'s camera the viewing direction of `view`'s, looking at the origin (where
 // Scene::base_axes are), in parallel projection showing the unit axes whole.

@@ -1,0 +1,258 @@
+// The 3D scene's builders, checked on their data (no rendering).
+#include "views/scene.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <vtkCamera.h>
+#include <vtkDataArray.h>
+#include <vtkMatrix4x4.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+
+#include "views/style.h"
+#include "views/test_util.h"
+
+namespace spherecal {
+namespace {
+
+using testing_util::DefaultSimulation;
+using testing_util::TruthResult;
+
+vtkPolyData* PolyOf(vtkActor* actor) {
+  return vtkPolyData::SafeDownCast(actor->GetMapper()->GetInput());
+}
+
+::testing::AssertionResult SameColor(vtkActor* actor, const Rgb& expected) {
+  double c[3];
+  actor->GetProperty()->GetColor(c);
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(c[k] - expected[k]) > 1e-9) {
+      return ::testing::AssertionFailure() << "colour (" << c[0] << ", " << c[1] << ", " << c[2]
+                                           << ") differs from the status colour";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(SceneTest, SphereIsTheCalibratedOne) {
+  const SimulatedSession& sim = DefaultSimulation();
+  CalibrationResult result = TruthResult(sim);
+  result.solution.sphere_center += Eigen::Vector3d(0.5, -0.25, 1.0);
+  result.solution.sphere_radius = 34.8;
+  const Scene scene = BuildScene(sim.session, result);
+  double c[3];
+  scene.sphere_source->GetCenter(c);
+  EXPECT_NEAR(c[0], result.solution.sphere_center.x(), 1e-12);
+  EXPECT_NEAR(c[1], result.solution.sphere_center.y(), 1e-12);
+  EXPECT_NEAR(c[2], result.solution.sphere_center.z(), 1e-12);
+  EXPECT_DOUBLE_EQ(scene.sphere_source->GetRadius(), 34.8);
+  EXPECT_LT(scene.sphere->GetProperty()->GetOpacity(), 0.5) << "translucent";
+}
+
+TEST(SceneTest, OneSetOfPropsPerSampleWithItsArcPoints) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim);
+  const Scene scene = BuildScene(sim.session, result);
+  ASSERT_EQ(scene.samples.size(), sim.session.samples.size());
+  for (size_t i = 0; i < scene.samples.size(); ++i) {
+    const SampleProps& p = scene.samples[i];
+    const SampleResult& r = result.samples[i];
+    ASSERT_TRUE(r.arc.ok) << r.id;
+    EXPECT_EQ(p.id, r.id);
+    ASSERT_NE(p.patch, nullptr);
+    ASSERT_NE(p.patch_outline, nullptr);
+    ASSERT_NE(p.points, nullptr);
+    ASSERT_NE(p.arc, nullptr);
+    ASSERT_NE(p.center, nullptr);
+    EXPECT_EQ(p.arc_point_count, static_cast<int>(r.arc.inliers.size()));
+    EXPECT_EQ(PolyOf(p.points)->GetNumberOfPoints(), static_cast<vtkIdType>(r.arc.inliers.size()));
+    EXPECT_EQ(PolyOf(p.points)->GetNumberOfVerts(), static_cast<vtkIdType>(r.arc.inliers.size()));
+    EXPECT_EQ(PolyOf(p.arc)->GetNumberOfLines(), 1);
+  }
+}
+
+TEST(SceneTest, ArcPointsAreOnTheSphereInTheBaseFrameAndColouredByResidual) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim);
+  const Scene scene = BuildScene(sim.session, result);
+  const Eigen::Vector3d c = result.solution.sphere_center;
+  const SampleProps& p = scene.samples[4];
+  vtkPolyData* data = PolyOf(p.points);
+  vtkDataArray* residuals = data->GetPointData()->GetScalars();
+  ASSERT_NE(residuals, nullptr);
+  for (vtkIdType k = 0; k < data->GetNumberOfPoints(); ++k) {
+    double x[3];
+    data->GetPoint(k, x);
+    const double e = std::abs((Eigen::Vector3d(x[0], x[1], x[2]) - c).norm() - 34.75);
+    EXPECT_NEAR(residuals->GetTuple1(k), e, 1e-9);
+    EXPECT_LT(e, 0.5) << "simulated noise is 0.02 mm, robot error 0.1 mm";
+  }
+  EXPECT_GT(scene.residual_max_mm, 0.0);
+  double range[2];
+  scene.residual_lut->GetTableRange(range);
+  EXPECT_DOUBLE_EQ(range[0], 0.0);
+  EXPECT_DOUBLE_EQ(range[1], scene.residual_max_mm);
+  ASSERT_NE(scene.residual_bar, nullptr);
+  EXPECT_NE(std::string(scene.residual_bar->GetTitle()).find("(mm)"), std::string::npos);
+}
+
+TEST(SceneTest, GlyphsAndPatchesHaveTheStatusColours) {
+  const SimulatedSession& sim = DefaultSimulation();
+  CalibrationResult result = TruthResult(sim, std::array<double, 2>{0.6, 0.92}, {"y04"});
+  // A failed arc: no points, arc or centre; only its plane.
+  result.samples[2].status = SampleStatus::kFitFailed;
+  result.samples[2].arc.ok = false;
+  const Scene scene = BuildScene(sim.session, result);
+  int seen[4] = {0, 0, 0, 0};
+  for (size_t i = 0; i < scene.samples.size(); ++i) {
+    const SampleProps& p = scene.samples[i];
+    EXPECT_EQ(p.status, result.samples[i].status);
+    ++seen[static_cast<int>(p.status)];
+    EXPECT_TRUE(SameColor(p.patch, StatusColor(p.status))) << p.id;
+    if (p.status == SampleStatus::kFitFailed) {
+      EXPECT_EQ(p.points, nullptr);
+      EXPECT_EQ(p.arc, nullptr);
+      EXPECT_EQ(p.center, nullptr);
+    } else {
+      ASSERT_NE(p.center, nullptr);
+      EXPECT_TRUE(SameColor(p.center, StatusColor(p.status))) << p.id;
+      EXPECT_TRUE(SameColor(p.arc, StatusColor(p.status))) << p.id;
+    }
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(seen[k], 0) << "status " << k << " not exercised";
+  // Four distinct colours.
+  const SampleStatus all[] = {SampleStatus::kUsed, SampleStatus::kOutsideWindow,
+                              SampleStatus::kOperator, SampleStatus::kFitFailed};
+  for (int a = 0; a < 4; ++a) {
+    for (int b = a + 1; b < 4; ++b) EXPECT_NE(StatusColor(all[a]), StatusColor(all[b]));
+  }
+}
+
+TEST(SceneTest, CentreGlyphsSitAtTheExaggeratedObservation) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim);
+  SceneOptions options;
+  options.center_exaggeration = 1.0;
+  const Scene exact = BuildScene(sim.session, result, options);
+  const Eigen::Vector3d c = result.solution.sphere_center;
+  for (size_t i = 0; i < exact.samples.size(); ++i) {
+    EXPECT_LT((exact.samples[i].center_drawn - result.samples[i].center_base).norm(), 1e-9);
+    double b[6];
+    PolyOf(exact.samples[i].center)->GetBounds(b);
+    EXPECT_NEAR(0.5 * (b[0] + b[1]), result.samples[i].center_base.x(), 1e-3);
+  }
+  const Scene scaled = BuildScene(sim.session, result);  // Automatic.
+  EXPECT_GE(scaled.center_exaggeration, 1.0);
+  double max_drawn = 0.0;
+  for (size_t i = 0; i < scaled.samples.size(); ++i) {
+    const Eigen::Vector3d expected =
+        c + scaled.center_exaggeration * (result.samples[i].center_base - c);
+    EXPECT_LT((scaled.samples[i].center_drawn - expected).norm(), 1e-9);
+    max_drawn = std::max(max_drawn, (scaled.samples[i].center_drawn - c).norm());
+  }
+  EXPECT_GT(max_drawn, 0.1 * 34.75) << "spread out enough to see";
+  EXPECT_LE(max_drawn, 0.45 * 34.75) << "inside the sphere";
+}
+
+TEST(SceneTest, PatchesLieInTheirLaserPlaneAndCoverTheArc) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim);
+  const Scene scene = BuildScene(sim.session, result);
+  for (size_t i = 0; i < scene.samples.size(); ++i) {
+    const Eigen::Isometry3d pose = BaseFromSensor(sim.session, result, static_cast<int>(i));
+    const Eigen::Vector3d n = pose.linear().col(sim.session.NormalAxis());
+    vtkPolyData* patch = PolyOf(scene.samples[i].patch);
+    EXPECT_GT(patch->GetNumberOfPolys(), 0);
+    for (vtkIdType k = 0; k < patch->GetNumberOfPoints(); ++k) {
+      double x[3];
+      patch->GetPoint(k, x);
+      EXPECT_NEAR((Eigen::Vector3d(x[0], x[1], x[2]) - pose.translation()).dot(n), 0.0, 1e-6);
+    }
+    // The arc's points are inside the patch's box.
+    double pb[6], ab[6];
+    patch->GetBounds(pb);
+    PolyOf(scene.samples[i].points)->GetBounds(ab);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LE(pb[2 * k], ab[2 * k] + 1e-6);
+      EXPECT_GE(pb[2 * k + 1], ab[2 * k + 1] - 1e-6);
+    }
+  }
+}
+
+TEST(SceneTest, FanOutlineFollowsTheSensorModel) {
+  const Session& s = DefaultSimulation().session;
+  const SensorModel sensor;
+  const auto outline = FanOutline(s, sensor.min_range_mm, sensor.max_range_mm,
+                                  -sensor.half_angle_deg, sensor.half_angle_deg, 8);
+  ASSERT_EQ(outline.size(), 18u);
+  for (size_t k = 0; k < outline.size(); ++k) {
+    EXPECT_DOUBLE_EQ(outline[k][s.NormalAxis()], 0.0);
+    EXPECT_NEAR(outline[k].norm(), k < 9 ? 120.0 : 420.0, 1e-9);
+  }
+  // Canonical direction (0, sin t, cos t): the first point is at -14 deg.
+  const double t = -14.0 * M_PI / 180.0;
+  EXPECT_NEAR(outline[0][s.profile_axes[0]], 120.0 * std::sin(t), 1e-9);
+  EXPECT_NEAR(outline[0][s.profile_axes[1]], 120.0 * std::cos(t), 1e-9);
+}
+
+TEST(SceneTest, SelectedSampleHasItsSensorFrameAndWholeFan) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim);
+  SceneOptions options;
+  options.selected_sample = 7;
+  options.only_selected = true;
+  const Scene scene = BuildScene(sim.session, result, options);
+  ASSERT_EQ(scene.samples.size(), 1u);
+  EXPECT_EQ(scene.samples[0].index, 7);
+  EXPECT_FALSE(scene.sensor_frame.empty());
+  const Eigen::Isometry3d pose = BaseFromSensor(sim.session, result, 7);
+  // The whole fan: from 120 to 420 mm along the rays.
+  vtkPolyData* patch = PolyOf(scene.samples[0].patch);
+  double lo = 1e9, hi = 0;
+  for (vtkIdType k = 0; k < patch->GetNumberOfPoints(); ++k) {
+    double x[3];
+    patch->GetPoint(k, x);
+    const double d = (Eigen::Vector3d(x[0], x[1], x[2]) - pose.translation()).norm();
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  EXPECT_NEAR(lo, 120.0, 1e-6);
+  EXPECT_NEAR(hi, 420.0, 1e-6);
+  EXPECT_TRUE(scene.bounds.contains(pose.translation()));
+  EXPECT_EQ(scene.base_axes.size(), 6u) << "three lines and three labels";
+}
+
+TEST(SceneTest, CameraSeesEveryFramePointFromAbove) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim);
+  const Scene scene = BuildScene(sim.session, result);
+  vtkNew<vtkRenderer> renderer;
+  scene.AddTo(renderer);
+  const double aspect = 16.0 / 9.0;
+  FrameCamera(scene, aspect, renderer, 0.1, 0.1);
+  vtkCamera* camera = renderer->GetActiveCamera();
+  double dop[3];
+  camera->GetDirectionOfProjection(dop);
+  EXPECT_LT(dop[2], -0.2) << "looking down";
+  vtkMatrix4x4* m = camera->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+  double ymin = 1, ymax = -1;
+  for (const auto& p : scene.frame_points) {
+    double in[4] = {p.x(), p.y(), p.z(), 1.0}, out[4];
+    m->MultiplyPoint(in, out);
+    const double x = out[0] / out[3], y = out[1] / out[3];
+    EXPECT_LE(std::abs(x), 1.0);
+    EXPECT_LE(y, 1.0 - 0.2 + 1e-9) << "free band at the top";
+    EXPECT_GE(y, -1.0 + 0.2 - 1e-9) << "free band at the bottom";
+    ymin = std::min(ymin, y);
+    ymax = std::max(ymax, y);
+  }
+  EXPECT_GT(ymax - ymin, 1.0) << "the scene fills the view";
+}
+
+}  // namespace
+}  // namespace spherecal

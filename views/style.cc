@@ -1,8 +1,8 @@
 #include "views/style.h"
 
 #include <algorithm>
-#include <cstdarg>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <utility>
@@ -124,7 +124,7 @@ void ApplyFont(vtkTextProperty* p, FontFace face, int size_px, const Rgb& color)
 std::string DisplayText(const std::string& utf8) {
   if (HaveUnicodeFont()) return utf8;
   static const std::vector<std::pair<std::string, std::string>> kAscii = {
-      {"σ", "sigma"}, {"Δ", "d"}, {"±", "+-"}, {"‖", "|"}, {"×", "x"},  {"²", "^2"},
+      {"σ", "sigma"}, {"Δ", "d"}, {"±", "+-"},   {"‖", "|"}, {"×", "x"},  {"²", "^2"},
       {"–", "-"},     {"—", "-"}, {"°", " deg"}, {"·", "-"}, {"≤", "<="}, {"≥", ">="}};
   std::string s = utf8;
   for (const auto& [from, to] : kAscii) {

@@ -1,0 +1,249 @@
+#include "app/gui/app_state.h"
+
+#include <cmath>
+#include <system_error>
+
+#include "core/error.h"
+#include "core/session_io.h"
+
+namespace spherecal {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kReviewFormat = "spherecal-review/1";
+constexpr std::uintmax_t kMaxReviewBytes = 16u << 20;
+
+double Number(const nlohmann::json& j, const char* field) {
+  if (!j.is_number())
+    throw InputError(std::string("review.json: ") + field + ": expected a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw InputError(std::string("review.json: ") + field + ": not finite");
+  return v;
+}
+}  // namespace
+
+bool Decisions::operator==(const Decisions& o) const {
+  return window == o.window && method == o.method && estimate_radius == o.estimate_radius &&
+         robot_accuracy_mm == o.robot_accuracy_mm && robot_accuracy_deg == o.robot_accuracy_deg &&
+         rejected == o.rejected;
+}
+
+CalibrationOptions Decisions::ToOptions() const {
+  CalibrationOptions o;
+  o.method = method;
+  o.window = window;
+  o.estimate_radius = estimate_radius;
+  o.robot_accuracy_mm = robot_accuracy_mm;
+  o.robot_accuracy_deg = robot_accuracy_deg;
+  o.operator_rejected = rejected;
+  return o;
+}
+
+nlohmann::json DecisionsToJson(const Decisions& d) {
+  nlohmann::json j;
+  j["format"] = kReviewFormat;
+  j["window"] =
+      d.window ? nlohmann::json::array({(*d.window)[0], (*d.window)[1]}) : nlohmann::json(nullptr);
+  j["method"] = d.method;
+  j["estimate_radius"] = d.estimate_radius;
+  j["robot_accuracy"] = {{"mm", d.robot_accuracy_mm}, {"deg", d.robot_accuracy_deg}};
+  j["rejected"] = nlohmann::json::array();
+  for (const std::string& id : d.rejected) j["rejected"].push_back(id);
+  return j;
+}
+
+Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
+                            std::vector<std::string>* dropped) {
+  if (!j.is_object()) throw InputError("review.json: expected an object");
+  if (j.value("format", std::string()) != kReviewFormat) {
+    throw InputError(std::string("review.json: format: expected \"") + kReviewFormat + "\"");
+  }
+  Decisions d;
+  if (j.contains("window") && !j["window"].is_null()) {
+    const auto& w = j["window"];
+    if (!w.is_array() || w.size() != 2) throw InputError("review.json: window: expected [lo, hi]");
+    d.window = std::array<double, 2>{Number(w[0], "window[0]"), Number(w[1], "window[1]")};
+  }
+  if (j.contains("method")) {
+    if (!j["method"].is_string()) throw InputError("review.json: method: expected a string");
+    d.method = j["method"].get<std::string>();
+  }
+  if (j.contains("estimate_radius")) {
+    if (!j["estimate_radius"].is_boolean()) {
+      throw InputError("review.json: estimate_radius: expected true or false");
+    }
+    d.estimate_radius = j["estimate_radius"].get<bool>();
+  }
+  if (j.contains("robot_accuracy")) {
+    const auto& a = j["robot_accuracy"];
+    if (!a.is_object()) throw InputError("review.json: robot_accuracy: expected {mm, deg}");
+    d.robot_accuracy_mm = Number(a.value("mm", nlohmann::json()), "robot_accuracy.mm");
+    d.robot_accuracy_deg = Number(a.value("deg", nlohmann::json()), "robot_accuracy.deg");
+  }
+  if (j.contains("rejected")) {
+    const auto& r = j["rejected"];
+    if (!r.is_array()) throw InputError("review.json: rejected: expected a list of sample ids");
+    for (const auto& id : r) {
+      if (!id.is_string()) throw InputError("review.json: rejected: expected sample ids");
+      const std::string s = id.get<std::string>();
+      bool known = false;
+      for (const Sample& x : session.samples) known = known || x.id == s;
+      if (known) {
+        d.rejected.insert(s);
+      } else if (dropped != nullptr) {
+        dropped->push_back(s);
+      }
+    }
+  }
+  // A well-formed file is restored even if its options do not go together (e.g. estimate the
+  // radius with the paper method): the Solve panel shows why, the operator changes it.
+  return d;
+}
+
+fs::path ReviewPath(const fs::path& session_folder) { return session_folder / "review.json"; }
+
+ReviewLoad LoadReview(const Session& session, bool keep_aside) {
+  ReviewLoad load;
+  const fs::path path = ReviewPath(session.folder);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    load.message = "no review.json yet: defaults (decisions are saved there as you make them)";
+    return load;
+  }
+  try {
+    const std::string text = ReadFileLimited(path, kMaxReviewBytes);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError("review.json: not valid JSON (" + std::string(e.what()) + ")");
+    }
+    std::vector<std::string> dropped;
+    load.decisions = DecisionsFromJson(j, session, &dropped);
+    load.found = true;
+    load.message = "restored review.json: " + std::to_string(load.decisions.rejected.size()) +
+                   " rejected, method " + load.decisions.method;
+    if (!dropped.empty()) {
+      load.message +=
+          "; ignored " + std::to_string(dropped.size()) + " rejected id(s) not in this session";
+    }
+  } catch (const InputError& e) {
+    load = ReviewLoad();
+    load.message = std::string(e.what()) + "; using defaults";
+    if (keep_aside) {
+      for (int n = 1; n < 10000; ++n) {
+        fs::path aside = path;
+        aside += ".corrupt-" + std::to_string(n);
+        if (fs::exists(aside, ec)) continue;
+        fs::rename(path, aside, ec);
+        if (ec) {
+          load.message += "; could not move it aside: " + ec.message();
+        } else {
+          load.kept_aside = aside;
+          load.message += "; the file was kept as " + aside.filename().string();
+        }
+        break;
+      }
+    }
+  }
+  return load;
+}
+
+std::unique_ptr<AppState> AppState::Open(const fs::path& folder, bool persist) {
+  std::unique_ptr<AppState> s(new AppState());
+  auto session = std::make_shared<Session>(ReadSession(folder));
+  s->arcs_ =
+      std::make_shared<const std::vector<ArcFit>>(FitArcs(*session, CalibrationOptions().arc));
+  s->session_ = session;
+  s->persist_ = persist;
+  s->review_ = LoadReview(*session, persist);
+  s->committed_ = s->current_ = s->review_.decisions;
+  s->StartSolve();
+  return s;
+}
+
+AppState::~AppState() = default;
+
+int AppState::IndexOf(const std::string& id) const {
+  for (size_t i = 0; i < session_->samples.size(); ++i) {
+    if (session_->samples[i].id == id) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void AppState::Preview(const Decisions& d) {
+  if (d == current_) return;
+  current_ = d;
+  StartSolve();
+}
+
+void AppState::Commit(const Decisions& d) {
+  const bool changed = d != current_;
+  current_ = d;
+  if (d != committed_) {
+    undo_.push_back(committed_);
+    redo_.clear();
+    committed_ = d;
+    Save();
+  }
+  if (changed) StartSolve();
+}
+
+bool AppState::Undo() {
+  if (undo_.empty()) return false;
+  redo_.push_back(committed_);
+  committed_ = undo_.back();
+  undo_.pop_back();
+  current_ = committed_;
+  Save();
+  StartSolve();
+  return true;
+}
+
+bool AppState::Redo() {
+  if (redo_.empty()) return false;
+  undo_.push_back(committed_);
+  committed_ = redo_.back();
+  redo_.pop_back();
+  current_ = committed_;
+  Save();
+  StartSolve();
+  return true;
+}
+
+void AppState::Save() {
+  if (!persist_) return;
+  try {
+    WriteFileAtomically(ReviewPath(session_->folder), DecisionsToJson(committed_).dump(2) + "\n");
+    save_error_.clear();
+  } catch (const std::exception& e) {
+    save_error_ = std::string("cannot save review.json: ") + e.what();
+  }
+}
+
+void AppState::StartSolve() {
+  std::string error;
+  const CalibrationOptions options = current_.ToOptions();
+  if (!options.IsValid(&error)) {
+    solver_.Cancel();
+    result_.reset();
+    solve_error_ = "invalid option: " + error;
+    ++generation_;
+    return;
+  }
+  solver_.Start(session_, arcs_, options);
+}
+
+void AppState::Poll(double wait_ms) {
+  std::optional<SolveOutcome> outcome = solver_.Poll(wait_ms);
+  if (!outcome) return;
+  last_solve_ms_ = outcome->milliseconds;
+  solve_error_ = outcome->error;
+  result_ = std::move(outcome->result);
+  if (result_) last_good_ = result_;
+  ++generation_;
+}
+
+void AppState::CancelSolve() { solver_.Cancel(); }
+
+}  // namespace spherecal

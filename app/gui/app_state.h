@@ -1,0 +1,134 @@
+// The window's small shared state: the open session, its arc fits (fitted once), the operator's
+// decisions (r/R window, method options, rejected samples) with undo/redo, the current result,
+// and the selected sample. Every committed decision is written to SESSION/review.json at once
+// (atomically), so a crash loses nothing decided before it. No GUI code here: the panels read
+// and change this state, the headless screenshot path drives the same object.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/gui/solver.h"
+#include "core/calibration.h"
+#include "core/session.h"
+
+namespace spherecal {
+
+// What the operator decided; everything else is derived from it.
+struct Decisions {
+  std::optional<std::array<double, 2>> window;  // r/R window; none by default (as the CLI).
+  std::string method = "eiv";                   // As calibrate --method.
+  bool estimate_radius = false;
+  double robot_accuracy_mm = 0.05;
+  double robot_accuracy_deg = 0.01;
+  std::set<std::string> rejected;  // Sample ids rejected by the operator.
+
+  bool operator==(const Decisions& o) const;
+  bool operator!=(const Decisions& o) const { return !(*this == o); }
+  // The calibration options these decisions stand for (defaults of CalibrationOptions otherwise).
+  CalibrationOptions ToOptions() const;
+};
+
+// review.json ("format": "spherecal-review/1").
+nlohmann::json DecisionsToJson(const Decisions& d);
+// Parses review.json's value; InputError naming the field on anything unexpected. Rejected ids
+// that are not in `session` are dropped and named in *dropped.
+Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
+                            std::vector<std::string>* dropped);
+
+// SESSION/review.json.
+std::filesystem::path ReviewPath(const std::filesystem::path& session_folder);
+
+struct ReviewLoad {
+  Decisions decisions;
+  bool found = false;                // review.json existed and was read.
+  std::string message;               // For the operator: what was restored, or what was wrong.
+  std::filesystem::path kept_aside;  // Where a corrupt review.json was moved, if it was.
+};
+// Reads SESSION/review.json. A missing file gives defaults. A file that cannot be parsed is
+// reported and, if `keep_aside`, renamed to review.json.corrupt-N (first free N >= 1), never
+// overwritten; defaults are used.
+ReviewLoad LoadReview(const Session& session, bool keep_aside);
+
+class AppState {
+ public:
+  // Reads the session, fits its arcs once and restores review.json. With persist false
+  // (screenshots, tests) nothing is ever written. Throws InputError.
+  static std::unique_ptr<AppState> Open(const std::filesystem::path& folder, bool persist);
+  ~AppState();
+
+  const Session& session() const { return *session_; }
+  const std::vector<ArcFit>& arcs() const { return *arcs_; }
+  const ReviewLoad& review() const { return review_; }
+
+  // The decisions in effect (including a live, not yet committed edit such as a dragged slider).
+  const Decisions& decisions() const { return current_; }
+  // A live edit: recomputes, but neither saves nor makes an undo step.
+  void Preview(const Decisions& d);
+  // An operator decision: recomputes, becomes one undo step, is saved to review.json at once.
+  void Commit(const Decisions& d);
+  // Commits the live edit, if any.
+  void CommitPreview() { Commit(current_); }
+  bool CanUndo() const { return !undo_.empty(); }
+  bool CanRedo() const { return !redo_.empty(); }
+  bool Undo();
+  bool Redo();
+  size_t undo_depth() const { return undo_.size(); }
+
+  // Result of the latest finished solve for the current decisions (nullptr while none, or
+  // after a CalibrationError).
+  const CalibrationResult* result() const { return result_.get(); }
+  // The latest successful result, possibly for earlier decisions (what the views keep showing,
+  // marked as such, while result() is null after an error); nullptr before the first success.
+  const CalibrationResult* last_good() const { return last_good_.get(); }
+  // The CalibrationError / InputError of the last solve; empty when it succeeded.
+  const std::string& solve_error() const { return solve_error_; }
+  // True while the result is stale: a solve for the current decisions is running.
+  bool solving() const { return solver_.busy(); }
+  double solving_seconds() const { return solver_.busy_seconds(); }
+  double last_solve_ms() const { return last_solve_ms_; }
+  // Changes every time result() or solve_error() changes (for views that cache).
+  unsigned long result_generation() const { return generation_; }
+  // Picks up a finished solve, waiting up to wait_ms for it.
+  void Poll(double wait_ms = 0.0);
+  void WaitForSolve() { Poll(1e9); }
+  // Abandons the running solve (its result will be discarded); the previous result stays.
+  void CancelSolve();
+
+  // Where the last save went wrong; empty if it worked.
+  const std::string& save_error() const { return save_error_; }
+  bool persist() const { return persist_; }
+
+  // Selected sample, session index, -1 for none.
+  int selected = -1;
+  // Index of the sample with `id`, -1 if none.
+  int IndexOf(const std::string& id) const;
+
+ private:
+  AppState() = default;
+  void StartSolve();
+  void Save();
+
+  std::shared_ptr<const Session> session_;
+  std::shared_ptr<const std::vector<ArcFit>> arcs_;
+  ReviewLoad review_;
+  bool persist_ = true;
+  Decisions committed_, current_;
+  std::vector<Decisions> undo_, redo_;
+  std::shared_ptr<const CalibrationResult> result_, last_good_;
+  std::string solve_error_;
+  std::string save_error_;
+  double last_solve_ms_ = 0.0;
+  unsigned long generation_ = 0;
+  BackgroundSolver solver_;
+};
+
+}  // namespace spherecal

@@ -1,0 +1,430 @@
+#include "app/gui/gui_frame.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include "app/gui/export.h"
+#include "app/gui/recent.h"
+#include "core/error.h"
+
+namespace spherecal {
+namespace {
+
+// GLFW key codes, as Dear ImGui 1.86's GLFW backend stores them in io.KeysDown[]. The headless
+// path feeds none.
+enum Key {
+  kKeyF = 70,
+  kKeyL = 76,
+  kKeyN = 78,
+  kKeyP = 80,
+  kKeyQ = 81,
+  kKeyR = 82,
+  kKeyY = 89,
+  kKeyZ = 90,
+  kKeyEscape = 256,
+  kKeyF1 = 290,
+};
+
+ImU32 U32(const Rgb& c, float a = 1.0f) { return ImGui::GetColorU32(ToImColor(c, a)); }
+
+// Where everything goes in a width x height window.
+struct FrameLayout {
+  PixelRect session, window, solve, samples, review, status;
+  ViewLayout views;
+};
+
+FrameLayout MakeLayout(int W, int H) {
+  FrameLayout f;
+  const float w = static_cast<float>(W), h = static_cast<float>(H);
+  const float status_h = 26.0f;
+  const float body = h - status_h;
+  const float left = std::clamp(0.24f * w, 300.0f, 420.0f);
+  const float right = std::clamp(0.29f * w, 330.0f, 520.0f);
+  const float center = std::max(100.0f, w - left - right);
+  f.session = {0, 0, left, 200};
+  f.window = {0, 200, left, 180};
+  f.solve = {0, 380, left, body - 380};
+  const float review_h = std::min(230.0f, 0.3f * body);
+  f.samples = {w - right, 0, right, body - review_h};
+  f.review = {w - right, body - review_h, right, review_h};
+  f.status = {0, body, w, status_h};
+  const float view_h = std::floor(0.56f * body);
+  const float chart_h = body - view_h;
+  const float profile_w = std::floor(0.40f * center);
+  f.views.view3d = {left, 0, center, view_h};
+  f.views.profile = {left, view_h, profile_w, chart_h};
+  f.views.delta_d = {left + profile_w, view_h, center - profile_w, std::floor(0.5f * chart_h)};
+  f.views.ratio = {left + profile_w, view_h + f.views.delta_d.h, center - profile_w,
+                   chart_h - f.views.delta_d.h};
+  f.views.width = W;
+  f.views.height = H;
+  return f;
+}
+
+void DrawLegend(ImDrawList* dl, const std::vector<LegendEntry>& entries, float x, float y,
+                float max_x) {
+  for (const LegendEntry& e : entries) {
+    const float w =
+        ImGui::CalcTextSize(e.symbol.c_str()).x + 4 + ImGui::CalcTextSize(e.label.c_str()).x + 14;
+    if (x + w > max_x) break;
+    dl->AddText(ImVec2(x, y), U32(e.color), e.symbol.c_str());
+    x += ImGui::CalcTextSize(e.symbol.c_str()).x + 4;
+    dl->AddText(ImVec2(x, y), U32(kTextColor), e.label.c_str());
+    x += ImGui::CalcTextSize(e.label.c_str()).x + 14;
+  }
+}
+
+}  // namespace
+
+void SetUpImGuiStyle() {
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // No imgui.ini: the layout is fixed.
+  static const ImWchar ranges[] = {0x0020, 0x00FF, 0x0370, 0x03FF, 0x2010, 0x205E, 0x2190, 0x21FF,
+                                   0x2200, 0x22FF, 0x2500, 0x25FF, 0x2600, 0x26FF, 0};
+  for (const char* font : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+                           "/usr/share/fonts/truetype/noto/NotoSans-Regular.ttf"}) {
+    if (std::filesystem::exists(font) &&
+        io.Fonts->AddFontFromFileTTF(font, 15.0f, nullptr, ranges)) {
+      break;
+    }
+  }
+  ImGui::StyleColorsLight();
+  ImGuiStyle& style = ImGui::GetStyle();
+  style.WindowRounding = 0.0f;
+  style.WindowBorderSize = 1.0f;
+  style.FrameRounding = 2.0f;
+  style.Colors[ImGuiCol_WindowBg] = ToImColor(kPanelBackground);
+  style.Colors[ImGuiCol_TitleBg] = ImVec4(0.80f, 0.84f, 0.88f, 1.0f);
+  style.Colors[ImGuiCol_TitleBgActive] = ImVec4(0.80f, 0.84f, 0.88f, 1.0f);
+  style.Colors[ImGuiCol_Text] = ToImColor(kTextColor);
+}
+
+GuiApp::GuiApp(vtkRenderWindow* window, GuiAppOptions options)
+    : window_(window), options_(std::move(options)) {
+  views_ = std::make_unique<GuiViews>(window_);
+  ctx_.views = views_.get();
+  ctx_.layout = &layout_;
+  ctx_.export_folder = options_.export_folder;
+  ctx_.export_result_json = &ExportResultJson;
+  ctx_.export_opencv_yaml = &ExportOpenCvYaml;
+  ctx_.export_report_png = &ExportReportPng;
+  ctx_.export_context = options_.make_current ? &options_.make_current : nullptr;
+  if (!options_.recent_file.empty()) ctx_.recent = LoadRecent(options_.recent_file);
+}
+
+GuiApp::~GuiApp() = default;
+
+bool GuiApp::Open(const std::string& folder) {
+  try {
+    std::unique_ptr<AppState> s = AppState::Open(folder, options_.persist);
+    // A fresh view for a fresh session (camera framed anew).
+    views_.reset();
+    state_ = std::move(s);
+    views_ = std::make_unique<GuiViews>(window_);
+    ctx_.views = views_.get();
+    ctx_.open_error.clear();
+    if (ctx_.export_folder.empty()) {
+      ctx_.export_folder = std::filesystem::absolute(folder).parent_path().string();
+    }
+    if (!options_.recent_file.empty()) ctx_.recent = AddRecent(options_.recent_file, folder);
+    return true;
+  } catch (const std::exception& e) {
+    ctx_.open_error = e.what();
+    return false;
+  }
+}
+
+void GuiApp::Frame(int width, int height) {
+  width_ = width;
+  height_ = height;
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.DeltaTime > 0) {
+    const double ms = 1000.0 * io.DeltaTime;
+    frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
+  }
+  layout_.Clear();
+  const FrameLayout f = MakeLayout(width, height);
+  views_->SetLayout(f.views);
+  layout_.Rect("view.3d", f.views.view3d);
+  layout_.Rect("view.profile", f.views.profile);
+  layout_.Rect("view.delta_d", f.views.delta_d);
+  layout_.Rect("view.ratio", f.views.ratio);
+
+  if (state_) state_->Poll(0.0);
+  const unsigned long generation_before = state_ ? state_->result_generation() : 0;
+  const bool solving_before = state_ && state_->solving();
+
+  if (!ctx_.open_request.empty()) {
+    const std::string folder = ctx_.open_request;
+    ctx_.open_request.clear();
+    Open(folder);
+  }
+  if (!state_) {
+    PixelRect r = {0.5f * width - 300, 0.25f * height, 600, 360};
+    DrawSessionPanel(nullptr, r, ctx_);
+    StatusBar(f.status);
+    if (help_) HelpOverlay();
+    Shortcuts();
+    if (!options_.layout_json.empty()) {
+      layout_.WriteIfChanged(options_.layout_json, width, height, nullptr);
+    }
+    return;
+  }
+  Shortcuts();
+  DrawSessionPanel(state_.get(), f.session, ctx_);
+  DrawWindowPanel(*state_, f.window, ctx_);
+  DrawSolvePanel(*state_, f.solve, ctx_);
+  DrawSamplesPanel(*state_, f.samples, ctx_);
+  DrawReviewPanel(*state_, f.review, ctx_);
+  StatusBar(f.status);
+  // A solve started this frame: wait a little for it, so that a fast recompute (all methods
+  // but the point fit, ~ms) shows in this very frame; slower ones finish in the background.
+  if (state_->solving() && (!solving_before || state_->result_generation() != generation_before)) {
+    state_->Poll(12.0);
+  }
+  Mouse();
+  views_->Update(*state_);
+  if (ctx_.frame_selection) {
+    views_->FrameSample(*state_, state_->selected);
+    ctx_.frame_selection = false;
+  }
+  Overlays();
+  if (help_) HelpOverlay();
+  layout_.Value("perf.frame_ms", Format("%.2f", frame_ms_));
+  layout_.Value("perf.solve_ms", Format("%.2f", state_->last_solve_ms()));
+  layout_.Value("undo_depth", std::to_string(state_->undo_depth()));
+  layout_.Value("selected", state_->selected >= 0 ? state_->session().samples[state_->selected].id
+                                                  : std::string());
+  layout_.Value("solving", state_->solving() ? "1" : "0");
+  if (!options_.layout_json.empty()) {
+    std::string error;
+    if (!layout_.WriteIfChanged(options_.layout_json, width, height, &error)) {
+      ctx_.status = "cannot write the layout file: " + error;
+    }
+  }
+}
+
+void GuiApp::RenderVtk() {
+  if (state_) views_->Render();
+}
+
+void GuiApp::DrawImGui() { ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData()); }
+
+void GuiApp::Shortcuts() {
+  const ImGuiIO& io = ImGui::GetIO();
+  std::vector<KeyEvent> keys;
+  keys.swap(keys_);
+  for (const KeyEvent& k : keys) {
+    if (k.key == kKeyF1) help_ = !help_;
+    if (k.key == kKeyEscape && help_) {
+      help_ = false;
+      continue;
+    }
+    if (k.ctrl && k.key == kKeyQ) quit_ = true;
+    if (!state_ || io.WantTextInput) continue;
+    if (k.ctrl && k.key == kKeyZ && k.shift) {
+      ctx_.status = state_->Redo() ? "redone" : "nothing to redo";
+    } else if (k.ctrl && k.key == kKeyZ) {
+      ctx_.status = state_->Undo() ? "undone" : "nothing to undo";
+    } else if (k.ctrl && k.key == kKeyY) {
+      ctx_.status = state_->Redo() ? "redone" : "nothing to redo";
+    }
+    if (k.ctrl) continue;
+    if (k.key == kKeyN) StepSelection(*state_, ctx_, +1);
+    if (k.key == kKeyP) StepSelection(*state_, ctx_, -1);
+    if (k.key == kKeyR) views_->ResetCamera();
+    if (k.key == kKeyL) views_->LookAlongLaserPlane(*state_);
+    if (k.key == kKeyF) views_->FaceLaserPlane(*state_);
+    if (k.key == kKeyEscape) state_->selected = -1;
+  }
+}
+
+void GuiApp::Mouse() {
+  const ImGuiIO& io = ImGui::GetIO();
+  const ImVec2 m = io.MousePos;
+  const bool free = !io.WantCaptureMouse;
+  for (int b = 0; b < 3; ++b) {
+    if (io.MouseClicked[b] && free) {
+      views_->MouseDown(b, m.x, m.y, io.KeyCtrl, io.KeyShift);
+      if (b == 0) press_in_views_ = true;
+    }
+  }
+  if (views_->dragging()) views_->MouseMove(m.x, m.y);
+  for (int b = 0; b < 3; ++b) {
+    if (!io.MouseReleased[b]) continue;
+    views_->MouseUp(b, m.x, m.y);  // Every release, whoever had the press.
+    if (b == 0 && press_in_views_) {
+      press_in_views_ = false;
+      const ImVec2 c = io.MouseClickedPos[0];
+      if (std::hypot(m.x - c.x, m.y - c.y) < 4.0f) {
+        const int hit = views_->SampleAt(*state_, m.x, m.y, true);
+        if (hit >= 0) {
+          state_->selected = hit;
+          ctx_.status = "selected " + state_->session().samples[hit].id;
+        }
+      }
+    }
+  }
+  if (free && io.MouseWheel != 0) views_->MouseWheel(io.MouseWheel, m.x, m.y);
+  hovered_ = (free && !views_->dragging()) ? views_->SampleAt(*state_, m.x, m.y, false) : -1;
+}
+
+void GuiApp::Overlays() {
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const ViewLayout& v = views_->layout();
+  const CalibrationResult* r = state_->last_good();
+  const float lh = ImGui::GetTextLineHeight();
+  // 3D view: what it shows, status legend, staleness.
+  {
+    const float x = v.view3d.x + 10, y = v.view3d.y + 8;
+    dl->AddText(ImVec2(x, y), U32(kTextColor), "3D view, robot base frame (mm)");
+    if (const Scene* sc = views_->scene()) {
+      dl->AddText(ImVec2(x, y + lh + 2), U32(kMutedTextColor),
+                  Format("centre observations: deviation drawn ×%g   drag: rotate · right: "
+                         "zoom · middle: pan · R reset · L along plane · F face plane",
+                         sc->center_exaggeration)
+                      .c_str());
+    }
+    if (r != nullptr) {
+      std::map<SampleStatus, int> counts;
+      for (const SampleResult& s : r->samples) ++counts[s.status];
+      float yy = y + 2 * (lh + 2) + 4;
+      for (SampleStatus st : {SampleStatus::kUsed, SampleStatus::kOutsideWindow,
+                              SampleStatus::kOperator, SampleStatus::kFitFailed}) {
+        if (counts[st] == 0) continue;
+        dl->AddCircleFilled(ImVec2(x + 5, yy + 0.5f * lh), 5, U32(StatusColor(st)));
+        dl->AddText(ImVec2(x + 14, yy), U32(kTextColor),
+                    Format("%s (%d)", StatusLabel(st).c_str(), counts[st]).c_str());
+        yy += lh + 2;
+      }
+    }
+    std::string banner;
+    if (state_->solving()) banner = Format("solving … %.1f s", state_->solving_seconds());
+    if (!state_->solve_error().empty()) {
+      banner = "calibration impossible with these decisions — showing the last valid solution";
+    }
+    if (!banner.empty()) {
+      const ImVec2 ts = ImGui::CalcTextSize(banner.c_str());
+      const ImVec2 p(v.view3d.x + 0.5f * (v.view3d.w - ts.x), v.view3d.y + v.view3d.h - lh - 12);
+      dl->AddRectFilled(ImVec2(p.x - 8, p.y - 4), ImVec2(p.x + ts.x + 8, p.y + ts.y + 4),
+                        U32({1.0, 0.95, 0.85}, 0.95f), 3.0f);
+      dl->AddText(p, U32(okabe_ito::kVermillion), banner.c_str());
+    }
+  }
+  // Selection and hover markers.
+  const Scene* sc = views_->scene();
+  auto mark_3d = [&](int i, float radius, const Rgb& c, float thick) {
+    if (sc == nullptr || i < 0 || i >= static_cast<int>(sc->samples.size())) return;
+    const SampleProps& p = sc->samples[i];
+    float px, py;
+    if (p.center != nullptr && views_->Project(p.center_drawn, &px, &py) &&
+        v.view3d.Contains(px, py)) {
+      dl->AddCircle(ImVec2(px, py), radius, U32(c), 24, thick);
+    }
+  };
+  mark_3d(state_->selected, 11, okabe_ito::kBlack, 2.0f);
+  if (hovered_ != state_->selected) mark_3d(hovered_, 9, kMutedTextColor, 1.5f);
+  const std::pair<const ChartFrame*, const SampleChart*> charts[] = {
+      {&views_->delta_d_frame(), views_->delta_d()}, {&views_->ratio_frame(), views_->ratio()}};
+  const std::string* titles[] = {&views_->delta_d_title(), &views_->ratio_title()};
+  const PixelRect* boxes[] = {&v.delta_d, &v.ratio};
+  for (int k = 0; k < 2; ++k) {
+    const ChartFrame* frame = charts[k].first;
+    const SampleChart* chart = charts[k].second;
+    if (chart == nullptr || !frame->valid) continue;
+    const PixelRect& a = frame->axes;
+    dl->AddText(ImVec2(boxes[k]->x + 8, boxes[k]->y + 4), U32(kTextColor), titles[k]->c_str());
+    DrawLegend(dl, chart->legend, boxes[k]->x + 8, boxes[k]->y + 6 + lh, a.x + a.w);
+    for (int i : {state_->selected, hovered_}) {
+      if (i < 0 || i >= static_cast<int>(chart->axis.x.size())) continue;
+      const float px0 = frame->XToPixel(chart->axis.x[i] - 0.45);
+      const float px1 = frame->XToPixel(chart->axis.x[i] + 0.45);
+      dl->AddRectFilled(ImVec2(px0, a.y), ImVec2(px1, a.y + a.h),
+                        U32(i == state_->selected ? okabe_ito::kBlack : kMutedTextColor,
+                            i == state_->selected ? 0.12f : 0.07f));
+    }
+  }
+  if (state_->selected < 0 && v.profile.w > 0) {
+    const char* t = "select a sample to see its profile";
+    const ImVec2 ts = ImGui::CalcTextSize(t);
+    dl->AddText(ImVec2(v.profile.x + 0.5f * (v.profile.w - ts.x), v.profile.y + 0.5f * v.profile.h),
+                U32(kMutedTextColor), t);
+  }
+  // Hover tooltip.
+  if (hovered_ >= 0 && r != nullptr && hovered_ < static_cast<int>(r->samples.size())) {
+    const SampleResult& s = r->samples[hovered_];
+    ImGui::BeginTooltip();
+    StatusDot(StatusColor(s.status));
+    ImGui::Text("%s (group %s): %s", s.id.c_str(), s.group.c_str(), StatusLabel(s.status).c_str());
+    if (s.arc.ok)
+      ImGui::Text("r/R %.3f   ΔD %.4f mm   RMS %.4f mm", s.r_over_R, s.delta_d, s.arc.rms);
+    if (!s.reason.empty()) ImGui::TextUnformatted(s.reason.c_str());
+    ImGui::TextDisabled("click to select");
+    ImGui::EndTooltip();
+  }
+}
+
+void GuiApp::StatusBar(const PixelRect& rect) {
+  ImGui::SetNextWindowPos(ImVec2(rect.x, rect.y));
+  ImGui::SetNextWindowSize(ImVec2(rect.w, rect.h));
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(8, 4));
+  ImGui::Begin("##status", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBringToFrontOnFocus);
+  ImGui::PopStyleVar();
+  layout_.Window("panel.status");
+  ImGui::Text("F1 help · Ctrl+Z undo · Ctrl+Shift+Z redo · N/P next/previous");
+  if (state_) {
+    ImGui::SameLine();
+    const std::string frame =
+        options_.measured_frames ? Format("frame %.1f ms", frame_ms_) : "headless frame";
+    ImGui::TextDisabled("  |  undo %zu  |  %s  |  solve %.1f ms", state_->undo_depth(),
+                        frame.c_str(), state_->last_solve_ms());
+  }
+  if (!ctx_.status.empty()) {
+    ImGui::SameLine();
+    ImGui::TextUnformatted(("  |  " + ctx_.status).c_str());
+  }
+  ImGui::End();
+}
+
+void GuiApp::HelpOverlay() {
+  ImGui::SetNextWindowPos(ImVec2(0.5f * width_, 0.5f * height_), ImGuiCond_Always,
+                          ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowBgAlpha(0.97f);
+  ImGui::Begin("Help — shortcuts (F1 or Esc closes)", &help_,
+               ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoCollapse);
+  layout_.Window("panel.help");
+  const char* rows[][2] = {
+      {"F1", "this help"},
+      {"Ctrl+Z", "undo the last decision (rejection, window, method options)"},
+      {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
+      {"N / P", "next / previous sample in the Review order (frames it in 3D)"},
+      {"Esc", "clear the selection"},
+      {"R", "reset the 3D camera"},
+      {"L", "look along the selected sample's laser plane (edge-on)"},
+      {"F", "face the selected sample's laser plane (the arc as a circle)"},
+      {"left drag / right drag / middle drag / wheel", "rotate / zoom / pan / zoom the 3D view"},
+      {"click a centre, an arc or a chart point", "select that sample everywhere"},
+      {"Ctrl+Q", "quit (every decision is already saved in review.json)"},
+  };
+  if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_RowBg)) {
+    for (const auto& row : rows) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(row[0]);
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(row[1]);
+    }
+    ImGui::EndTable();
+  }
+  ImGui::End();
+}
+
+}  // namespace spherecal

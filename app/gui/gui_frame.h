@@ -1,0 +1,92 @@
+// One frame of the window, shared by the GLFW window and the headless screenshot (the same
+// steps in the same order; only the platform around them differs):
+//
+//   platform new frame (GLFW or io.DisplaySize/DeltaTime by hand), ImGui::NewFrame()
+//   app.Frame(width, height)   panels, shortcuts, mouse to the views, views updated
+//   ImGui::Render()
+//   bind the target framebuffer; app.RenderVtk(); app.DrawImGui()
+//   swap / read pixels
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/gui/app_state.h"
+#include "app/gui/gui_views.h"
+#include "app/gui/layout.h"
+#include "app/gui/panels.h"
+
+class vtkRenderWindow;
+
+namespace spherecal {
+
+struct GuiAppOptions {
+  bool persist = true;                 // Save decisions to review.json (false: screenshots).
+  std::string layout_json;             // Test mode: write widget rectangles here.
+  std::string recent_file;             // recent.json; empty: none kept.
+  std::string export_folder;           // Initial export folder.
+  std::function<void()> make_current;  // Makes the window's GL context current again.
+  bool measured_frames = true;         // Frame times are real (false: a headless frame).
+};
+
+// Sets ImGui's fonts and colours (call once after ImGui::CreateContext()).
+void SetUpImGuiStyle();
+
+class GuiApp {
+ public:
+  GuiApp(vtkRenderWindow* window, GuiAppOptions options);
+  ~GuiApp();
+
+  // Opens a session folder; false and the reason shown in the session panel on failure.
+  bool Open(const std::string& folder);
+  AppState* state() { return state_.get(); }
+  GuiViews& views() { return *views_; }
+
+  // A key press seen by the platform since the last frame (GLFW key code and modifiers).
+  // Dear ImGui 1.86 has no input queue: a press and release inside one frame (xdotool, a fast
+  // typist) never shows in io.KeysDown, so shortcuts are taken from these events.
+  void QueueKey(int key, bool ctrl, bool shift) { keys_.push_back({key, ctrl, shift}); }
+
+  // The frame's UI step (between ImGui::NewFrame() and ImGui::Render()).
+  void Frame(int width, int height);
+  // The frame's drawing steps into the bound framebuffer: the VTK viewports, then ImGui's
+  // draw data on top.
+  void RenderVtk();
+  void DrawImGui();
+
+  bool quit_requested() const { return quit_; }
+  bool help_visible() const { return help_; }
+  void set_help_visible(bool v) { help_ = v; }
+  // Frame time, ms: exponential average of the platform's reported frame intervals.
+  double frame_ms() const { return frame_ms_; }
+  const LayoutRecorder& layout() const { return layout_; }
+
+ private:
+  void Shortcuts();
+  void Mouse();
+  void Overlays();
+  void StatusBar(const PixelRect& rect);
+  void HelpOverlay();
+
+  vtkRenderWindow* window_;
+  GuiAppOptions options_;
+  std::unique_ptr<AppState> state_;
+  std::unique_ptr<GuiViews> views_;
+  LayoutRecorder layout_;
+  PanelContext ctx_;
+  int width_ = 0, height_ = 0;
+  bool quit_ = false;
+  bool help_ = false;
+  double frame_ms_ = 0.0;
+  bool press_in_views_ = false;
+  int hovered_ = -1;
+  struct KeyEvent {
+    int key;
+    bool ctrl, shift;
+  };
+  std::vector<KeyEvent> keys_;
+};
+
+}  // namespace spherecal

@@ -1,0 +1,389 @@
+#include "app/gui/gui_views.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <vtkAxis.h>
+#include <vtkCamera.h>
+#include <vtkCellPicker.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkGenericRenderWindowInteractor.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkProp.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+
+#include "app/gui/app_state.h"
+#include "views/style.h"
+
+namespace spherecal {
+namespace {
+
+vtkSmartPointer<vtkRenderer> NewRenderer(vtkRenderWindow* window, bool interactive) {
+  auto r = vtkSmartPointer<vtkRenderer>::New();
+  r->SetBackground(kPageBackground[0], kPageBackground[1], kPageBackground[2]);
+  r->SetBackgroundAlpha(1.0);
+  r->SetInteractive(interactive ? 1 : 0);
+  window->AddRenderer(r);
+  return r;
+}
+
+void AddChart(vtkRenderer* renderer, vtkChartXY* chart) {
+  renderer->RemoveAllViewProps();
+  vtkNew<vtkContextActor> actor;
+  actor->GetScene()->AddItem(chart);
+  renderer->AddActor(actor);
+}
+
+void SetViewport(vtkRenderer* r, const PixelRect& p, int width, int height) {
+  const double w = std::max(1, width), h = std::max(1, height);
+  const double x0 = std::clamp(p.x / w, 0.0, 1.0), x1 = std::clamp((p.x + p.w) / w, 0.0, 1.0);
+  const double y0 = std::clamp(1.0 - (p.y + p.h) / h, 0.0, 1.0);
+  const double y1 = std::clamp(1.0 - p.y / h, 0.0, 1.0);
+  r->SetViewport(x0, y0, std::max(x1, x0 + 1e-3), std::max(y1, y0 + 1e-3));
+  r->SetDraw(p.w >= 2 && p.h >= 2 ? 1 : 0);
+}
+
+int Vtk(float v) { return static_cast<int>(std::lround(v)); }
+
+}  // namespace
+
+GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
+  view3d_ = NewRenderer(window, true);
+  view3d_->SetUseFXAA(true);
+  triad_ = NewRenderer(window, false);
+  delta_view_ = NewRenderer(window, false);
+  ratio_view_ = NewRenderer(window, false);
+  profile_view_ = NewRenderer(window, false);
+  interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
+  interactor_->SetRenderWindow(window);
+  interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  style->SetDefaultRenderer(view3d_);
+  interactor_->SetInteractorStyle(style);
+  picker_ = vtkSmartPointer<vtkCellPicker>::New();
+  picker_->SetTolerance(0.004);
+  picker_->PickFromListOn();
+}
+
+GuiViews::~GuiViews() {
+  if (interactor_) interactor_->SetRenderWindow(nullptr);
+}
+
+void GuiViews::SetLayout(const ViewLayout& layout) {
+  if (layout == layout_) return;
+  layout_ = layout;
+  layout_dirty_ = true;
+}
+
+void GuiViews::PlaceViewports() {
+  const int W = layout_.width, H = layout_.height;
+  SetViewport(view3d_, layout_.view3d, W, H);
+  const float side = std::min({130.0f, layout_.view3d.w * 0.22f, layout_.view3d.h * 0.3f});
+  SetViewport(triad_,
+              {layout_.view3d.x + 4, layout_.view3d.y + layout_.view3d.h - side - 4, side, side}, W,
+              H);
+  SetViewport(delta_view_, layout_.delta_d, W, H);
+  SetViewport(ratio_view_, layout_.ratio, W, H);
+  SetViewport(profile_view_, layout_.profile, W, H);
+  interactor_->UpdateSize(W, H);
+}
+
+ChartFrame GuiViews::FrameOf(const vtkChartXY* chart_const, const PixelRect& rect) const {
+  ChartFrame f;
+  auto* chart = const_cast<vtkChartXY*>(chart_const);
+  if (chart == nullptr) return f;
+  const vtkRectf r = chart->GetSize();
+  f.axes = {rect.x + r.GetX(), rect.y + rect.h - r.GetY() - r.GetHeight(), r.GetWidth(),
+            r.GetHeight()};
+  f.x_min = chart->GetAxis(vtkAxis::BOTTOM)->GetMinimum();
+  f.x_max = chart->GetAxis(vtkAxis::BOTTOM)->GetMaximum();
+  f.y_min = chart->GetAxis(vtkAxis::LEFT)->GetMinimum();
+  f.y_max = chart->GetAxis(vtkAxis::LEFT)->GetMaximum();
+  f.valid = f.x_max > f.x_min && f.y_max > f.y_min && r.GetWidth() > 0;
+  return f;
+}
+
+void GuiViews::Update(const AppState& state) {
+  const CalibrationResult* result = state.last_good();
+  const bool result_changed = result != built_for_;
+  const bool selection_changed = state.selected != built_selected_;
+  const bool layout_changed = layout_dirty_;
+  if (layout_dirty_) {
+    PlaceViewports();
+    layout_dirty_ = false;
+  }
+  if (result == nullptr) {
+    built_for_ = nullptr;
+    return;
+  }
+  if (result_changed || selection_changed) Rebuild3D(state, *result);
+  if (result_changed || layout_changed) RebuildCharts(state, *result);
+  if (result_changed || selection_changed || layout_changed) RebuildProfile(state, *result);
+  if (!camera_set_ || (layout_changed && !result_changed)) {
+    if (!camera_set_) ResetCamera();
+  }
+  built_for_ = result;
+  built_selected_ = state.selected;
+  built_generation_ = state.result_generation();
+  SyncTriadCamera(view3d_, triad_);
+}
+
+void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
+  ++rebuilds_;
+  SceneOptions so;
+  so.selected_sample = state.selected;
+  so.font_px = 14;
+  so.point_size_px = 3.0;
+  so.line_width_px = 2.0;
+  if (scene_) {
+    view3d_->RemoveAllViewProps();
+    triad_->RemoveAllViewProps();
+  }
+  scene_ = BuildScene(state.session(), result, so);
+  scene_->AddTo(view3d_);
+  scene_->AddTriadTo(triad_);
+  picker_->InitializePickList();
+  for (const SampleProps& s : scene_->samples) {
+    for (vtkActor* a : {s.points.Get(), s.arc.Get(), s.center.Get()}) {
+      if (a != nullptr) picker_->AddPickList(a);
+    }
+  }
+}
+
+void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
+  chart_style_.font_px = 13;
+  chart_style_.line_width = 1.5f;
+  chart_style_.marker_size = 7.0f;
+  size_t longest = 1;
+  for (const SampleResult& s : result.samples) longest = std::max(longest, s.id.size());
+  ChartMargins m =
+      DefaultMargins(chart_style_, 0.62 * static_cast<double>(std::min<size_t>(longest, 12)), true);
+  // The window draws each chart's title and legend itself (ImGui, above the group names).
+  m.top += 2 * chart_style_.font_px + 6;
+  delta_d_ = BuildDeltaDChart(result, chart_style_);
+  delta_d_title_ = delta_d_->chart->GetTitle();
+  delta_d_->chart->SetTitle("");
+  PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h), m);
+  AddChart(delta_view_, delta_d_->chart);
+  ratio_ = BuildRatioChart(result, chart_style_);
+  ratio_title_ = ratio_->chart->GetTitle();
+  ratio_->chart->SetTitle("");
+  PlaceChart(ratio_->chart, Vtk(layout_.ratio.w), Vtk(layout_.ratio.h), m);
+  AddChart(ratio_view_, ratio_->chart);
+  delta_d_frame_ = FrameOf(delta_d_->chart, layout_.delta_d);
+  ratio_frame_ = FrameOf(ratio_->chart, layout_.ratio);
+}
+
+void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& result) {
+  profile_view_->RemoveAllViewProps();
+  profile_.reset();
+  const int sel = state.selected;
+  if (sel < 0 || sel >= static_cast<int>(result.samples.size())) return;
+  profile_ = BuildProfileChart(state.session(), result, sel, chart_style_,
+                               state.decisions().ToOptions().arc.inlier_threshold_mm);
+  // As the report's gallery: the profile with equal axes on top, the residuals below on the
+  // same x axis (whose labels only the residuals carry).
+  const int w = Vtk(layout_.profile.w), h = Vtk(layout_.profile.h);
+  const int f = chart_style_.font_px;
+  const ChartMargins base = DefaultMargins(chart_style_, 1.0);
+  const int plot_h = h - base.bottom - 2 * f;
+  const int resid_h = static_cast<int>(plot_h * 0.26);
+  ChartMargins rm = base;
+  rm.top = h - base.bottom - resid_h;
+  ChartMargins pm = base;
+  pm.top = 2 * f;
+  pm.bottom = base.bottom + resid_h + f;
+  PlaceChart(profile_->profile, w, h, pm);
+  if (!profile_->data_bounds.isEmpty()) {
+    SetEqualAspect(profile_->profile, profile_->data_bounds, w, h, pm);
+  }
+  vtkAxis* pb = profile_->profile->GetAxis(vtkAxis::BOTTOM);
+  pb->SetTitle("");
+  pb->SetLabelsVisible(false);
+  PlaceChart(profile_->residuals, w, h, rm);
+  vtkAxis* rb = profile_->residuals->GetAxis(vtkAxis::BOTTOM);
+  rb->SetBehavior(vtkAxis::FIXED);
+  rb->SetMinimum(pb->GetMinimum());
+  rb->SetMaximum(pb->GetMaximum());
+  rb->SetRange(pb->GetMinimum(), pb->GetMaximum());
+  vtkNew<vtkContextActor> actor;
+  actor->GetScene()->AddItem(profile_->profile);
+  actor->GetScene()->AddItem(profile_->residuals);
+  profile_view_->AddActor(actor);
+}
+
+void GuiViews::Render() { window_->Render(); }
+
+void GuiViews::ResetCamera() {
+  if (!scene_) return;
+  const double aspect = layout_.view3d.h > 0 ? layout_.view3d.w / layout_.view3d.h : 1.6;
+  // Frame what is near the sphere: a selected sample's sensor and whole fan are far away and
+  // would shrink the sphere to a few pixels.
+  Scene near = *scene_;
+  near.frame_points.clear();
+  const Eigen::Vector3d c = near.sphere_source ? Eigen::Vector3d(near.sphere_source->GetCenter())
+                                               : Eigen::Vector3d::Zero();
+  const double R = near.sphere_source ? near.sphere_source->GetRadius() : 1.0;
+  for (const Eigen::Vector3d& p : scene_->frame_points) {
+    if ((p - c).norm() < 3.0 * R) near.frame_points.push_back(p);
+  }
+  if (near.frame_points.empty()) near.frame_points = scene_->frame_points;
+  FrameCamera(near, aspect, view3d_, 0.12, 0.10);
+  camera_set_ = true;
+}
+
+namespace {
+// The selection, or the first sample with an arc.
+int PlaneSample(const AppState& state, const CalibrationResult& r) {
+  if (state.selected >= 0 && state.selected < static_cast<int>(r.samples.size())) {
+    return state.selected;
+  }
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    if (r.samples[i].arc.ok) return static_cast<int>(i);
+  }
+  return r.samples.empty() ? -1 : 0;
+}
+
+void PlaceCamera(vtkRenderer* renderer, const Eigen::Vector3d& focal,
+                 const Eigen::Vector3d& direction, const Eigen::Vector3d& up, double extent) {
+  vtkCamera* cam = renderer->GetActiveCamera();
+  const double half = 0.5 * cam->GetViewAngle() * 3.14159265358979 / 180.0;
+  const double dist = extent / std::tan(half);
+  const Eigen::Vector3d pos = focal - direction.normalized() * dist;
+  cam->SetFocalPoint(focal.x(), focal.y(), focal.z());
+  cam->SetPosition(pos.x(), pos.y(), pos.z());
+  cam->SetViewUp(up.x(), up.y(), up.z());
+  cam->OrthogonalizeViewUp();
+  renderer->ResetCameraClippingRange();
+}
+}  // namespace
+
+void GuiViews::LookAlongLaserPlane(const AppState& state) {
+  const CalibrationResult* r = state.last_good();
+  const int i = r ? PlaneSample(state, *r) : -1;
+  if (i < 0) return;
+  const Eigen::Isometry3d T = BaseFromSensor(state.session(), *r, i);
+  const Eigen::Vector3d beam = T.linear().col(state.session().profile_axes[1]);
+  const Eigen::Vector3d normal = T.linear().col(state.session().NormalAxis());
+  PlaceCamera(view3d_, r->solution.sphere_center, beam, normal, 2.2 * r->solution.sphere_radius);
+}
+
+void GuiViews::FaceLaserPlane(const AppState& state) {
+  const CalibrationResult* r = state.last_good();
+  const int i = r ? PlaneSample(state, *r) : -1;
+  if (i < 0) return;
+  const Eigen::Isometry3d T = BaseFromSensor(state.session(), *r, i);
+  const Eigen::Vector3d beam = T.linear().col(state.session().profile_axes[1]);
+  const Eigen::Vector3d normal = T.linear().col(state.session().NormalAxis());
+  PlaceCamera(view3d_, r->solution.sphere_center, normal, -beam, 2.2 * r->solution.sphere_radius);
+}
+
+void GuiViews::FrameSample(const AppState& state, int sample) {
+  const CalibrationResult* r = state.last_good();
+  if (r == nullptr || sample < 0 || sample >= static_cast<int>(r->samples.size())) return;
+  const SampleResult& s = r->samples[sample];
+  const Eigen::Isometry3d T = BaseFromSensor(state.session(), *r, sample);
+  const double R = r->solution.sphere_radius;
+  const Eigen::Vector3d focal = s.arc.ok
+                                    ? Eigen::Vector3d(T * state.session().SensorPoint(s.arc.center))
+                                    : r->solution.sphere_center;
+  vtkCamera* cam = view3d_->GetActiveCamera();
+  double dop[3];
+  cam->GetDirectionOfProjection(dop);
+  double up[3];
+  cam->GetViewUp(up);
+  PlaceCamera(view3d_, focal, Eigen::Vector3d(dop[0], dop[1], dop[2]),
+              Eigen::Vector3d(up[0], up[1], up[2]), 1.6 * std::max(s.arc.radius, 0.5 * R));
+}
+
+void GuiViews::MouseDown(int button, float x, float y, bool ctrl, bool shift) {
+  if (!layout_.view3d.Contains(x, y) || drag_button_ >= 0) return;
+  drag_button_ = button;
+  interactor_->SetEventInformation(Vtk(x), layout_.height - 1 - Vtk(y), ctrl ? 1 : 0,
+                                   shift ? 1 : 0);
+  if (button == 0) interactor_->LeftButtonPressEvent();
+  if (button == 1) interactor_->RightButtonPressEvent();
+  if (button == 2) interactor_->MiddleButtonPressEvent();
+}
+
+void GuiViews::MouseMove(float x, float y) {
+  if (drag_button_ < 0) return;
+  interactor_->SetEventInformation(Vtk(x), layout_.height - 1 - Vtk(y),
+                                   interactor_->GetControlKey(), interactor_->GetShiftKey());
+  interactor_->MouseMoveEvent();
+  view3d_->ResetCameraClippingRange();
+}
+
+void GuiViews::MouseUp(int button, float x, float y) {
+  if (button != drag_button_) return;
+  interactor_->SetEventInformation(Vtk(x), layout_.height - 1 - Vtk(y),
+                                   interactor_->GetControlKey(), interactor_->GetShiftKey());
+  if (button == 0) interactor_->LeftButtonReleaseEvent();
+  if (button == 1) interactor_->RightButtonReleaseEvent();
+  if (button == 2) interactor_->MiddleButtonReleaseEvent();
+  drag_button_ = -1;
+}
+
+void GuiViews::MouseWheel(float steps, float x, float y) {
+  if (!layout_.view3d.Contains(x, y) || steps == 0) return;
+  vtkCamera* cam = view3d_->GetActiveCamera();
+  cam->Dolly(std::pow(1.1, steps));
+  view3d_->ResetCameraClippingRange();
+}
+
+bool GuiViews::Project(const Eigen::Vector3d& p, float* x, float* y) const {
+  view3d_->SetWorldPoint(p.x(), p.y(), p.z(), 1.0);
+  view3d_->WorldToDisplay();
+  double d[3];
+  view3d_->GetDisplayPoint(d);
+  if (d[2] < 0 || d[2] > 1) return false;
+  *x = static_cast<float>(d[0]);
+  *y = static_cast<float>(layout_.height - d[1]);
+  return true;
+}
+
+int GuiViews::SampleAt(const AppState& state, float x, float y, bool exact) {
+  if (!scene_ || state.last_good() == nullptr) return -1;
+  const std::pair<const ChartFrame*, const SampleChart*> charts[] = {
+      {&delta_d_frame_, delta_d_ ? static_cast<const SampleChart*>(&*delta_d_) : nullptr},
+      {&ratio_frame_, ratio_ ? static_cast<const SampleChart*>(&*ratio_) : nullptr}};
+  for (const auto& [f, chart] : charts) {
+    if (!f->valid || chart == nullptr || !f->axes.Contains(x, y)) continue;
+    const double xd = f->PixelToX(x);
+    int best = -1;
+    double best_d = 0.5;
+    for (size_t i = 0; i < chart->axis.x.size(); ++i) {
+      const double d = std::abs(chart->axis.x[i] - xd);
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(i);
+      }
+    }
+    return best;
+  }
+  if (!layout_.view3d.Contains(x, y)) return -1;
+  // Centre glyphs first: they sit inside the sphere and would lose to arcs in front of them.
+  int best = -1;
+  float best_d2 = 10.0f * 10.0f;
+  for (const SampleProps& s : scene_->samples) {
+    if (s.center == nullptr) continue;
+    float px, py;
+    if (!Project(s.center_drawn, &px, &py)) continue;
+    const float d2 = (px - x) * (px - x) + (py - y) * (py - y);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = s.index;
+    }
+  }
+  if (best >= 0 || !exact) return best;
+  if (picker_->Pick(x, layout_.height - 1 - y, 0.0, view3d_) == 0) return -1;
+  vtkProp* prop = picker_->GetViewProp();
+  for (const SampleProps& s : scene_->samples) {
+    if (prop == s.points.Get() || prop == s.arc.Get() || prop == s.center.Get()) return s.index;
+  }
+  return -1;
+}
+
+}  // namespace spherecal

@@ -1,0 +1,84 @@
+#include "app/gui/panels.h"
+
+#include <algorithm>
+
+#include <imgui.h>
+
+#include "app/gui/app_state.h"
+
+namespace spherecal {
+
+ImVec4 ToImColor(const Rgb& c, float alpha) {
+  return ImVec4(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]),
+                alpha);
+}
+
+bool BeginPanel(const char* title, const PixelRect& rect) {
+  ImGui::SetNextWindowPos(ImVec2(rect.x, rect.y), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(rect.w, rect.h), ImGuiCond_Always);
+  return ImGui::Begin(title, nullptr,
+                      ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                          ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
+                          ImGuiWindowFlags_NoBringToFrontOnFocus);
+}
+
+void StatusDot(const Rgb& color) {
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  const float h = ImGui::GetTextLineHeight();
+  ImGui::GetWindowDrawList()->AddCircleFilled(ImVec2(p.x + 0.5f * h, p.y + 0.5f * h), 0.33f * h,
+                                              ImGui::GetColorU32(ToImColor(color)));
+  ImGui::Dummy(ImVec2(h, h));
+  ImGui::SameLine();
+}
+
+void SetRejected(AppState& state, int index, bool rejected) {
+  if (index < 0 || index >= static_cast<int>(state.session().samples.size())) return;
+  Decisions d = state.decisions();
+  const std::string& id = state.session().samples[index].id;
+  if (rejected) {
+    d.rejected.insert(id);
+  } else {
+    d.rejected.erase(id);
+  }
+  state.Commit(d);
+}
+
+std::vector<int> ReviewOrder(const AppState& state, int order) {
+  const CalibrationResult* r = state.last_good();
+  std::vector<int> idx(state.session().samples.size());
+  for (size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<int>(i);
+  if (r == nullptr || r->samples.size() != idx.size()) return idx;
+  auto dd = [&](int i) { return r->samples[i].arc.ok ? r->samples[i].delta_d : -1.0; };
+  if (order == 0) {
+    std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return dd(a) > dd(b); });
+  } else {
+    auto rank = [&](int i) {
+      switch (r->samples[i].status) {
+        case SampleStatus::kFitFailed:
+          return 0;
+        case SampleStatus::kOperator:
+          return 1;
+        case SampleStatus::kOutsideWindow:
+          return 2;
+        default:
+          return 3;
+      }
+    };
+    std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) {
+      return rank(a) != rank(b) ? rank(a) < rank(b) : dd(a) > dd(b);
+    });
+  }
+  return idx;
+}
+
+void StepSelection(AppState& state, PanelContext& ctx, int step) {
+  const std::vector<int> order = ReviewOrder(state, ctx.review_order);
+  if (order.empty()) return;
+  const auto it = std::find(order.begin(), order.end(), state.selected);
+  int pos = it == order.end() ? (step > 0 ? -1 : 0) : static_cast<int>(it - order.begin());
+  pos = (pos + step + static_cast<int>(order.size())) % static_cast<int>(order.size());
+  state.selected = order[pos];
+  ctx.frame_selection = true;
+}
+
+}  // namespace spherecal

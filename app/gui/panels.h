@@ -1,0 +1,57 @@
+// The window's panels, one file each. Each draws one ImGui window at a rectangle the frame
+// chose, reads the AppState and changes it only through its decisions (Preview / Commit) and
+// the selection. Per-frame UI needs that are not application state travel in PanelContext.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "app/gui/gui_views.h"
+#include "app/gui/layout.h"
+#include "views/style.h"
+
+struct ImVec4;
+
+namespace spherecal {
+
+class AppState;
+
+struct PanelContext {
+  GuiViews* views = nullptr;
+  LayoutRecorder* layout = nullptr;
+  std::vector<std::string> recent;  // Recently opened sessions, newest first.
+  std::string open_path;            // The path being typed in the session panel.
+  std::string open_request;         // Set by the session panel: a folder to open.
+  std::string open_error;           // Why the last open failed.
+  std::string status;               // One line for the status bar.
+  bool frame_selection = false;     // Set when the 3D view should frame the selection.
+  int review_order = 0;             // 0 by ΔD (largest first), 1 by status (rejected first).
+  std::string export_folder;        // Where the Solve panel exports to.
+  // Exports (the same functions as the CLI); return a message for the status line.
+  std::string (*export_result_json)(const AppState&, const std::string&) = nullptr;
+  std::string (*export_opencv_yaml)(const AppState&, const std::string&) = nullptr;
+  std::string (*export_report_png)(const AppState&, const std::string&, void*) = nullptr;
+  void* export_context = nullptr;
+};
+
+// Rectangles are window pixels, origin top left.
+void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx);
+void DrawWindowPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
+void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
+void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
+void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
+
+// Shared helpers of the panels (panels.cc).
+ImVec4 ToImColor(const Rgb& c, float alpha = 1.0f);
+// Begins a fixed panel window at `rect`; always paired with ImGui::End().
+bool BeginPanel(const char* title, const PixelRect& rect);
+// A coloured "●" status marker followed by the label on the same line.
+void StatusDot(const Rgb& color);
+// Toggles the operator rejection of sample `index` as one decision.
+void SetRejected(AppState& state, int index, bool rejected);
+// The sample order of the Review panel (session indices).
+std::vector<int> ReviewOrder(const AppState& state, int order);
+// Moves the selection to the next (+1) / previous (-1) sample in ReviewOrder.
+void StepSelection(AppState& state, PanelContext& ctx, int step);
+
+}  // namespace spherecal

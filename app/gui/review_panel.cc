@@ -1,0 +1,54 @@
+// Review panel: steps through the samples by ΔD or by status (N / P keys), shows the selected
+// one and lets the operator reject or restore it; the 3D view frames it and the profile chart
+// shows its points, fit and residuals.
+#include <imgui.h>
+
+#include "app/gui/app_state.h"
+#include "app/gui/panels.h"
+
+namespace spherecal {
+
+void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
+  BeginPanel("Review", rect);
+  ctx.layout->Window("panel.review");
+  const char* orders[] = {"by ΔD, largest first", "by status, rejected first"};
+  ImGui::SetNextItemWidth(-120);
+  ImGui::Combo("step order", &ctx.review_order, orders, 2);
+  ctx.layout->Item("review.order");
+  if (ImGui::Button("◀ previous (P)")) StepSelection(state, ctx, -1);
+  ctx.layout->Item("review.previous");
+  ImGui::SameLine();
+  if (ImGui::Button("next (N) ▶")) StepSelection(state, ctx, +1);
+  ctx.layout->Item("review.next");
+  const CalibrationResult* r = state.last_good();
+  const int i = state.selected;
+  if (r == nullptr || i < 0 || i >= static_cast<int>(r->samples.size())) {
+    ImGui::TextDisabled("no sample selected: click one in 3D, a chart or the table");
+    ImGui::End();
+    return;
+  }
+  const SampleResult& s = r->samples[i];
+  const std::vector<int> order = ReviewOrder(state, ctx.review_order);
+  int pos = 0;
+  for (size_t k = 0; k < order.size(); ++k) pos = order[k] == i ? static_cast<int>(k) : pos;
+  ImGui::SameLine();
+  ImGui::TextDisabled("%d / %zu", pos + 1, order.size());
+  StatusDot(StatusColor(s.status));
+  ImGui::Text("%s  (group %s): %s", s.id.c_str(), s.group.c_str(), StatusLabel(s.status).c_str());
+  ctx.layout->Value("review.selected", s.id);
+  if (s.arc.ok) {
+    ImGui::Text("r/R %.3f   ΔD %.4f mm   RMS %.4f mm", s.r_over_R, s.delta_d, s.arc.rms);
+    ImGui::Text("arc %d of %d points, span %.0f°, side %s%s", s.arc.arc_points, s.arc.points,
+                s.arc.span_deg, s.side > 0 ? "+" : "−", s.side_inferred ? " (inferred)" : "");
+  }
+  if (!s.reason.empty()) ImGui::TextWrapped("reason: %s", s.reason.c_str());
+  bool use = state.decisions().rejected.count(s.id) == 0;
+  if (ImGui::Checkbox("use this sample", &use)) SetRejected(state, i, !use);
+  ctx.layout->Item("review.use");
+  ImGui::SameLine();
+  if (ImGui::Button("frame in 3D")) ctx.frame_selection = true;
+  ctx.layout->Item("review.frame");
+  ImGui::End();
+}
+
+}  // namespace spherecal

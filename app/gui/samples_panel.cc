@@ -1,0 +1,120 @@
+// Samples panel: every sample in a sortable table; the checkbox rejects or restores it (one
+// decision), clicking a row selects it everywhere.
+#include <algorithm>
+
+#include <imgui.h>
+
+#include "app/gui/app_state.h"
+#include "app/gui/panels.h"
+
+namespace spherecal {
+
+namespace {
+enum Column { kId, kUse, kGroup, kRatio, kDeltaD, kRms, kStatus, kReason, kColumns };
+}
+
+void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
+  BeginPanel("Samples", rect);
+  ctx.layout->Window("panel.samples");
+  const Session& session = state.session();
+  const CalibrationResult* r = state.last_good();
+  const bool stale = r != state.result() || state.solving();
+  const int n = static_cast<int>(session.samples.size());
+  if (r != nullptr && static_cast<int>(r->samples.size()) != n) r = nullptr;
+  ImGui::TextDisabled("tick = used (untick rejects); click a row to select it%s",
+                      stale ? "  (updating…)" : "");
+  const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
+                                ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV |
+                                ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_Resizable;
+  if (!ImGui::BeginTable("samples", kColumns, flags, ImVec2(0, 0))) {
+    ImGui::End();
+    return;
+  }
+  ImGui::TableSetupScrollFreeze(0, 1);
+  ImGui::TableSetupColumn("id", ImGuiTableColumnFlags_DefaultSort, 0, kId);
+  ImGui::TableSetupColumn("use", ImGuiTableColumnFlags_NoSort, 0, kUse);
+  ImGui::TableSetupColumn("group", 0, 0, kGroup);
+  ImGui::TableSetupColumn("r/R", 0, 0, kRatio);
+  ImGui::TableSetupColumn("ΔD mm", ImGuiTableColumnFlags_PreferSortDescending, 0, kDeltaD);
+  ImGui::TableSetupColumn("RMS mm", ImGuiTableColumnFlags_PreferSortDescending, 0, kRms);
+  ImGui::TableSetupColumn("status", 0, 0, kStatus);
+  ImGui::TableSetupColumn("reason", ImGuiTableColumnFlags_WidthStretch, 0, kReason);
+  ImGui::TableHeadersRow();
+  ctx.layout->Item("samples.header");
+
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  if (ImGuiTableSortSpecs* specs = ImGui::TableGetSortSpecs(); specs && specs->SpecsCount > 0) {
+    const ImGuiTableColumnSortSpecs& c = specs->Specs[0];
+    const bool asc = c.SortDirection == ImGuiSortDirection_Ascending;
+    auto key = [&](int i) -> double {
+      if (r == nullptr) return i;
+      const SampleResult& s = r->samples[i];
+      switch (c.ColumnUserID) {
+        case kRatio:
+          return s.arc.ok ? s.r_over_R : -1;
+        case kDeltaD:
+          return s.arc.ok ? s.delta_d : -1;
+        case kRms:
+          return s.arc.ok ? s.arc.rms : -1;
+        case kStatus:
+          return static_cast<double>(s.status);
+        default:
+          return i;
+      }
+    };
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      if (c.ColumnUserID == kId || c.ColumnUserID == kGroup) {
+        const std::string& x =
+            c.ColumnUserID == kId ? session.samples[a].id : (r ? r->samples[a].group : "");
+        const std::string& y =
+            c.ColumnUserID == kId ? session.samples[b].id : (r ? r->samples[b].group : "");
+        return asc ? x < y : y < x;
+      }
+      return asc ? key(a) < key(b) : key(b) < key(a);
+    });
+  }
+  const std::set<std::string>& rejected = state.decisions().rejected;
+  for (int i : order) {
+    const Sample& sample = session.samples[i];
+    ImGui::TableNextRow();
+    ImGui::PushID(i);
+    ImGui::TableNextColumn();
+    const bool selected = state.selected == i;
+    if (ImGui::Selectable(
+            sample.id.c_str(), selected,
+            ImGuiSelectableFlags_SpanAllColumns | ImGuiSelectableFlags_AllowItemOverlap)) {
+      state.selected = i;
+      ctx.frame_selection = true;
+    }
+    ctx.layout->Item("samples.row." + sample.id);
+    ImGui::TableNextColumn();
+    bool use = rejected.count(sample.id) == 0;
+    if (ImGui::Checkbox("##use", &use)) SetRejected(state, i, !use);
+    ctx.layout->Item("samples.use." + sample.id);
+    if (r == nullptr) {
+      ImGui::PopID();
+      continue;
+    }
+    const SampleResult& s = r->samples[i];
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(s.group.c_str());
+    ImGui::TableNextColumn();
+    if (s.arc.ok) ImGui::Text("%.3f", s.r_over_R);
+    ImGui::TableNextColumn();
+    if (s.arc.ok) ImGui::Text("%.4f", s.delta_d);
+    ImGui::TableNextColumn();
+    if (s.arc.ok) ImGui::Text("%.4f", s.arc.rms);
+    ImGui::TableNextColumn();
+    StatusDot(StatusColor(s.status));
+    ImGui::TextUnformatted(s.status == SampleStatus::kUsed ? "used" : "rejected");
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(s.reason.c_str());
+    ctx.layout->Value("status." + sample.id, SampleStatusName(s.status));
+    ImGui::PopID();
+  }
+  ImGui::EndTable();
+  ImGui::End();
+}
+
+}  // namespace spherecal

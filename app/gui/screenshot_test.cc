@@ -1,0 +1,167 @@
+// `spherecal gui SESSION --screenshot` with DISPLAY unset: one complete frame of the window
+// through EGL, checked on its pixels at the places the layout file names (ImGui panels in their
+// background colour, a 3D view that is not blank, charts drawn), and nothing written into the
+// session.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGReader.h>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "core/session_io.h"
+#include "core/simulator.h"
+#include "views/style.h"
+
+namespace spherecal {
+namespace {
+namespace fs = std::filesystem;
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> rgb;  // Top row first.
+  std::array<int, 3> At(int x, int y) const {
+    const size_t i = 3 * (static_cast<size_t>(y) * w + x);
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+};
+
+Image ReadPng(const fs::path& path) {
+  vtkNew<vtkPNGReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkImageData* data = reader->GetOutput();
+  int dims[3];
+  data->GetDimensions(dims);
+  Image img;
+  img.w = dims[0];
+  img.h = dims[1];
+  img.rgb.resize(3 * static_cast<size_t>(img.w) * img.h);
+  const int comps = data->GetNumberOfScalarComponents();
+  for (int y = 0; y < img.h; ++y) {
+    for (int x = 0; x < img.w; ++x) {
+      const auto* p = static_cast<unsigned char*>(data->GetScalarPointer(x, img.h - 1 - y, 0));
+      for (int c = 0; c < 3; ++c)
+        img.rgb[3 * (static_cast<size_t>(y) * img.w + x) + c] = p[c % comps];
+    }
+  }
+  return img;
+}
+
+struct RectStats {
+  double fraction_of_color = 0;  // Pixels within 3 of `color`.
+  double fraction_not_white = 0;
+  size_t distinct = 0;
+};
+
+RectStats Stats(const Image& img, const nlohmann::json& r, const std::array<int, 3>& color) {
+  RectStats s;
+  const int x0 = static_cast<int>(r["x"].get<double>()),
+            y0 = static_cast<int>(r["y"].get<double>());
+  const int x1 = std::min(img.w, x0 + static_cast<int>(r["w"].get<double>()));
+  const int y1 = std::min(img.h, y0 + static_cast<int>(r["h"].get<double>()));
+  std::set<int> colors;
+  size_t n = 0, match = 0, not_white = 0;
+  for (int y = std::max(0, y0); y < y1; ++y) {
+    for (int x = std::max(0, x0); x < x1; ++x) {
+      const auto p = img.At(x, y);
+      ++n;
+      match += std::abs(p[0] - color[0]) <= 3 && std::abs(p[1] - color[1]) <= 3 &&
+               std::abs(p[2] - color[2]) <= 3;
+      not_white += p[0] < 245 || p[1] < 245 || p[2] < 245;
+      colors.insert((p[0] << 16) | (p[1] << 8) | p[2]);
+    }
+  }
+  s.fraction_of_color = n ? static_cast<double>(match) / n : 0;
+  s.fraction_not_white = n ? static_cast<double>(not_white) / n : 0;
+  s.distinct = colors.size();
+  return s;
+}
+
+int RunSpherecal(std::vector<std::string> args, std::string* out_text = nullptr) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  std::ostringstream out, err;
+  const int rc = RunCli(static_cast<int>(argv.size()), argv.data(), out, err);
+  if (out_text) *out_text = out.str() + err.str();
+  return rc;
+}
+
+class GuiScreenshotTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    unsetenv("DISPLAY");
+    unsetenv("WAYLAND_DISPLAY");
+    dir_ = fs::temp_directory_path() / ("spherecal_gui_shot_" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    SimulatorOptions sim;
+    sim.seed = 3;
+    WriteSession(Simulate(sim).session, dir_ / "session", false);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(GuiScreenshotTest, RendersACompleteFrameWithoutDisplay) {
+  const fs::path png = dir_ / "gui.png", layout = dir_ / "layout.json";
+  std::string text;
+  ASSERT_EQ(RunSpherecal({"spherecal", "gui", (dir_ / "session").string(), "--screenshot",
+                          png.string(), "--size", "1280x800", "--select", "x04", "--window",
+                          "0.6,0.92", "--layout-json", layout.string()},
+                         &text),
+            0)
+      << text;
+  const Image img = ReadPng(png);
+  ASSERT_EQ(img.w, 1280);
+  ASSERT_EQ(img.h, 800);
+  std::ifstream in(layout);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const auto& w = j["widgets"];
+  const auto bg = ToBytes(kPanelBackground);
+  const std::array<int, 3> panel_bg = {bg[0], bg[1], bg[2]};
+  for (const char* panel :
+       {"panel.session", "panel.window", "panel.solve", "panel.samples", "panel.review"}) {
+    ASSERT_TRUE(w.contains(panel)) << panel;
+    EXPECT_GT(Stats(img, w[panel], panel_bg).fraction_of_color, 0.3) << panel;
+  }
+  const RectStats view = Stats(img, w["view.3d"], panel_bg);
+  EXPECT_GT(view.fraction_not_white, 0.05) << "3D view blank";
+  EXPECT_GT(view.distinct, 200u) << "3D view has too few colours to be a shaded scene";
+  for (const char* chart : {"view.delta_d", "view.ratio", "view.profile"}) {
+    EXPECT_GT(Stats(img, w[chart], panel_bg).fraction_not_white, 0.01) << chart;
+  }
+  EXPECT_EQ(j["values"]["selected"], "x04");
+  EXPECT_EQ(j["values"]["review.selected"], "x04");
+  EXPECT_GT(std::stoi(j["values"]["window.outside"].get<std::string>()), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "session" / "review.json")) << "a screenshot decides nothing";
+}
+
+TEST_F(GuiScreenshotTest, BadArgumentsAreInputErrors) {
+  const std::string s = (dir_ / "session").string();
+  EXPECT_EQ(RunSpherecal({"spherecal", "gui", s, "--screenshot", (dir_ / "a.png").string(),
+                          "--select", "nope"}),
+            kExitBadInput);
+  EXPECT_EQ(RunSpherecal({"spherecal", "gui", s, "--screenshot", (dir_ / "a.png").string(),
+                          "--size", "10x10"}),
+            kExitBadInput);
+  EXPECT_EQ(
+      RunSpherecal({"spherecal", "gui", s, "--screenshot", (dir_ / "session" / "a.png").string()}),
+      kExitBadInput)
+      << "never writes into the session";
+  EXPECT_EQ(RunSpherecal({"spherecal", "gui", (dir_ / "missing").string(), "--screenshot",
+                          (dir_ / "a.png").string()}),
+            kExitBadInput);
+  EXPECT_FALSE(fs::exists(dir_ / "a.png"));
+}
+
+}  // namespace
+}  // namespace spherecal

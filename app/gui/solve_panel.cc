@@ -1,0 +1,144 @@
+// Solve panel: method and its options, the result in the session's convention +- 1 sigma,
+// group sigma, ΔD between groups, warnings, a CalibrationError as a message, and the exports.
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include "app/gui/app_state.h"
+#include "app/gui/panels.h"
+#include "core/pose.h"
+
+namespace spherecal {
+
+namespace {
+const char* const kMethods[] = {"eiv", "paper", "joint", "closed_form"};
+const char* const kMethodLabels[] = {"eiv (errors in variables, default)", "paper (two-stage)",
+                                     "joint (point-level fit)", "closed_form (no refinement)"};
+
+void Warning(const std::string& text) {
+  ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
+  ImGui::TextWrapped("%s", text.c_str());
+  ImGui::PopStyleColor();
+}
+}  // namespace
+
+void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
+  BeginPanel("Solve", rect);
+  ctx.layout->Window("panel.solve");
+  Decisions d = state.decisions();
+  int method = 0;
+  for (int i = 0; i < 4; ++i) method = d.method == kMethods[i] ? i : method;
+  ImGui::SetNextItemWidth(-70);
+  if (ImGui::Combo("method", &method, kMethodLabels, 4)) {
+    d.method = kMethods[method];
+    state.Commit(d);
+  }
+  ctx.layout->Item("solve.method");
+  if (ImGui::Checkbox("estimate the sphere radius", &d.estimate_radius)) state.Commit(d);
+  ctx.layout->Item("solve.estimate_radius");
+  double mm = d.robot_accuracy_mm, deg = d.robot_accuracy_deg;
+  ImGui::SetNextItemWidth(90);
+  const bool mm_done =
+      ImGui::InputDouble("##acc_mm", &mm, 0, 0, "%.4f", ImGuiInputTextFlags_EnterReturnsTrue);
+  ctx.layout->Item("solve.accuracy_mm");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(90);
+  const bool deg_done = ImGui::InputDouble("robot mm, deg##acc_deg", &deg, 0, 0, "%.4f",
+                                           ImGuiInputTextFlags_EnterReturnsTrue);
+  ctx.layout->Item("solve.accuracy_deg");
+  if ((mm_done || deg_done) && mm > 0 && deg > 0) {
+    d.robot_accuracy_mm = mm;
+    d.robot_accuracy_deg = deg;
+    state.Commit(d);
+  }
+  if (d.method != "eiv") ImGui::TextDisabled("(robot accuracy is used by eiv only)");
+
+  if (state.solving()) {
+    ImGui::TextColored(ToImColor(okabe_ito::kBlue), "solving %s … %.1f s", d.method.c_str(),
+                       state.solving_seconds());
+    ImGui::SameLine();
+    if (ImGui::SmallButton("cancel")) state.CancelSolve();
+  }
+  ImGui::Separator();
+  const Session& s = state.session();
+  const CalibrationResult* r = state.result();
+  if (!state.solve_error().empty()) {
+    Warning("calibration impossible: " + state.solve_error());
+    if (state.last_good() != nullptr) {
+      ImGui::TextDisabled("the views show the last valid solution");
+    }
+    ctx.layout->Value("solve.error", state.solve_error());
+  }
+  if (r == nullptr) {
+    ImGui::End();
+    return;
+  }
+  ctx.layout->Value("solve.error", "");
+  const double u = s.LengthToMm();
+  const std::vector<double> values =
+      ValuesFromPose(s.convention, r->solution.flange_from_sensor, u);
+  const std::vector<std::string> names = PoseValueNames(s.convention);
+  const std::vector<std::string> units = PoseValueUnits(s.convention, s.units);
+  ImGui::Text("flange_from_sensor (%s), %s, %.1f ms", PoseConventionName(s.convention).c_str(),
+              r->method.c_str(), state.last_solve_ms());
+  if (ImGui::BeginTable("he", 3, ImGuiTableFlags_SizingStretchProp)) {
+    for (size_t k = 0; k < values.size(); ++k) {
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(names[k].c_str());
+      ImGui::TableNextColumn();
+      ImGui::Text("%12.4f %s", values[k], units[k].c_str());
+      ImGui::TableNextColumn();
+      if (r->has_std && k < 3 && s.convention != PoseConvention::kMatrix) {
+        ImGui::Text("± %.4f", r->std_translation_mm[k] / u);
+      }
+    }
+    ImGui::EndTable();
+  }
+  ctx.layout->Value("solve.translation",
+                    Format("%.6f %.6f %.6f", r->solution.flange_from_sensor.translation().x(),
+                           r->solution.flange_from_sensor.translation().y(),
+                           r->solution.flange_from_sensor.translation().z()));
+  if (r->has_std) {
+    ImGui::Text("rotation ± %.4f %.4f %.4f deg (1σ, flange x y z)", r->std_rotation_deg[0],
+                r->std_rotation_deg[1], r->std_rotation_deg[2]);
+  } else {
+    ImGui::TextDisabled("this method reports no uncertainty (eiv does)");
+  }
+  ImGui::Text("sphere R %.4f mm, %d used", r->solution.sphere_radius, r->used);
+  ImGui::TextUnformatted("consistency (paper eq. 12-13, not accuracy):");
+  for (const GroupStats& g : r->groups) {
+    if (g.used > 1) {
+      ImGui::BulletText("group %s: %d used, σ %.4f mm", g.name.c_str(), g.used, g.sigma);
+    } else {
+      ImGui::BulletText("group %s: %d used", g.name.c_str(), g.used);
+    }
+  }
+  for (const BetweenGroups& b : r->between_groups) {
+    ImGui::BulletText("ΔD %s–%s: %.4f mm", b.a.c_str(), b.b.c_str(), b.delta_d);
+  }
+  for (const std::string& w : r->warnings) Warning("⚠ " + w);
+
+  ImGui::Separator();
+  ImGui::TextUnformatted("export to folder:");
+  ImGui::SetNextItemWidth(-1);
+  ImGui::InputText("##export_folder", &ctx.export_folder);
+  ctx.layout->Item("solve.export_folder");
+  const std::string base = ctx.export_folder + "/";
+  if (ImGui::Button("result.json") && ctx.export_result_json) {
+    ctx.status = ctx.export_result_json(state, base + "result.json");
+  }
+  ctx.layout->Item("solve.export_json");
+  ImGui::SameLine();
+  if (ImGui::Button("OpenCV YAML") && ctx.export_opencv_yaml) {
+    ctx.status = ctx.export_opencv_yaml(state, base + "hand_eye.yaml");
+  }
+  ctx.layout->Item("solve.export_yaml");
+  ImGui::SameLine();
+  if (ImGui::Button("report PNG") && ctx.export_report_png) {
+    ctx.status = ctx.export_report_png(state, base + "report.png", ctx.export_context);
+  }
+  ctx.layout->Item("solve.export_png");
+  ImGui::End();
+}
+
+}  // namespace spherecal

@@ -1,0 +1,59 @@
+// Runs CalibrateFromArcs off the UI thread. A new request supersedes the running one: the old
+// job's cancel flag is set and its result is discarded when it ends (the core solvers cannot be
+// interrupted midway, so a superseded thread finishes in the background and is joined later).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/calibration.h"
+#include "core/session.h"
+
+namespace spherecal {
+
+struct SolveOutcome {
+  std::unique_ptr<CalibrationResult> result;  // Null on error.
+  std::string error;                          // CalibrationError / InputError text.
+  double milliseconds = 0.0;                  // Wall time of CalibrateFromArcs.
+};
+
+class BackgroundSolver {
+ public:
+  BackgroundSolver() = default;
+  ~BackgroundSolver();  // Joins every thread.
+  BackgroundSolver(const BackgroundSolver&) = delete;
+  BackgroundSolver& operator=(const BackgroundSolver&) = delete;
+
+  void Start(std::shared_ptr<const Session> session,
+             std::shared_ptr<const std::vector<ArcFit>> arcs, const CalibrationOptions& options);
+  // The outcome of the latest request once it has finished (waiting up to wait_ms), else none.
+  std::optional<SolveOutcome> Poll(double wait_ms);
+  // Abandons the latest request.
+  void Cancel();
+  bool busy() const { return current_ != nullptr; }
+  double busy_seconds() const;
+
+ private:
+  struct Job {
+    std::atomic<bool> cancelled{false};
+    std::mutex mutex;
+    std::condition_variable finished;
+    bool done = false;
+    SolveOutcome outcome;
+    std::chrono::steady_clock::time_point started;
+  };
+  void Reap(bool all);
+
+  std::shared_ptr<Job> current_;
+  std::list<std::pair<std::shared_ptr<Job>, std::thread>> threads_;
+};
+
+}  // namespace spherecal

@@ -1,0 +1,312 @@
+#include "app/gui_command.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <vector>
+
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+#include <vtkCallbackCommand.h>
+#include <vtkCommand.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPNGWriter.h>
+#include <vtkUnsignedCharArray.h>
+#include <CLI/CLI.hpp>
+
+#include "app/commands.h"
+#include "app/gui/gui_frame.h"
+#include "app/gui/recent.h"
+#include "app/offscreen_window.h"
+#include "app/paths.h"
+#include "app/report_command.h"
+#include "core/error.h"
+#include "core/session_io.h"
+
+namespace spherecal {
+namespace {
+
+// Dear ImGui's context and renderer backend for one run, shut down however the run ends.
+class ImGuiSession {
+ public:
+  ImGuiSession() {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+  }
+  ~ImGuiSession() {
+    if (glfw_) ImGui_ImplGlfw_Shutdown();
+    if (gl_) ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext();
+  }
+  void InitGl(const char* glsl) { gl_ = ImGui_ImplOpenGL3_Init(glsl); }
+  void InitGlfw(GLFWwindow* w) { glfw_ = ImGui_ImplGlfw_InitForOpenGL(w, true); }
+  ImGuiSession(const ImGuiSession&) = delete;
+  ImGuiSession& operator=(const ImGuiSession&) = delete;
+
+ private:
+  bool gl_ = false, glfw_ = false;
+};
+
+constexpr const char* kGlslVersion = "#version 150";  // GL 3.2 core.
+constexpr const char* kLayoutEnv = "SPHERECAL_GUI_LAYOUT_JSON";
+
+std::string LayoutPath(const GuiCommandOptions& o) {
+  if (!o.layout_json.empty()) return o.layout_json;
+  const char* env = std::getenv(kLayoutEnv);
+  return env != nullptr ? env : "";
+}
+
+// Applies --select and --window to the opened state (not saved: a screenshot is a view).
+void ApplyStartOptions(const GuiCommandOptions& o, GuiApp* app) {
+  AppState* state = app->state();
+  if (state == nullptr) return;
+  if (!o.window.empty()) {
+    Decisions d = state->decisions();
+    d.window = ParseWindowSpec(o.window);
+    state->Preview(d);
+  }
+  if (!o.select.empty()) {
+    state->selected = state->IndexOf(o.select);
+    if (state->selected < 0)
+      throw InputError("--select: no sample '" + o.select + "' in the session");
+  }
+}
+
+struct FrameStats {
+  std::vector<double> ms;
+  std::string Summary() const {
+    if (ms.empty()) return "no frames";
+    std::vector<double> s = ms;
+    std::sort(s.begin(), s.end());
+    double sum = 0;
+    for (double v : s) sum += v;
+    return Format("%zu frames: mean %.1f ms, median %.1f ms, p95 %.1f ms, max %.1f ms", s.size(),
+                  sum / s.size(), s[s.size() / 2], s[std::min(s.size() - 1, s.size() * 95 / 100)],
+                  s.back());
+  }
+};
+
+// ---- Headless: one frame through EGL, no X server. ----
+int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, std::ostream& out) {
+  if (o.session.empty()) throw InputError("--screenshot: a SESSION folder is required");
+  CheckOutputPath(o.screenshot, o.session, "--screenshot");
+  std::string error;
+  auto offscreen = OffscreenWindow::Create(size[0], size[1], &error);
+  if (!offscreen) throw std::runtime_error("cannot create the off-screen renderer: " + error);
+  int status = kExitOk;
+  ImGuiSession imgui;
+  SetUpImGuiStyle();
+  imgui.InitGl(kGlslVersion);
+  {
+    GuiAppOptions ao;
+    ao.persist = false;
+    ao.measured_frames = false;
+    ao.layout_json = LayoutPath(o);
+    GuiApp app(offscreen->render_window(), ao);
+    if (!app.Open(o.session)) {
+      // Re-read to get the error as the exception the CLI maps to an exit code.
+      ReadSession(o.session);
+    }
+    ApplyStartOptions(o, &app);
+    app.set_help_visible(o.help);
+    app.state()->WaitForSolve();
+    ImGuiIO& io = ImGui::GetIO();
+    // A few frames so that ImGui's tables and auto-sized windows settle; the last is drawn.
+    constexpr int kFrames = 3;
+    for (int frame = 0; frame < kFrames; ++frame) {
+      ImGui_ImplOpenGL3_NewFrame();
+      io.DisplaySize = ImVec2(static_cast<float>(size[0]), static_cast<float>(size[1]));
+      io.DisplayFramebufferScale = ImVec2(1, 1);
+      io.DeltaTime = 1.0f / 30.0f;
+      io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+      ImGui::NewFrame();
+      app.Frame(size[0], size[1]);
+      ImGui::Render();
+      if (frame + 1 < kFrames) continue;
+      offscreen->Render();  // Makes the context current, binds the FBO, renders the VTK views.
+      app.DrawImGui();
+    }
+    GLint draw_fbo = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(draw_fbo));
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    vtkNew<vtkImageData> image;
+    image->SetDimensions(size[0], size[1], 1);
+    image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, size[0], size[1], GL_RGB, GL_UNSIGNED_BYTE, image->GetScalarPointer());
+    vtkNew<vtkPNGWriter> writer;
+    writer->SetInputData(image);
+    writer->WriteToMemoryOn();
+    writer->Write();
+    vtkUnsignedCharArray* png = writer->GetResult();
+    if (png == nullptr || png->GetNumberOfValues() == 0) {
+      throw std::runtime_error("PNG encoding failed");
+    }
+    WriteFileAtomically(o.screenshot, std::string(reinterpret_cast<const char*>(png->GetPointer(0)),
+                                                  static_cast<size_t>(png->GetNumberOfValues())));
+    out << "wrote " << o.screenshot << " (" << size[0] << "x" << size[1] << ")\n";
+  }
+  return status;
+}
+
+// ---- The window. ----
+void OnMakeCurrent(vtkObject*, unsigned long, void* client, void*) {
+  glfwMakeContextCurrent(static_cast<GLFWwindow*>(client));
+}
+void OnIsCurrent(vtkObject*, unsigned long, void* client, void* call_data) {
+  *static_cast<bool*>(call_data) = glfwGetCurrentContext() == static_cast<GLFWwindow*>(client);
+}
+
+int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::ostream& out,
+              std::ostream& err) {
+  glfwSetErrorCallback([](int, const char* description) {
+    std::fprintf(stderr, "spherecal: glfw: %s\n", description);
+  });
+  if (!glfwInit()) {
+    err << "spherecal: cannot open a window (no X display?); for a picture without one use "
+           "--screenshot out.png\n";
+    return kExitInternal;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 2);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  // No GLFW_OPENGL_FORWARD_COMPAT: VTK's wide lines would collapse to 1 px.
+  GLFWwindow* win = glfwCreateWindow(size[0], size[1], "spherecal", nullptr, nullptr);
+  if (win == nullptr) {
+    glfwTerminate();
+    err << "spherecal: cannot create a GL 3.2 core window\n";
+    return kExitInternal;
+  }
+  glfwMakeContextCurrent(win);
+  glfwSwapInterval(1);
+
+  auto rw = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  rw->SetOwnContext(false);
+  rw->SetIsCurrent(true);
+  rw->SetReadyForRendering(true);
+  rw->SetFrameBlitModeToBlitToCurrent();
+  rw->SetMultiSamples(0);
+  rw->SetSize(size[0], size[1]);
+  vtkNew<vtkCallbackCommand> make_current;
+  make_current->SetCallback(OnMakeCurrent);
+  make_current->SetClientData(win);
+  rw->AddObserver(vtkCommand::WindowMakeCurrentEvent, make_current);
+  vtkNew<vtkCallbackCommand> is_current;
+  is_current->SetCallback(OnIsCurrent);
+  is_current->SetClientData(win);
+  rw->AddObserver(vtkCommand::WindowIsCurrentEvent, is_current);
+
+  // Key presses, queued for the frame (installed before ImGui's backend, which chains to it).
+  struct KeyEvent {
+    int key, mods;
+  };
+  std::vector<KeyEvent> keys;
+  glfwSetWindowUserPointer(win, &keys);
+  glfwSetKeyCallback(win, [](GLFWwindow* w, int key, int, int action, int mods) {
+    if (action == GLFW_RELEASE) return;
+    static_cast<std::vector<KeyEvent>*>(glfwGetWindowUserPointer(w))->push_back({key, mods});
+  });
+  FrameStats stats;
+  {
+    ImGuiSession imgui;
+    SetUpImGuiStyle();
+    imgui.InitGlfw(win);
+    imgui.InitGl(kGlslVersion);
+    GuiAppOptions ao;
+    ao.persist = true;
+    ao.layout_json = LayoutPath(o);
+    ao.recent_file = RecentFilePath().string();
+    ao.make_current = [win] { glfwMakeContextCurrent(win); };
+    GuiApp app(rw, ao);
+    if (!o.session.empty() && app.Open(o.session)) {
+      ApplyStartOptions(o, &app);
+      if (app.state()) {
+        glfwSetWindowTitle(win, ("spherecal — " + app.state()->session().folder.string()).c_str());
+      }
+    }
+    app.set_help_visible(o.help);
+    int frames = 0;
+    auto last = std::chrono::steady_clock::now();
+    while (!glfwWindowShouldClose(win) && !app.quit_requested()) {
+      glfwPollEvents();
+      for (const KeyEvent& k : keys) {
+        app.QueueKey(k.key, (k.mods & GLFW_MOD_CONTROL) != 0, (k.mods & GLFW_MOD_SHIFT) != 0);
+      }
+      keys.clear();
+      if (glfwGetWindowAttrib(win, GLFW_ICONIFIED)) {
+        glfwWaitEventsTimeout(0.1);
+        continue;
+      }
+      int fw = 0, fh = 0;
+      glfwGetFramebufferSize(win, &fw, &fh);
+      ImGui_ImplOpenGL3_NewFrame();
+      ImGui_ImplGlfw_NewFrame();
+      ImGui::NewFrame();
+      app.Frame(fw, fh);
+      ImGui::Render();
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glViewport(0, 0, fw, fh);
+      rw->SetSize(fw, fh);
+      app.RenderVtk();
+      app.DrawImGui();
+      glfwSwapBuffers(win);
+      const auto now = std::chrono::steady_clock::now();
+      if (frames > 2) {
+        stats.ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+      }
+      last = now;
+      ++frames;
+      if (o.frames > 0 && frames >= o.frames) break;
+    }
+    glfwMakeContextCurrent(win);
+  }
+  rw->Finalize();
+  rw = nullptr;
+  glfwDestroyWindow(win);
+  glfwTerminate();
+  out << "frame times: " << stats.Summary() << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
+  gui->add_option("SESSION", o->session, "Session folder (default: choose in the window)");
+  gui->add_option("--screenshot", o->screenshot,
+                  "Render one frame without a display (EGL) to this PNG and exit");
+  gui->add_option("--size", o->size, "Window or screenshot size WxH")->capture_default_str();
+  gui->add_option("--select", o->select, "Select this sample id at start");
+  gui->add_option("--window", o->window, "r/R window LO,HI, paper or none (screenshot only)");
+  gui->add_option(
+      "--layout-json", o->layout_json,
+      std::string("Test mode: write widget rectangles to this file (or set ") + kLayoutEnv + ")");
+  gui->add_option("--frames", o->frames, "Quit after this many frames (0: until closed)");
+  gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
+}
+
+int RunGuiCommand(const GuiCommandOptions& o, std::ostream& out, std::ostream& err) {
+  const std::array<int, 2> size = ParseReportSize(o.size);
+  if (!o.window.empty()) ParseWindowSpec(o.window);  // Fails early on a bad spec.
+  if (!o.screenshot.empty()) return RunScreenshot(o, size, out);
+  if (!o.window.empty()) {
+    throw InputError(
+        "--window is for --screenshot; in the window, move the r/R sliders "
+        "(the decision is saved in review.json)");
+  }
+  return RunWindow(o, size, out, err);
+}
+
+}  // namespace spherecal

@@ -1,0 +1,33 @@
+// `spherecal gui [SESSION]`: the operator's window (GLFW, GL 3.2 core, VTK views and ImGui
+// panels). `spherecal gui SESSION --screenshot out.png [--size WxH] [--select ID]
+// [--window LO,HI]` renders one complete frame with no X server (EGL) and exits; it never
+// writes review.json.
+#pragma once
+
+#include <ostream>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace spherecal {
+
+struct GuiCommandOptions {
+  std::string session;             // Session folder; empty: the session panel asks for one.
+  std::string screenshot;          // PNG to render headlessly instead of opening a window.
+  std::string size = "1600x1000";  // Window / screenshot size WxH. Default 1600x1000.
+  std::string select;              // Sample id to select at start. Default none.
+  std::string window;              // r/R window LO,HI, paper or none to show (screenshot only).
+  std::string layout_json;         // Test mode: write the widgets' rectangles to this file.
+  int frames = 0;                  // Window: quit after this many frames (0: run until closed).
+  bool help = false;               // Start with the help overlay shown.
+};
+
+// Registers the gui subcommand's options on `gui`.
+void AddGuiOptions(CLI::App* gui, GuiCommandOptions* options);
+
+// Runs the window or the screenshot; throws InputError like the other commands.
+int RunGuiCommand(const GuiCommandOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace spherecal

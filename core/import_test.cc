@@ -1,0 +1,624 @@
+// The importers against hand-written fixtures (tests/fixtures/import/), whose expected values
+// are read off the files by hand, and their error messages.
+#include "core/import.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/import_text.h"
+
+namespace spherecal {
+namespace {
+namespace fs = std::filesystem;
+
+const double kHalfSqrt2 = std::sqrt(0.5);
+
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+bool BeginsWith(const std::string& text, const std::string& prefix) {
+  return text.rfind(prefix, 0) == 0;
+}
+
+fs::path Fixture(const std::string& name) {
+  return fs::path(SPHERECAL_SOURCE_DIR) / "tests" / "fixtures" / "import" / name;
+}
+
+std::vector<std::string> Names(const std::vector<ImportedPose>& poses) {
+  std::vector<std::string> names;
+  for (const ImportedPose& p : poses) names.push_back(p.name);
+  return names;
+}
+
+std::vector<int> Lines(const std::vector<ImportedPose>& poses) {
+  std::vector<int> lines;
+  for (const ImportedPose& p : poses) lines.push_back(p.line);
+  return lines;
+}
+
+bool AnyContains(const std::vector<std::string>& lines, const std::string& text) {
+  return std::any_of(lines.begin(), lines.end(),
+                     [&](const std::string& l) { return l.find(text) != std::string::npos; });
+}
+
+// The InputError message of `f` ("" if none); checks it is one line.
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    return m;
+  }
+  return "";
+}
+
+std::string PoseError(const std::string& text, const std::string& name,
+                      const PoseImportOptions& options = PoseImportOptions()) {
+  return ErrorOf([&] { ParsePoseText(text, name, options); });
+}
+
+void ExpectVectorNear(const Eigen::Vector3d& actual, const Eigen::Vector3d& expected,
+                      double tolerance) {
+  EXPECT_LT((actual - expected).norm(), tolerance)
+      << actual.transpose() << " vs " << expected.transpose();
+}
+
+// ------------------------------------------------------------------------------- text helpers
+
+TEST(ImportTextTest, ParseDecimalAcceptsControllerNumbersOnly) {
+  double v = 0;
+  for (const auto& [text, value] : std::vector<std::pair<std::string, double>>{{"-.384", -0.384},
+                                                                               {"9E9", 9e9},
+                                                                               {"+1.5e-3", 1.5e-3},
+                                                                               {"1.", 1.0},
+                                                                               {".5", 0.5},
+                                                                               {" 2 ", 2.0},
+                                                                               {"9E+09", 9e9},
+                                                                               {"-0", 0.0}}) {
+    EXPECT_TRUE(import_text::ParseDecimal(text, &v)) << text;
+    EXPECT_EQ(v, value) << text;
+  }
+  for (const std::string bad :
+       {"1.2.3", "0x10", "inf", "nan", "", "-", "1e", "e5", "1,5", "7OO", "--1", "1e5.5", "."}) {
+    EXPECT_FALSE(import_text::ParseDecimal(bad, &v)) << bad;
+  }
+}
+
+TEST(ImportTextTest, SourceTextNormalisesLineEndingsAndByteOrderMark) {
+  const import_text::SourceText src("f",
+                                    "\xEF\xBB\xBF"
+                                    "a\r\nb\rc\n\nd");
+  ASSERT_EQ(src.LineCount(), 5);
+  EXPECT_EQ(src.Line(1), "a");
+  EXPECT_EQ(src.Line(2), "b");
+  EXPECT_EQ(src.Line(3), "c");
+  EXPECT_EQ(src.Line(4), "");
+  EXPECT_EQ(src.Line(5), "d");
+  EXPECT_EQ(src.LineAt(src.text().find('d')), 5);
+  EXPECT_EQ(ErrorOf([&] { src.Fail(3, "what"); }), "f:3: what");
+}
+
+TEST(ImportTextTest, CsvFieldsSeparatorsQuotesAndDecimalComma) {
+  EXPECT_EQ(import_text::DetectSeparator("a;b;\"c,d\""), ';');
+  EXPECT_EQ(import_text::DetectSeparator("a,b"), ',');
+  EXPECT_EQ(import_text::DetectSeparator("a\tb"), '\t');
+  EXPECT_EQ(import_text::DetectSeparator("a  b"), ' ');
+  EXPECT_EQ(import_text::SplitFields(" \"N U T, 0\" , 2,,", ','),
+            (std::vector<std::string>{"N U T, 0", "2", "", ""}));
+  EXPECT_EQ(import_text::SplitFields("  1   2\t3 ", ' '),
+            (std::vector<std::string>{"1", "2", "3"}));
+  EXPECT_EQ(import_text::SplitFields("\"a \"\"b\"\"\";c", ';'),
+            (std::vector<std::string>{"a \"b\"", "c"}));
+  double v = 0;
+  EXPECT_TRUE(import_text::ParseCsvNumber("600,5", ';', &v));
+  EXPECT_EQ(v, 600.5);
+  EXPECT_FALSE(import_text::ParseCsvNumber("600,5", ',', &v));
+  EXPECT_FALSE(import_text::ParseCsvNumber("1,000.5", ';', &v));
+}
+
+// ------------------------------------------------------------------------------------ pairing
+
+TEST(ImportPairingTest, NaturalOrderAndNumbersInNames) {
+  std::vector<std::string> names = {"scan_10.yaml", "scan_2.yaml", "scan_1.yaml", "Scan_3.yaml",
+                                    "scan_02.yaml"};
+  std::sort(names.begin(), names.end(), NaturalLess);
+  EXPECT_EQ(names, (std::vector<std::string>{"scan_1.yaml", "scan_02.yaml", "scan_2.yaml",
+                                             "Scan_3.yaml", "scan_10.yaml"}));
+  EXPECT_TRUE(NaturalLess("p2", "p10"));
+  EXPECT_FALSE(NaturalLess("p10", "p2"));
+  EXPECT_FALSE(NaturalLess("p2", "p2"));
+  EXPECT_EQ(LastNumber("scan_12"), 12);
+  EXPECT_EQ(LastNumber("P[12]"), 12);
+  EXPECT_EQ(LastNumber("Waypoint_3_p"), 3);
+  EXPECT_EQ(LastNumber("x0007"), 7);
+  EXPECT_EQ(LastNumber("home"), std::nullopt);
+  EXPECT_EQ(LastNumber("p12345678901"), std::nullopt);
+  EXPECT_EQ(SampleIdFromName("P[12]"), "P12");
+  EXPECT_EQ(SampleIdFromName("pts{2}"), "pts2");
+  EXPECT_EQ(SampleIdFromName("*line26"), "line26");
+  EXPECT_EQ(SampleIdFromName("P 1"), "P1");
+  EXPECT_EQ(SampleIdFromName("../x"), "x");
+}
+
+std::vector<ImportedPose> NumberedPoses(const std::vector<int>& numbers) {
+  std::vector<ImportedPose> poses;
+  for (int n : numbers) {
+    ImportedPose p;
+    p.name = "P[" + std::to_string(n) + "]";
+    p.number = n;
+    p.line = 10 + n;
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+TEST(ImportPairingTest, ByOrder) {
+  const std::vector<fs::path> profiles = {"s/scan_1.yaml", "s/scan_2.yaml", "s/scan_3.yaml"};
+  Pairing p = PairPosesWithProfiles(NumberedPoses({1, 2, 3}), "prog.ls", profiles, PairBy::kOrder);
+  EXPECT_EQ(p.pairs, (std::vector<std::pair<size_t, size_t>>{{0, 0}, {1, 1}, {2, 2}}));
+  EXPECT_TRUE(p.warnings.empty());
+  // Numbers that disagree with the order are pointed out.
+  p = PairPosesWithProfiles(NumberedPoses({3, 2, 1}), "prog.ls", profiles, PairBy::kOrder);
+  ASSERT_EQ(p.warnings.size(), 1u);
+  EXPECT_PRED2(Contains, p.warnings[0], "P[3] with scan_1.yaml");
+  EXPECT_PRED2(BeginsWith, ErrorOf([&] {
+                 PairPosesWithProfiles(NumberedPoses({1, 2}), "prog.ls", profiles, PairBy::kOrder);
+               }),
+               "prog.ls: 2 poses but 3 profile files");
+}
+
+TEST(ImportPairingTest, ByName) {
+  const std::vector<fs::path> profiles = {"s/scan_12.yaml", "s/scan_3.yaml"};
+  const Pairing p =
+      PairPosesWithProfiles(NumberedPoses({1, 12, 3}), "prog.ls", profiles, PairBy::kName);
+  EXPECT_EQ(p.pairs, (std::vector<std::pair<size_t, size_t>>{{1, 0}, {2, 1}}));
+  EXPECT_EQ(p.unpaired_poses, std::vector<size_t>{0});  // P[1], e.g. home: not used.
+  EXPECT_EQ(ErrorOf([&] {
+              PairPosesWithProfiles(NumberedPoses({12}), "prog.ls", profiles, PairBy::kName);
+            }),
+            "s/scan_3.yaml: no pose numbered 3 in prog.ls");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 PairPosesWithProfiles(NumberedPoses({3, 12}), "prog.ls",
+                                       {"a/scan_3.yaml", "b/p3.csv"}, PairBy::kName);
+               }),
+               "b/p3.csv: number 3 is also the number of a/scan_3.yaml");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 PairPosesWithProfiles(NumberedPoses({3}), "prog.ls", {"home.yaml"}, PairBy::kName);
+               }),
+               "home.yaml: no number in the file name");
+  std::vector<ImportedPose> unnumbered = NumberedPoses({3});
+  unnumbered[0].number.reset();
+  EXPECT_EQ(ErrorOf([&] {
+              PairPosesWithProfiles(unnumbered, "prog.ls", {"scan_3.yaml"}, PairBy::kName);
+            }),
+            "prog.ls:13: P[3] has no number to pair by");
+}
+
+// -------------------------------------------------------------------------------------- FANUC
+
+TEST(ImportPosesTest, FanucListing) {
+  const PoseFile f = ParsePoseFile(Fixture("fanuc_sphere.ls"));
+  EXPECT_EQ(f.format, "FANUC TP listing");
+  EXPECT_EQ(f.convention, PoseConvention::kFanucXyzwpr);
+  EXPECT_EQ(f.units, "mm");
+  EXPECT_FALSE(f.units_assumed);
+  EXPECT_EQ(Names(f.declared), (std::vector<std::string>{"P[1]", "P[2]", "P[3]", "P[4]"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{32, 38, 48, 54}));
+  const ImportedPose& p1 = f.declared[0];
+  EXPECT_EQ(p1.values, (std::vector<double>{1180.2, -10.5, 700.3, 180.0, -0.384, 90.0}));
+  EXPECT_EQ(p1.number, 1);
+  EXPECT_EQ(p1.config, "N U T, 0, 0, 0");
+  EXPECT_EQ(p1.frame, "UF 0, UT 1");
+  // P[2]: E1 and the GP2 group are ignored; no leading zero.
+  EXPECT_EQ(f.declared[1].values, (std::vector<double>{0.5, 0, 1000, 0, 0, 0}));
+  EXPECT_EQ(f.declared[1].config, "F U T, 0, 0, 1");
+  ExpectVectorNear(f.declared[1].transform.translation(), {0.5, 0, 1000}, 1e-12);
+  EXPECT_TRUE(f.declared[1].transform.linear().isIdentity(1e-15));
+  // P[3]: W -90, P 45, R -180: R = Rz(-180) Ry(45) Rx(-90) maps x to (-c, 0, -c), z to (0,-1,0).
+  ExpectVectorNear(f.declared[2].transform.linear().col(0), {-kHalfSqrt2, 0, -kHalfSqrt2}, 1e-12);
+  ExpectVectorNear(f.declared[2].transform.linear().col(2), {0, -1, 0}, 1e-12);
+  // /MN: J P[2]; //L P[4] (commented out); L P[1:"start"]; C P[3] / : P[1] (a revisit); PR[5].
+  ASSERT_TRUE(f.motion_order.has_value());
+  EXPECT_EQ(Names(f.Ordered()), (std::vector<std::string>{"P[2]", "P[1]", "P[3]"}));
+  EXPECT_TRUE(AnyContains(f.warnings, "fanuc_sphere.ls:28: P[1] is moved to again"));
+  EXPECT_TRUE(AnyContains(f.warnings, "not of the flange"));  // UT 1.
+}
+
+const char* kFanucHead = "/PROG T\n/MN\n   1:L P[1] 100mm/sec FINE ;\n/POS\n";
+const char* kFanucPosition =
+    "P[1]{\n   GP1:\n\tUF : 0, UT : 0,\t\tCONFIG : 'N U T, 0, 0, 0',\n"
+    "\tX = 1180.2 mm,\tY = 0 mm,\tZ = 700 mm,\n\tW = 180 deg,\tP = 0 deg,\tR = 0 deg\n};\n";
+
+std::string FanucWith(const std::string& from, const std::string& to) {
+  std::string text = std::string(kFanucHead) + kFanucPosition + "/END\n";
+  text.replace(text.find(from), from.size(), to);
+  return text;
+}
+
+TEST(ImportPosesTest, FanucErrorsNameFileAndLine) {
+  EXPECT_EQ(ParsePoseText(FanucWith("", ""), "t.ls").declared.size(), 1u);
+  EXPECT_EQ(PoseError(FanucWith("Z = 700 mm", "Z = 7.0.0 mm"), "t.ls"),
+            "t.ls:8: P[1] Z: expected a number, got '7.0.0'");
+  EXPECT_EQ(PoseError(FanucWith("Z = 700 mm", "Z = 700 in"), "t.ls"),
+            "t.ls:8: P[1] Z: expected the unit mm, got 'in'");
+  EXPECT_EQ(PoseError(FanucWith(",\tR = 0 deg", ""), "t.ls"),
+            "t.ls:5: P[1]: missing R (expected X, Y, Z mm and W, P, R deg)");
+  EXPECT_PRED2(BeginsWith,
+               PoseError(FanucWith("X = 1180.2 mm,\tY = 0 mm,\tZ = 700 mm,\n\tW = 180 deg,\tP = 0 "
+                                   "deg,\tR = 0 deg",
+                                   "J1 = 10 deg, J2 = 0 deg"),
+                         "t.ls"),
+               "t.ls:8: P[1] is in joint representation (J1)");
+  EXPECT_EQ(PoseError(FanucWith("L P[1]", "L P[7]"), "t.ls"),
+            "t.ls:3: P[7] is moved to but not declared in this file");
+  EXPECT_EQ(PoseError(FanucWith("/END", std::string(kFanucPosition) + "/END"), "t.ls"),
+            "t.ls:11: P[1] is declared twice (first at line 5)");
+  // Two user frames in one data set.
+  std::string two = FanucWith("/END", std::string(kFanucPosition) + "/END");
+  two.replace(two.rfind("P[1]"), 4, "P[2]");
+  two.replace(two.rfind("UF : 0"), 6, "UF : 1");
+  two.replace(two.find("1:L P[1] 100mm/sec FINE ;"), 25,
+              "1:L P[1] 100mm/sec FINE ;\n 2:L P[2] FINE ;");
+  EXPECT_PRED2(BeginsWith, PoseError(two, "t.ls"),
+               "t.ls:12: P[2] is in 'UF 1, UT 0' but P[1] (line 6) is in 'UF 0, UT 0'");
+  PoseImportOptions metres;
+  metres.units = "m";
+  EXPECT_EQ(PoseError(FanucWith("", ""), "t.ls", metres),
+            "t.ls: a FANUC TP listing's positions are in mm, not m");
+  PoseImportOptions kuka;
+  kuka.convention = PoseConvention::kKukaXyzabc;
+  EXPECT_EQ(PoseError(FanucWith("", ""), "t.ls", kuka),
+            "t.ls: a FANUC TP listing holds fanuc_xyzwpr poses, not kuka_xyzabc");
+  EXPECT_PRED2(Contains, PoseError(std::string("\0\1\2", 3), "prog.tp"),
+               "print it as an ASCII .ls");
+}
+
+// --------------------------------------------------------------------------------------- KUKA
+
+TEST(ImportPosesTest, KukaDataList) {
+  const PoseFile f = ParsePoseFile(Fixture("kuka_sphere.dat"));
+  EXPECT_EQ(f.convention, PoseConvention::kKukaXyzabc);
+  EXPECT_EQ(f.units, "mm");
+  EXPECT_EQ(Names(f.declared),
+            (std::vector<std::string>{"XP1", "xp2", "P_TABLE", "F_SPHERE", "XPTS[1]", "XPTS[2]"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{15, 18, 21, 22, 24, 25}));
+  EXPECT_FALSE(f.motion_order.has_value());  // A .dat has no motions: declaration order.
+  EXPECT_EQ(f.declared[0].values, (std::vector<double>{1180.2, -10.5, 700.3, 12.0, -3.5, 178.2}));
+  EXPECT_EQ(f.declared[0].config, "S 6, T 27");
+  EXPECT_EQ(f.declared[0].frame, "BASE_NO 0, TOOL_NO 1");  // From FDAT FP1.
+  // Fields in another order, lower case, no leading zeros, S as a binary literal.
+  EXPECT_EQ(f.declared[1].values, (std::vector<double>{1200, 20, 650, -90, 0.25, -0.5}));
+  EXPECT_EQ(f.declared[1].config, "S 'B110', T 2");
+  EXPECT_EQ(f.declared[1].number, 2);
+  EXPECT_EQ(f.declared[3].config, "");  // A FRAME has no S and T.
+  EXPECT_EQ(f.declared[5].number, 2);
+  // XPTS[2]: A 45 is Rz(45): x -> (c, c, 0).
+  ExpectVectorNear(f.declared[5].transform.linear().col(0), {kHalfSqrt2, kHalfSqrt2, 0}, 1e-12);
+  ExpectVectorNear(f.declared[5].transform.translation(), {4.5, 5.5, 6.5}, 1e-12);
+  EXPECT_TRUE(AnyContains(f.warnings, "kuka_sphere.dat:20: XHOME is an E6AXIS"));
+}
+
+TEST(ImportPosesTest, KukaErrors) {
+  EXPECT_EQ(PoseError("DECL E6POS XP1={X 1,Y 2,Z 3,A 0,B 0}\n", "t.dat"),
+            "t.dat:1: XP1: missing C (a E6POS needs numbers X, Y, Z, A, B, C)");
+  EXPECT_EQ(PoseError("\n\nDECL POS P1={X 1,Y 2,Z 3,A 0,B .0.,C 0}\n", "t.dat"),
+            "t.dat:3: P1 B: expected a number, got '.0.'");
+  EXPECT_EQ(PoseError("DECL POS P1={X 1,Y 2,Z 3,A 0,B 0,C 0,X 5}\n", "t.dat"),
+            "t.dat:1: P1: X is given twice");
+  EXPECT_EQ(PoseError("DEFDAT X\nDECL INT I\nENDDAT\n", "t.dat"),
+            "t.dat: no poses found in this KUKA data list");
+}
+
+// -------------------------------------------------------------------------------------- RAPID
+
+TEST(ImportPosesTest, AbbRapidModule) {
+  const PoseFile f = ParsePoseFile(Fixture("abb_sphere.mod"));
+  EXPECT_EQ(f.convention, PoseConvention::kXyzQuatWxyz);
+  EXPECT_EQ(Names(f.declared),
+            (std::vector<std::string>{"p10", "p20", "pApproach", "row{1}", "row{2}", "*line26"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{8, 9, 13, 16, 17, 26}));
+  EXPECT_EQ(f.declared[0].values, (std::vector<double>{600, -200, 500, 0.707107, 0, 0.707107, 0}));
+  EXPECT_EQ(f.declared[0].config, "[0,0,0,0]");
+  EXPECT_EQ(f.declared[1].config, "[-1,0,-1,0]");  // Spans four lines, with a comment.
+  EXPECT_EQ(f.declared[2].values, (std::vector<double>{0.5, -0.25, 1000, 0, 0, 1, 0}));
+  // q = (0, 0, 1, 0), q1 the scalar: 180 degrees about y.
+  ExpectVectorNear(f.declared[2].transform.linear().col(0), {-1, 0, 0}, 1e-12);
+  ExpectVectorNear(f.declared[2].transform.linear().col(2), {0, 0, -1}, 1e-12);
+  // q = (.5, .5, .5, .5): 120 degrees about (1, 1, 1): x -> y.
+  ExpectVectorNear(f.declared[4].transform.linear().col(0), {0, 1, 0}, 1e-12);
+  EXPECT_EQ(f.declared[4].number, 2);
+  // MoveAbsJ (joints) and a commented MoveL are not poses; Offs(...) is skipped; an inline
+  // target is one; the second MoveJ pApproach is a revisit.
+  EXPECT_EQ(Names(f.Ordered()), (std::vector<std::string>{"pApproach", "p20", "p10", "*line26"}));
+  EXPECT_EQ(f.declared[1].frame, "tool0, wobj0");
+  EXPECT_TRUE(AnyContains(f.warnings, "abb_sphere.mod:24: MoveL moves to an expression"));
+  EXPECT_TRUE(AnyContains(f.warnings, "abb_sphere.mod:27: pApproach is moved to again"));
+  EXPECT_FALSE(AnyContains(f.warnings, "not of the flange"));
+}
+
+TEST(ImportPosesTest, AbbRapidErrors) {
+  EXPECT_EQ(PoseError("MODULE M\n  CONST robtarget p1:=[[1,2,3],[0.9,0,0,0],[0,0,0,0],"
+                      "[9E9,9E9,9E9,9E9,9E9,9E9]];\nENDMODULE\n",
+                      "t.mod"),
+            "t.mod:2: p1: quaternion norm 0.9000 differs from 1 by more than 0.001");
+  EXPECT_EQ(PoseError("CONST robtarget p1:=[[1,2,3],[1,0,0,0],[0,0,0,0]];\n", "t.mod"),
+            "t.mod:1: p1: expected a robtarget [[x,y,z],[q1,q2,q3,q4],[cf1,cf4,cf6,cfx],"
+            "[eax_a,...]]");
+  EXPECT_EQ(PoseError("CONST robtarget p1:=[[1,2,3],\n[1,0,0,0],[0,0,O,0],[9E9]];\n", "t.mod"),
+            "t.mod:2: p1: expected a number, got 'O'");
+  const std::string two_tools =
+      "CONST robtarget p1:=[[1,2,300],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];\n"
+      "CONST robtarget p2:=[[1,2,300],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];\n"
+      "PROC main()\n  MoveL p1, v100, fine, tool0;\n  MoveL p2, v100, fine, tGripper;\nENDPROC\n";
+  EXPECT_EQ(PoseError(two_tools, "t.mod"),
+            "t.mod:2: p2 is in 'tGripper, wobj0' but p1 (line 1) is in 'tool0, wobj0'; all "
+            "poses must share one user/base frame and one tool");
+}
+
+// ----------------------------------------------------------------------------------------- UR
+
+TEST(ImportPosesTest, UniversalRobotsScript) {
+  const PoseFile f = ParsePoseFile(Fixture("ur_sphere.script"));
+  EXPECT_EQ(f.convention, PoseConvention::kXyzRotvec);
+  EXPECT_EQ(f.units, "m");
+  EXPECT_EQ(Names(f.declared),
+            (std::vector<std::string>{"Waypoint_1_p", "Waypoint_2_p", "Waypoint_3_p", "pose_1"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{5, 7, 8, 15}));
+  EXPECT_EQ(f.declared[2].values, (std::vector<double>{0.42, -0.2, 0.3, 1.2, -1.2, 0.0}));
+  // Metres to mm; rotation vector (0, pi, 0) is 180 degrees about y.
+  ExpectVectorNear(f.declared[0].transform.translation(), {400, -200, 300}, 1e-9);
+  ExpectVectorNear(f.declared[0].transform.linear().col(0), {-1, 0, 0}, 1e-9);
+  EXPECT_EQ(Names(f.Ordered()),
+            (std::vector<std::string>{"Waypoint_1_p", "Waypoint_3_p", "Waypoint_2_p", "pose_1"}));
+  EXPECT_TRUE(AnyContains(f.warnings, "ur_sphere.script:3: p[...] inside set_tcp"));
+  EXPECT_TRUE(AnyContains(f.warnings, "ur_sphere.script:13: a move to the expression"));
+  EXPECT_TRUE(AnyContains(f.warnings, "ur_sphere.script:16: a move to joint positions"));
+}
+
+TEST(ImportPosesTest, UniversalRobotsPoseLines) {
+  const PoseFile f = ParsePoseFile(Fixture("ur_poses.txt"));
+  EXPECT_EQ(f.format, "Universal Robots script");
+  EXPECT_EQ(Names(f.declared), (std::vector<std::string>{"pose_1", "pose_2", "pose_3"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{3, 4, 5}));
+  EXPECT_EQ(f.declared[1].values, (std::vector<double>{0.41, -0.2, 0.3, 0, 3.1415926535, 0}));
+  EXPECT_EQ(f.declared[2].number, 3);
+  EXPECT_EQ(PoseError("p[0.1, 0.2, 0.3, 0, 0]\n", "t.txt"),
+            "t.txt:1: pose_1: expected p[x, y, z, rx, ry, rz] (6 numbers), got 5 numbers");
+  PoseImportOptions mm;
+  mm.units = "mm";
+  EXPECT_EQ(PoseError("p[0.1, 0.2, 0.3, 0, 0, 0]\n", "t.txt", mm),
+            "t.txt: a Universal Robots script's positions are in m, not mm");
+}
+
+// ---------------------------------------------------------------------------------------- CSV
+
+TEST(ImportPosesTest, CsvColumnsInAnyOrderWithUnitsAndIds) {
+  const PoseFile f = ParsePoseFile(Fixture("poses_kuka.csv"));
+  EXPECT_EQ(f.convention, PoseConvention::kKukaXyzabc);
+  EXPECT_EQ(f.units, "mm");
+  EXPECT_FALSE(f.units_assumed);  // "x [mm]".
+  EXPECT_EQ(Names(f.declared), (std::vector<std::string>{"XP7", "XP3"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{4, 5}));
+  EXPECT_EQ(f.declared[0].values, (std::vector<double>{1200, 20, 650, -90, 0.25, -0.5}));
+  EXPECT_EQ(f.declared[0].number, 7);
+  EXPECT_TRUE(AnyContains(f.warnings, "ignored columns: timestamp"));
+}
+
+TEST(ImportPosesTest, CsvSemicolonsDecimalCommaQuotedNamesCrlf) {
+  const PoseFile f = ParsePoseFile(Fixture("poses_quat_semicolon.csv"));
+  EXPECT_EQ(f.convention, PoseConvention::kXyzQuatWxyz);  // q1..q4 is ABB's w x y z.
+  EXPECT_TRUE(f.units_assumed);
+  EXPECT_EQ(Names(f.declared), (std::vector<std::string>{"P 1", "P 2"}));
+  EXPECT_EQ(f.declared[0].values,
+            (std::vector<double>{600.5, -200, 500, 0.707107, 0, 0.707107, 0}));
+}
+
+TEST(ImportPosesTest, CsvRxRyRzNeedsTheConvention) {
+  EXPECT_PRED2(Contains, ErrorOf([] { ParsePoseFile(Fixture("poses_rotvec.csv")); }),
+               "poses_rotvec.csv:1: columns x,y,z,rx,ry,rz are Universal Robots'");
+  PoseImportOptions ur;
+  ur.convention = PoseConvention::kXyzRotvec;
+  const PoseFile f = ParsePoseFile(Fixture("poses_rotvec.csv"), ur);
+  EXPECT_EQ(f.units, "m");  // UR's unit, assumed.
+  EXPECT_TRUE(f.units_assumed);
+  EXPECT_EQ(f.declared[1].values, (std::vector<double>{0.41, -0.2, 0.3, 1.2, -1.2, 0}));
+  // As Staubli's degrees the unit would be assumed mm, and 0.4 mm is no robot pose.
+  PoseImportOptions staubli;
+  staubli.convention = PoseConvention::kStaubliXyzrxryrz;
+  EXPECT_PRED2(Contains, ErrorOf([&] { ParsePoseFile(Fixture("poses_rotvec.csv"), staubli); }),
+               "they look like metres (units mm were assumed)");
+  staubli.units = "m";
+  EXPECT_EQ(ParsePoseFile(Fixture("poses_rotvec.csv"), staubli).convention,
+            PoseConvention::kStaubliXyzrxryrz);
+  EXPECT_EQ(ParsePoseText("x,y,z,rx [deg],ry,rz\n1000,0,0,0,0,90\n", "t.csv").convention,
+            PoseConvention::kStaubliXyzrxryrz);
+}
+
+TEST(ImportPosesTest, CsvUniversalRobotsRtdeLog) {
+  const PoseFile f = ParsePoseFile(Fixture("ur_rtde.csv"));
+  EXPECT_EQ(f.convention, PoseConvention::kXyzRotvec);
+  EXPECT_EQ(f.units, "m");
+  EXPECT_FALSE(f.units_assumed);
+  EXPECT_EQ(f.declared[1].values, (std::vector<double>{0.41, -0.2, 0.3, 1.2, -1.2, 0}));
+  EXPECT_TRUE(AnyContains(f.warnings, "using actual_TCP_pose"));
+}
+
+TEST(ImportPosesTest, CsvErrors) {
+  EXPECT_PRED2(Contains, ErrorOf([] { ParsePoseFile(Fixture("bad_number.csv")); }),
+               "bad_number.csv:2: column z: expected a number, got '7OO.3'");
+  EXPECT_EQ(PoseError("x,y,z,A,B,C\n1,2,3,4,5\n", "t.csv"),
+            "t.csv:2: expected 6 fields (as the header), got 5");
+  EXPECT_PRED2(BeginsWith, PoseError("u,v,w\n1,2,3\n", "t.csv"),
+               "t.csv:1: header 'u,v,w' names no pose convention's columns");
+  EXPECT_EQ(PoseError("1000,2,3,4,5,6\n", "t.csv"),
+            "t.csv:1: no header naming the columns (e.g. id,x,y,z,A,B,C) and no convention given");
+  EXPECT_EQ(PoseError("x,y,z,A,B,C,W,P,R\n", "t.csv"),
+            "t.csv:1: header names the columns of both kuka_xyzabc and fanuc_xyzwpr; keep one set");
+  PoseImportOptions kuka;
+  kuka.convention = PoseConvention::kKukaXyzabc;
+  EXPECT_EQ(ParsePoseText("# no header\n1000,2,3,4,5,6\n", "t.csv", kuka).declared[0].line, 2);
+  EXPECT_EQ(PoseError("x,y,z,W,P,R\n1000,2,3,4,5,6\n", "t.csv", kuka),
+            "t.csv:1: the header names fanuc_xyzwpr columns but the convention asked for is "
+            "kuka_xyzabc");
+}
+
+TEST(ImportPosesTest, UnknownFormat) {
+  EXPECT_PRED2(Contains, ErrorOf([] { ParsePoseFile(Fixture("poses.unknown")); }),
+               "poses.unknown: unknown pose file format '.unknown'");
+  // Recognised by content when the extension says nothing.
+  EXPECT_EQ(ParsePoseText(FanucWith("", ""), "prog.bak").format, "FANUC TP listing");
+}
+
+// ----------------------------------------------------------------------------------- profiles
+
+TEST(ImportProfilesTest, OpenCvYamlMatrixWithNanAndCrlf) {
+  const ImportedProfile p = ReadProfileFile(Fixture("profile_mat.yaml"));
+  EXPECT_EQ(p.format, "OpenCV YAML node 'profile' (4x3 matrix)");
+  EXPECT_EQ(p.columns, 3);
+  EXPECT_EQ(p.skipped_points, 1);
+  EXPECT_EQ(p.normal_axis, 0);  // x is 0 throughout.
+  const auto points = ProfileInPlane(p, {1, 2});
+  ASSERT_EQ(points.size(), 3u);
+  EXPECT_EQ(points[0], Eigen::Vector2d(1.5, 200));
+  EXPECT_EQ(points[1], Eigen::Vector2d(2.5, 201));
+  EXPECT_EQ(points[2], Eigen::Vector2d(-3, 202.5));
+}
+
+TEST(ImportProfilesTest, OpenCvSequencesAndXml) {
+  const ImportedProfile seq = ReadProfileFile(Fixture("profile_seq.yml"));
+  EXPECT_EQ(seq.format, "OpenCV YAML node 'scan_line' (sequence of 3 points)");
+  EXPECT_EQ(seq.normal_axis, 1);  // y.
+  EXPECT_EQ(seq.skipped_points, 1);
+  const auto xz = ProfileInPlane(seq, {0, 2});
+  ASSERT_EQ(xz.size(), 2u);
+  EXPECT_EQ(xz[1], Eigen::Vector2d(3, 301));
+  const ImportedProfile xml = ReadProfileFile(Fixture("profile.xml"));
+  EXPECT_EQ(xml.format, "OpenCV XML node 'profile' (2x3 matrix)");
+  EXPECT_EQ(ProfileInPlane(xml, {1, 2})[1], Eigen::Vector2d(11.5, 251));
+  const ImportedProfile flat = ReadProfileFile(Fixture("profile_flat.yaml"));
+  EXPECT_EQ(ProfileInPlane(flat, {1, 2})[1], Eigen::Vector2d(3, 4));
+  ProfileReadOptions key;
+  key.key = "nope";
+  EXPECT_EQ(ErrorOf([&] { ReadProfileFile(Fixture("profile_seq.yml"), key); }),
+            Fixture("profile_seq.yml").string() + ": no node 'nope' (nodes: exposure, scan_line)");
+}
+
+TEST(ImportProfilesTest, CsvTwoAndThreeColumns) {
+  const ImportedProfile two = ReadProfileFile(Fixture("profile_2col.csv"));
+  EXPECT_EQ(two.columns, 2);
+  EXPECT_EQ(two.normal_axis, 0);  // Header "y , z".
+  EXPECT_EQ(two.skipped_points, 2);
+  EXPECT_EQ(ProfileInPlane(two, {1, 2}),
+            (std::vector<Eigen::Vector2d>{Eigen::Vector2d(1.5, 200), Eigen::Vector2d(-0.5, 200)}));
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ProfileInPlane(two, {0, 2});
+               }),
+               "the columns are y,z, which do not include the profile axes x,z");
+  const ImportedProfile three = ReadProfileFile(Fixture("profile_3col_noheader.csv"));
+  EXPECT_EQ(three.normal_axis, 0);
+  EXPECT_EQ(three.skipped_points, 1);
+  std::vector<std::string> warnings;
+  EXPECT_EQ(ChooseProfileAxes({three}, std::nullopt, &warnings), (std::array<int, 2>{1, 2}));
+  EXPECT_TRUE(AnyContains(warnings, "the laser plane is at x = 12.5 mm, not 0"));
+  ProfileReadOptions metres;
+  metres.length_to_mm = 1000;
+  EXPECT_EQ(ProfileInPlane(ReadProfileFile(Fixture("profile_2col.csv"), metres), {1, 2})[0],
+            Eigen::Vector2d(1500, 200000));
+  EXPECT_EQ(ErrorOf([] { ReadProfileFile(Fixture("profile_bad.csv")); }),
+            Fixture("profile_bad.csv").string() +
+                ":3: column 2: expected a number, empty or nan, got 'abc'");
+}
+
+class ImportFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("spherecal_import_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    return dir_ / name;
+  }
+  fs::path dir_;
+};
+
+TEST_F(ImportFilesTest, ChooseProfileAxes) {
+  const ImportedProfile x = ReadProfileFile(Write("a.csv", "x,y,z\n0,1,2\n0,2,3\n"));
+  const ImportedProfile y = ReadProfileFile(Write("b.csv", "x,y,z\n1,0,2\n2,0,3\n"));
+  const ImportedProfile none = ReadProfileFile(Write("c.csv", "x,y,z\n1,0,2\n2,1,3\n"));
+  const ImportedProfile one = ReadProfileFile(Write("d.csv", "x,y,z\n1,0,2\n"));
+  std::vector<std::string> warnings;
+  EXPECT_EQ(ChooseProfileAxes({x, one}, std::nullopt, &warnings), (std::array<int, 2>{1, 2}));
+  EXPECT_EQ(ChooseProfileAxes({y}, std::nullopt, &warnings), (std::array<int, 2>{0, 2}));
+  EXPECT_EQ(ErrorOf([&] {
+              ChooseProfileAxes({x, y}, std::nullopt, &warnings);
+            }),
+            (dir_ / "b.csv").string() +
+                ": the laser-plane normal (the constant column) is y, but x"
+                " in " +
+                (dir_ / "a.csv").string() + "; profiles must share their axes");
+  EXPECT_PRED2(Contains, ErrorOf([&] { ChooseProfileAxes({none}, std::nullopt, &warnings); }),
+               "c.csv: cannot tell the laser-plane normal: no column is constant");
+  EXPECT_PRED2(Contains, ErrorOf([&] { ChooseProfileAxes({one}, std::nullopt, &warnings); }),
+               "columns x and y and z are all constant");
+  warnings.clear();
+  EXPECT_EQ(ChooseProfileAxes({none}, std::array<int, 2>{2, 0}, &warnings),
+            (std::array<int, 2>{2, 0}));
+  EXPECT_TRUE(AnyContains(warnings, "the y column (dropped as the laser-plane normal) is not"));
+  EXPECT_EQ(ProfileInPlane(none, {2, 0})[1], Eigen::Vector2d(3, 2));
+}
+
+TEST_F(ImportFilesTest, FileStorageErrorsNameFileAndLine) {
+  const fs::path bad = Write("bad.yaml", "%YAML:1.0\nprofile: [ 1, 2,\n   3 ]\n  x: : ]\n");
+  EXPECT_PRED2(BeginsWith, ErrorOf([&] { ReadProfileFile(bad); }), bad.string() + ":");
+  const fs::path shape =
+      Write("shape.yaml",
+            "%YAML:1.0\nprofile: !!opencv-matrix\n  rows: 4\n  cols: 4\n"
+            "  dt: d\n  data: [1, 2, 3, 4, 5, 6, 7, 8, 1, 2, 3, 4, 5, 6, 7, 8]\n");
+  EXPECT_EQ(ErrorOf([&] { ReadProfileFile(shape); }),
+            shape.string() + ": node 'profile': a 4x4 matrix; expected Nx3 (x, y, z) or Nx2");
+  const fs::path odd = Write("odd.yaml", "%YAML:1.0\npoints: [1, 2, 3, 4]\n");
+  EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(odd); }), "not a multiple of 3");
+  const fs::path two = Write("two.yaml", "%YAML:1.0\na: [1, 2, 3]\nb: [1, 2, 3]\n");
+  EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(two); }),
+               "several nodes could hold the profile (nodes: a, b)");
+  EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("p.bmp", "BM")); }),
+               "p.bmp: unknown profile format '.bmp'");
+}
+
+TEST_F(ImportFilesTest, ListProfileFilesInNaturalOrder) {
+  for (const char* name : {"scan_10.yaml", "scan_2.yaml", "scan_1.yaml", ".hidden.yaml"}) {
+    Write(name, "%YAML:1.0\n");
+  }
+  Write("notes.md", "x");
+  const std::vector<fs::path> expected = {dir_ / "scan_1.yaml", dir_ / "scan_2.yaml",
+                                          dir_ / "scan_10.yaml"};
+  EXPECT_EQ(ListProfileFiles({dir_.string()}), expected);
+  EXPECT_EQ(ListProfileFiles({(dir_ / "scan_*.yaml").string()}), expected);
+  // As a shell expands a glob: in byte order; sorted again.
+  EXPECT_EQ(ListProfileFiles({expected[0].string(), expected[2].string(), expected[1].string()}),
+            expected);
+  EXPECT_PRED2(Contains, ErrorOf([&] { ListProfileFiles({(dir_ / "x_*.csv").string()}); }),
+               "x_*.csv: no file matches");
+  EXPECT_PRED2(Contains, ErrorOf([&] { ListProfileFiles({(dir_ / "missing.yaml").string()}); }),
+               "missing.yaml: not found");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ListProfileFiles({expected[0].string(), dir_.string()});
+               }),
+               "scan_1.yaml: given twice");
+}
+
+}  // namespace
+}  // namespace spherecal
