@@ -33,10 +33,6 @@ if(SPHERECAL_BUILD_TESTS)
     RESOURCE_LOCK xvfb_display_99)
 endif()
 
-# core/result_read.cc belongs to spherecal_core (no VTK); it is added from here so that
-# core/CMakeLists.txt, which others are editing, stays untouched. Move it there when merging.
-target_sources(spherecal_core PRIVATE ${PROJECT_SOURCE_DIR}/core/result_read.cc)
-
 # glew_shim.cc must be compiled into each executable that renders (see the file), and its
 # glewInit must be in the executable's dynamic symbol table so that VTK's call binds to it.
 # ld exports it anyway when libvtkRenderingOpenGL2 is on the link line; say so explicitly.

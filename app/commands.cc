@@ -25,16 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::array<int, 2> ParseAxes(const std::string& text) {
-  std::string t = text;
-  t.erase(std::remove(t.begin(), t.end(), ' '), t.end());
-  if (t.size() != 3 || t[1] != ',' || t[0] < 'x' || t[0] > 'z' || t[2] < 'x' || t[2] > 'z' ||
-      t[0] == t[2]) {
-    throw InputError("--profile-axes: '" + text + "' is not two different axes such as y,z");
-  }
-  return {t[0] - 'x', t[2] - 'x'};
-}
-
 std::pair<double, double> ParseAccuracy(const std::string& text) {
   const size_t comma = text.find(',');
   try {
@@ -192,7 +182,7 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       auto convention = ParsePoseConvention(sim_convention);
       if (!convention) throw InputError("--convention: '" + sim_convention + "' is unknown");
       sim.convention = *convention;
-      sim.profile_axes = ParseAxes(sim_axes);
+      sim.profile_axes = ParseProfileAxesFlag(sim_axes);
       const SimulatedSession s = Simulate(sim);
       WriteSession(s.session, sim_out, sim_force, {{"truth.json", s.truth.ToJson(sim.units)}});
       out << "wrote " << sim_out << ": " << s.session.samples.size() << " samples, truth.json\n";

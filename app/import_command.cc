@@ -1,5 +1,7 @@
 #include "app/import_command.h"
 
+#include "app/paths.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,16 +20,6 @@ namespace spherecal {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::array<int, 2> ParseAxisPair(const std::string& text) {
-  std::string t = text;
-  t.erase(std::remove(t.begin(), t.end(), ' '), t.end());
-  if (t.size() != 3 || t[1] != ',' || t[0] < 'x' || t[0] > 'z' || t[2] < 'x' || t[2] > 'z' ||
-      t[0] == t[2]) {
-    throw InputError("--profile-axes: '" + text + "' is not two different axes such as y,z");
-  }
-  return {t[0] - 'x', t[2] - 'x'};
-}
 
 std::string Values(const ImportedPose& pose) {
   const std::vector<std::string> names = PoseValueNames(pose.convention);
@@ -191,7 +183,7 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
     throw InputError("--side: '" + o.side + "': expected + or -");
   }
   std::optional<std::array<int, 2>> forced_axes;
-  if (!o.profile_axes.empty()) forced_axes = ParseAxisPair(o.profile_axes);
+  if (!o.profile_axes.empty()) forced_axes = ParseProfileAxesFlag(o.profile_axes);
   if (!o.list) {
     if (o.profiles.empty()) throw InputError("--profiles: required (files, a folder or a glob)");
     if (o.out.empty()) throw InputError("--out: required (the session folder to write)");

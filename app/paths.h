@@ -1,7 +1,8 @@
-// Output path rules shared by the commands.
+// Output path rules and flag parsing shared by the commands.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -31,6 +32,18 @@ inline void CheckOutputPath(const std::filesystem::path& output,
   if (fs::is_directory(output, ec)) {
     throw InputError(flag + ": '" + output.string() + "' is a folder; expected a file name");
   }
+}
+
+// Parses a --profile-axes value such as "y,z" into sensor axis indices (0 = x, 1 = y, 2 = z).
+// Throws InputError naming the flag.
+inline std::array<int, 2> ParseProfileAxesFlag(const std::string& text) {
+  std::string t = text;
+  t.erase(std::remove(t.begin(), t.end(), ' '), t.end());
+  if (t.size() != 3 || t[1] != ',' || t[0] < 'x' || t[0] > 'z' || t[2] < 'x' || t[2] > 'z' ||
+      t[0] == t[2]) {
+    throw InputError("--profile-axes: '" + text + "' is not two different axes such as y,z");
+  }
+  return {t[0] - 'x', t[2] - 'x'};
 }
 
 }  // namespace spherecal

@@ -119,7 +119,7 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
   input.result = &result;
   input.date = LocalDate();
   input.source = o.result.empty() ? "calibrated for this report"
-                                  : "result " + fs::path(o.result).filename().string();
+                                  : "shown from " + fs::path(o.result).filename().string();
   {
     const ReportPage page = BuildReportPage(input, window->render_window());
     if (!window->Screenshot(o.output, &error)) throw InputError("--output: " + error);

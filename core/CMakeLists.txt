@@ -11,6 +11,7 @@ add_library(spherecal_core STATIC
   import_text.cc
   pose.cc
   result_io.cc
+  result_read.cc
   session.cc
   session_io.cc
   simulator.cc

@@ -47,7 +47,8 @@ std::vector<double> ComputeDeltaD(const std::vector<Eigen::Vector3d>& centers,
   std::vector<double> d(centers.size(), 0.0);
   for (size_t i = 0; i < centers.size(); ++i) {
     auto it = by_name.find(groups[i]);
-    const bool has_mean = it != by_name.end() && it->second->used > 0;
+    // A group of one is its own mean: eq. 13 would say 0, so compare with all samples.
+    const bool has_mean = it != by_name.end() && it->second->used > 1;
     d[i] = (centers[i] - (has_mean ? it->second->mean : all)).norm();
   }
   return d;

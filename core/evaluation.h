@@ -29,7 +29,8 @@ std::vector<GroupStats> ComputeGroupStats(const std::vector<Eigen::Vector3d>& ce
                                           const std::vector<bool>& used);
 
 // Eq. 13: ||x_i - mean of its group|| for every entry (used or not), mm. Entries whose group
-// has no used member get the distance to the mean of all used centres.
+// has fewer than two used members (a lone sample is its own mean) get the distance to the mean
+// of all used centres.
 std::vector<double> ComputeDeltaD(const std::vector<Eigen::Vector3d>& centers,
                                   const std::vector<std::string>& groups,
                                   const std::vector<GroupStats>& stats);

@@ -89,9 +89,15 @@ TEST(EvaluationTest, UnusedSamplesDoNotEnterTheMeanButGetDeltaD) {
   EXPECT_NEAR(dd[2], 9.0, 1e-15);
 }
 
-TEST(EvaluationTest, SingleSampleGroupHasZeroSigma) {
-  const auto stats = ComputeGroupStats({{1, 2, 3}}, {"a"}, {true});
+TEST(EvaluationTest, SingleSampleGroupHasZeroSigmaAndDeltaDAgainstAll) {
+  const std::vector<Eigen::Vector3d> c = {{1, 2, 3}, {0, 0, 0}, {2, 0, 0}};
+  const std::vector<std::string> g = {"a", "b", "b"};
+  const auto stats = ComputeGroupStats(c, g, {true, true, true});
   EXPECT_EQ(stats[0].sigma, 0.0);
+  const auto dd = ComputeDeltaD(c, g, stats);
+  // The mean of all three is (1, 2/3, 1): sample a is 4/3 in y and 2 in z from it.
+  EXPECT_NEAR(dd[0], std::sqrt(16.0 / 9.0 + 4.0), 1e-12);
+  EXPECT_NEAR(dd[1], 1.0, 1e-12);
 }
 
 }  // namespace

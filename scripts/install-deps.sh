@@ -7,7 +7,7 @@ packages=(
   libvtk9-dev libceres-dev libopencv-dev libglfw3-dev libeigen3-dev libimgui-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
-  xvfb xauth xdotool imagemagick
+  fonts-dejavu-core xvfb xauth xdotool imagemagick
 )
 missing=()
 for p in "${packages[@]}"; do

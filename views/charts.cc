@@ -165,8 +165,10 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
       y.push_back(std::min(*values[i], c->y_max));
     }
     if (x.empty()) continue;
-    vtkPlot* line = AddSeries(chart, vtkChart::LINE, x, y, StatusColor(SampleStatus::kUsed),
-                              style.line_width, first_used ? "used" : "");
+    // A line needs two points (vtkContext2D complains otherwise): a lone sample is a marker.
+    vtkPlot* line =
+        AddSeries(chart, x.size() >= 2 ? vtkChart::LINE : vtkChart::POINTS, x, y,
+                  StatusColor(SampleStatus::kUsed), style.line_width, first_used ? "used" : "");
     if (first_used) c->legend.push_back({"●", StatusColor(SampleStatus::kUsed), "used"});
     auto* points = vtkPlotPoints::SafeDownCast(line);
     points->SetMarkerStyle(vtkPlotPoints::CIRCLE);

@@ -68,6 +68,27 @@ double TextWidth(const std::string& text, FontFace face, int size) {
   return bbox[1] - bbox[0];
 }
 
+// `text`, shortened with "…" (at its end, or at its start if `keep_end`) to fit `width` pixels.
+std::string FitText(const std::string& text, double width, FontFace face, int size, bool keep_end) {
+  if (TextWidth(text, face, size) <= width) return text;
+  std::string t = text;
+  while (!t.empty()) {
+    // Drop one UTF-8 character.
+    if (keep_end) {
+      size_t n = 1;
+      while (n < t.size() && (static_cast<unsigned char>(t[n]) & 0xC0) == 0x80) ++n;
+      t.erase(0, n);
+    } else {
+      size_t n = t.size() - 1;
+      while (n > 0 && (static_cast<unsigned char>(t[n]) & 0xC0) == 0x80) --n;
+      t.erase(n);
+    }
+    const std::string candidate = keep_end ? "…" + t : t + "…";
+    if (TextWidth(candidate, face, size) <= width) return candidate;
+  }
+  return "";
+}
+
 // The legend's entries split into lines no wider than `width` pixels.
 std::vector<std::vector<LegendEntry>> LegendLines(const std::vector<LegendEntry>& entries,
                                                   double width, int f) {
@@ -167,16 +188,21 @@ void BuildTitleBar(vtkRenderer* r, const Box& b, const ReportInput& in, const st
   const Rgb light = {0.80, 0.85, 0.90};
   std::string name = s.name.empty() ? s.folder.filename().string() : s.name;
   if (name.empty()) name = "unnamed session";
-  Text(r, what + " — " + name, pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, false, true);
+  const double date_w = TextWidth(in.date, FontFace::kSansBold, big);
+  const std::string title =
+      FitText(what + " — " + name, b.w - 3 * pad - date_w, FontFace::kSansBold, big, false);
+  Text(r, title, pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, false, true);
   Text(r, in.date, b.w - pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, true, true);
-  std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
-  std::string window = res.window
-                           ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1])
-                           : "no r/R window";
-  Text(r,
-       folder + std::to_string(s.samples.size()) + " samples · method " + res.method + " · " +
-           window + (in.source.empty() ? "" : " · " + in.source),
-       pad, 0.45 * small + 2, FontFace::kSans, small, light);
+  const std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
+  const std::string window =
+      res.window ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1])
+                 : "no r/R window";
+  const std::string rest = std::to_string(s.samples.size()) + " samples · method " + res.method +
+                           " · " + window + (in.source.empty() ? "" : " · " + in.source);
+  const double version_w = TextWidth(in.version, FontFace::kSans, small);
+  const double room = b.w - 3 * pad - version_w - TextWidth(rest, FontFace::kSans, small);
+  Text(r, FitText(folder, room, FontFace::kSans, small, true) + rest, pad, 0.45 * small + 2,
+       FontFace::kSans, small, light);
   Text(r, in.version, b.w - pad, 0.45 * small + 2, FontFace::kSans, small, light, true);
 }
 
@@ -295,7 +321,8 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   }
   if (rows > 8) add(Format("  … and %d more groups", rows - 8));
   if (!singles.empty()) {
-    add(Format("  %zu single-sample groups (%s%s%s): no σ", singles.size(), singles.front().c_str(),
+    add(Format("  %zu single-sample group%s (%s%s%s): no σ", singles.size(),
+               singles.size() > 1 ? "s" : "", singles.front().c_str(),
                singles.size() > 1 ? "…" : "", singles.size() > 1 ? singles.back().c_str() : ""));
   }
   if (!result.between_groups.empty()) {

@@ -124,8 +124,11 @@ void ApplyFont(vtkTextProperty* p, FontFace face, int size_px, const Rgb& color)
 std::string DisplayText(const std::string& utf8) {
   if (HaveUnicodeFont()) return utf8;
   static const std::vector<std::pair<std::string, std::string>> kAscii = {
-      {"σ", "sigma"}, {"Δ", "d"}, {"±", "+-"},   {"‖", "|"}, {"×", "x"},  {"²", "^2"},
-      {"–", "-"},     {"—", "-"}, {"°", " deg"}, {"·", "-"}, {"≤", "<="}, {"≥", ">="}};
+      {"σ", "sigma"}, {"Δ", "d"}, {"±", "+-"},  {"‖", "|"},    {"×", "x"}, {"²", "^2"},
+      {"–", "-"},     {"—", "-"}, {"−", "-"},   {"°", " deg"}, {"·", "-"}, {"≤", "<="},
+      {"≥", ">="},    {"●", "o"}, {"◆", "<>"},  {"■", "#"},    {"╌", "-"}, {"█", "#"},
+      {"━", "-"},     {"↑", "^"}, {"…", "..."}, {"←", "<-"},   {"⎡", "["}, {"⎢", "["},
+      {"⎣", "["},     {"⎤", "]"}, {"⎥", "]"},   {"⎦", "]"},    {"•", "*"}};
   std::string s = utf8;
   for (const auto& [from, to] : kAscii) {
     for (size_t pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos)) {
