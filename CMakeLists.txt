@@ -17,6 +17,11 @@ add_compile_options(-Wall -Wextra)
 if(SPHERECAL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen switches to its own aligned malloc when __SANITIZE_ADDRESS__ is defined; Debian's
+  # Ceres was built without it, so the two disagree on how Eigen's heap memory is freed (ASan
+  # reports a bad free inside Ceres' covariance). glibc's and ASan's malloc are both 16-byte
+  # aligned on x86_64, so tell Eigen so, as the Ceres build assumed.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -29,7 +29,7 @@ endif()
 if(SPHERECAL_BUILD_TESTS)
   add_test(NAME spherecal_gui_xvfb
     COMMAND ${PROJECT_SOURCE_DIR}/tests/gui_xvfb_test.sh $<TARGET_FILE:spherecal>)
-  set_tests_properties(spherecal_gui_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+  set_tests_properties(spherecal_gui_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS xvfb
     RESOURCE_LOCK xvfb_display_99)
 endif()
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test, from a fresh Debian 12 machine: installs the packages, builds the release preset
 # and runs all tests through ctest, then builds the asan preset (ASan + UBSan) and runs the unit
-# tests again under the sanitizers.
+# tests again under the sanitizers (all but the long studies and the Xvfb window test).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -9,4 +9,5 @@ bash scripts/build.sh release
 # Rendering tests must work without a display.
 env -u DISPLAY ctest --preset release -j2
 bash scripts/build.sh asan
-env -u DISPLAY ctest --preset asan -j2 -LE long
+# The long studies and the real-window (Xvfb) test run in the release pass only.
+env -u DISPLAY ctest --preset asan -j2 -LE "long|xvfb"
