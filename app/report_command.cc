@@ -27,15 +27,6 @@ constexpr int kMinWidth = 640;
 constexpr int kMinHeight = 360;
 constexpr int kMaxSide = 8192;
 
-std::string LocalDate() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%d %H:%M", &tm);
-  return buffer;
-}
-
 void ClearRenderers(vtkRenderWindow* window) {
   vtkRendererCollection* renderers = window->GetRenderers();
   while (renderers->GetNumberOfItems() > 0) {
@@ -65,6 +56,15 @@ std::array<int, 2> ParseReportSize(const std::string& text) {
 std::string GalleryPath(const std::string& output) {
   const fs::path p(output);
   return (p.parent_path() / (p.stem().string() + "-outliers" + p.extension().string())).string();
+}
+
+std::string LocalDate() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%d %H:%M", &tm);
+  return buffer;
 }
 
 void AddReportOptions(CLI::App* report, ReportCommandOptions* o) {

@@ -23,6 +23,9 @@ struct ReportCommandOptions {
   std::string window = "none";     // As `calibrate --window`. Default none.
 };
 
+// The local date and time as the report prints it ("2026-12-13 17:18").
+std::string LocalDate();
+
 // Registers the report subcommand's options on `report`.
 void AddReportOptions(CLI::App* report, ReportCommandOptions* options);
 

@@ -5,6 +5,7 @@
 #include "app/gui/app_state.h"
 #include "app/offscreen_window.h"
 #include "app/paths.h"
+#include "app/report_command.h"
 #include "core/result_io.h"
 #include "core/session_io.h"
 #include "views/report_page.h"
@@ -42,11 +43,7 @@ std::string ExportReportPng(const AppState& state, const std::string& path, void
     std::string error;
     auto window = OffscreenWindow::Create(1920, 1080, &error);
     if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
-    const std::time_t now = std::time(nullptr);
-    std::tm tm{};
-    localtime_r(&now, &tm);
-    char date[32];
-    std::strftime(date, sizeof(date), "%Y-%m-%d %H:%M", &tm);
+    const std::string date = LocalDate();
     ReportInput input;
     input.session = &state.session();
     input.result = state.result();
