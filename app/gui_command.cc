@@ -114,6 +114,7 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     ao.persist = false;
     ao.measured_frames = false;
     ao.layout_json = LayoutPath(o);
+    ao.always_render = o.always_render;
     GuiApp app(offscreen->render_window(), ao);
     if (!app.Open(o.session)) {
       // Re-read to get the error as the exception the CLI maps to an exit code.
@@ -123,8 +124,9 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     app.set_help_visible(o.help);
     app.state()->WaitForSolve();
     ImGuiIO& io = ImGui::GetIO();
-    // A few frames so that ImGui's tables and auto-sized windows settle; the last is drawn.
-    constexpr int kFrames = 3;
+    // A few frames so that ImGui's tables and auto-sized windows settle, each drawn as the
+    // window draws its frames (so the last one shows VTK's cached image unless --always-render).
+    constexpr int kFrames = 4;
     for (int frame = 0; frame < kFrames; ++frame) {
       ImGui_ImplOpenGL3_NewFrame();
       io.DisplaySize = ImVec2(static_cast<float>(size[0]), static_cast<float>(size[1]));
@@ -134,8 +136,10 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
       ImGui::NewFrame();
       app.Frame(size[0], size[1]);
       ImGui::Render();
-      if (frame + 1 < kFrames) continue;
-      offscreen->Render();  // Makes the context current, binds the FBO, renders the VTK views.
+      if (!offscreen->MakeCurrentAndBind()) {
+        throw std::runtime_error("cannot make the EGL context current");
+      }
+      app.RenderVtk();
       app.DrawImGui();
     }
     GLint draw_fbo = 0;
@@ -229,7 +233,9 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     ao.persist = true;
     ao.layout_json = LayoutPath(o);
     ao.recent_file = RecentFilePath().string();
-    ao.make_current = [win] { glfwMakeContextCurrent(win); };
+    ao.window_context.release = [] { glfwMakeContextCurrent(nullptr); };
+    ao.window_context.restore = [win] { glfwMakeContextCurrent(win); };
+    ao.always_render = o.always_render;
     GuiApp app(rw, ao);
     if (!o.session.empty() && app.Open(o.session)) {
       ApplyStartOptions(o, &app);
@@ -293,6 +299,8 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
   gui->add_option(
       "--layout-json", o->layout_json,
       std::string("Test mode: write widget rectangles to this file (or set ") + kLayoutEnv + ")");
+  gui->add_flag("--always-render", o->always_render,
+                "Test mode: render the VTK views every frame instead of reusing the last image");
   gui->add_option("--frames", o->frames, "Quit after this many frames (0: until closed)");
   gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
 }

@@ -20,6 +20,7 @@ struct GuiCommandOptions {
   std::string select;              // Sample id to select at start. Default none.
   std::string window;              // r/R window LO,HI, paper or none to show (screenshot only).
   std::string layout_json;         // Test mode: write the widgets' rectangles to this file.
+  bool always_render = false;      // Test mode: render VTK every frame, no cached image.
   int frames = 0;                  // Window: quit after this many frames (0: run until closed).
   bool help = false;               // Start with the help overlay shown.
 };

@@ -42,6 +42,9 @@ class OffscreenWindow {
   // Makes the context current and renders every renderer into the FBO. False if the context
   // could not be made current.
   bool Render();
+  // Makes the context current and binds the FBO for drawing (for callers that render through
+  // the render window themselves). False if the context could not be made current.
+  bool MakeCurrentAndBind();
 
   // Renders, reads the RGB pixels and writes them as a PNG of exactly width x height to a
   // temporary file beside png_path, then renames it over png_path: either the whole new image
@@ -50,7 +53,6 @@ class OffscreenWindow {
 
  private:
   OffscreenWindow() = default;
-  bool MakeCurrentAndBind();
 
   std::unique_ptr<EglContext> context_;
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_;

@@ -25,6 +25,10 @@ CalibrationResult CalibrateWithoutAdvice(const Session& session, const std::vect
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
+void ThrowIfCancelled(const CalibrationOptions& options) {
+  if (options.cancel != nullptr && options.cancel->load()) throw SolveCancelled();
+}
+
 std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
   char buffer[256];
   std::snprintf(buffer, sizeof(buffer), format, a, b, c);
@@ -485,12 +489,14 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   if (m == "joint") {
     PointFitOptions po;
     po.estimate_radius = options.estimate_radius;
+    po.cancel = options.cancel;
     return SolvePointFit(prep.obs, prep.weights, radius, start, po);
   }
   EivOptions eo;
   eo.robot_position_sigma_mm = options.robot_accuracy_mm;
   eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
   eo.estimate_radius = options.estimate_radius;
+  eo.cancel = options.cancel;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
 }
 
@@ -613,6 +619,7 @@ std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arc
   int attempts = 0;
   for (const auto& [width, window] : candidates) {
     if (++attempts > 40) break;
+    ThrowIfCancelled(options);
     trial.window = window;
     try {
       CalibrateWithoutAdvice(session, arcs, trial);
@@ -700,8 +707,10 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
 
   HandEyeSolution sol;
   try {
+    ThrowIfCancelled(options);
     CheckMotion(prep, options.method, &result.warnings);
     InferSigns(&prep, radius, &result.warnings);
+    ThrowIfCancelled(options);
     sol = Solve(prep, radius, options);
   } catch (const CalibrationError& e) {
     if (!options.window || !advise) throw;
@@ -729,6 +738,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
       }
     }
     if (!flipped) break;
+    ThrowIfCancelled(options);
     sol = Solve(prep, radius, options);
   }
   result.solution = sol;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <optional>
 #include <set>
 #include <string>
@@ -34,6 +35,10 @@ struct CalibrationOptions {
   double group_tolerance_deg = 0.5;
   std::set<std::string> operator_rejected;  // Sample ids rejected by the operator. Default none.
   ArcFitOptions arc;                        // Arc fitting. Defaults of ArcFitOptions.
+  // When set, another thread may store true to stop CalibrateFromArcs early (between stages
+  // and at every Ceres iteration); it then throws SolveCancelled. The flag must outlive the
+  // call. Default none.
+  const std::atomic<bool>* cancel = nullptr;
 
   // True if every field is in range; otherwise false and *error names the field.
   bool IsValid(std::string* error) const;

@@ -1,7 +1,10 @@
 // The calibration pipeline against the simulator's ground truth.
 #include "core/calibration.h"
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -328,6 +331,41 @@ TEST(CalibrationTest, InvalidOptionsAreInputErrors) {
   EXPECT_THROW(ParseWindowSpec("a,b"), InputError);
   EXPECT_EQ((*ParseWindowSpec("0.5,0.9"))[1], 0.9);
   EXPECT_FALSE(ParseWindowSpec("none").has_value());
+}
+
+// CalibrationOptions::cancel: a flag already set stops the solve before any work, and a flag
+// set from another thread while a long point fit runs stops it within its next iteration.
+TEST(CalibrationTest, CancelFlagStopsTheSolve) {
+  SimulatorOptions sim;
+  sim.seed = 21;
+  sim.steps_per_group = 100;  // 300 samples: the joint point fit takes ~1 s.
+  const SimulatedSession cell = Simulate(sim);
+  const std::vector<ArcFit> arcs = FitArcs(cell.session, ArcFitOptions());
+  CalibrationOptions o;
+  o.method = "joint";
+  std::atomic<bool> cancel{true};
+  o.cancel = &cancel;
+  EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), SolveCancelled);
+
+  cancel = false;
+  std::atomic<bool> started{false};
+  std::thread canceller([&] {
+    while (!started) std::this_thread::yield();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    cancel = true;
+  });
+  started = true;
+  EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), SolveCancelled);
+  canceller.join();
+
+  // Unset, or never set: the same call solves.
+  cancel = false;
+  o.method = "eiv";
+  const CalibrationResult r = CalibrateFromArcs(cell.session, arcs, o);
+  EXPECT_LT(
+      (r.solution.flange_from_sensor.translation() - cell.truth.flange_from_sensor.translation())
+          .norm(),
+      1.0);
 }
 
 }  // namespace

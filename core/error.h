@@ -22,4 +22,11 @@ class CalibrationError : public std::runtime_error {
   explicit CalibrationError(const std::string& message) : std::runtime_error(message) {}
 };
 
+// A solve stopped on request (CalibrationOptions::cancel); no result. Not a CalibrationError:
+// a cancelled solve says nothing about the data.
+class SolveCancelled : public std::runtime_error {
+ public:
+  SolveCancelled() : std::runtime_error("the solve was cancelled") {}
+};
+
 }  // namespace spherecal

@@ -15,6 +15,22 @@
 namespace spherecal {
 namespace {
 
+// Stops a Ceres solve when another thread sets the flag (EivOptions::cancel).
+class CancelCallback : public ceres::IterationCallback {
+ public:
+  explicit CancelCallback(const std::atomic<bool>* flag) : flag_(flag) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return flag_ != nullptr && flag_->load() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::atomic<bool>* flag_;
+};
+
+void ThrowIfCancelled(const std::atomic<bool>* flag) {
+  if (flag != nullptr && flag->load()) throw SolveCancelled();
+}
+
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
@@ -476,8 +492,11 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
     solver_options.parameter_tolerance = 1e-12;
     solver_options.gradient_tolerance = 1e-14;
     solver_options.num_threads = 1;
+    CancelCallback cancel(options.cancel);
+    solver_options.callbacks.push_back(&cancel);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, problem.get(), &summary);
+    ThrowIfCancelled(options.cancel);
     if (!summary.IsSolutionUsable()) {
       throw CalibrationError("errors-in-variables solve did not converge: " + summary.message);
     }
@@ -543,8 +562,11 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
     solver_options.function_tolerance = 1e-14;
     solver_options.parameter_tolerance = 1e-14;
     solver_options.gradient_tolerance = 1e-16;
+    CancelCallback cancel(options.cancel);
+    solver_options.callbacks.push_back(&cancel);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, problem.get(), &summary);
+    ThrowIfCancelled(options.cancel);
     if (!summary.IsSolutionUsable()) {
       throw CalibrationError("point fit did not converge: " + summary.message);
     }

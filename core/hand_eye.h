@@ -3,6 +3,7 @@
 // centre in the base frame.
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,9 @@ struct EivOptions {
   double offset_prior_factor = 2.0;    // Default 2.
   double gradient_prior_factor = 2.0;  // Default 2.
   double gradient_length_mm = 100.0;   // Default 100 mm.
+  // When set, another thread may store true to stop the solve at the next Ceres iteration;
+  // SolveEiv then throws SolveCancelled. Default none.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The default method: errors-in-variables weighted least squares on the sphere-centre
@@ -111,6 +115,8 @@ struct PointFitOptions {
   double point_sigma_mm = 0.02;  // Assumed point noise for the covariance scale. Default 0.02.
   bool estimate_radius = false;  // Also estimate R. Default false.
   double cauchy_scale_mm = 0.1;  // Cauchy loss scale on point residuals, mm. Default 0.1.
+  // As EivOptions::cancel (SolvePointFit throws SolveCancelled). Default none.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // Joint refinement over raw points (METHOD.md section 6): minimises sum rho(e_ij^2),

@@ -1,7 +1,9 @@
 #!/bin/bash
 # The window driven as a technician would, with real X input events under Xvfb (xdotool): turn
-# the r/R window on and move its lower slider, untick a sample, Ctrl+Z, Ctrl+Shift+Z, then
-# kill -9; review.json must hold exactly those decisions. Reopen: they are restored; Ctrl+Q.
+# the r/R window on and move its lower slider, untick a sample, Ctrl+Z, Ctrl+Shift+Z, hover and
+# click a centre glyph in 3D, click a sample in the ΔD chart, export result.json, YAML and the
+# report PNG (which must hold those decisions), then kill -9; review.json must hold exactly the
+# decisions. Reopen: they are restored; Ctrl+Q; open again from the recent list.
 # Widget positions come from the window's --layout-json file, never from hard-coded pixels.
 #
 #   tests/gui_xvfb_test.sh SPHERECAL_EXE [WORK_DIR]
@@ -110,6 +112,61 @@ wait_value status.x03 used || fail "Ctrl+Z did not restore x03"
 [ "$(review 'j["window"][0]')" = "$(python3 -c "print(float('$LO'))")" ] || fail "Ctrl+Z undid too much"
 xdotool key ctrl+shift+z
 wait_value status.x03 rejected || fail "Ctrl+Shift+Z did not redo"
+# 5. Hover the centre glyph that stands farthest from the others: the tooltip names it.
+G=$(python3 - "$LAYOUT" <<'PY'
+import json, math, sys
+w = json.load(open(sys.argv[1]))["widgets"]
+g = {k[len("glyph."):]: (v["cx"], v["cy"]) for k, v in w.items() if k.startswith("glyph.")}
+def gap(k):
+    return min(math.hypot(g[k][0] - g[o][0], g[k][1] - g[o][1]) for o in g if o != k)
+print(max(g, key=gap) if len(g) > 1 else "")
+PY
+)
+[ -n "$G" ] || fail "no centre glyphs in the layout"
+read -r X Y <<<"$(layout widget "glyph.$G")"
+xdotool mousemove "$X" "$Y"
+wait_value hovered "$G" || fail "hovering glyph $G shows '$(layout value hovered)'"
+python3 -c "import json,sys; sys.exit('tooltip' not in json.load(open('$LAYOUT'))['widgets'])" ||
+  fail "no tooltip over glyph $G"
+# 6. Click it: selected everywhere (the review panel names it).
+click "$X" "$Y"
+wait_value selected "$G" || fail "clicking glyph $G selected '$(layout value selected)'"
+wait_value review.selected "$G" || fail "the review panel does not show $G"
+# 7. Click another sample's column in the ΔD chart.
+H=y07; [ "$G" = y07 ] && H=y08
+read -r X Y <<<"$(layout widget "delta_d.$H")"
+click "$X" "$Y"
+wait_value selected "$H" || fail "clicking $H in the ΔD chart selected '$(layout value selected)'"
+# 8. Export result.json, the OpenCV YAML and the report PNG (default folder: beside the session).
+EXPORT=$WORK
+rm -f "$EXPORT/result.json" "$EXPORT/hand_eye.yaml" "$EXPORT/report.png"
+for button in export_json export_yaml export_png; do
+  read -r X Y <<<"$(layout widget "solve.$button")"
+  click "$X" "$Y"
+done
+for f in result.json hand_eye.yaml report.png; do
+  for _ in $(seq 100); do [ -s "$EXPORT/$f" ] && break; sleep 0.1; done
+  [ -s "$EXPORT/$f" ] || fail "export did not write $f"
+done
+python3 - "$EXPORT/result.json" "$LO" <<'PY' || fail "exported result.json does not hold the decisions"
+import json, sys
+r = json.load(open(sys.argv[1]))
+lo = float(sys.argv[2])
+status = {s["id"]: s["status"] for s in r["samples"]}
+assert status["x03"] == "rejected", status["x03"]
+for s in r["samples"]:
+    if s["id"] != "x03" and status[s["id"]] == "used":
+        assert lo - 1e-9 <= s["r_over_R"] <= 0.92 + 1e-9, s
+assert r["window"] == [lo, 0.92] or abs(r["window"][0] - lo) < 1e-9, r["window"]
+PY
+python3 -c "
+import sys
+d = open('$EXPORT/report.png', 'rb').read(24)
+assert d[:8] == b'\x89PNG\r\n\x1a\n', 'not a PNG'
+w, h = int.from_bytes(d[16:20], 'big'), int.from_bytes(d[20:24], 'big')
+assert (w, h) == (1920, 1080), (w, h)
+" || fail "report.png is not a 1920x1080 PNG"
+grep -q "R_cam2gripper" "$EXPORT/hand_eye.yaml" || fail "hand_eye.yaml has no R_cam2gripper"
 # A screenshot of the real window for people.
 command -v import >/dev/null 2>&1 && import -window root "$WORK/xvfb_window.png" 2>/dev/null
 # 5. kill -9: nothing decided before it may be lost.
@@ -135,4 +192,24 @@ wait "$GUI_PID"; RC=$?; GUI_PID=""
 [ "$RC" = 0 ] || fail "the window exited with $RC"
 cmp -s "$REVIEW" "$WORK/review_after_kill.json" || fail "reopening and closing changed review.json"
 grep "frame times" "$WORK/gui2.log"
-echo "PASS: window $LO..0.92, x03 rejected, undo/redo, kill -9 safe, restored, closed"
+
+# Without a session: the recent list offers it; clicking it opens it with its decisions.
+rm -f "$LAYOUT"
+"$EXE" gui --size 1600x1000 --layout-json "$LAYOUT" >"$WORK/gui3.log" 2>&1 &
+GUI_PID=$!
+for _ in $(seq 100); do [ -f "$LAYOUT" ] && break; sleep 0.05; done
+for _ in $(seq 40); do
+  python3 -c "import json,sys; sys.exit('session.recent.0' not in json.load(open('$LAYOUT'))['widgets'])" 2>/dev/null && break
+  sleep 0.05
+done
+WID=$(xdotool search --pid "$GUI_PID" 2>/dev/null | head -1)
+[ -n "$WID" ] && xdotool windowfocus "$WID" 2>/dev/null
+read -r X Y <<<"$(layout widget session.recent.0)" || fail "no recent list"
+click "$X" "$Y"
+wait_value status.x03 rejected || fail "opening from the recent list"
+xdotool key ctrl+q
+for _ in $(seq 100); do kill -0 "$GUI_PID" 2>/dev/null || break; sleep 0.05; done
+wait "$GUI_PID"; RC=$?; GUI_PID=""
+[ "$RC" = 0 ] || fail "the window opened from the recent list exited with $RC"
+echo "PASS: window $LO..0.92, x03 rejected, undo/redo, hover+click $G, chart click $H, exports," \
+  "kill -9 safe, restored, closed, reopened from the recent list"

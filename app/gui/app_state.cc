@@ -216,6 +216,7 @@ void AppState::Save() {
   try {
     WriteFileAtomically(ReviewPath(session_->folder), DecisionsToJson(committed_).dump(2) + "\n");
     save_error_.clear();
+    ++saves_;
   } catch (const std::exception& e) {
     save_error_ = std::string("cannot save review.json: ") + e.what();
   }

@@ -105,6 +105,8 @@ class AppState {
 
   // Where the last save went wrong; empty if it worked.
   const std::string& save_error() const { return save_error_; }
+  // Saves of review.json since the session was opened.
+  int saves() const { return saves_; }
   bool persist() const { return persist_; }
 
   // Selected sample, session index, -1 for none.
@@ -126,6 +128,7 @@ class AppState {
   std::shared_ptr<const CalibrationResult> result_, last_good_;
   std::string solve_error_;
   std::string save_error_;
+  int saves_ = 0;
   double last_solve_ms_ = 0.0;
   unsigned long generation_ = 0;
   BackgroundSolver solver_;

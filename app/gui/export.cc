@@ -38,7 +38,9 @@ std::string ExportOpenCvYaml(const AppState& state, const std::string& path) {
   });
 }
 
-std::string ExportReportPng(const AppState& state, const std::string& path, void* restore_context) {
+std::string ExportReportPng(const AppState& state, const std::string& path,
+                            const GlContextSwitch* window_context) {
+  if (window_context != nullptr && window_context->release) window_context->release();
   std::string message = Guarded(state, path, [&] {
     std::string error;
     auto window = OffscreenWindow::Create(1920, 1080, &error);
@@ -54,7 +56,7 @@ std::string ExportReportPng(const AppState& state, const std::string& path, void
       if (!window->Screenshot(path, &error)) throw std::runtime_error(error);
     }
   });
-  if (restore_context != nullptr) (*static_cast<std::function<void()>*>(restore_context))();
+  if (window_context != nullptr && window_context->restore) window_context->restore();
   return message;
 }
 

@@ -113,7 +113,7 @@ GuiApp::GuiApp(vtkRenderWindow* window, GuiAppOptions options)
   ctx_.export_result_json = &ExportResultJson;
   ctx_.export_opencv_yaml = &ExportOpenCvYaml;
   ctx_.export_report_png = &ExportReportPng;
-  ctx_.export_context = options_.make_current ? &options_.make_current : nullptr;
+  ctx_.export_context = options_.window_context.restore ? &options_.window_context : nullptr;
   if (!options_.recent_file.empty()) ctx_.recent = LoadRecent(options_.recent_file);
 }
 
@@ -197,10 +197,17 @@ void GuiApp::Frame(int width, int height) {
   if (help_) HelpOverlay();
   layout_.Value("perf.frame_ms", Format("%.2f", frame_ms_));
   layout_.Value("perf.solve_ms", Format("%.2f", state_->last_solve_ms()));
+  layout_.Value("perf.vtk_render_ms", Format("%.2f", views_->last_render_ms()));
+  layout_.Value("perf.vtk_renders", std::to_string(views_->renders()));
+  layout_.Value("perf.vtk_blits", std::to_string(views_->blits()));
   layout_.Value("undo_depth", std::to_string(state_->undo_depth()));
   layout_.Value("selected", state_->selected >= 0 ? state_->session().samples[state_->selected].id
                                                   : std::string());
   layout_.Value("solving", state_->solving() ? "1" : "0");
+  layout_.Value("hovered",
+                hovered_ >= 0 && hovered_ < static_cast<int>(state_->session().samples.size())
+                    ? state_->session().samples[hovered_].id
+                    : "");
   if (!options_.layout_json.empty()) {
     std::string error;
     if (!layout_.WriteIfChanged(options_.layout_json, width, height, &error)) {
@@ -210,7 +217,7 @@ void GuiApp::Frame(int width, int height) {
 }
 
 void GuiApp::RenderVtk() {
-  if (state_) views_->Render();
+  if (state_) views_->Render(options_.always_render);
 }
 
 void GuiApp::DrawImGui() { ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData()); }
@@ -327,6 +334,23 @@ void GuiApp::Overlays() {
       dl->AddCircle(ImVec2(px, py), radius, U32(c), 24, thick);
     }
   };
+  // Test mode: where each sample can be clicked (its centre glyph; its column in the charts).
+  if (!options_.layout_json.empty() && sc != nullptr) {
+    for (const SampleProps& p : sc->samples) {
+      float px, py;
+      if (p.center != nullptr && views_->Project(p.center_drawn, &px, &py) &&
+          v.view3d.Contains(px, py)) {
+        layout_.Rect("glyph." + state_->session().samples[p.index].id, {px - 3, py - 3, 6, 6});
+      }
+    }
+    const ChartFrame& f = views_->delta_d_frame();
+    if (const DeltaDChart* chart = views_->delta_d(); chart != nullptr && f.valid) {
+      for (size_t i = 0; i < chart->axis.x.size() && i < state_->session().samples.size(); ++i) {
+        layout_.Rect("delta_d." + state_->session().samples[i].id,
+                     {f.XToPixel(chart->axis.x[i]) - 2, f.axes.y + 0.5f * f.axes.h - 2, 4, 4});
+      }
+    }
+  }
   mark_3d(state_->selected, 11, okabe_ito::kBlack, 2.0f);
   if (hovered_ != state_->selected) mark_3d(hovered_, 9, kMutedTextColor, 1.5f);
   const std::pair<const ChartFrame*, const SampleChart*> charts[] = {
@@ -365,6 +389,7 @@ void GuiApp::Overlays() {
       ImGui::Text("r/R %.3f   ΔD %.4f mm   RMS %.4f mm", s.r_over_R, s.delta_d, s.arc.rms);
     if (!s.reason.empty()) ImGui::TextUnformatted(s.reason.c_str());
     ImGui::TextDisabled("click to select");
+    layout_.Window("tooltip");
     ImGui::EndTooltip();
   }
 }

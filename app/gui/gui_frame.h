@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "app/gui/app_state.h"
+#include "app/gui/export.h"
 #include "app/gui/gui_views.h"
 #include "app/gui/layout.h"
 #include "app/gui/panels.h"
@@ -23,12 +24,14 @@ class vtkRenderWindow;
 namespace spherecal {
 
 struct GuiAppOptions {
-  bool persist = true;                 // Save decisions to review.json (false: screenshots).
-  std::string layout_json;             // Test mode: write widget rectangles here.
-  std::string recent_file;             // recent.json; empty: none kept.
-  std::string export_folder;           // Initial export folder.
-  std::function<void()> make_current;  // Makes the window's GL context current again.
-  bool measured_frames = true;         // Frame times are real (false: a headless frame).
+  bool persist = true;             // Save decisions to review.json (false: screenshots).
+  std::string layout_json;         // Test mode: write widget rectangles here.
+  std::string recent_file;         // recent.json; empty: none kept.
+  std::string export_folder;       // Initial export folder.
+  GlContextSwitch window_context;  // Releases / restores the window's GL context.
+  bool measured_frames = true;     // Frame times are real (false: a headless frame).
+  bool always_render = false;      // Render VTK every frame (test mode; default: only
+                                   // when the views changed, else the last image).
 };
 
 // Sets ImGui's fonts and colours (call once after ImGui::CreateContext()).

@@ -1,6 +1,11 @@
 #include "app/gui/gui_views.h"
 
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <vtkAxis.h>
@@ -10,6 +15,8 @@
 #include <vtkContextScene.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkOpenGLFramebufferObject.h>
+#include <vtkOpenGLRenderWindow.h>
 #include <vtkProp.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
@@ -88,6 +95,7 @@ void GuiViews::PlaceViewports() {
   SetViewport(ratio_view_, layout_.ratio, W, H);
   SetViewport(profile_view_, layout_.profile, W, H);
   interactor_->UpdateSize(W, H);
+  ++version_.layout;
 }
 
 ChartFrame GuiViews::FrameOf(const vtkChartXY* chart_const, const PixelRect& rect) const {
@@ -132,6 +140,7 @@ void GuiViews::Update(const AppState& state) {
 
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
   ++rebuilds_;
+  ++version_.scene;
   SceneOptions so;
   so.selected_sample = state.selected;
   so.font_px = 14;
@@ -153,6 +162,7 @@ void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result)
 }
 
 void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
+  ++version_.charts;
   chart_style_.font_px = 13;
   chart_style_.line_width = 1.5f;
   chart_style_.marker_size = 7.0f;
@@ -177,6 +187,7 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
 }
 
 void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& result) {
+  ++version_.profile;
   profile_view_->RemoveAllViewProps();
   profile_.reset();
   const int sel = state.selected;
@@ -214,7 +225,54 @@ void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& re
   profile_view_->AddActor(actor);
 }
 
-void GuiViews::Render() { window_->Render(); }
+GuiViews::Drawn GuiViews::Current() const {
+  Drawn d = version_;
+  d.camera_mtime = view3d_->GetActiveCamera()->GetMTime();
+  // Not the renderers' MTimes: Project() (hover, every frame) sets their world point.
+  const int* size = window_->GetSize();
+  d.width = size[0];
+  d.height = size[1];
+  return d;
+}
+
+bool GuiViews::BlitLastImage() {
+  auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_);
+  vtkOpenGLFramebufferObject* image = gl != nullptr ? gl->GetDisplayFramebuffer() : nullptr;
+  if (image == nullptr || image->GetFBOIndex() == 0) return false;
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  GLint read = 0;
+  glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
+  const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, image->GetFBOIndex());
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glBlitFramebuffer(0, 0, drawn_->width, drawn_->height, 0, 0, drawn_->width, drawn_->height,
+                    GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(read));
+  if (scissor) glEnable(GL_SCISSOR_TEST);
+  return glGetError() == GL_NO_ERROR;
+}
+
+bool GuiViews::Render(bool force) {
+  const Drawn now = Current();
+  // The image is reused once two renders in a row drew the same state: the first render after
+  // a rebuild is not final (the scalar bar and the chart axes lay themselves out from it).
+  if (!force && settled_ && drawn_ && *drawn_ == now && BlitLastImage()) {
+    ++blits_;
+    return false;
+  }
+  settled_ = drawn_ && *drawn_ == now;
+  // All viewports: VTK 9.1 clears the whole render framebuffer on every render, so a viewport
+  // left out (SetDraw(0)) would come out blank rather than keep its pixels.
+  const auto t0 = std::chrono::steady_clock::now();
+  window_->Render();
+  last_render_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ++renders_;
+  drawn_ = Current();  // After the render, which may touch the cameras' clipping ranges.
+  return true;
+}
 
 void GuiViews::ResetCamera() {
   if (!scene_) return;

@@ -65,8 +65,16 @@ class GuiViews {
   const ViewLayout& layout() const { return layout_; }
   // Rebuilds what changed since the last call. Cheap when nothing did.
   void Update(const AppState& state);
-  // Renders every viewport into the framebuffer bound now (the frame's VTK step).
-  void Render();
+  // The frame's VTK step, into the framebuffer bound now. Renders every viewport when anything
+  // drawn changed since the last render (a rebuild, the 3D camera, the layout, the window
+  // size) or when `force`; otherwise copies the last image (the render window's display
+  // framebuffer): a blit of ~1 ms instead of a render of ~50 ms with llvmpipe. Hover marks,
+  // tooltips and panels are ImGui's, drawn on top, so they never need a VTK render.
+  // Returns true when it rendered.
+  bool Render(bool force = false);
+  int renders() const { return renders_; }
+  int blits() const { return blits_; }
+  double last_render_ms() const { return last_render_ms_; }
 
   // Camera.
   void ResetCamera();
@@ -103,6 +111,19 @@ class GuiViews {
   void RebuildProfile(const AppState& state, const CalibrationResult& result);
   void PlaceViewports();
   ChartFrame FrameOf(const vtkChartXY* chart, const PixelRect& rect) const;
+  // What the last rendered image depends on: a version per group of viewports (bumped by
+  // their rebuilds), the 3D camera and the window size.
+  struct Drawn {
+    unsigned long layout = 0, scene = 0, charts = 0, profile = 0;
+    unsigned long camera_mtime = 0;
+    int width = 0, height = 0;
+    bool operator==(const Drawn& o) const {
+      return layout == o.layout && scene == o.scene && charts == o.charts && profile == o.profile &&
+             camera_mtime == o.camera_mtime && width == o.width && height == o.height;
+    }
+  };
+  Drawn Current() const;
+  bool BlitLastImage();
 
   vtkRenderWindow* window_;
   vtkSmartPointer<vtkRenderer> view3d_, triad_, delta_view_, ratio_view_, profile_view_;
@@ -123,6 +144,11 @@ class GuiViews {
   bool layout_dirty_ = true;
   int drag_button_ = -1;
   int rebuilds_ = 0;
+  Drawn version_;               // Bumped by every rebuild and viewport placement.
+  std::optional<Drawn> drawn_;  // Unset: nothing rendered yet.
+  bool settled_ = false;        // The last two renders drew the same state.
+  int renders_ = 0, blits_ = 0;
+  double last_render_ms_ = 0.0;
 };
 
 }  // namespace spherecal

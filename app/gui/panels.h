@@ -15,6 +15,7 @@ struct ImVec4;
 namespace spherecal {
 
 class AppState;
+struct GlContextSwitch;
 
 struct PanelContext {
   GuiViews* views = nullptr;
@@ -30,8 +31,9 @@ struct PanelContext {
   // Exports (the same functions as the CLI); return a message for the status line.
   std::string (*export_result_json)(const AppState&, const std::string&) = nullptr;
   std::string (*export_opencv_yaml)(const AppState&, const std::string&) = nullptr;
-  std::string (*export_report_png)(const AppState&, const std::string&, void*) = nullptr;
-  void* export_context = nullptr;
+  std::string (*export_report_png)(const AppState&, const std::string&,
+                                   const GlContextSwitch*) = nullptr;
+  const GlContextSwitch* export_context = nullptr;
 };
 
 // Rectangles are window pixels, origin top left.

@@ -24,21 +24,28 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   ImGui::TextDisabled("tick = used (untick rejects); click a row to select it%s",
                       stale ? "  (updating…)" : "");
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
-                                ImGuiTableFlags_ScrollY | ImGuiTableFlags_BordersInnerV |
-                                ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_Resizable;
+                                ImGuiTableFlags_ScrollY | ImGuiTableFlags_ScrollX |
+                                ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit |
+                                ImGuiTableFlags_Resizable;
   if (!ImGui::BeginTable("samples", kColumns, flags, ImVec2(0, 0))) {
     ImGui::End();
     return;
   }
-  ImGui::TableSetupScrollFreeze(0, 1);
+  // Id and tick stay in view when the reason (the widest column) scrolls into it.
+  ImGui::TableSetupScrollFreeze(2, 1);
   ImGui::TableSetupColumn("id", ImGuiTableColumnFlags_DefaultSort, 0, kId);
   ImGui::TableSetupColumn("use", ImGuiTableColumnFlags_NoSort, 0, kUse);
   ImGui::TableSetupColumn("group", 0, 0, kGroup);
   ImGui::TableSetupColumn("r/R", 0, 0, kRatio);
   ImGui::TableSetupColumn("ΔD mm", ImGuiTableColumnFlags_PreferSortDescending, 0, kDeltaD);
   ImGui::TableSetupColumn("RMS mm", ImGuiTableColumnFlags_PreferSortDescending, 0, kRms);
-  ImGui::TableSetupColumn("status", 0, 0, kStatus);
-  ImGui::TableSetupColumn("reason", ImGuiTableColumnFlags_WidthStretch, 0, kReason);
+  // Widths for the widest entries: the status and reason of a sample that is not yet rejected
+  // when the table first lays itself out would otherwise be cut later.
+  ImGui::TableSetupColumn("status", ImGuiTableColumnFlags_WidthFixed,
+                          ImGui::GetTextLineHeight() + ImGui::CalcTextSize(" rejected").x + 8,
+                          kStatus);
+  ImGui::TableSetupColumn("reason", ImGuiTableColumnFlags_NoSort | ImGuiTableColumnFlags_WidthFixed,
+                          ImGui::CalcTextSize("r/R 0.000 outside [0.00, 0.00]").x + 6, kReason);
   ImGui::TableHeadersRow();
   ctx.layout->Item("samples.header");
 
@@ -87,6 +94,10 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       state.selected = i;
       ctx.frame_selection = true;
     }
+    // The whole row: its reason in full, however narrow the panel.
+    if (r != nullptr && !r->samples[i].reason.empty() && ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s: %s", sample.id.c_str(), r->samples[i].reason.c_str());
+    }
     ctx.layout->Item("samples.row." + sample.id);
     ImGui::TableNextColumn();
     bool use = rejected.count(sample.id) == 0;
@@ -110,6 +121,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     ImGui::TextUnformatted(s.status == SampleStatus::kUsed ? "used" : "rejected");
     ImGui::TableNextColumn();
     ImGui::TextUnformatted(s.reason.c_str());
+    ctx.layout->Item("samples.reason." + sample.id);
     ctx.layout->Value("status." + sample.id, SampleStatusName(s.status));
     ImGui::PopID();
   }

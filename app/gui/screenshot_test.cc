@@ -107,7 +107,9 @@ class GuiScreenshotTest : public ::testing::Test {
     sim.seed = 3;
     WriteSession(Simulate(sim).session, dir_ / "session", false);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    if (!getenv("KEEP")) fs::remove_all(dir_);
+  }
   fs::path dir_;
 };
 
@@ -143,6 +145,60 @@ TEST_F(GuiScreenshotTest, RendersACompleteFrameWithoutDisplay) {
   EXPECT_EQ(j["values"]["review.selected"], "x04");
   EXPECT_GT(std::stoi(j["values"]["window.outside"].get<std::string>()), 0);
   EXPECT_FALSE(fs::exists(dir_ / "session" / "review.json")) << "a screenshot decides nothing";
+}
+
+// Frames after the first reuse VTK's last image (a blit) when nothing in the views changed; the
+// picture must be the one a fresh render gives, pixel for pixel.
+TEST_F(GuiScreenshotTest, CachedViewImageEqualsAFreshRender) {
+  const std::string session = (dir_ / "session").string();
+  const fs::path cached = dir_ / "cached.png", fresh = dir_ / "fresh.png";
+  const fs::path cached_layout = dir_ / "cached.json", fresh_layout = dir_ / "fresh.json";
+  std::string text;
+  ASSERT_EQ(RunSpherecal({"spherecal", "gui", session, "--screenshot", cached.string(), "--size",
+                          "960x600", "--select", "y03", "--layout-json", cached_layout.string()},
+                         &text),
+            0)
+      << text;
+  ASSERT_EQ(RunSpherecal(
+                {"spherecal", "gui", session, "--screenshot", fresh.string(), "--size", "960x600",
+                 "--select", "y03", "--layout-json", fresh_layout.string(), "--always-render"},
+                &text),
+            0)
+      << text;
+  auto values = [](const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in)["values"];
+  };
+  const nlohmann::json c = values(cached_layout), f = values(fresh_layout);
+  // The layout is written during the last frame, so it counts the frames before it.
+  // Four frames: render, render (settles), blit, and the last (a blit too) writes the file.
+  EXPECT_EQ(c["perf.vtk_renders"], "2");
+  EXPECT_EQ(c["perf.vtk_blits"], "1");
+  EXPECT_EQ(f["perf.vtk_renders"], "3");
+  EXPECT_EQ(f["perf.vtk_blits"], "0");
+  const Image a = ReadPng(cached), b = ReadPng(fresh);
+  ASSERT_EQ(a.w, b.w);
+  ASSERT_EQ(a.h, b.h);
+  std::ifstream in(cached_layout);
+  const nlohmann::json w = nlohmann::json::parse(in)["widgets"];
+  // The views (VTK, with ImGui's marks on top); the status bar shows the solve time, which
+  // differs between the two runs.
+  for (const char* view : {"view.3d", "view.profile", "view.delta_d", "view.ratio"}) {
+    const auto& r = w[view];
+    size_t differ = 0, n = 0;
+    for (int y = static_cast<int>(r["y"].get<double>());
+         y < static_cast<int>(r["y"].get<double>() + r["h"].get<double>()); ++y) {
+      for (int x = static_cast<int>(r["x"].get<double>());
+           x < static_cast<int>(r["x"].get<double>() + r["w"].get<double>()); ++x) {
+        differ += a.At(x, y) != b.At(x, y);
+        ++n;
+      }
+    }
+    EXPECT_GT(n, 10000u) << view;
+    EXPECT_EQ(differ, 0u) << view << ": the cached image differs from a fresh render";
+  }
+  // And it is a picture, not a blank: the 3D view has the scene's colours.
+  EXPECT_GT(Stats(a, w["view.3d"], {255, 255, 255}).distinct, 200u);
 }
 
 TEST_F(GuiScreenshotTest, BadArgumentsAreInputErrors) {

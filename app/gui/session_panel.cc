@@ -66,7 +66,12 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
       !review.kept_aside.empty() || (!review.found && review.message.find("review.json:") == 0);
   ImGui::PushStyleColor(
       ImGuiCol_Text, review_bad ? ToImColor(okabe_ito::kVermillion) : ToImColor(kMutedTextColor));
-  ImGui::TextWrapped("%s", review.message.c_str());
+  if (state->saves() > 0 && !review_bad) {
+    ImGui::TextWrapped("decisions saved to review.json (%d change%s this session)", state->saves(),
+                       state->saves() == 1 ? "" : "s");
+  } else {
+    ImGui::TextWrapped("%s", review.message.c_str());
+  }
   ImGui::PopStyleColor();
   ctx.layout->Item("session.review_message");
   if (!state->persist()) ImGui::TextDisabled("read-only view: decisions are not saved");

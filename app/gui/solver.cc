@@ -18,14 +18,16 @@ void BackgroundSolver::Start(std::shared_ptr<const Session> session,
   auto job = std::make_shared<Job>();
   job->started = std::chrono::steady_clock::now();
   current_ = job;
-  std::thread thread([job, session, arcs, options] {
+  CalibrationOptions job_options = options;
+  job_options.cancel = &job->cancelled;  // Cancel() stops the solve at its next iteration.
+  std::thread thread([job, session, arcs, options = std::move(job_options)] {
     SolveOutcome outcome;
     const auto t0 = std::chrono::steady_clock::now();
     try {
-      if (!job->cancelled) {
-        outcome.result =
-            std::make_unique<CalibrationResult>(CalibrateFromArcs(*session, *arcs, options));
-      }
+      outcome.result =
+          std::make_unique<CalibrationResult>(CalibrateFromArcs(*session, *arcs, options));
+    } catch (const SolveCancelled&) {
+      outcome.error = "cancelled";
     } catch (const std::exception& e) {
       outcome.error = e.what();
     }

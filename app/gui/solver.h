@@ -1,6 +1,6 @@
 // Runs CalibrateFromArcs off the UI thread. A new request supersedes the running one: the old
-// job's cancel flag is set and its result is discarded when it ends (the core solvers cannot be
-// interrupted midway, so a superseded thread finishes in the background and is joined later).
+// job's cancel flag is set, which stops its solve at the next stage or Ceres iteration
+// (CalibrationOptions::cancel), and its thread is joined once it has ended.
 #pragma once
 
 #include <atomic>
