@@ -35,6 +35,20 @@ std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
   return buffer;
 }
 
+// What Solve() uses as its robust loss, for people: "huber at 3 sigma", "none".
+std::string LossDescription(const CalibrationOptions& o) {
+  if (o.method != "eiv" && o.method != "joint") return "";
+  const std::string loss = !o.robust_loss.empty() ? o.robust_loss
+                           : o.method == "eiv"    ? EivOptions().loss
+                                                  : PointFitOptions().loss;
+  if (loss == "none") return "none";
+  const double scale = o.robust_scale_sigma > 0 ? o.robust_scale_sigma
+                       : o.method == "eiv"
+                           ? EivOptions().loss_scale
+                           : PointFitOptions().loss_scale_mm / PointFitOptions().point_sigma_mm;
+  return loss + Fmt(" at %g sigma", scale);
+}
+
 double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * kRadToDeg;
 }
@@ -490,6 +504,10 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
     PointFitOptions po;
     po.estimate_radius = options.estimate_radius;
     po.cancel = options.cancel;
+    if (!options.robust_loss.empty()) po.loss = options.robust_loss;
+    if (options.robust_scale_sigma > 0) {
+      po.loss_scale_mm = options.robust_scale_sigma * po.point_sigma_mm;
+    }
     return SolvePointFit(prep.obs, prep.weights, radius, start, po);
   }
   EivOptions eo;
@@ -497,6 +515,8 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
   eo.estimate_radius = options.estimate_radius;
   eo.cancel = options.cancel;
+  if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
+  if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
 }
 
@@ -522,6 +542,12 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("robot-accuracy: deg must be in (0, 10)");
   if (!(group_tolerance_deg > 0 && group_tolerance_deg < 10))
     return fail("group tolerance: expected (0, 10) deg");
+  if (!robust_loss.empty() && robust_loss != "huber" && robust_loss != "cauchy" &&
+      robust_loss != "none") {
+    return fail("robust-loss: '" + robust_loss + "' is unknown; expected huber, cauchy or none");
+  }
+  if (!(robust_scale_sigma >= 0 && robust_scale_sigma <= 100))
+    return fail("robust-scale: expected 0 (the method's own) to 100 sigmas");
   if (method == "paper" && estimate_radius)
     return fail("estimate-radius: not available with the paper method");
   return arc.IsValid(error);
@@ -644,6 +670,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   const double radius = session.sphere_radius_mm;
   CalibrationResult result;
   result.method = options.method;
+  result.robust_loss = LossDescription(options);
   result.window = options.window;
 
   Prepared prep;
@@ -803,7 +830,7 @@ std::string CalibrationResult::BriefReport(PoseConvention convention,
   const std::vector<std::string> names = PoseValueNames(convention);
   const std::vector<std::string> value_units = PoseValueUnits(convention, units);
   out << "flange_from_sensor (" << PoseConventionName(convention) << ", method " << method
-      << "):\n";
+      << (robust_loss.empty() ? "" : ", robust loss " + robust_loss) << "):\n";
   for (size_t k = 0; k < values.size(); ++k) {
     char line[128];
     std::snprintf(line, sizeof(line), "  %-3s %14.6f %s", names[k].c_str(), values[k],

@@ -27,7 +27,15 @@ struct CalibrationOptions {
   // Hard r/R window [lo, hi]: samples outside are rejected. Default none (samples are weighted
   // by their sensitivity instead).
   std::optional<std::array<double, 2>> window;
-  bool estimate_radius = false;      // Estimate R (certified value as start). Default false.
+  bool estimate_radius = false;  // Estimate R (certified value as start). Default false.
+  // Robust loss of the refining solvers: "huber", "cauchy" or "none"; empty: the method's own
+  // (eiv: huber at 3 sigma of the whitened centre residuals; joint: cauchy at 5 sigma of the
+  // 0.02 mm point noise, 0.1 mm). paper and closed_form are linear: no loss. Default empty.
+  std::string robust_loss;
+  // Where the loss starts to down-weight, in standard deviations of a residual (eiv: of the
+  // whitened centre residuals; joint: of 0.02 mm point noise); 0: the method's own (eiv 3,
+  // joint 5). Default 0.
+  double robust_scale_sigma = 0.0;
   double robot_accuracy_mm = 0.05;   // Robot position error prior, mm. Default 0.05.
   double robot_accuracy_deg = 0.01;  // Robot orientation error prior, deg. Default 0.01.
   // Samples whose flange orientations differ by less than this form one translation group when
@@ -70,6 +78,8 @@ struct SampleResult {
 
 struct CalibrationResult {
   std::string method;
+  // The robust loss used, e.g. "huber at 3 sigma"; empty for the linear methods.
+  std::string robust_loss;
   std::optional<std::array<double, 2>> window;
   HandEyeSolution solution;
   bool has_std = false;

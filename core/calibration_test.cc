@@ -368,5 +368,43 @@ TEST(CalibrationTest, CancelFlagStopsTheSolve) {
       1.0);
 }
 
+// The robust loss is chosen per solve: the methods' own by default, named in the result, and
+// it matters on data with spurious points.
+TEST(CalibrationTest, RobustLossOptions) {
+  SimulatorOptions sim;
+  sim.seed = 33;
+  sim.outlier_fraction = 0.02;
+  sim.background = true;
+  const SimulatedSession cell = Simulate(sim);
+  const std::vector<ArcFit> arcs = FitArcs(cell.session, ArcFitOptions());
+  CalibrationOptions o;
+  EXPECT_EQ(CalibrateFromArcs(cell.session, arcs, o).robust_loss, "huber at 3 sigma");
+  o.method = "paper";
+  EXPECT_EQ(CalibrateFromArcs(cell.session, arcs, o).robust_loss, "");
+  o.method = "joint";
+  const CalibrationResult joint_default = CalibrateFromArcs(cell.session, arcs, o);
+  EXPECT_EQ(joint_default.robust_loss, "cauchy at 5 sigma");
+  o.robust_loss = "none";
+  const CalibrationResult joint_ls = CalibrateFromArcs(cell.session, arcs, o);
+  EXPECT_EQ(joint_ls.robust_loss, "none");
+  const Eigen::Vector3d truth = cell.truth.flange_from_sensor.translation();
+  const double err_robust =
+      (joint_default.solution.flange_from_sensor.translation() - truth).norm();
+  const double err_ls = (joint_ls.solution.flange_from_sensor.translation() - truth).norm();
+  EXPECT_NE(err_robust, err_ls) << "the loss must reach the solver";
+  EXPECT_LT(err_robust, 2.0);
+  o.method = "eiv";
+  o.robust_loss = "cauchy";
+  o.robust_scale_sigma = 2.0;
+  const CalibrationResult eiv_cauchy = CalibrateFromArcs(cell.session, arcs, o);
+  EXPECT_EQ(eiv_cauchy.robust_loss, "cauchy at 2 sigma");
+  EXPECT_LT((eiv_cauchy.solution.flange_from_sensor.translation() - truth).norm(), 2.0);
+  o.robust_loss = "magic";
+  EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), InputError);
+  o.robust_loss = "huber";
+  o.robust_scale_sigma = -1;
+  EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), InputError);
+}
+
 }  // namespace
 }  // namespace spherecal

@@ -27,6 +27,14 @@ class CancelCallback : public ceres::IterationCallback {
   const std::atomic<bool>* flag_;
 };
 
+// "huber", "cauchy" or "none" (nullptr: plain least squares) at `scale`.
+ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
+  if (name == "none" || !(scale > 0)) return nullptr;
+  if (name == "cauchy") return new ceres::CauchyLoss(scale);
+  if (name == "huber") return new ceres::HuberLoss(scale);
+  throw InputError("robust loss: '" + name + "' is unknown; expected huber, cauchy or none");
+}
+
 void ThrowIfCancelled(const std::atomic<bool>* flag) {
   if (flag != nullptr && flag->load()) throw SolveCancelled();
 }
@@ -469,8 +477,7 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
       sigma[i] = (sensor_cov + robot_cov) / weights[i];
       robot_share[i] = robot_cov.trace() / (sensor_cov + robot_cov).trace();
       const Eigen::Matrix3d whiten = Eigen::LLT<Eigen::Matrix3d>(sigma[i].inverse()).matrixU();
-      ceres::LossFunction* loss =
-          options.huber_threshold > 0 ? new ceres::HuberLoss(options.huber_threshold) : nullptr;
+      ceres::LossFunction* loss = MakeLoss(options.loss, options.loss_scale);
       problem->AddResidualBlock(new ceres::AutoDiffCostFunction<EivCenterCost, 3, 3, 3, 3, 1, 12>(
                                     new EivCenterCost(obs[i], r0, whiten, d[i])),
                                 loss, w, tt.data(), c.data(), &radius,
@@ -549,7 +556,7 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
       if (!(weights[i] > 0)) continue;
       for (const Eigen::Vector3d& q : obs[i].points) {
         problem->AddResidualBlock(PointCost::Create(obs[i].base_from_flange, r0 * q),
-                                  new ceres::CauchyLoss(options.cauchy_scale_mm), w, tt.data(),
+                                  MakeLoss(options.loss, options.loss_scale_mm), w, tt.data(),
                                   c.data(), &radius);
         ++count;
       }

@@ -85,8 +85,10 @@ struct EivOptions {
   double robot_orientation_sigma_deg = 0.01;  // Prior robot orientation error, deg. Default 0.01.
   bool estimate_radius = false;               // Also estimate R. Default false.
   bool estimate_variance = true;  // Scale the robot error so chi^2/dof = 1. Default true.
-  double huber_threshold = 3.0;   // Robust loss on whitened residuals (sigmas). Default 3.
-  int outer_iterations = 3;       // Re-linearisations of the weights. Default 3.
+  // Robust loss on the whitened centre residuals: "huber", "cauchy" or "none". Default huber.
+  std::string loss = "huber";
+  double loss_scale = 3.0;   // Where the loss starts to down-weight, sigmas. Default 3.
+  int outer_iterations = 3;  // Re-linearisations of the weights. Default 3.
   // The robot's error at one flange orientation is modelled to first order, as an offset b_g
   // plus a gradient J_g over the group's positions, with priors tied to the estimated per-pose
   // position sigma: sigma_b = offset_prior_factor * sigma, sigma_J = gradient_prior_factor *
@@ -114,7 +116,9 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
 struct PointFitOptions {
   double point_sigma_mm = 0.02;  // Assumed point noise for the covariance scale. Default 0.02.
   bool estimate_radius = false;  // Also estimate R. Default false.
-  double cauchy_scale_mm = 0.1;  // Cauchy loss scale on point residuals, mm. Default 0.1.
+  // Robust loss on the point residuals: "cauchy", "huber" or "none". Default cauchy.
+  std::string loss = "cauchy";
+  double loss_scale_mm = 0.1;  // Where the loss starts to down-weight, mm. Default 0.1.
   // As EivOptions::cancel (SolvePointFit throws SolveCancelled). Default none.
   const std::atomic<bool>* cancel = nullptr;
 };

@@ -25,6 +25,7 @@ double Number(const nlohmann::json& j, const char* field) {
 bool Decisions::operator==(const Decisions& o) const {
   return window == o.window && method == o.method && estimate_radius == o.estimate_radius &&
          robot_accuracy_mm == o.robot_accuracy_mm && robot_accuracy_deg == o.robot_accuracy_deg &&
+         robust_loss == o.robust_loss && robust_scale_sigma == o.robust_scale_sigma &&
          rejected == o.rejected;
 }
 
@@ -35,6 +36,8 @@ CalibrationOptions Decisions::ToOptions() const {
   o.estimate_radius = estimate_radius;
   o.robot_accuracy_mm = robot_accuracy_mm;
   o.robot_accuracy_deg = robot_accuracy_deg;
+  o.robust_loss = robust_loss;
+  o.robust_scale_sigma = robust_scale_sigma;
   o.operator_rejected = rejected;
   return o;
 }
@@ -47,6 +50,10 @@ nlohmann::json DecisionsToJson(const Decisions& d) {
   j["method"] = d.method;
   j["estimate_radius"] = d.estimate_radius;
   j["robot_accuracy"] = {{"mm", d.robot_accuracy_mm}, {"deg", d.robot_accuracy_deg}};
+  j["robust_loss"] =
+      d.robust_loss.empty() ? nlohmann::json(nullptr) : nlohmann::json(d.robust_loss);
+  j["robust_scale_sigma"] =
+      d.robust_scale_sigma > 0 ? nlohmann::json(d.robust_scale_sigma) : nlohmann::json(nullptr);
   j["rejected"] = nlohmann::json::array();
   for (const std::string& id : d.rejected) j["rejected"].push_back(id);
   return j;
@@ -79,6 +86,15 @@ Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
     if (!a.is_object()) throw InputError("review.json: robot_accuracy: expected {mm, deg}");
     d.robot_accuracy_mm = Number(a.value("mm", nlohmann::json()), "robot_accuracy.mm");
     d.robot_accuracy_deg = Number(a.value("deg", nlohmann::json()), "robot_accuracy.deg");
+  }
+  if (j.contains("robust_loss") && !j["robust_loss"].is_null()) {
+    if (!j["robust_loss"].is_string()) {
+      throw InputError("review.json: robust_loss: expected huber, cauchy, none or null");
+    }
+    d.robust_loss = j["robust_loss"].get<std::string>();
+  }
+  if (j.contains("robust_scale_sigma") && !j["robust_scale_sigma"].is_null()) {
+    d.robust_scale_sigma = Number(j["robust_scale_sigma"], "robust_scale_sigma");
   }
   if (j.contains("rejected")) {
     const auto& r = j["rejected"];

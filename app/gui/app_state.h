@@ -29,7 +29,9 @@ struct Decisions {
   bool estimate_radius = false;
   double robot_accuracy_mm = 0.05;
   double robot_accuracy_deg = 0.01;
-  std::set<std::string> rejected;  // Sample ids rejected by the operator.
+  std::string robust_loss;          // As calibrate --robust-loss; empty: the method's own.
+  double robust_scale_sigma = 0.0;  // As calibrate --robust-scale; 0: the method's own.
+  std::set<std::string> rejected;   // Sample ids rejected by the operator.
 
   bool operator==(const Decisions& o) const;
   bool operator!=(const Decisions& o) const { return !(*this == o); }

@@ -117,6 +117,8 @@ TEST_F(AppStateTest, ReviewJsonRoundTripOnReopen) {
     d.estimate_radius = true;
     d.robot_accuracy_mm = 0.07;
     d.robot_accuracy_deg = 0.02;
+    d.robust_loss = "huber";
+    d.robust_scale_sigma = 2.5;
     state->Commit(d);
   }
   auto again = AppState::Open(session_, true);
@@ -125,6 +127,7 @@ TEST_F(AppStateTest, ReviewJsonRoundTripOnReopen) {
   again->WaitForSolve();
   ASSERT_NE(again->result(), nullptr);
   EXPECT_EQ(again->result()->samples[0].status, SampleStatus::kOperator);
+  EXPECT_EQ(again->result()->robust_loss, "huber at 2.5 sigma");
   EXPECT_EQ(ReadText(session_ / "session.json"), session_json_before) << "never modified";
 }
 

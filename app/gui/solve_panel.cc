@@ -14,6 +14,10 @@ const char* const kMethods[] = {"eiv", "paper", "joint", "closed_form"};
 const char* const kMethodLabels[] = {"eiv (errors in variables, default)", "paper (two-stage)",
                                      "joint (point-level fit)", "closed_form (no refinement)"};
 
+// Robust losses: "" is the method's own (eiv: huber, joint: cauchy).
+const char* const kLosses[] = {"", "huber", "cauchy", "none"};
+const char* const kLossLabels[] = {"loss: method's own", "huber", "cauchy", "none (least squares)"};
+
 void Warning(const std::string& text) {
   ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
   ImGui::TextWrapped("%s", text.c_str());
@@ -51,6 +55,28 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     state.Commit(d);
   }
   if (d.method != "eiv") ImGui::TextDisabled("(robot accuracy is used by eiv only)");
+  // Robust loss of the refining methods (eiv, joint).
+  if (d.method == "eiv" || d.method == "joint") {
+    int loss = 0;
+    for (int i = 1; i < 4; ++i) loss = d.robust_loss == kLosses[i] ? i : loss;
+    ImGui::SetNextItemWidth(150);
+    if (ImGui::Combo("##loss", &loss, kLossLabels, 4)) {
+      d.robust_loss = kLosses[loss];
+      state.Commit(d);
+    }
+    ctx.layout->Item("solve.robust_loss");
+    ImGui::SameLine();
+    double scale =
+        d.robust_scale_sigma > 0 ? d.robust_scale_sigma : (d.method == "eiv" ? 3.0 : 5.0);
+    ImGui::SetNextItemWidth(60);
+    if (ImGui::InputDouble("robust loss, σ##scale", &scale, 0, 0, "%.1f",
+                           ImGuiInputTextFlags_EnterReturnsTrue) &&
+        scale > 0 && scale <= 100) {
+      d.robust_scale_sigma = scale;
+      state.Commit(d);
+    }
+    ctx.layout->Item("solve.robust_scale");
+  }
 
   if (state.solving()) {
     ImGui::TextColored(ToImColor(okabe_ito::kBlue), "solving %s … %.1f s", d.method.c_str(),
@@ -80,6 +106,8 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   const std::vector<std::string> units = PoseValueUnits(s.convention, s.units);
   ImGui::Text("flange_from_sensor (%s), %s, %.1f ms", PoseConventionName(s.convention).c_str(),
               r->method.c_str(), state.last_solve_ms());
+  if (!r->robust_loss.empty()) ImGui::TextDisabled("robust loss %s", r->robust_loss.c_str());
+  ctx.layout->Value("solve.robust_loss", r->robust_loss);
   if (ImGui::BeginTable("he", 3, ImGuiTableFlags_SizingStretchProp)) {
     for (size_t k = 0; k < values.size(); ++k) {
       ImGui::TableNextRow();
