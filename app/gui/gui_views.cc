@@ -126,7 +126,8 @@ void GuiViews::Update(const AppState& state) {
     built_for_ = nullptr;
     return;
   }
-  if (result_changed || selection_changed) Rebuild3D(state, *result);
+  if (result_changed) Rebuild3D(state, *result);
+  if (result_changed || selection_changed) ApplySelection(state, *result);
   if (result_changed || layout_changed) RebuildCharts(state, *result);
   if (result_changed || selection_changed || layout_changed) RebuildProfile(state, *result);
   if (!camera_set_ || (layout_changed && !result_changed)) {
@@ -141,16 +142,13 @@ void GuiViews::Update(const AppState& state) {
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
   ++rebuilds_;
   ++version_.scene;
-  SceneOptions so;
-  so.selected_sample = state.selected;
-  so.font_px = 14;
-  so.point_size_px = 3.0;
-  so.line_width_px = 2.0;
   if (scene_) {
     view3d_->RemoveAllViewProps();
     triad_->RemoveAllViewProps();
   }
-  scene_ = BuildScene(state.session(), result, so);
+  selection_.reset();
+  selection_hidden_ = -1;
+  scene_ = BuildScene(state.session(), result, SceneOptionsFor(-1, false));
   scene_->AddTo(view3d_);
   scene_->AddTriadTo(triad_);
   picker_->InitializePickList();
@@ -159,6 +157,52 @@ void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result)
       if (a != nullptr) picker_->AddPickList(a);
     }
   }
+}
+
+SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
+  SceneOptions so;
+  so.selected_sample = selected;
+  so.only_selected = only_selected;
+  so.font_px = 14;
+  so.point_size_px = 3.0;
+  so.line_width_px = 2.0;
+  return so;
+}
+
+void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& result) {
+  ++version_.scene;
+  if (selection_) {
+    for (const SampleProps& s : selection_->samples) {
+      for (vtkActor* a : {s.patch.Get(), s.patch_outline.Get()}) {
+        if (a != nullptr) view3d_->RemoveActor(a);
+      }
+    }
+    for (const auto& p : selection_->sensor_frame) view3d_->RemoveViewProp(p);
+    selection_.reset();
+  }
+  if (selection_hidden_ >= 0 && selection_hidden_ < static_cast<int>(scene_->samples.size())) {
+    const SampleProps& s = scene_->samples[selection_hidden_];
+    for (vtkActor* a : {s.patch.Get(), s.patch_outline.Get()}) {
+      if (a != nullptr) a->VisibilityOn();
+    }
+  }
+  selection_hidden_ = -1;
+  const int sel = state.selected;
+  if (sel < 0 || sel >= static_cast<int>(result.samples.size())) return;
+  // The selected sample's whole fan and sensor frame from a one-sample scene, over the narrow
+  // patch of the full scene (hidden): a new selection costs one sample's props, not a scene.
+  selection_ = BuildScene(state.session(), result, SceneOptionsFor(sel, true));
+  for (const SampleProps& s : selection_->samples) {
+    for (vtkActor* a : {s.patch_outline.Get(), s.patch.Get()}) {
+      if (a != nullptr) view3d_->AddActor(a);
+    }
+  }
+  for (const auto& p : selection_->sensor_frame) view3d_->AddViewProp(p);
+  const SampleProps& hidden = scene_->samples[sel];
+  for (vtkActor* a : {hidden.patch.Get(), hidden.patch_outline.Get()}) {
+    if (a != nullptr) a->VisibilityOff();
+  }
+  selection_hidden_ = sel;
 }
 
 void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {

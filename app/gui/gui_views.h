@@ -107,6 +107,9 @@ class GuiViews {
 
  private:
   void Rebuild3D(const AppState& state, const CalibrationResult& result);
+  // The selected sample's fan and sensor frame over the scene (which is built unselected).
+  void ApplySelection(const AppState& state, const CalibrationResult& result);
+  static SceneOptions SceneOptionsFor(int selected, bool only_selected);
   void RebuildCharts(const AppState& state, const CalibrationResult& result);
   void RebuildProfile(const AppState& state, const CalibrationResult& result);
   void PlaceViewports();
@@ -130,7 +133,9 @@ class GuiViews {
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkCellPicker> picker_;
   ViewLayout layout_;
-  std::optional<Scene> scene_;
+  std::optional<Scene> scene_;      // Every sample, none selected.
+  std::optional<Scene> selection_;  // The selected sample only (its fan and frame are shown).
+  int selection_hidden_ = -1;       // The sample whose patch in scene_ the selection covers.
   std::optional<DeltaDChart> delta_d_;
   std::optional<RatioChart> ratio_;
   std::optional<ProfileChart> profile_;
