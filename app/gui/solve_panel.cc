@@ -132,21 +132,7 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   } else {
     ImGui::TextDisabled("this method reports no uncertainty (eiv does)");
   }
-  ImGui::Text("sphere R %.4f mm, %d used", r->solution.sphere_radius, r->used);
-  ImGui::TextUnformatted("consistency (paper eq. 12-13, not accuracy):");
-  for (const GroupStats& g : r->groups) {
-    if (g.used > 1) {
-      ImGui::BulletText("group %s: %d used, σ %.4f mm", g.name.c_str(), g.used, g.sigma);
-    } else {
-      ImGui::BulletText("group %s: %d used", g.name.c_str(), g.used);
-    }
-  }
-  for (const BetweenGroups& b : r->between_groups) {
-    ImGui::BulletText("ΔD %s–%s: %.4f mm", b.a.c_str(), b.b.c_str(), b.delta_d);
-  }
-  for (const std::string& w : r->warnings) Warning("⚠ " + w);
-
-  ImGui::Separator();
+  // Export next to the result it writes (the consistency lists below may scroll).
   ImGui::TextUnformatted("export to folder:");
   ImGui::SetNextItemWidth(-1);
   ImGui::InputText("##export_folder", &ctx.export_folder);
@@ -166,6 +152,21 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     ctx.status = ctx.export_report_png(state, base + "report.png", ctx.export_context);
   }
   ctx.layout->Item("solve.export_png");
+  ImGui::Separator();
+  ImGui::Text("sphere R %.4f mm, %d used", r->solution.sphere_radius, r->used);
+  ImGui::TextUnformatted("consistency (paper eq. 12-13, not accuracy):");
+  for (const GroupStats& g : r->groups) {
+    if (g.used > 1) {
+      ImGui::BulletText("group %s: %d used, σ %.4f mm", g.name.c_str(), g.used, g.sigma);
+    } else {
+      ImGui::BulletText("group %s: %d used", g.name.c_str(), g.used);
+    }
+  }
+  for (const BetweenGroups& b : r->between_groups) {
+    ImGui::BulletText("ΔD %s–%s: %.4f mm", b.a.c_str(), b.b.c_str(), b.delta_d);
+  }
+  for (const std::string& w : r->warnings) Warning("⚠ " + w);
+
   ImGui::End();
 }
 
