@@ -504,6 +504,7 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
     PointFitOptions po;
     po.estimate_radius = options.estimate_radius;
     po.cancel = options.cancel;
+    po.iterations = options.iterations;
     if (!options.robust_loss.empty()) po.loss = options.robust_loss;
     if (options.robust_scale_sigma > 0) {
       po.loss_scale_mm = options.robust_scale_sigma * po.point_sigma_mm;
@@ -515,6 +516,7 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
   eo.estimate_radius = options.estimate_radius;
   eo.cancel = options.cancel;
+  eo.iterations = options.iterations;
   if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
   if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);

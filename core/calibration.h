@@ -47,6 +47,8 @@ struct CalibrationOptions {
   // and at every Ceres iteration); it then throws SolveCancelled. The flag must outlive the
   // call. Default none.
   const std::atomic<bool>* cancel = nullptr;
+  // When set, incremented at every iteration of the refining solver (progress). Default none.
+  std::atomic<int>* iterations = nullptr;
 
   // True if every field is in range; otherwise false and *error names the field.
   bool IsValid(std::string* error) const;

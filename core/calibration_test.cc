@@ -358,10 +358,14 @@ TEST(CalibrationTest, CancelFlagStopsTheSolve) {
   EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), SolveCancelled);
   canceller.join();
 
-  // Unset, or never set: the same call solves.
+  // Unset, or never set: the same call solves, counting its solver iterations.
   cancel = false;
   o.method = "eiv";
+  std::atomic<int> iterations{0};
+  o.iterations = &iterations;
   const CalibrationResult r = CalibrateFromArcs(cell.session, arcs, o);
+  EXPECT_LE(iterations.load(), r.solution.iterations);  // Which also counts iteration 0.
+  EXPECT_GT(iterations.load(), 0);
   EXPECT_LT(
       (r.solution.flange_from_sensor.translation() - cell.truth.flange_from_sensor.translation())
           .norm(),

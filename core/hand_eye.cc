@@ -15,16 +15,20 @@
 namespace spherecal {
 namespace {
 
-// Stops a Ceres solve when another thread sets the flag (EivOptions::cancel).
+// Counts a Ceres solve's iterations and stops it when another thread sets the flag
+// (EivOptions::cancel and ::iterations; either may be null).
 class CancelCallback : public ceres::IterationCallback {
  public:
-  explicit CancelCallback(const std::atomic<bool>* flag) : flag_(flag) {}
+  CancelCallback(const std::atomic<bool>* flag, std::atomic<int>* iterations)
+      : flag_(flag), iterations_(iterations) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    if (iterations_ != nullptr) ++*iterations_;
     return flag_ != nullptr && flag_->load() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
   }
 
  private:
   const std::atomic<bool>* flag_;
+  std::atomic<int>* iterations_;
 };
 
 // "huber", "cauchy" or "none" (nullptr: plain least squares) at `scale`.
@@ -499,7 +503,7 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
     solver_options.parameter_tolerance = 1e-12;
     solver_options.gradient_tolerance = 1e-14;
     solver_options.num_threads = 1;
-    CancelCallback cancel(options.cancel);
+    CancelCallback cancel(options.cancel, options.iterations);
     solver_options.callbacks.push_back(&cancel);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, problem.get(), &summary);
@@ -569,7 +573,7 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
     solver_options.function_tolerance = 1e-14;
     solver_options.parameter_tolerance = 1e-14;
     solver_options.gradient_tolerance = 1e-16;
-    CancelCallback cancel(options.cancel);
+    CancelCallback cancel(options.cancel, options.iterations);
     solver_options.callbacks.push_back(&cancel);
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, problem.get(), &summary);

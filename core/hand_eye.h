@@ -100,6 +100,8 @@ struct EivOptions {
   // When set, another thread may store true to stop the solve at the next Ceres iteration;
   // SolveEiv then throws SolveCancelled. Default none.
   const std::atomic<bool>* cancel = nullptr;
+  // When set, incremented at every Ceres iteration (progress for a UI). Default none.
+  std::atomic<int>* iterations = nullptr;
 };
 
 // The default method: errors-in-variables weighted least squares on the sphere-centre
@@ -121,6 +123,7 @@ struct PointFitOptions {
   double loss_scale_mm = 0.1;  // Where the loss starts to down-weight, mm. Default 0.1.
   // As EivOptions::cancel (SolvePointFit throws SolveCancelled). Default none.
   const std::atomic<bool>* cancel = nullptr;
+  std::atomic<int>* iterations = nullptr;  // As EivOptions::iterations. Default none.
 };
 
 // Joint refinement over raw points (METHOD.md section 6): minimises sum rho(e_ij^2),

@@ -96,6 +96,7 @@ class AppState {
   // True while the result is stale: a solve for the current decisions is running.
   bool solving() const { return solver_.busy(); }
   double solving_seconds() const { return solver_.busy_seconds(); }
+  int solving_iterations() const { return solver_.iterations(); }
   double last_solve_ms() const { return last_solve_ms_; }
   // Changes every time result() or solve_error() changes (for views that cache).
   unsigned long result_generation() const { return generation_; }

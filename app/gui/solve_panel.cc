@@ -79,8 +79,8 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   }
 
   if (state.solving()) {
-    ImGui::TextColored(ToImColor(okabe_ito::kBlue), "solving %s … %.1f s", d.method.c_str(),
-                       state.solving_seconds());
+    ImGui::TextColored(ToImColor(okabe_ito::kBlue), "solving %s … %.1f s, %d iterations",
+                       d.method.c_str(), state.solving_seconds(), state.solving_iterations());
     ImGui::SameLine();
     if (ImGui::SmallButton("cancel")) state.CancelSolve();
   }

@@ -20,6 +20,7 @@ void BackgroundSolver::Start(std::shared_ptr<const Session> session,
   current_ = job;
   CalibrationOptions job_options = options;
   job_options.cancel = &job->cancelled;  // Cancel() stops the solve at its next iteration.
+  job_options.iterations = &job->iterations;
   std::thread thread([job, session, arcs, options = std::move(job_options)] {
     SolveOutcome outcome;
     const auto t0 = std::chrono::steady_clock::now();

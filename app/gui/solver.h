@@ -39,11 +39,14 @@ class BackgroundSolver {
   // Abandons the latest request.
   void Cancel();
   bool busy() const { return current_ != nullptr; }
+  // Solver iterations of the latest request so far (0 when idle).
+  int iterations() const { return current_ ? current_->iterations.load() : 0; }
   double busy_seconds() const;
 
  private:
   struct Job {
     std::atomic<bool> cancelled{false};
+    std::atomic<int> iterations{0};
     std::mutex mutex;
     std::condition_variable finished;
     bool done = false;
