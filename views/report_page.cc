@@ -452,6 +452,7 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
     SceneOptions oo = so;
     oo.selected_sample = page.selected_sample;
     oo.only_selected = true;
+    oo.label_sensor_frame = false;
     oo.residual_bar = false;
     oo.font_px = ScaledFontPx(13, H);
     page.overview_scene = BuildScene(session, result, oo);

@@ -363,7 +363,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
   if (o.selected_sample >= 0 && o.selected_sample < n) {
     const Eigen::Isometry3d pose = BaseFromSensor(session, result, o.selected_sample);
     AddAxes(pose.translation(), pose.linear(), axis_length, {"x", "y", "z"},
-            o.only_selected ? "" : "sensor " + result.samples[o.selected_sample].id, o.font_px,
+            o.label_sensor_frame ? "sensor " + result.samples[o.selected_sample].id : "", o.font_px,
             o.line_width_px, &scene.sensor_frame, &scene.frame_points);
     // The rays bounding the fan, from the sensor origin to the farthest range.
     const Rgb color = StatusColor(result.samples[o.selected_sample].status);

@@ -34,6 +34,9 @@ struct SceneOptions {
   // Draw only the selected sample (with the sphere and the axes): an overview of where the
   // sensor was. Default false.
   bool only_selected = false;
+  // Name the selected sample's sensor frame ("sensor ID"). Default true; the report's overview,
+  // which shows only that sample, turns it off.
+  bool label_sensor_frame = true;
   // Each sample's laser-plane patch is the part of the sensor's fan within patch_margin * R of
   // the sphere centre, in range and across (the whole fan for the selected sample).
   // Default 1.15.

@@ -223,6 +223,10 @@ TEST(SceneTest, SelectedSampleHasItsSensorFrameAndWholeFan) {
   }
   EXPECT_NEAR(lo, 120.0, 1e-6);
   EXPECT_NEAR(hi, 420.0, 1e-6);
+  // The frame is named "sensor ID" unless the caller (the report's overview) turns it off.
+  options.label_sensor_frame = false;
+  const Scene unlabelled = BuildScene(sim.session, result, options);
+  EXPECT_EQ(unlabelled.sensor_frame.size() + 1, scene.sensor_frame.size());
   EXPECT_TRUE(scene.bounds.contains(pose.translation()));
   EXPECT_EQ(scene.base_axes.size(), 6u) << "three lines and three labels";
 }
