@@ -1,14 +1,18 @@
 #include "app/commands.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <sstream>
 
+#include <glog/logging.h>
 #include <CLI/CLI.hpp>
 
+#include "app/gui/app_state.h"
 #include "app/gui_command.h"
 #include "app/import_command.h"
 #include "app/output_set.h"
@@ -24,6 +28,47 @@ namespace spherecal {
 namespace fs = std::filesystem;
 
 namespace {
+
+// "x01,x02" -> {"x01", "x02"} (empty fields dropped).
+std::vector<std::string> SplitIds(const std::string& text) {
+  std::vector<std::string> ids;
+  std::stringstream in(text);
+  std::string id;
+  while (std::getline(in, id, ',')) {
+    if (!id.empty()) ids.push_back(id);
+  }
+  return ids;
+}
+
+// The calibration options of a review.json written by the window (its decisions), so that the
+// command line reproduces what the operator saw. Rejected ids the session does not have are an
+// error: the file belongs to another session.
+CalibrationOptions ReviewOptions(const std::string& path, const Session& session,
+                                 const CalibrationOptions& base) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFileLimited(path, 1u << 20));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  std::vector<std::string> dropped;
+  Decisions d;
+  try {
+    d = DecisionsFromJson(j, session, &dropped);
+  } catch (const InputError& e) {
+    std::string m = e.what();
+    if (m.rfind("review.json: ", 0) == 0) m = m.substr(13);
+    throw InputError(path + ": " + m);
+  }
+  if (!dropped.empty()) {
+    throw InputError(path + ": rejected: no sample '" + dropped.front() + "' in " +
+                     session.folder.string() + " (a review.json of another session?)");
+  }
+  CalibrationOptions o = d.ToOptions();
+  o.arc = base.arc;
+  o.group_tolerance_deg = base.group_tolerance_deg;
+  return o;
+}
 
 std::pair<double, double> ParseAccuracy(const std::string& text) {
   const size_t comma = text.find(',');
@@ -43,9 +88,97 @@ std::pair<double, double> ParseAccuracy(const std::string& text) {
   }
 }
 
+// An error message as one line: a line break from a file name (or any other source) would
+// break the one-line promise of exit statuses 2 and 3, so each becomes "\n" (or "\r").
+std::string OneLine(const std::string& message) {
+  std::string s;
+  for (char c : message) {
+    if (c == '\n') {
+      s += "\\n";
+    } else if (c == '\r') {
+      s += "\\r";
+    } else {
+      s += c;
+    }
+  }
+  return s;
+}
+
+// The read limits of every command that reads a session or imports (README "Limits"), as
+// given on the command line; validated by ParseLimits before anything is read.
+struct LimitFlags {
+  std::string file_mib = "64";
+  std::string profile_mib = "256";
+  std::string points = "1000000";
+  std::string samples = "100000";
+  std::string nesting = "64";
+};
+
+void AddLimitOptions(CLI::App* app, LimitFlags* f) {
+  app->add_option("--max-file-mib", f->file_mib,
+                  "Read limit: largest session.json or pose file, MiB")
+      ->type_name("MIB")
+      ->capture_default_str();
+  app->add_option("--max-profile-mib", f->profile_mib, "Read limit: largest profile file, MiB")
+      ->type_name("MIB")
+      ->capture_default_str();
+  app->add_option("--max-points", f->points, "Read limit: most points in one profile")
+      ->type_name("N")
+      ->capture_default_str();
+  app->add_option("--max-samples", f->samples, "Read limit: most samples in a session or import")
+      ->type_name("N")
+      ->capture_default_str();
+  app->add_option("--max-nesting,--max-json-depth", f->nesting,
+                  "Read limit: deepest nesting of session.json and YAML/XML/JSON profiles")
+      ->type_name("N")
+      ->capture_default_str();
+}
+
+// A whole number in [1, max] for a limit flag; InputError naming the flag otherwise.
+std::uint64_t ParseCount(const std::string& flag, const std::string& text, std::uint64_t max,
+                         const std::string& default_value) {
+  std::uint64_t value = 0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end || value < 1 || value > max) {
+    throw InputError(flag + ": '" + text + "' is not a whole number from 1 to " +
+                     std::to_string(max) + " (default " + default_value + ")");
+  }
+  return value;
+}
+
+// Mebibytes (fractions allowed, e.g. 0.5) for a size limit flag, as bytes.
+std::uintmax_t ParseMib(const std::string& flag, const std::string& text,
+                        const std::string& default_value) {
+  double mib = 0.0;
+  const char* end = text.data() + text.size();
+  auto [ptr, ec] = std::from_chars(text.data(), end, mib);
+  constexpr double kMaxMib = 1024.0 * 1024.0;  // 1 TiB.
+  if (ec != std::errc() || ptr != end || !(mib > 0.0) || !(mib <= kMaxMib)) {
+    throw InputError(flag + ": '" + text + "' is not a size in MiB above 0 and up to " +
+                     FormatDouble(kMaxMib) + " (default " + default_value + ")");
+  }
+  return std::max<std::uintmax_t>(1, static_cast<std::uintmax_t>(std::llround(mib * 1048576.0)));
+}
+
+SessionReadOptions ParseLimits(const LimitFlags& f) {
+  const LimitFlags defaults;
+  SessionReadOptions o;
+  o.max_session_json_bytes = ParseMib("--max-file-mib", f.file_mib, defaults.file_mib);
+  o.max_profile_bytes = ParseMib("--max-profile-mib", f.profile_mib, defaults.profile_mib);
+  o.max_points_per_profile =
+      static_cast<std::size_t>(ParseCount("--max-points", f.points, 1000000000, defaults.points));
+  o.max_samples =
+      static_cast<std::size_t>(ParseCount("--max-samples", f.samples, 100000000, defaults.samples));
+  o.max_json_depth =
+      static_cast<int>(ParseCount("--max-nesting", f.nesting, 10000, defaults.nesting));
+  return o;
+}
+
 int CheckCommand(const std::string& folder, std::ostream& out) {
   const Session s = ReadSession(folder);
-  const std::vector<std::string> groups = EffectiveGroups(s, CalibrationOptions().group_tolerance_deg);
+  const std::vector<std::string> groups =
+      EffectiveGroups(s, CalibrationOptions().group_tolerance_deg);
   bool groups_given = true;
   for (const Sample& x : s.samples) groups_given = groups_given && !x.group.empty();
   std::vector<size_t> counts;
@@ -85,14 +218,20 @@ int CheckCommand(const std::string& folder, std::ostream& out) {
 }  // namespace
 
 int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  // Ceres logs through glog to stderr ("Linear solver failure ..." when a step fails, which the
+  // solver recovers from): that would break the one-line error output. Its failures reach us
+  // through its summary and become CalibrationErrors, so only fatal messages are kept.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"spherecal: hand-eye calibration of a line-laser scanner with a calibration sphere"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "spherecal 0.1.0");
+  LimitFlags limits;  // Shared by the commands that read: only one subcommand runs.
 
   // check
   std::string check_session;
   CLI::App* check = app.add_subcommand("check", "Validate a session folder and print a summary");
   check->add_option("SESSION", check_session, "Session folder")->required();
+  AddLimitOptions(check, &limits);
 
   // simulate
   SimulatorOptions sim;
@@ -110,27 +249,32 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->capture_default_str();
   simulate->add_option("--sensor-noise", sim.sensor_noise_mm, "Point noise sigma, mm")
       ->capture_default_str();
-  simulate->add_option("--robot-repeatability", sim.robot_repeatability_mm,
-                       "Random position error sigma per pose, mm")
+  simulate
+      ->add_option("--robot-repeatability", sim.robot_repeatability_mm,
+                   "Random position error sigma per pose, mm")
       ->capture_default_str();
-  simulate->add_option("--robot-error", sim.robot_error_mm,
-                       "Pose-dependent position error amplitude, mm")
+  simulate
+      ->add_option("--robot-error", sim.robot_error_mm,
+                   "Pose-dependent position error amplitude, mm")
       ->capture_default_str();
-  simulate->add_option("--robot-orientation-error", sim.robot_orientation_error_deg,
-                       "Orientation error sigma per pose, deg")
+  simulate
+      ->add_option("--robot-orientation-error", sim.robot_orientation_error_deg,
+                   "Orientation error sigma per pose, deg")
       ->capture_default_str();
   simulate->add_option("--outliers", sim.outlier_fraction, "Fraction of spurious points")
       ->capture_default_str();
   simulate->add_flag("--background", sim.background, "Also measure the table plane");
-  simulate->add_option("--extra-orientations", sim.extra_orientations,
-                       "Extra samples at random orientations")
+  simulate
+      ->add_option("--extra-orientations", sim.extra_orientations,
+                   "Extra samples at random orientations")
       ->capture_default_str();
-  simulate->add_flag("--record-side", sim.record_side, "Write each sample's side into session.json");
+  simulate->add_flag("--record-side", sim.record_side,
+                     "Write each sample's side into session.json");
   simulate->add_flag("--force", sim_force, "Replace an existing output folder");
 
   // calibrate
-  std::string cal_session, cal_out = "result.json", cal_window = "none", cal_accuracy,
-                           cal_yaml, cal_csv;
+  std::string cal_session, cal_out = "result.json", cal_window = "none", cal_accuracy, cal_yaml,
+                           cal_csv;
   CalibrationOptions cal;
   CLI::App* calibrate = app.add_subcommand("calibrate", "Calibrate flange_from_sensor");
   calibrate->add_option("SESSION", cal_session, "Session folder")->required();
@@ -142,24 +286,45 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   calibrate->add_flag("--estimate-radius", cal.estimate_radius, "Estimate the sphere radius too");
   calibrate->add_option("--robot-accuracy", cal_accuracy,
                         "Robot pose error prior MM,DEG (default 0.05,0.01)");
+  calibrate->add_option(
+      "--robust-loss", cal.robust_loss,
+      "huber, cauchy or none (default: the method's own: eiv huber, joint cauchy)");
+  calibrate->add_option("--robust-scale", cal.robust_scale_sigma,
+                        "Where the robust loss starts, in sigmas (default: eiv 3, joint 5)");
+  std::string cal_reject, cal_review;
+  calibrate->add_option("--reject", cal_reject, "Reject these sample ids: ID,ID,...");
+  CLI::Option* review_option = calibrate->add_option(
+      "--review", cal_review,
+      "Use the decisions of a review.json saved by `spherecal gui` (window, method, loss, "
+      "robot accuracy, rejections)");
+  for (const char* other : {"--method", "--window", "--estimate-radius", "--robot-accuracy",
+                            "--robust-loss", "--robust-scale", "--reject"}) {
+    review_option->excludes(other);
+  }
   calibrate->add_option("--opencv-yaml", cal_yaml, "Also write an OpenCV FileStorage YAML");
   calibrate->add_option("--samples-csv", cal_csv, "Also write a per-sample CSV");
+  AddLimitOptions(calibrate, &limits);
 
   // report
   ReportCommandOptions report_options;
-  CLI::App* report = app.add_subcommand("report", "Calibrate (or read a result) and render a PNG report");
+  CLI::App* report =
+      app.add_subcommand("report", "Calibrate (or read a result) and render a PNG report");
   AddReportOptions(report, &report_options);
+  AddLimitOptions(report, &limits);
 
   // gui
   GuiCommandOptions gui_options;
-  CLI::App* gui = app.add_subcommand("gui", "The operator's window (or --screenshot without a display)");
+  CLI::App* gui =
+      app.add_subcommand("gui", "The operator's window (or --screenshot without a display)");
   AddGuiOptions(gui, &gui_options);
+  AddLimitOptions(gui, &limits);
 
   // import
   ImportCommandOptions import_options;
   CLI::App* import =
       app.add_subcommand("import", "Build a session from a robot program and profile files");
   AddImportOptions(import, &import_options);
+  AddLimitOptions(import, &limits);
 
   try {
     app.parse(argc, argv);
@@ -177,6 +342,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
 
   try {
+    // The limits first: nothing is read before they are known to be valid. ReadSession's
+    // default is set too, so that the report and the window read with them.
+    const SessionReadOptions read_options = ParseLimits(limits);
+    SetDefaultSessionReadOptions(read_options);
+    import_options.limits = read_options;
     if (check->parsed()) return CheckCommand(check_session, out);
     if (simulate->parsed()) {
       auto convention = ParsePoseConvention(sim_convention);
@@ -195,8 +365,21 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       }
       std::string error;
       if (!cal.IsValid(&error)) throw InputError("--" + error);
+      CheckDistinctPaths(
+          {{"--output", cal_out}, {"--opencv-yaml", cal_yaml}, {"--samples-csv", cal_csv}});
       OutputSet outputs;
       const Session session = ReadSession(cal_session);
+      if (!cal_review.empty()) {
+        cal = ReviewOptions(cal_review, session, cal);
+        if (!cal.IsValid(&error)) throw InputError(cal_review + ": " + error);
+      }
+      for (const std::string& id : SplitIds(cal_reject)) {
+        if (std::none_of(session.samples.begin(), session.samples.end(),
+                         [&](const Sample& s) { return s.id == id; })) {
+          throw InputError("--reject: no sample '" + id + "' in " + cal_session);
+        }
+        cal.operator_rejected.insert(id);
+      }
       CheckOutputPath(cal_out, cal_session, "--output");
       if (!cal_yaml.empty()) CheckOutputPath(cal_yaml, cal_session, "--opencv-yaml");
       if (!cal_csv.empty()) CheckOutputPath(cal_csv, cal_session, "--samples-csv");
@@ -210,17 +393,24 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
           << (cal_csv.empty() ? "" : ", " + cal_csv) << "\n";
       return kExitOk;
     }
-    if (report->parsed()) return RunReportCommand(report_options, out);
+    if (report->parsed()) {
+      CheckDistinctPaths(
+          {{"--output", report_options.output},
+           {"--outliers gallery",
+            report_options.outliers > 0 ? GalleryPath(report_options.output) : std::string()}},
+          {{"--result", report_options.result}});
+      return RunReportCommand(report_options, out);
+    }
     if (gui->parsed()) return RunGuiCommand(gui_options, out, err);
     if (import->parsed()) return RunImportCommand(import_options, out);
   } catch (const InputError& e) {
-    err << "spherecal: " << e.what() << "\n";
+    err << "spherecal: " << OneLine(e.what()) << "\n";
     return kExitBadInput;
   } catch (const CalibrationError& e) {
-    err << "spherecal: calibration impossible: " << e.what() << "\n";
+    err << "spherecal: calibration impossible: " << OneLine(e.what()) << "\n";
     return kExitCalibrationImpossible;
   } catch (const std::exception& e) {
-    err << "spherecal: internal error: " << e.what() << "\n";
+    err << "spherecal: internal error: " << OneLine(e.what()) << "\n";
     return kExitInternal;
   }
   return kExitOk;

@@ -71,8 +71,10 @@ void CheckOutputFolder(const fs::path& folder, const std::vector<fs::path>& inpu
   }
 }
 
-// Writes the session beside `folder`, validates it as `check` does and moves it into place.
-Session WriteValidated(const Session& session, const fs::path& folder) {
+// Writes the session beside `folder`, validates it as `check` does and moves it into place. A
+// validation error names the session folder, not the staging one.
+Session WriteValidated(const Session& session, const fs::path& folder,
+                       const SessionReadOptions& limits) {
   const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
   std::mt19937 rng(std::random_device{}());
   const fs::path staging =
@@ -82,7 +84,16 @@ Session WriteValidated(const Session& session, const fs::path& folder) {
   std::error_code ec;
   Session written;
   try {
-    written = ReadSession(staging);
+    written = ReadSession(staging, limits);
+  } catch (const InputError& e) {
+    fs::remove_all(staging, ec);
+    std::string message = e.what();
+    const std::string from = staging.string(), to = folder.string();
+    for (size_t at = message.find(from); at != std::string::npos; at = message.find(from, at)) {
+      message.replace(at, from.size(), to);
+      at += to.size();
+    }
+    throw InputError(message + " (in the session being written; nothing was written)");
   } catch (...) {
     fs::remove_all(staging, ec);
     throw;
@@ -173,6 +184,7 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
     throw InputError("--units: '" + o.units + "': expected mm or m");
   }
   pose_options.units = o.units;
+  pose_options.max_bytes = o.limits.max_session_json_bytes;
   if (o.profile_units != "mm" && o.profile_units != "m") {
     throw InputError("--profile-units: '" + o.profile_units + "': expected mm or m");
   }
@@ -187,10 +199,15 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
   if (!o.list) {
     if (o.profiles.empty()) throw InputError("--profiles: required (files, a folder or a glob)");
     if (o.out.empty()) throw InputError("--out: required (the session folder to write)");
-    if (!(o.radius_mm > 0.0) || o.radius_mm > 1e4) {
+    if (o.radius_mm == 0.0) {
       throw InputError(
           "--radius: the certified sphere radius in mm is required, e.g. "
           "--radius 34.75");
+    }
+    if (!(o.radius_mm > 0.0) || o.radius_mm > 1e4) {
+      throw InputError("--radius: " + FormatDouble(o.radius_mm) +
+                       " is not a sphere radius: expected a number of mm from 1 to 10000, e.g. "
+                       "--radius 34.75");
     }
     if (o.radius_mm < 1.0) {
       throw InputError("--radius: " + FormatDouble(o.radius_mm) +
@@ -202,6 +219,11 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
 
   // Poses.
   const PoseFile poses = ParsePoseFile(o.poses, pose_options);
+  if (poses.declared.size() > o.limits.max_samples) {
+    throw InputError(o.poses + ": " + std::to_string(poses.declared.size()) +
+                     " poses exceed the limit of " + std::to_string(o.limits.max_samples) +
+                     " samples (raise it with --max-samples)");
+  }
   out << "poses: " << o.poses << " (" << poses.format << "): " << poses.declared.size()
       << " declared, " << PoseConventionName(poses.convention) << ", " << poses.units
       << (poses.units_assumed ? " (assumed)" : "")
@@ -213,12 +235,20 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
 
   // Profiles.
   const std::vector<fs::path> files = ListProfileFiles(o.profiles);
+  if (files.size() > o.limits.max_samples) {
+    throw InputError("--profiles: " + std::to_string(files.size()) +
+                     " profile files exceed the limit of " + std::to_string(o.limits.max_samples) +
+                     " samples (raise it with --max-samples)");
+  }
   std::vector<fs::path> inputs = files;
   inputs.push_back(o.poses);
   if (!o.list) CheckOutputFolder(folder, inputs, o.force);
   ProfileReadOptions profile_options;
   profile_options.length_to_mm = o.profile_units == "m" ? 1000.0 : 1.0;
   profile_options.key = o.profile_key;
+  profile_options.max_bytes = o.limits.max_profile_bytes;
+  profile_options.max_points = o.limits.max_points_per_profile;
+  profile_options.max_nesting = o.limits.max_json_depth;
   std::vector<ImportedProfile> profiles;
   double largest = 0.0;
   for (const fs::path& f : files) {
@@ -295,7 +325,7 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
   if (session.samples.empty()) throw InputError(o.poses + ": no pose has a profile");
 
   CheckOutputFolder(folder, inputs, o.force);  // Again: it may have appeared meanwhile.
-  const Session written = WriteValidated(session, folder);
+  const Session written = WriteValidated(session, folder, o.limits);
   PrintSummary(written, folder, out);
   return 0;
 }

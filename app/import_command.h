@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/session_io.h"
+
 namespace CLI {
 class App;
 }
@@ -30,6 +32,10 @@ struct ImportCommandOptions {
   std::string name;                   // Session name. Default "imported from FILE".
   bool force = false;                 // Replace an existing session folder.
   bool list = false;                  // Print what would be imported; write nothing.
+  // Read limits (README "Limits"): max_session_json_bytes for the pose file, the profile limits
+  // for each profile file, max_samples for the number of poses and profiles, max_json_depth
+  // for FileStorage nesting; the written session is validated with them.
+  SessionReadOptions limits;
 };
 
 // Registers the import subcommand's options on `import`.

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 
@@ -31,6 +33,36 @@ inline void CheckOutputPath(const std::filesystem::path& output,
   }
   if (fs::is_directory(output, ec)) {
     throw InputError(flag + ": '" + output.string() + "' is a folder; expected a file name");
+  }
+}
+
+// Refuses two flags that name one file: two outputs (the second would replace the first, or a
+// failed rename leave half of them), or an output that is an input (spherecal never writes
+// over its inputs). `paths` are (flag, path) pairs, empty paths ignored; `inputs` likewise.
+// Throws InputError naming both flags.
+inline void CheckDistinctPaths(
+    const std::vector<std::pair<std::string, std::string>>& outputs,
+    const std::vector<std::pair<std::string, std::string>>& inputs = {}) {
+  namespace fs = std::filesystem;
+  auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ec;
+    return fs::weakly_canonical(fs::absolute(a, ec), ec) ==
+           fs::weakly_canonical(fs::absolute(b, ec), ec);
+  };
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i].second.empty()) continue;
+    for (size_t k = 0; k < i; ++k) {
+      if (!outputs[k].second.empty() && same(outputs[k].second, outputs[i].second)) {
+        throw InputError(outputs[i].first + ": '" + outputs[i].second + "' is also the " +
+                         outputs[k].first + " file; give each output its own name");
+      }
+    }
+    for (const auto& [flag, path] : inputs) {
+      if (!path.empty() && same(path, outputs[i].second)) {
+        throw InputError(outputs[i].first + ": '" + outputs[i].second + "' is the " + flag +
+                         " input; spherecal never writes over its inputs");
+      }
+    }
   }
 }
 

@@ -25,17 +25,20 @@
 //                    actual_TCP_pose_0..5 or target_TCP_pose_0..5 (UR RTDE log) -> xyz_rotvec, m
 //                  optional: id (or name), config; other columns are ignored (and reported).
 //                  Without a header the columns are the convention's numbers in order.
-// Lines may end in CRLF; a UTF-8 byte order mark is skipped. Every error is an InputError
-// "FILE:LINE: what was expected".
+// Lines may end in CRLF; a UTF-8 byte order mark is skipped. Text must be UTF-8 (also in
+// comments: convert Windows-1252 files first). Translations beyond 10 km and angles beyond
+// 10000 degrees are errors. Every error is an InputError "FILE:LINE: what was expected".
 //
 // Profile files:
 //   .yaml .yml .xml .json (also .gz): OpenCV FileStorage. A node (by default the only one, or
 //       the first of profile, scan_line, points, line, data) holding an Nx3 or Nx2 matrix
 //       (also N 3-channel elements), a sequence of [x, y, z] sequences or a flat sequence of
-//       x, y, z triples. .Nan is a "no return" point.
+//       x, y, z triples. .Nan is a "no return" point. Nesting deeper than max_nesting levels is
+//       refused before OpenCV parses the file (its parser recurses).
 //   .csv .txt: two or three columns, with or without a header (x, y, z in any order). Empty or
 //       nan fields are "no return".
-// With three columns the laser-plane normal is the column whose values are constant.
+// With three columns the laser-plane normal is the column whose values are constant. A profile
+// without any point (only no-return rows) is an error.
 #pragma once
 
 #include <array>
@@ -63,6 +66,7 @@ struct PoseImportOptions {
   // "mm" or "m"; empty: the file's (programs), m for xyz_rotvec tables, otherwise mm.
   // Programs' units are fixed by the controller, so a contradicting value is an error.
   std::string units;
+  std::uintmax_t max_bytes = 64u << 20;  // Largest pose file (--max-file-mib). Default 64 MiB.
 };
 
 // One pose as the controller wrote it.
@@ -119,6 +123,7 @@ struct ProfileReadOptions {
   std::string key;            // FileStorage node to read; empty: found as described above.
   std::uintmax_t max_bytes = 256u << 20;  // Per file, as ReadSession's limit. Default 256 MiB.
   std::size_t max_points = 1000000;       // Per file, as ReadSession's limit. Default 10^6.
+  int max_nesting = 64;  // FileStorage nesting levels, as ReadSession's JSON limit. Default 64.
 };
 
 // One profile file's points.

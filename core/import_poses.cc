@@ -56,8 +56,9 @@ class PoseCollector {
     pose.units = file_->units;
     if (!pose.number) pose.number = LastNumber(pose.name);
     std::string error;
-    if (!PoseFromValues(pose.convention, pose.values, file_->units == "m" ? 1000.0 : 1.0,
-                        &pose.transform, &error)) {
+    const double length_to_mm = file_->units == "m" ? 1000.0 : 1.0;
+    if (!CheckPoseRange(pose.convention, pose.values, length_to_mm, &error) ||
+        !PoseFromValues(pose.convention, pose.values, length_to_mm, &pose.transform, &error)) {
       source_.Fail(pose.line, pose.name + ": " + error);
     }
     index_[key] = file_->declared.size();
@@ -154,15 +155,19 @@ struct ValueList {
   int line = 0;
 };
 
-ValueList ParseValueList(TokenCursor* c, const std::string& what) {
+ValueList ParseValueList(TokenCursor* c, const std::string& what, int depth = 0) {
+  constexpr int kMaxDepth = 16;  // A robtarget array is 3 deep.
   ValueList list;
   list.line = c->Line();
+  if (depth >= kMaxDepth) {
+    c->Fail(what + ": lists nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  }
   c->Expect("[", what);
   if (c->Accept("]")) return list;
   do {
     if (c->Peek().Is("[")) {
       if (!list.numbers.empty()) c->Fail(what + ": a list mixes numbers and lists");
-      list.lists.push_back(ParseValueList(c, what));
+      list.lists.push_back(ParseValueList(c, what, depth + 1));
     } else {
       if (!list.lists.empty()) c->Fail(what + ": a list mixes numbers and lists");
       list.numbers.push_back(c->ExpectNumber(what));
@@ -1049,11 +1054,17 @@ std::vector<ImportedPose> PoseFile::Ordered() const {
 
 PoseFile ParsePoseText(const std::string& text, const std::string& display_name,
                        const PoseImportOptions& options) {
-  if (text.find('\0') != std::string::npos) {
+  if (const size_t nul = text.find('\0'); nul != std::string::npos) {
     const bool tp = Lower(fs::path(display_name).extension().string()) == ".tp";
-    throw InputError(display_name + ": binary data; expected a text file" +
-                     (tp ? " (a FANUC .tp program is binary: print it as an ASCII .ls listing)"
-                         : std::string()));
+    const size_t line_start = text.rfind('\n', nul);
+    throw InputError(
+        display_name + ":" +
+        std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n')) +
+        ": binary data (a NUL byte at column " +
+        std::to_string(line_start == std::string::npos ? nul + 1 : nul - line_start) +
+        "); expected a text file" +
+        (tp ? " (a FANUC .tp program is binary: print it as an ASCII .ls listing)"
+            : std::string()));
   }
   if (!options.units.empty() && options.units != "mm" && options.units != "m") {
     throw InputError(display_name + ": units '" + Excerpt(options.units) + "': expected mm or m");
@@ -1112,7 +1123,8 @@ PoseFile ParsePoseText(const std::string& text, const std::string& display_name,
 }
 
 PoseFile ParsePoseFile(const fs::path& path, const PoseImportOptions& options) {
-  return ParsePoseText(ReadFileLimited(path, 64u << 20), path.string(), options);
+  return ParsePoseText(ReadFileLimited(path, options.max_bytes, "--max-file-mib"), path.string(),
+                       options);
 }
 
 }  // namespace spherecal

@@ -3,8 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
 #include <set>
+#include <string_view>
 
 #include <opencv2/core.hpp>
 
@@ -50,6 +53,9 @@ void AddRow(const double* v, double length_to_mm, std::size_t max_points, Import
   }
   Eigen::Vector3d row = Eigen::Vector3d::Zero();
   for (int k = 0; k < p->columns; ++k) {
+    if (!std::isfinite(v[k])) {
+      throw InputError(where + ": " + FormatDouble(v[k]) + " is not a finite number");
+    }
     if (!(std::abs(v[k]) <= kMaxCoordinate)) {
       throw InputError(where + ": " + FormatDouble(v[k]) +
                        " is out of range (|value| <= 1e7 expected)");
@@ -57,9 +63,223 @@ void AddRow(const double* v, double length_to_mm, std::size_t max_points, Import
     row[k] = v[k] * length_to_mm;
   }
   if (p->rows.size() >= max_points) {
-    throw InputError(where + ": more than " + std::to_string(max_points) + " points (limit)");
+    throw InputError(where + ": more than " + std::to_string(max_points) +
+                     " points, the limit (raise it with --max-points)");
   }
   p->rows.push_back(row);
+}
+
+// A profile without points is an error: there is nothing to calibrate with.
+void RequirePoints(const ImportedProfile& p, const std::string& where) {
+  if (!p.rows.empty()) return;
+  throw InputError(where + ": no points" +
+                   (p.skipped_points > 0
+                        ? " (only " + std::to_string(p.skipped_points) + " no-return points)"
+                        : std::string()) +
+                   "; expected the profile's x, y, z points");
+}
+
+// Where the nesting of FileStorage text first exceeds `limit` levels, as a 1-based line, or 0.
+// OpenCV's parsers recurse once per level, so deep nesting would overflow the stack; this counts
+// without parsing and may over-count (brackets in comments), never under-count:
+//   XML: elements ('<' can appear in no string or attribute, so every tag is real).
+//   YAML/JSON: flow brackets outside quoted strings and keys, plus block levels (indentation,
+//   and on one line each "- " marker and "key:" opening a nested value).
+int FileStorageNestingExceeded(const std::string& text, bool xml, int limit) {
+  int line = 1;
+  if (xml) {
+    int depth = 0;
+    for (size_t i = 0; i < text.size(); ++i) {
+      if (text[i] == '\n') ++line;
+      if (text[i] != '<' || i + 1 >= text.size()) continue;
+      const char next = text[i + 1];
+      if (text.compare(i, 4, "<!--") == 0) {
+        const size_t end = text.find("-->", i + 4);
+        const size_t stop = end == std::string::npos ? text.size() : end;
+        line += static_cast<int>(std::count(text.begin() + static_cast<long>(i),
+                                            text.begin() + static_cast<long>(stop), '\n'));
+        i = stop;
+      } else if (next == '/') {
+        --depth;
+      } else if (next != '?' && next != '!') {
+        const size_t close = text.find('>', i);
+        if (close != std::string::npos && text[close - 1] == '/') continue;  // <empty/>
+        if (++depth > limit) return line;
+      }
+    }
+    return 0;
+  }
+  std::vector<size_t> levels;  // Columns of the block levels that may be open.
+  int flow = 0;
+  for (size_t b = 0; b < text.size(); ++line) {
+    size_t e = text.find('\n', b);
+    if (e == std::string::npos) e = text.size();
+    const size_t next_line = e + 1;
+    if (e > b && text[e - 1] == '\r') --e;
+    size_t first = b;
+    while (first < e && (text[first] == ' ' || text[first] == '\t')) ++first;
+    if (first == e || text[first] == '#') {  // Blank or a whole-line comment: always skipped.
+      b = next_line;
+      continue;
+    }
+    auto push = [&](size_t column) {
+      while (!levels.empty() && levels.back() >= column) levels.pop_back();
+      levels.push_back(column);
+    };
+    push(first - b);
+    bool comment = false;               // After " #": openers still count, closers do not.
+    bool markers = true;                // Only "- " markers so far on this line.
+    char previous = 0;                  // The previous non-space character on this line (0: none).
+    auto value_after = [&](size_t k) {  // Column of the first non-space character after k.
+      size_t v = k + 1;
+      while (v < e && (text[v] == ' ' || text[v] == '\t')) ++v;
+      return v - b;
+    };
+    for (size_t k = first; k < e; ++k) {
+      const char c = text[k];
+      if (c == ' ' || c == '\t') continue;
+      if (markers && c == '-' && (k + 1 == e || text[k + 1] == ' ' || text[k + 1] == '\t')) {
+        levels.push_back(value_after(k));
+        previous = '-';
+        continue;
+      }
+      markers = false;
+      if (!comment && (c == '"' || c == '\'') &&
+          (previous == 0 || previous == ':' || previous == ',' || previous == '[' ||
+           previous == '{' || previous == '-')) {
+        // A quoted string (or key) ends on this line at its closing quote; a key (at the line's
+        // start, or after ',' or '{') also at a ':'. Unclosed, it is no string.
+        size_t end = std::string::npos;
+        for (size_t q = k + 1; q < e; ++q) {
+          if (c == '"' && text[q] == '\\') {
+            ++q;
+          } else if (text[q] == c) {
+            if (c == '\'' && q + 1 < e && text[q + 1] == '\'') {
+              ++q;
+            } else {
+              end = q;
+              break;
+            }
+          }
+        }
+        if (end != std::string::npos) {
+          if (previous == 0 || previous == ',' || previous == '{') {
+            const size_t colon = text.find(':', k + 1);
+            if (colon < end) end = colon - 1;
+          }
+          k = end;
+          previous = c;
+          continue;
+        }
+      }
+      if (c == '#' && k > first && (text[k - 1] == ' ' || text[k - 1] == '\t')) comment = true;
+      if (c == ':') levels.push_back(value_after(k));
+      if (c == '[' || c == '{') {
+        if (++flow + static_cast<int>(levels.size()) > limit) return line;
+      } else if ((c == ']' || c == '}') && !comment) {
+        flow = std::max(0, flow - 1);
+      }
+      if (static_cast<int>(levels.size()) + flow > limit) return line;
+      previous = c;
+    }
+    b = next_line;
+  }
+  return 0;
+}
+
+// Values in FileStorage text, at most: runs of characters between separators (spaces, commas,
+// brackets, colons, tags). Counted before OpenCV parses the text, whose nodes take several
+// times the text's size, so that a huge profile is refused before it fills memory.
+size_t CountFileStorageValues(const std::string& text) {
+  size_t n = 0;
+  bool in_token = false;
+  for (const char c : text) {
+    const bool separator = std::isspace(static_cast<unsigned char>(c)) || c == ',' || c == '[' ||
+                           c == ']' || c == '{' || c == '}' || c == ':' || c == '<' || c == '>';
+    if (!separator && !in_token) ++n;
+    in_token = !separator;
+  }
+  return n;
+}
+
+// Refuses a key given twice in one mapping, which OpenCV would read as one of the two silently:
+// YAML block mappings (keys at the start of a line, "key:" at one indentation under one parent)
+// and XML elements under one parent (except "_", OpenCV's sequence element).
+void CheckFileStorageKeys(const std::string& text, bool xml, const std::string& file) {
+  auto twice = [&](int line, const std::string& key, int first) {
+    throw InputError(file + ":" + std::to_string(line) + ": key '" + Excerpt(key) +
+                     "' given twice (first at line " + std::to_string(first) +
+                     "); each key may appear once");
+  };
+  int line = 1;
+  if (xml) {
+    std::vector<std::map<std::string, int>> open(1);  // Child names of each open element.
+    for (size_t i = 0; i < text.size(); ++i) {
+      if (text[i] == '\n') ++line;
+      if (text[i] != '<' || i + 1 >= text.size()) continue;
+      if (text.compare(i, 4, "<!--") == 0) {
+        const size_t end = text.find("-->", i + 4);
+        const size_t stop = end == std::string::npos ? text.size() : end;
+        line += static_cast<int>(std::count(text.begin() + static_cast<long>(i),
+                                            text.begin() + static_cast<long>(stop), '\n'));
+        i = stop;
+        continue;
+      }
+      const char next = text[i + 1];
+      if (next == '?' || next == '!') continue;
+      if (next == '/') {
+        if (open.size() > 1) open.pop_back();
+        continue;
+      }
+      size_t e = i + 1;
+      while (e < text.size() && (std::isalnum(static_cast<unsigned char>(text[e])) ||
+                                 text[e] == '_' || text[e] == '-')) {
+        ++e;
+      }
+      const std::string name = text.substr(i + 1, e - i - 1);
+      if (name != "_" && !name.empty()) {
+        auto [it, added] = open.back().emplace(name, line);
+        if (!added) twice(line, name, it->second);
+      }
+      const size_t close = text.find('>', i);
+      if (close == std::string::npos || text[close - 1] != '/') open.emplace_back();
+    }
+    return;
+  }
+  struct Level {
+    size_t indent;
+    std::map<std::string, int> keys;
+  };
+  std::vector<Level> levels;
+  int flow = 0;  // Open flow brackets: keys inside flow collections are not checked.
+  for (size_t b = 0; b < text.size(); ++line) {
+    size_t e = text.find('\n', b);
+    if (e == std::string::npos) e = text.size();
+    const std::string_view l = std::string_view(text).substr(b, e - b);
+    b = e + 1;
+    const size_t first = l.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || l[first] == '#' || l[first] == '%' ||
+        l.substr(first, 3) == "---" || l.substr(first, 3) == "...") {
+      continue;
+    }
+    const bool in_flow = flow > 0;
+    for (char c : l) flow = std::max(0, flow + (c == '[' || c == '{') - (c == ']' || c == '}'));
+    if (in_flow) continue;
+    while (!levels.empty() && levels.back().indent > first) levels.pop_back();
+    if (l[first] == '-' || l[first] == '"' || l[first] == '\'' || l[first] == '[' ||
+        l[first] == '{') {
+      continue;  // A sequence element (a mapping inside one is not checked) or a flow value.
+    }
+    const size_t colon = l.find(':', first);
+    if (colon == std::string_view::npos ||
+        (colon + 1 < l.size() && l[colon + 1] != ' ' && l[colon + 1] != '\r')) {
+      continue;
+    }
+    std::string key(import_text::Trim(l.substr(first, colon - first)));
+    if (levels.empty() || levels.back().indent < first) levels.push_back(Level{first, {}});
+    auto [it, added] = levels.back().keys.emplace(key, line);
+    if (!added) twice(line, key, it->second);
+  }
 }
 
 // Constant columns and the normal they decide.
@@ -83,17 +303,22 @@ void FindNormal(ImportedProfile* p) {
 }
 
 // "FILE(12): message" from OpenCV's parser -> "FILE:12: message".
+// OpenCV 4.6 passes the parser's message as the exception's function name and the function's
+// name as its message (FileStorage::Impl::parseError), so both are searched.
 std::string FileStorageError(const std::string& file, const cv::Exception& e) {
-  const std::string& err = e.err;
-  const size_t close = err.find("): ");
-  const size_t open = close == std::string::npos ? close : err.rfind('(', close);
-  if (open != std::string::npos && open + 1 < close &&
-      std::all_of(err.begin() + static_cast<long>(open) + 1, err.begin() + static_cast<long>(close),
-                  [](unsigned char c) { return std::isdigit(c); })) {
-    return file + ":" + err.substr(open + 1, close - open - 1) + ": " +
-           Excerpt(err.substr(close + 3));
+  for (const std::string* text : {&e.func, &e.err}) {
+    const std::string& err = *text;
+    const size_t close = err.find("): ");
+    const size_t open = close == std::string::npos ? close : err.rfind('(', close);
+    if (open != std::string::npos && open + 1 < close &&
+        std::all_of(err.begin() + static_cast<long>(open) + 1,
+                    err.begin() + static_cast<long>(close),
+                    [](unsigned char c) { return std::isdigit(c); })) {
+      return file + ":" + err.substr(open + 1, close - open - 1) + ": " +
+             Excerpt(err.substr(close + 3)) + " (not a readable OpenCV FileStorage file)";
+    }
   }
-  return file + ": not a readable OpenCV FileStorage file (" + Excerpt(err) + ")";
+  return file + ": not a readable OpenCV FileStorage file (" + Excerpt(e.err) + ")";
 }
 
 double NodeNumber(const cv::FileNode& n, const std::string& where) {
@@ -106,23 +331,147 @@ bool IsMatrixNode(const cv::FileNode& n) {
   return n.isMap() && !n["rows"].empty() && !n["cols"].empty() && !n["data"].empty();
 }
 
+// Checks a matrix node's header against its data before OpenCV reads it: cv::read(FileNode,
+// Mat) allocates rows x cols x channels first and compares with the data afterwards, takes a
+// non-number rows as INT_MAX and a negative one as "read the sizes node" (an n-d matrix, whose
+// sizes it copies into a fixed array of 32), so a small hostile file could make it allocate
+// gigabytes or overrun that array. Requires integer rows, cols >= 0, a dt such as "d", "f" or
+// "3d" (1 to 4 channels) and exactly rows x cols x channels data values, at most 3 per point.
+void CheckMatrixHeader(const cv::FileNode& node, std::size_t max_points, const std::string& where) {
+  const cv::FileNode rows = node["rows"], cols = node["cols"], dt = node["dt"];
+  if (!rows.isInt() || !cols.isInt() || static_cast<int>(rows) < 0 || static_cast<int>(cols) < 0) {
+    throw InputError(where + ": rows and cols must be non-negative integers");
+  }
+  const std::string type = dt.isString() ? static_cast<std::string>(dt) : std::string();
+  const size_t digits = type.find_first_not_of("0123456789");
+  const int channels = digits == 0 ? 1 : digits <= 1 ? type[0] - '0' : 0;
+  if (type.empty() || digits == std::string::npos || digits + 1 != type.size() ||
+      std::string("ucwsifdh").find(type[digits]) == std::string::npos || channels < 1 ||
+      channels > 4) {
+    throw InputError(where + ": dt '" + Excerpt(type) +
+                     "': expected a matrix element type such as d, f or 3d");
+  }
+  const uint64_t values = static_cast<uint64_t>(static_cast<int>(rows)) *
+                          static_cast<uint64_t>(static_cast<int>(cols)) *
+                          static_cast<uint64_t>(channels);
+  const size_t data = node["data"].size();
+  if (data > 3 * static_cast<uint64_t>(max_points)) {
+    throw InputError(where + ": more than " + std::to_string(max_points) +
+                     " points, the limit (raise it with --max-points)");
+  }
+  if (values != data) {
+    throw InputError(where + ": a " + std::to_string(static_cast<int>(rows)) + "x" +
+                     std::to_string(static_cast<int>(cols)) + " matrix of " + type + " needs " +
+                     std::to_string(values) + " values; data has " + std::to_string(data));
+  }
+}
+
+// Two defects of OpenCV's YAML parser (4.6, and master as of 2025), avoided by refusing their
+// inputs first:
+// - it assumes that a document's top-level collection ends at "...", "---" or the end of the
+//   text and then skips three characters; a top level that starts indented (so that a less
+//   indented line ends it), or content on the "---" line itself, makes it skip into stale
+//   buffer bytes and loop forever, allocating. So every document's first content line starts
+//   in column 1, and a "---" or "..." line holds nothing else but a comment;
+// - for an empty key (a line whose first character is ':') it scans backwards over the spaces
+//   before the ':' past the start of its line buffer (a heap over-read) and then constructs a
+//   std::string of negative length (std::length_error). So no line starts with ':'.
+void CheckYamlDocumentStarts(const std::string& text, const std::string& file) {
+  bool document_start = true;
+  int line = 0;
+  for (size_t pos = 0; pos < text.size();) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string_view l(text.data() + pos, end - pos);
+    pos = end + 1;
+    ++line;
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    const size_t k = l.find_first_not_of(' ');
+    if (k == std::string_view::npos || l[k] == '#' || l[k] == '%') continue;
+    if (l[k] == ':') {
+      throw InputError(file + ":" + std::to_string(line) + ": an empty key (':' at column " +
+                       std::to_string(k + 1) + ")");
+    }
+    if (k == 0 && (l.substr(0, 3) == "---" || l.substr(0, 3) == "...")) {
+      const size_t rest = l.find_first_not_of(' ', 3);
+      if (rest != std::string_view::npos && l[rest] != '#') {
+        throw InputError(file + ":" + std::to_string(line) + ": content after '" +
+                         std::string(l.substr(0, 3)) +
+                         "' on the same line; start the document on the next line");
+      }
+      document_start = true;
+      continue;
+    }
+    if (document_start && k > 0) {
+      throw InputError(file + ":" + std::to_string(line) +
+                       ": the top level of a YAML document must start in column 1, not " +
+                       std::to_string(k + 1));
+    }
+    document_start = false;
+  }
+}
+
 ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& o) {
   const std::string file = path.string();
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(file + ": not found or not a regular file");
-  if (fs::file_size(path, ec) > o.max_bytes) {
-    throw InputError(file + ": larger than the limit of " + std::to_string(o.max_bytes) + " bytes");
-  }
+  const std::string ext = ProfileExtension(path);
+  const bool gz = Lower(path.extension().string()) == ".gz";
   cv::FileStorage storage;
-  try {
-    storage.open(file, cv::FileStorage::READ);
-  } catch (const cv::Exception& e) {
-    throw InputError(FileStorageError(file, e));
+  if (gz) {  // Opened by OpenCV (which decompresses); only the compressed size is limited.
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      throw InputError(file + ": not found or not a regular file");
+    }
+    if (fs::file_size(path, ec) > o.max_bytes) {
+      throw InputError(file + ": larger than the limit of " + FormatByteLimit(o.max_bytes) +
+                       " (raise it with --max-profile-mib)");
+    }
+    try {
+      storage.open(file, cv::FileStorage::READ);
+    } catch (const cv::Exception& e) {
+      throw InputError(FileStorageError(file, e));
+    }
+  } else {
+    // Read here, so that the text is checked before OpenCV parses it: UTF-8, no byte order mark
+    // (OpenCV cannot read one), nesting and keys given twice (OpenCV keeps one silently).
+    std::string text = ReadFileLimited(path, o.max_bytes, "--max-profile-mib");
+    if (import_text::Trim(text).empty()) {
+      throw InputError(file + ": empty file; expected an OpenCV FileStorage " +
+                       std::string(ext == ".xml"    ? "XML"
+                                   : ext == ".json" ? "JSON"
+                                                    : "YAML") +
+                       " file with the profile's points");
+    }
+    CheckUtf8Text(text, file);
+    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
+    if (const int line = FileStorageNestingExceeded(text, ext == ".xml", o.max_nesting)) {
+      throw InputError(file + ":" + std::to_string(line) + ": nesting deeper than " +
+                       std::to_string(o.max_nesting) + (o.max_nesting == 1 ? " level" : " levels") +
+                       ", the limit (raise it with --max-nesting)");
+    }
+    CheckFileStorageKeys(text, ext == ".xml", file);
+    if (const size_t values = CountFileStorageValues(text); values > 3 * o.max_points + 4096) {
+      throw InputError(file + ": " + std::to_string(values) + " values, more than " +
+                       std::to_string(o.max_points) +
+                       " points of 3 coordinates, the limit (raise it with --max-points)");
+    }
+    if (ext != ".xml" && ext != ".json") CheckYamlDocumentStarts(text, file);
+    const int format = ext == ".xml"    ? cv::FileStorage::FORMAT_XML
+                       : ext == ".json" ? cv::FileStorage::FORMAT_JSON
+                                        : cv::FileStorage::FORMAT_YAML;
+    try {
+      storage.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | format);
+    } catch (const cv::Exception& e) {
+      throw InputError(FileStorageError(file, e));
+    }
   }
   if (!storage.isOpened()) {
     throw InputError(file + ": not a readable OpenCV FileStorage file (YAML, XML or JSON)");
   }
   const cv::FileNode root = storage.root();
+  if (!root.isMap()) {  // keys() would throw a cv::Exception.
+    throw InputError(file + ": the top level is not a map of named nodes; expected e.g. " +
+                     "'profile: !!opencv-matrix'");
+  }
   std::vector<std::string> candidates, keys = root.keys();
   for (const std::string& k : keys) {
     if (IsMatrixNode(root[k]) || root[k].isSeq()) candidates.push_back(k);
@@ -155,6 +504,18 @@ ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& 
                            : ProfileExtension(path) == ".json" ? "JSON"
                                                                : "YAML";
   if (IsMatrixNode(node)) {
+    CheckMatrixHeader(node, o.max_points, where);
+    const cv::FileNode data = node["data"];
+    size_t index = 0;
+    for (cv::FileNodeIterator it = data.begin(); it != data.end(); ++it, ++index) {
+      const cv::FileNode e = *it;
+      if (!e.isReal() && !e.isInt()) {
+        throw InputError(where + ": data element " + std::to_string(index) +
+                         ": expected a number, got " +
+                         (e.isString() ? "'" + Excerpt(static_cast<std::string>(e)) + "'"
+                                       : std::string("a collection")));
+      }
+    }
     cv::Mat m;
     try {
       node >> m;
@@ -190,30 +551,42 @@ ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& 
     }
     p.format = "OpenCV " + kind + " node '" + key + "' (sequence of " +
                std::to_string(nested ? n : n / 3) + " points)";
+    if ((nested ? n : n / 3) > o.max_points) {
+      throw InputError(where + ": " + std::to_string(nested ? n : n / 3) +
+                       " points, more than the limit of " + std::to_string(o.max_points) +
+                       " (raise it with --max-points)");
+    }
+    // Iterators: FileNode's operator[] walks the sequence from its start each time.
     double v[3];
-    for (size_t i = 0; i < n; i += nested ? 1 : 3) {
+    size_t i = 0;
+    for (cv::FileNodeIterator it = node.begin(); it != node.end(); i += nested ? 1 : 3) {
       const std::string at = where + " element " + std::to_string(i);
       if (nested) {
-        const cv::FileNode e = node[static_cast<int>(i)];
+        const cv::FileNode e = *it;
+        ++it;
         if (!e.isSeq() || static_cast<int>(e.size()) != p.columns) {
           throw InputError(at + ": expected " + std::to_string(p.columns) +
                            " numbers like element 0");
         }
-        for (int k = 0; k < p.columns; ++k) v[k] = NodeNumber(e[k], at);
+        int k = 0;
+        for (cv::FileNodeIterator c = e.begin(); c != e.end() && k < 3; ++c) {
+          v[k++] = NodeNumber(*c, at);
+        }
       } else {
-        for (int k = 0; k < 3; ++k) v[k] = NodeNumber(node[static_cast<int>(i) + k], at);
+        for (int k = 0; k < 3; ++k, ++it) v[k] = NodeNumber(*it, at);
       }
       AddRow(v, o.length_to_mm, o.max_points, &p, at);
     }
   } else {
     throw InputError(where + ": expected a matrix (!!opencv-matrix) or a sequence of points");
   }
+  RequirePoints(p, where);
   if (p.columns == 3) p.column_axes = std::array<int, 3>{0, 1, 2};
   return p;
 }
 
 ImportedProfile ReadCsv(const fs::path& path, const ProfileReadOptions& o) {
-  const SourceText src(path.string(), ReadFileLimited(path, o.max_bytes));
+  const SourceText src(path.string(), ReadFileLimited(path, o.max_bytes, "--max-profile-mib"));
   ImportedProfile p;
   p.path = path.string();
   int first = 1;
@@ -268,6 +641,7 @@ ImportedProfile ReadCsv(const fs::path& path, const ProfileReadOptions& o) {
     }
     AddRow(v, o.length_to_mm, o.max_points, &p, src.Where(l));
   }
+  RequirePoints(p, src.name());
   p.format = "CSV, " + std::to_string(p.columns) + " columns" + (header ? "" : ", no header");
   return p;
 }
@@ -289,7 +663,17 @@ ImportedProfile ReadProfileFile(const fs::path& path, const ProfileReadOptions& 
   const std::string ext = ProfileExtension(path);
   ImportedProfile p;
   if (IsFileStorageExtension(ext)) {
-    p = ReadFileStorage(path, options);
+    try {
+      p = ReadFileStorage(path, options);
+    } catch (const InputError&) {
+      throw;
+    } catch (const cv::Exception& e) {  // A FileNode accessor's assertion on a malformed file.
+      throw InputError(path.string() + ": not a readable OpenCV FileStorage file (" +
+                       Excerpt(e.err) + ")");
+    } catch (const std::exception& e) {  // E.g. std::length_error from OpenCV's parsers.
+      throw InputError(path.string() + ": not a readable OpenCV FileStorage file (" +
+                       Excerpt(e.what()) + ")");
+    }
   } else if (IsCsvExtension(ext)) {
     p = ReadCsv(path, options);
   } else {

@@ -620,5 +620,81 @@ TEST_F(ImportFilesTest, ListProfileFilesInNaturalOrder) {
                "scan_1.yaml: given twice");
 }
 
+// Found by the profile_filestorage fuzz target (tests/fuzz/regressions/profile_filestorage/):
+// OpenCV allocated rows x cols before checking the data (a non-number rows reads as INT_MAX), a
+// negative rows made it copy `sizes` into a fixed array of 32, and keys() threw a cv::Exception
+// on a top level that is not a map. Each is now an InputError naming the file.
+TEST_F(ImportFilesTest, FileStorageMatrixHeaderCheckedBeforeOpenCvAllocates) {
+  const std::string head = "%YAML:1.0\n---\nprofile: !!opencv-matrix\n";
+  EXPECT_PRED2(
+      Contains, ErrorOf([&] {
+        ReadProfileFile(Write("rows-text.yaml", head + "   rows: <x>1\n   cols: 3\n" +
+                                                    "   dt: d\n   data: [ 0., 1., 2. ]\n"));
+      }),
+      "rows-text.yaml: node 'profile': rows and cols must be non-negative integers");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("rows-huge.yaml", head + "   rows: 2000000000\n" +
+                                                             "   cols: 3\n   dt: d\n" +
+                                                             "   data: [ 0., 1., 2. ]\n"));
+               }),
+               "needs 6000000000 values; data has 3");
+  std::string sizes = "   sizes: [ 1";
+  for (int i = 0; i < 40; ++i) sizes += ", 1";
+  EXPECT_PRED2(
+      Contains, ErrorOf([&] {
+        ReadProfileFile(Write("rows-negative.yaml", head + "   rows: -1\n   cols: 3\n" + sizes +
+                                                        " ]\n   dt: d\n" + "   data: [ 0. ]\n"));
+      }),
+      "rows and cols must be non-negative integers");
+  EXPECT_PRED2(
+      Contains, ErrorOf([&] {
+        ReadProfileFile(Write("dt.yaml", head + "   rows: 1\n   cols: 1\n" +
+                                             "   dt: \"5d\"\n   data: [ 1, 2, 3, 4, 5 ]\n"));
+      }),
+      "dt '5d': expected a matrix element type such as d, f or 3d");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("seq.yaml", "%YAML:1.0\n- [ 1., 2., 3. ]\n"));
+               }),
+               "seq.yaml: the top level is not a map of named nodes");
+  // The checks keep what OpenCV writes readable: 3 channels, and a 3xN matrix (transposed).
+  const ImportedProfile channels =
+      ReadProfileFile(Write("ok.yaml", head + "   rows: 1\n   cols: 2\n   dt: \"3d\"\n" +
+                                           "   data: [ 0., 1., 200., 0., 2., 201. ]\n"));
+  EXPECT_EQ(channels.rows.size(), 2u);
+  const ImportedProfile wide = ReadProfileFile(
+      Write("wide.yaml", head + "   rows: 3\n   cols: 4\n   dt: f\n" +
+                             "   data: [ 0, 0, 0, 0, 1, 2, 3, 4, 200, 201, 202, 203 ]\n"));
+  EXPECT_EQ(wide.rows.size(), 4u);
+}
+
+// Found by the profile_filestorage fuzz target: OpenCV's YAML parser looped forever (and kept
+// allocating) on a document whose top level starts indented, as in " -a-\n-\n".
+TEST_F(ImportFilesTest, YamlIndentedTopLevelIsAnErrorNotAHang) {
+  EXPECT_PRED2(Contains,
+               ErrorOf([&] { ReadProfileFile(Write("hang.yaml", "%YAML:1.0\n -a-\n-\n")); }),
+               "hang.yaml:2: the top level of a YAML document must start in column 1, not 2");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("same-line.yaml", "%YAML:1.0\n--- profile: [ 1, 2, 3 ]\n"));
+               }),
+               "same-line.yaml:2: content after '---' on the same line");
+  // Comments, blank lines and the directive may be indented or anywhere.
+  const ImportedProfile ok = ReadProfileFile(
+      Write("ok.yaml", "%YAML:1.0\n  # comment\n\n---   # start\npoints: [ 0, 1, 2 ]\n"));
+  EXPECT_EQ(ok.rows.size(), 1u);
+}
+
+// Found by the profile_filestorage fuzz target: for an empty key OpenCV's YAML parser read
+// before its line buffer and threw std::length_error, which escaped ReadProfileFile.
+TEST_F(ImportFilesTest, YamlEmptyKeyIsAnInputError) {
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("key.yaml", "%YAML:1.0\na:\n   b: 1\n   :c\n"));
+               }),
+               "key.yaml:4: an empty key (':' at column 4)");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("flow.yaml", "%YAML:1.0\nprofile: { a: 1,  : 2 }\n"));
+               }),
+               "flow.yaml: not a readable OpenCV FileStorage file");
+}
+
 }  // namespace
 }  // namespace spherecal

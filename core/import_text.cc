@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/session_io.h"
 
 namespace spherecal {
 namespace import_text {
@@ -22,7 +23,9 @@ std::string Describe(const Token& t) {
 
 }  // namespace
 
+// Refuses text that is not UTF-8 (CheckUtf8Text) before anything is parsed.
 SourceText::SourceText(std::string name, std::string text) : name_(std::move(name)) {
+  CheckUtf8Text(text, name_);
   size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   text_.reserve(text.size());
   for (; i < text.size(); ++i) {
@@ -77,8 +80,14 @@ std::vector<Token> Tokenize(const SourceText& source, size_t begin, size_t end,
   auto make = [&](TokenKind kind, size_t from, size_t to, size_t at) {
     tokens.push_back(Token{kind, std::string_view(s).substr(from, to - from), at});
   };
+  // A token takes 32 bytes: a cap keeps a hostile 64 MiB file of commas below 400 MB.
+  constexpr size_t kMaxTokens = 12000000;
   while (i < end) {
     const char c = s[i];
+    if (tokens.size() >= kMaxTokens) {
+      source.Fail(source.LineAt(i), "more than " + std::to_string(kMaxTokens) +
+                                        " tokens; split the program or export the poses as CSV");
+    }
     if (std::isspace(static_cast<unsigned char>(c))) {
       ++i;
       continue;

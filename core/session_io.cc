@@ -63,12 +63,13 @@ const char* JsonTypeName(const json& j) {
   }
 }
 
-// Nesting depth of JSON text, counted without parsing (brackets outside strings), so that a
-// hostile file cannot exhaust the recursive parser's stack.
-int JsonDepth(const std::string& text) {
-  int depth = 0, max_depth = 0;
+// Where the nesting of JSON text first exceeds `limit` levels (brackets outside strings, counted
+// without parsing, so that a hostile file cannot exhaust the parser), or npos.
+size_t JsonNestingExceeded(const std::string& text, int limit) {
+  int depth = 0;
   bool in_string = false, escaped = false;
-  for (char c : text) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
     if (in_string) {
       if (escaped) {
         escaped = false;
@@ -80,12 +81,104 @@ int JsonDepth(const std::string& text) {
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
-      max_depth = std::max(max_depth, ++depth);
+      if (++depth > limit) return i;
     } else if (c == ']' || c == '}') {
       --depth;
     }
   }
-  return max_depth;
+  return std::string::npos;
+}
+
+long LineOf(const std::string& text, size_t offset) {
+  offset = std::min(offset, text.size());
+  return 1 + std::count(text.begin(), text.begin() + static_cast<long>(offset), '\n');
+}
+
+// Finds the first key that appears twice in one JSON object (nlohmann keeps the last silently),
+// as a field path such as "samples[3].pose". Runs as a SAX pass over text that parses.
+class DuplicateKeyFinder {
+ public:
+  using string_t = json::string_t;
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using binary_t = json::binary_t;
+
+  const std::string& duplicate() const { return duplicate_; }
+
+  bool null() { return Value(); }
+  bool boolean(bool) { return Value(); }
+  bool number_integer(number_integer_t) { return Value(); }
+  bool number_unsigned(number_unsigned_t) { return Value(); }
+  bool number_float(number_float_t, const string_t&) { return Value(); }
+  bool string(string_t&) { return Value(); }
+  bool binary(binary_t&) { return Value(); }
+  bool start_object(std::size_t) {
+    Value();
+    stack_.push_back(Frame{false, 0, std::string(), {}});
+    return true;
+  }
+  bool key(string_t& k) {
+    Frame& top = stack_.back();
+    top.key = k;
+    if (!top.keys.insert(k).second) {
+      duplicate_ = Path();
+      return false;
+    }
+    return true;
+  }
+  bool end_object() {
+    stack_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) {
+    Value();
+    stack_.push_back(Frame{true, 0, std::string(), {}});
+    return true;
+  }
+  bool end_array() {
+    stack_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) {
+    return false;
+  }
+
+ private:
+  struct Frame {
+    bool array;
+    std::size_t count;  // Elements seen so far (arrays).
+    std::string key;    // The current key (objects).
+    std::set<std::string> keys;
+  };
+
+  bool Value() {
+    if (!stack_.empty() && stack_.back().array) ++stack_.back().count;
+    return true;
+  }
+
+  std::string Path() const {
+    std::string path;
+    for (const Frame& f : stack_) {
+      if (f.array) {
+        path += "[" + std::to_string(f.count - 1) + "]";
+      } else {
+        path += (path.empty() ? "" : ".") + Excerpt(f.key);
+      }
+    }
+    return path;
+  }
+
+  std::vector<Frame> stack_;
+  std::string duplicate_;
+};
+
+// Printable text of a message from the JSON parser (which may quote raw input bytes).
+std::string Printable(const std::string& s, size_t max = 160) {
+  std::string out;
+  for (char c : s.substr(0, max)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  if (s.size() > max) out += "...";
+  return out;
 }
 
 // Strict number parse: the whole (trimmed) field must be a finite decimal number.
@@ -147,7 +240,12 @@ fs::path ResolveProfilePath(const fs::path& folder, const std::string& relative,
   }
   const fs::path full = folder / rel;
   std::error_code ec;
-  if (!fs::exists(full, ec)) reader.Fail(field, "file '" + Excerpt(relative) + "' not found");
+  if (!fs::exists(full, ec)) {
+    if (fs::is_symlink(fs::symlink_status(full, ec))) {
+      reader.Fail(field, "'" + Excerpt(relative) + "' is a broken link or a link loop");
+    }
+    reader.Fail(field, "file '" + Excerpt(relative) + "' not found");
+  }
   const fs::path real_folder = fs::canonical(folder, ec);
   const fs::path real_file = fs::canonical(full, ec);
   if (ec) reader.Fail(field, "cannot resolve '" + Excerpt(relative) + "': " + ec.message());
@@ -162,7 +260,107 @@ fs::path ResolveProfilePath(const fs::path& folder, const std::string& relative,
   return full;
 }
 
+SessionReadOptions& DefaultOptionsStorage() {
+  static SessionReadOptions options;
+  return options;
+}
+
 }  // namespace
+
+const SessionReadOptions& DefaultSessionReadOptions() { return DefaultOptionsStorage(); }
+
+void SetDefaultSessionReadOptions(const SessionReadOptions& options) {
+  DefaultOptionsStorage() = options;
+}
+
+std::string FormatByteLimit(std::uintmax_t bytes) {
+  if (bytes < (1u << 20)) return std::to_string(bytes) + " bytes";
+  return FormatDouble(static_cast<double>(bytes) / (1u << 20)) + " MiB";
+}
+
+void CheckUtf8Text(const std::string& text, const std::string& name) {
+  auto starts = [&](const char* prefix, size_t n) {
+    return text.size() >= n && text.compare(0, n, prefix, n) == 0;
+  };
+  if (starts("\x00\x00\xFE\xFF", 4) || starts("\xFF\xFE\x00\x00", 4)) {
+    throw InputError(name + ":1: UTF-32 text (byte order mark); expected UTF-8: save it as UTF-8");
+  }
+  if (starts("\xFF\xFE", 2) || starts("\xFE\xFF", 2)) {
+    throw InputError(name + ":1: UTF-16 text (byte order mark); expected UTF-8: save it as UTF-8");
+  }
+  int line = 1;
+  size_t line_start = 0;
+  auto fail = [&](size_t i, const std::string& what, const std::string& then) {
+    throw InputError(name + ":" + std::to_string(line) + ": " + what + " at column " +
+                     std::to_string(i - line_start + 1) + "); " + then);
+  };
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      line_start = ++i;
+      continue;
+    }
+    if (c == 0) fail(i, "binary data or UTF-16 text (a NUL byte", "expected UTF-8 text");
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    size_t n = 0;
+    std::uint32_t cp = 0;
+    if (c >= 0xC2 && c <= 0xDF) {
+      n = 1, cp = c & 0x1F;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      n = 2, cp = c & 0x0F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      n = 3, cp = c & 0x07;
+    }
+    bool ok = n > 0;
+    for (size_t k = 1; ok && k <= n; ++k) {
+      if (i + k >= text.size()) {
+        ok = false;
+        break;
+      }
+      const unsigned char d = static_cast<unsigned char>(text[i + k]);
+      ok = (d & 0xC0) == 0x80;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    ok = ok && !(n == 2 && cp < 0x800) && !(n == 3 && cp < 0x10000) && cp <= 0x10FFFF &&
+         !(cp >= 0xD800 && cp <= 0xDFFF);
+    if (!ok) {
+      char hex[8];
+      std::snprintf(hex, sizeof(hex), "0x%02X", c);
+      fail(i, std::string("not UTF-8 (byte ") + hex, "save the file as UTF-8");
+    }
+    i += n + 1;
+  }
+}
+
+bool CheckPoseRange(PoseConvention convention, const std::vector<double>& values,
+                    double length_to_mm, std::string* error) {
+  constexpr double kMaxTranslationMm = 1e7;  // 10 km.
+  constexpr double kMaxAngleDeg = 1e4;
+  const std::vector<std::string> names = PoseValueNames(convention);
+  const std::vector<std::string> units = PoseValueUnits(convention, "mm");
+  for (size_t k = 0; k < values.size() && k < names.size(); ++k) {
+    const double v = values[k];
+    const bool translation = units[k] == "mm";
+    if (translation && !(std::abs(v * length_to_mm) <= kMaxTranslationMm)) {
+      if (error) *error = "translation out of range (|value| <= 10 km expected)";
+      return false;
+    }
+    const bool degrees = units[k] == "deg", radians = units[k] == "rad";
+    const double limit = radians ? kMaxAngleDeg * 3.14159265358979323846 / 180.0 : kMaxAngleDeg;
+    if ((degrees || radians) && !(std::abs(v) <= limit)) {
+      if (error) {
+        *error = "angle " + names[k] + " out of range (|" + names[k] +
+                 "| <= " + FormatDouble(std::round(limit)) + " " + units[k] + " expected)";
+      }
+      return false;
+    }
+  }
+  return true;
+}
 
 std::string FormatDouble(double value) {
   char buffer[64];
@@ -170,7 +368,8 @@ std::string FormatDouble(double value) {
   return ec == std::errc() ? std::string(buffer, ptr) : std::string("nan");
 }
 
-std::string ReadFileLimited(const fs::path& path, std::uintmax_t max_bytes) {
+std::string ReadFileLimited(const fs::path& path, std::uintmax_t max_bytes,
+                            const std::string& limit_flag) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
     throw InputError(path.string() + ": not found or not a regular file");
@@ -179,7 +378,8 @@ std::string ReadFileLimited(const fs::path& path, std::uintmax_t max_bytes) {
   if (ec) throw InputError(path.string() + ": cannot read: " + ec.message());
   if (size > max_bytes) {
     throw InputError(path.string() + ": " + std::to_string(size) + " bytes exceeds the limit of " +
-                     std::to_string(max_bytes) + " bytes");
+                     FormatByteLimit(max_bytes) +
+                     (limit_flag.empty() ? std::string() : " (raise it with " + limit_flag + ")"));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open for reading");
@@ -196,6 +396,7 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
                      Sample* sample) {
   sample->profile.clear();
   sample->skipped_points = 0;
+  CheckUtf8Text(text, display_name);
   const std::string expected_header = AxisName(axes[0]) + "," + AxisName(axes[1]);
   size_t pos = 0;
   int line_number = 0;
@@ -261,35 +462,68 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
     }
     if (sample->profile.size() >= max_points) {
       throw InputError(display_name + ":" + std::to_string(line_number) + ": more than " +
-                       std::to_string(max_points) + " points (limit)");
+                       std::to_string(max_points) +
+                       " points, the limit (raise it with --max-points)");
     }
     sample->profile.emplace_back(v[0] * length_to_mm, v[1] * length_to_mm);
   }
   if (!have_header) {
     throw InputError(display_name + ": empty file; expected a header '" + expected_header + "'");
   }
+  if (sample->profile.empty()) {
+    throw InputError(display_name + ": no points (" +
+                     (sample->skipped_points > 0
+                          ? "only " + std::to_string(sample->skipped_points) + " no-return lines"
+                          : std::string("only the header")) +
+                     "); expected the profile's " + expected_header + " points");
+  }
 }
 
 Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   const fs::path json_path = folder / "session.json";
   const std::string file = json_path.string();
-  const std::string text = ReadFileLimited(json_path, options.max_session_json_bytes);
+  const std::string text =
+      ReadFileLimited(json_path, options.max_session_json_bytes, "--max-file-mib");
   const JsonReader r(file);
-  if (JsonDepth(text) > options.max_json_depth) {
-    throw InputError(file + ": nesting deeper than " + std::to_string(options.max_json_depth) +
-                     " levels (limit)");
+  CheckUtf8Text(text, file);
+  if (const size_t at = JsonNestingExceeded(text, options.max_json_depth);
+      at != std::string::npos) {
+    throw InputError(file + ":" + std::to_string(LineOf(text, at)) + ": nesting deeper than " +
+                     std::to_string(options.max_json_depth) +
+                     (options.max_json_depth == 1 ? " level" : " levels") +
+                     ", the limit (raise it with --max-nesting)");
   }
   json root;
   try {
     root = json::parse(text);
   } catch (const json::parse_error& e) {
     // e.byte is the position of the error; turn it into a line number.
-    const size_t byte = std::min<size_t>(e.byte, text.size());
-    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n');
     std::string what = e.what();
     const size_t colon = what.find("syntax error");
-    throw InputError(file + ":" + std::to_string(line) + ": invalid JSON (" +
-                     (colon != std::string::npos ? what.substr(colon) : what) + ")");
+    throw InputError(file + ":" + std::to_string(LineOf(text, e.byte)) + ": invalid JSON (" +
+                     Printable(colon != std::string::npos ? what.substr(colon) : what) + ")");
+  } catch (const json::exception& e) {
+    // A number too large for a double ("number overflow parsing '1e400'"): find its line.
+    const std::string what = e.what();
+    const size_t open = what.find('\''), close = what.rfind('\'');
+    size_t at = std::string::npos;
+    if (open != std::string::npos && close > open + 1) {
+      at = text.find(what.substr(open + 1, close - open - 1));
+    }
+    throw InputError(
+        file + ":" + std::to_string(at == std::string::npos ? 1 : LineOf(text, at)) +
+        ": invalid JSON (" +
+        (what.find("number overflow") != std::string::npos
+             ? "number " + Excerpt(what.substr(open + 1, close - open - 1)) + " is out of range"
+             : Printable(what)) +
+        ")");
+  }
+  {
+    DuplicateKeyFinder finder;
+    json::sax_parse(text, &finder);
+    if (!finder.duplicate().empty()) {
+      r.Fail(finder.duplicate(), "given twice; each key may appear once in an object");
+    }
   }
   if (!root.is_object()) r.Fail("(top level)", "expected a JSON object");
 
@@ -314,6 +548,9 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   if (!(radius > 0.0)) r.Fail("sphere.radius", "expected a positive number");
   s.sphere_radius_mm = radius * s.LengthToMm();
   if (s.sphere_radius_mm > 1e4) r.Fail("sphere.radius", "out of range (expected at most 10 m)");
+  if (s.sphere_radius_mm < 1e-3) {
+    r.Fail("sphere.radius", "out of range (expected at least 0.001 mm)");
+  }
 
   const std::string convention =
       r.String(r.Require(root, "pose_convention", "pose_convention"), "pose_convention");
@@ -345,7 +582,7 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   if (samples.empty()) r.Fail("samples", "expected at least one sample");
   if (samples.size() > options.max_samples) {
     r.Fail("samples", std::to_string(samples.size()) + " samples exceed the limit of " +
-                          std::to_string(options.max_samples));
+                          std::to_string(options.max_samples) + " (raise it with --max-samples)");
   }
   std::set<std::string> ids;
   const size_t count = static_cast<size_t>(PoseValueCount(s.convention));
@@ -374,12 +611,10 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
       sample.pose_values.push_back(r.Number(pose[k], at + ".pose[" + std::to_string(k) + "]"));
     }
     std::string error;
-    if (!PoseFromValues(s.convention, sample.pose_values, s.LengthToMm(), &sample.base_from_flange,
+    if (!CheckPoseRange(s.convention, sample.pose_values, s.LengthToMm(), &error) ||
+        !PoseFromValues(s.convention, sample.pose_values, s.LengthToMm(), &sample.base_from_flange,
                         &error)) {
       r.Fail(at + ".pose", error);
-    }
-    if (sample.base_from_flange.translation().cwiseAbs().maxCoeff() > 1e7) {
-      r.Fail(at + ".pose", "translation out of range (|value| <= 10 km expected)");
     }
     sample.profile_path = r.String(r.Require(js, "profile", at + ".profile"), at + ".profile");
     if (auto it = js.find("side"); it != js.end() && !it->is_null()) {
@@ -396,7 +631,8 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
       sample.config = r.String(*it, at + ".config");
     }
     const fs::path profile = ResolveProfilePath(folder, sample.profile_path, r, at + ".profile");
-    const std::string profile_text = ReadFileLimited(profile, options.max_profile_bytes);
+    const std::string profile_text =
+        ReadFileLimited(profile, options.max_profile_bytes, "--max-profile-mib");
     ParseProfileCsv(profile_text, profile.string(), s.profile_axes, s.LengthToMm(),
                     options.max_points_per_profile, &sample);
     s.samples.push_back(std::move(sample));

@@ -4,25 +4,48 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
+#include "core/pose.h"
 #include "core/session.h"
 
 namespace spherecal {
 
 // Limits that keep a hostile or broken file from exhausting memory or time. Each violation is an
-// InputError naming the file and the limit.
+// InputError naming the file, the limit and the command-line flag that raises it (README
+// "Limits"): --max-file-mib, --max-profile-mib, --max-nesting, --max-samples, --max-points.
 struct SessionReadOptions {
-  std::uintmax_t max_session_json_bytes = 64u << 20;  // Default 64 MiB.
+  std::uintmax_t max_session_json_bytes = 64u << 20;  // Default 64 MiB (--max-file-mib).
   std::uintmax_t max_profile_bytes = 256u << 20;      // Default 256 MiB per profile file.
   int max_json_depth = 64;                            // Default 64 nesting levels.
   std::size_t max_samples = 100000;                   // Default 100000 samples.
   std::size_t max_points_per_profile = 1000000;       // Default 10^6 points.
 };
 
+// The limits ReadSession uses when it is given none: SessionReadOptions() unless the command
+// line set others (RunCli calls SetDefaultSessionReadOptions before running a command, so the
+// report and the window read with the user's limits too). Set it before starting threads.
+const SessionReadOptions& DefaultSessionReadOptions();
+void SetDefaultSessionReadOptions(const SessionReadOptions& options);
+
 // Reads `folder`/session.json and every profile it names. Throws InputError with one line
-// "FILE: FIELD-or-LINE: what was expected" on any problem. The folder is only read.
+// "FILE: FIELD-or-LINE: what was expected" on any problem: also for duplicated JSON keys, text
+// that is not UTF-8, a profile without any point, and poses out of range (CheckPoseRange). The
+// folder is only read.
 Session ReadSession(const std::filesystem::path& folder,
-                    const SessionReadOptions& options = SessionReadOptions());
+                    const SessionReadOptions& options = DefaultSessionReadOptions());
+
+// Refuses text that is not UTF-8: UTF-16/32 (by their byte order marks), binary data (a NUL
+// byte) and invalid UTF-8 sequences. Throws InputError "NAME:LINE: ..." naming the line and
+// column of the first offending byte. A UTF-8 byte order mark is allowed.
+void CheckUtf8Text(const std::string& text, const std::string& display_name);
+
+// Checks that a pose's numbers are in a physical range: translations within 10 km (1e7 mm),
+// angles within 10000 degrees (or the same in radians). Returns false and sets *error (one
+// line, no file name) otherwise, naming the value ("translation out of range ...", "angle A
+// out of range ...").
+bool CheckPoseRange(PoseConvention convention, const std::vector<double>& values,
+                    double length_to_mm, std::string* error);
 
 // Parses one profile CSV's text (used by ReadSession; public for tests and importers).
 // `display_name` is used in error messages. Points are returned in mm (values * length_to_mm).
@@ -41,8 +64,13 @@ void WriteSession(const Session& session, const std::filesystem::path& folder, b
 // Writes `content` to `path` through a temporary file in the same folder and a rename.
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& content);
 
-// Reads a whole file; InputError naming it if it cannot be read or exceeds max_bytes.
-std::string ReadFileLimited(const std::filesystem::path& path, std::uintmax_t max_bytes);
+// Reads a whole file; InputError naming it if it cannot be read or exceeds max_bytes (naming
+// `limit_flag`, e.g. "--max-profile-mib", as the way to raise the limit when given).
+std::string ReadFileLimited(const std::filesystem::path& path, std::uintmax_t max_bytes,
+                            const std::string& limit_flag = std::string());
+
+// "64 MiB", "1.5 MiB" or "512 bytes": a byte limit for messages.
+std::string FormatByteLimit(std::uintmax_t bytes);
 
 // Shortest text that reads back as exactly `value`.
 std::string FormatDouble(double value);

@@ -12,6 +12,15 @@ if(TARGET spherecal_corpus_test)
   add_dependencies(spherecal_corpus_test spherecal)
 endif()
 
+# No NaN or Inf in any output of any test session; numerical faults are exit 3 (issue #7).
+spherecal_test(spherecal_output_scan_test SOURCES output_scan_test.cc
+  LIBS nlohmann_json::nlohmann_json)
+if(TARGET spherecal_output_scan_test)
+  target_compile_definitions(spherecal_output_scan_test PRIVATE
+    SPHERECAL_EXE="$<TARGET_FILE:spherecal>")
+  add_dependencies(spherecal_output_scan_test spherecal)
+endif()
+
 # Uncertainty coverage over many simulated sessions (METHOD and README: "coverage study").
 spherecal_test(spherecal_coverage_test SOURCES coverage_test.cc LIBS spherecal_core LABELS long)
 

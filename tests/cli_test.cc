@@ -103,6 +103,64 @@ TEST_F(CliTest, CalibrateWritesEveryOutputAndLeavesTheSessionUnchanged) {
   EXPECT_EQ(std::count(files.at("samples.csv").begin(), files.at("samples.csv").end(), '\n'), 31);
 }
 
+// --reject and the robust loss from the command line; --review takes the window's decisions
+// file and gives the same result as those decisions typed as flags.
+TEST_F(CliTest, RejectRobustLossAndReviewFile) {
+  const fs::path out = root_ / "review";
+  fs::create_directories(out);
+  const Outcome flags =
+      Spherecal("calibrate " + session_.string() + " -o " + (out / "flags.json").string() +
+                " --reject x03,y07 --window 0.5,0.95 --robust-loss cauchy"
+                " --robust-scale 2.5");
+  ASSERT_EQ(flags.status, 0) << flags.err;
+  EXPECT_NE(flags.out.find("robust loss cauchy at 2.5 sigma"), std::string::npos) << flags.out;
+  const fs::path review = out / "review.json";
+  std::ofstream(review) << R"({"format": "spherecal-review/1", "window": [0.5, 0.95],
+    "method": "eiv", "estimate_radius": false, "robot_accuracy": {"mm": 0.05, "deg": 0.01},
+    "robust_loss": "cauchy", "robust_scale_sigma": 2.5, "rejected": ["y07", "x03"]})";
+  const Outcome file =
+      Spherecal("calibrate " + session_.string() + " -o " + (out / "review_result.json").string() +
+                " --review " + review.string());
+  ASSERT_EQ(file.status, 0) << file.err;
+  auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    return nlohmann::json::parse(in);
+  };
+  nlohmann::json a = read(out / "flags.json"), b = read(out / "review_result.json");
+  // The covariance may differ in the last bits between two runs (Ceres); the pose may not.
+  for (const char* part : {"translation", "rotation_deg"}) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(a["hand_eye"]["std"][part][k].get<double>(),
+                  b["hand_eye"]["std"][part][k].get<double>(), 1e-12);
+    }
+  }
+  a["hand_eye"].erase("std");
+  b["hand_eye"].erase("std");
+  EXPECT_EQ(a["hand_eye"], b["hand_eye"]);
+  int operator_rejected = 0;
+  for (const auto& s : a["samples"]) {
+    if (s["id"] == "x03" || s["id"] == "y07") {
+      EXPECT_EQ(s["status"], "rejected");
+      ++operator_rejected;
+    }
+  }
+  EXPECT_EQ(operator_rejected, 2);
+
+  // Each mistake: exit 2, one line naming what is wrong, nothing written.
+  std::ofstream(out / "other.json") << R"({"format": "spherecal-review/1", "rejected": ["q99"]})";
+  for (const std::string& bad :
+       {std::string("--reject nope"), std::string("--robust-loss magic"),
+        std::string("--robust-scale -1"), "--review " + (out / "other.json").string(),
+        "--review " + (out / "missing.json").string(),
+        "--review " + review.string() + " --method paper"}) {
+    const Outcome r = Spherecal("calibrate " + session_.string() + " -o " +
+                                (out / "bad.json").string() + " " + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out / "bad.json")) << bad;
+  }
+}
+
 TEST_F(CliTest, OutputInsideTheSessionIsRefused) {
   const auto before = Snapshot(session_);
   const Outcome r =

@@ -167,6 +167,25 @@ w, h = int.from_bytes(d[16:20], 'big'), int.from_bytes(d[20:24], 'big')
 assert (w, h) == (1920, 1080), (w, h)
 " || fail "report.png is not a 1920x1080 PNG"
 grep -q "R_cam2gripper" "$EXPORT/hand_eye.yaml" || fail "hand_eye.yaml has no R_cam2gripper"
+# The command line, given the window's review.json, computes the very result that was exported.
+"$EXE" calibrate "$SESSION" --review "$REVIEW" -o "$WORK/cli_result.json" >"$WORK/cli.log" 2>&1 ||
+  fail "calibrate --review: $(tail -1 "$WORK/cli.log")"
+python3 - "$EXPORT/result.json" "$WORK/cli_result.json" <<'PY' || fail "calibrate --review differs from the export"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert [s["status"] for s in a["samples"]] == [s["status"] for s in b["samples"]]
+def flat(v):
+    if isinstance(v, dict):
+        return [x for k in sorted(v) for x in flat(v[k])]
+    if isinstance(v, list):
+        return [x for e in v for x in flat(e)]
+    return [v]
+for x, y in zip(flat(a["hand_eye"]), flat(b["hand_eye"])):
+    if isinstance(x, float) or isinstance(y, float):
+        assert abs(x - y) <= 1e-9 * max(1.0, abs(x)), (x, y)
+    else:
+        assert x == y, (x, y)
+PY
 # A screenshot of the real window for people.
 command -v import >/dev/null 2>&1 && import -window root "$WORK/xvfb_window.png" 2>/dev/null
 # 5. kill -9: nothing decided before it may be lost.

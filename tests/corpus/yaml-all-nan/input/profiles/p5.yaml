@@ -1,0 +1,4 @@
+%YAML:1.0
+profile:
+  - [ .Nan, .Nan, .Nan ]
+  - [ 0., .Nan, 1. ]

@@ -1,0 +1,7 @@
+%YAML:1.0
+---
+profile: !!opencv-matrix
+   rows: 0
+   cols: 3
+   dt: d
+   data: [ ]
