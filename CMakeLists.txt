@@ -12,9 +12,22 @@ endif()
 option(SPHERECAL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SPHERECAL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SPHERECAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Only spherecal_core (and, with these options, the fuzz targets or the solver's TSan test):
+# no views/, app/, tests/ and no VTK, GLFW, ImGui, CLI11 or MPI.
+option(SPHERECAL_CORE_ONLY "Build only spherecal_core, the fuzz targets and the solver test" OFF)
+option(SPHERECAL_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; implies ASan + UBSan)"
+  OFF)
+option(SPHERECAL_TSAN "Build with ThreadSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra)
-if(SPHERECAL_SANITIZE)
+if(SPHERECAL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SPHERECAL_FUZZ needs clang (libFuzzer), e.g. CXX=clang++-14")
+  endif()
+  # Coverage instrumentation for everything; the targets add -fsanitize=fuzzer (libFuzzer's main).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SPHERECAL_SANITIZE OR SPHERECAL_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   # Eigen switches to its own aligned malloc when __SANITIZE_ADDRESS__ is defined; Debian's
@@ -23,21 +36,30 @@ if(SPHERECAL_SANITIZE)
   # aligned on x86_64, so tell Eigen so, as the Ceres build assumed.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
+if(SPHERECAL_TSAN)
+  if(SPHERECAL_SANITIZE OR SPHERECAL_FUZZ)
+    message(FATAL_ERROR "SPHERECAL_TSAN cannot be combined with SPHERECAL_SANITIZE or SPHERECAL_FUZZ")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(MPI REQUIRED COMPONENTS C)
-find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonColor FiltersSources FiltersCore FiltersGeneral
-  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation RenderingContext2D
-  RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle IOImage)
-find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
-find_package(glfw3 3.3 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+if(NOT SPHERECAL_CORE_ONLY)
+  find_package(CLI11 REQUIRED)
+  find_package(MPI REQUIRED COMPONENTS C)
+  find_package(VTK 9.1 REQUIRED COMPONENTS
+    CommonCore CommonDataModel CommonColor FiltersSources FiltersCore FiltersGeneral
+    RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation RenderingContext2D
+    RenderingContextOpenGL2 ChartsCore ViewsContext2D InteractionStyle IOImage)
+  find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+  find_package(glfw3 3.3 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+endif()
 find_package(Threads REQUIRED)
 
 if(SPHERECAL_BUILD_TESTS)
@@ -69,9 +91,20 @@ function(spherecal_test name)
 endfunction()
 
 add_subdirectory(core)
-add_subdirectory(views)
-add_subdirectory(app)
-add_subdirectory(tests)
+if(SPHERECAL_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+endif()
+if(SPHERECAL_CORE_ONLY)
+  # The GUI's background solver thread depends only on core: its test (app/CMakeLists.txt in
+  # the full build) is declared here too, so that the tsan preset can build it alone.
+  spherecal_test(spherecal_solver_test SOURCES app/gui/solver_test.cc app/gui/solver.cc
+    LIBS spherecal_core Threads::Threads)
+else()
+  add_subdirectory(views)
+  add_subdirectory(app)
+  add_subdirectory(tests)
+endif()
 
 # Layering: app -> views -> core, never upwards. CMake tolerates cycles between static
 # libraries, so check the declared links here and fail the configure step on a violation.
@@ -85,4 +118,6 @@ function(spherecal_forbid_link target)
 endfunction()
 spherecal_forbid_link(spherecal_core spherecal_views spherecal_app VTK::RenderingCore glfw
   PkgConfig::IMGUI OpenGL::EGL)
-spherecal_forbid_link(spherecal_views spherecal_app glfw PkgConfig::IMGUI)
+if(NOT SPHERECAL_CORE_ONLY)
+  spherecal_forbid_link(spherecal_views spherecal_app glfw PkgConfig::IMGUI)
+endif()

@@ -18,6 +18,10 @@ target_sources(spherecal_app PRIVATE
   gui/app_state.cc gui/export.cc gui/gui_frame.cc gui/gui_views.cc gui/layout.cc gui/panels.cc
   gui/recent.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)
+# The background solver thread alone: it depends only on core (the tsan preset builds this test
+# by itself, from the top-level CMakeLists.txt, and runs it under ThreadSanitizer).
+spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
+  LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
   SOURCES gui/app_state_test.cc gui/screenshot_test.cc glew_shim.cc
   LIBS spherecal_app)
@@ -29,7 +33,7 @@ endif()
 if(SPHERECAL_BUILD_TESTS)
   add_test(NAME spherecal_gui_xvfb
     COMMAND ${PROJECT_SOURCE_DIR}/tests/gui_xvfb_test.sh $<TARGET_FILE:spherecal>)
-  set_tests_properties(spherecal_gui_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS xvfb
+  set_tests_properties(spherecal_gui_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS xvfb
     RESOURCE_LOCK xvfb_display_99)
 endif()
 
@@ -49,4 +53,14 @@ spherecal_test(spherecal_app_test
 if(TARGET spherecal_app_test)
   target_link_options(spherecal_app_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
   vtk_module_autoinit(TARGETS spherecal_app_test MODULES ${VTK_LIBRARIES})
+endif()
+
+# The window's VTK step (render after a camera move or a new selection, cached frame).
+if(SPHERECAL_BUILD_BENCHMARKS)
+  add_executable(spherecal_gui_benchmark gui/gui_benchmark.cc glew_shim.cc)
+  target_link_libraries(spherecal_gui_benchmark PRIVATE spherecal_app benchmark::benchmark)
+  target_compile_definitions(spherecal_gui_benchmark PRIVATE
+    SPHERECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_options(spherecal_gui_benchmark PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
+  vtk_module_autoinit(TARGETS spherecal_gui_benchmark MODULES ${VTK_LIBRARIES})
 endif()

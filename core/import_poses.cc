@@ -314,6 +314,10 @@ void ParseFanucProgram(const SourceText& src, int begin_line, int end_line, Pose
                               "...] cannot be followed; skipped");
         continue;
       }
+      if (n != std::floor(n) || std::abs(n) > 1e9) {  // Not a position number (no int cast).
+        src.Fail(s.line,
+                 "P[" + Excerpt(tokens[i + 2].text) + "]: expected a whole position number");
+      }
       out->AddVisit({"P[" + std::to_string(static_cast<int>(n)) + "]", 0, s.line, ""});
     }
   }

@@ -366,48 +366,71 @@ void CheckMatrixHeader(const cv::FileNode& node, std::size_t max_points, const s
   }
 }
 
-// Two defects of OpenCV's YAML parser (4.6, and master as of 2025), avoided by refusing their
+// Defects of OpenCV's YAML parser (4.6, and master as of 2025), avoided by refusing their
 // inputs first:
 // - it assumes that a document's top-level collection ends at "...", "---" or the end of the
-//   text and then skips three characters; a top level that starts indented (so that a less
-//   indented line ends it), or content on the "---" line itself, makes it skip into stale
-//   buffer bytes and loop forever, allocating. So every document's first content line starts
-//   in column 1, and a "---" or "..." line holds nothing else but a comment;
+//   text and then skips three characters: a top level that starts indented (a less indented
+//   line ends it) or a flow collection, or content on the "---" line itself, makes it skip
+//   into stale buffer bytes and loop forever, allocating;
+// - between documents it loops forever (without allocating) on a line that starts with '-'
+//   but is not "---";
 // - for an empty key (a line whose first character is ':') it scans backwards over the spaces
 //   before the ':' past the start of its line buffer (a heap over-read) and then constructs a
-//   std::string of negative length (std::length_error). So no line starts with ':'.
+//   std::string of negative length (std::length_error).
+// So: directives and one optional "---" line (nothing after it but a comment), then one
+// document whose first content line is a key in column 1, no line starting with ':', and after
+// a "---" or "..." line in column 1 that ends it, only comments. (A lone CR ends a line for
+// OpenCV, so it does here too.)
 void CheckYamlDocumentStarts(const std::string& text, const std::string& file) {
-  bool document_start = true;
+  enum class State { kPreamble, kAfterStart, kContent, kEnded } state = State::kPreamble;
   int line = 0;
+  auto fail = [&](const std::string& message) {
+    throw InputError(file + ":" + std::to_string(line) + ": " + message);
+  };
   for (size_t pos = 0; pos < text.size();) {
-    size_t end = text.find('\n', pos);
+    size_t end = text.find_first_of("\r\n", pos);
     if (end == std::string::npos) end = text.size();
-    std::string_view l(text.data() + pos, end - pos);
+    const std::string_view l(text.data() + pos, end - pos);
+    if (end < text.size() && text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') {
+      ++end;  // CRLF is one line break.
+    }
     pos = end + 1;
     ++line;
-    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
     const size_t k = l.find_first_not_of(' ');
-    if (k == std::string_view::npos || l[k] == '#' || l[k] == '%') continue;
-    if (l[k] == ':') {
-      throw InputError(file + ":" + std::to_string(line) + ": an empty key (':' at column " +
-                       std::to_string(k + 1) + ")");
-    }
+    if (k == std::string_view::npos || l[k] == '#') continue;
+    if (state == State::kPreamble && l[k] == '%') continue;  // A directive.
     if (k == 0 && (l.substr(0, 3) == "---" || l.substr(0, 3) == "...")) {
       const size_t rest = l.find_first_not_of(' ', 3);
       if (rest != std::string_view::npos && l[rest] != '#') {
-        throw InputError(file + ":" + std::to_string(line) + ": content after '" +
-                         std::string(l.substr(0, 3)) +
-                         "' on the same line; start the document on the next line");
+        fail("content after '" + std::string(l.substr(0, 3)) +
+             "' on the same line; start the document on the next line");
       }
-      document_start = true;
+      if (state == State::kPreamble && l[0] == '-') {
+        state = State::kAfterStart;
+      } else if (state == State::kContent) {
+        state = State::kEnded;
+      } else {
+        fail("'" + std::string(l.substr(0, 3)) + "' before the document's content");
+      }
       continue;
     }
-    if (document_start && k > 0) {
-      throw InputError(file + ":" + std::to_string(line) +
-                       ": the top level of a YAML document must start in column 1, not " +
-                       std::to_string(k + 1));
+    if (state == State::kEnded) {
+      fail("a second YAML document; a profile file holds one (the first is read)");
     }
-    document_start = false;
+    if (l[k] == ':') fail("an empty key (':' at column " + std::to_string(k + 1) + ")");
+    if (state != State::kContent) {
+      if (k > 0) {
+        fail("the top level of a YAML document must start in column 1, not " +
+             std::to_string(k + 1));
+      }
+      if (!std::isalnum(static_cast<unsigned char>(l[0])) && l[0] != '_') {
+        fail(
+            "expected a map of named nodes at the top level (e.g. 'profile: !!opencv-matrix'), "
+            "got '" +
+            Excerpt(l.substr(0, 20)) + "'");
+      }
+      state = State::kContent;
+    }
   }
 }
 

@@ -655,7 +655,7 @@ TEST_F(ImportFilesTest, FileStorageMatrixHeaderCheckedBeforeOpenCvAllocates) {
   EXPECT_PRED2(Contains, ErrorOf([&] {
                  ReadProfileFile(Write("seq.yaml", "%YAML:1.0\n- [ 1., 2., 3. ]\n"));
                }),
-               "seq.yaml: the top level is not a map of named nodes");
+               "seq.yaml:2: expected a map of named nodes at the top level");
   // The checks keep what OpenCV writes readable: 3 channels, and a 3xN matrix (transposed).
   const ImportedProfile channels =
       ReadProfileFile(Write("ok.yaml", head + "   rows: 1\n   cols: 2\n   dt: \"3d\"\n" +
@@ -694,6 +694,36 @@ TEST_F(ImportFilesTest, YamlEmptyKeyIsAnInputError) {
                  ReadProfileFile(Write("flow.yaml", "%YAML:1.0\nprofile: { a: 1,  : 2 }\n"));
                }),
                "flow.yaml: not a readable OpenCV FileStorage file");
+}
+
+// Found by the pose_fanuc fuzz target: a motion to P[699999999999999999] converted the number to
+// int (undefined behaviour), and P[2.5] was taken as P[2].
+TEST(ImportPosesTest, FanucMotionPositionNumberMustBeWhole) {
+  EXPECT_EQ(PoseError(FanucWith("L P[1]", "L P[699999999999999999]"), "t.ls"),
+            "t.ls:3: P[699999999999999999]: expected a whole position number");
+  EXPECT_EQ(PoseError(FanucWith("L P[1]", "L P[1.5]"), "t.ls"),
+            "t.ls:3: P[1.5]: expected a whole position number");
+  EXPECT_EQ(ParsePoseText(FanucWith("L P[1]", "L P[1.0]"), "t.ls").motion_order->size(), 1u);
+}
+
+// Found by the profile_filestorage fuzz target: OpenCV's YAML parser spun forever on a second
+// document starting with '-' (after "  %YAML:1.0", which inside a document is a key).
+TEST_F(ImportFilesTest, YamlOneDocumentOnly) {
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("two.yaml", "%YAML:1.0\n---\n  %YAML:1.0\n---\n-v-7.9\n"));
+               }),
+               "two.yaml:3: the top level of a YAML document must start in column 1, not 3");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("second.yaml", "%YAML:1.0\na: [ 0, 1, 2 ]\n...\n-x\n"));
+               }),
+               "second.yaml:4: a second YAML document");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("flow.yaml", "%YAML:1.0\n---\n[ 0, 1, 2 ]\nab\n"));
+               }),
+               "flow.yaml:3: expected a map of named nodes at the top level");
+  const ImportedProfile ok = ReadProfileFile(
+      Write("ok.yaml", "%YAML:1.0\r\n---\r\npoints: [ 0, 1, 2 ]\r\n...\r\n# end\r\n"));
+  EXPECT_EQ(ok.rows.size(), 1u);
 }
 
 }  // namespace

@@ -11,3 +11,10 @@ env -u DISPLAY ctest --preset release -j2
 bash scripts/build.sh asan
 # The long studies and the real-window (Xvfb) test run in the release pass only.
 env -u DISPLAY ctest --preset asan -j2 -LE "long|xvfb"
+# libFuzzer targets of tests/fuzz/ (clang-14, ASan + UBSan, core only): regressions and seeds
+# replayed, then 30 s of fuzzing per target, two at a time.
+bash scripts/fuzz.sh 30
+# The window's background solver thread under ThreadSanitizer (core + that test only): any data
+# race fails.
+bash scripts/build.sh tsan
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" build/tsan/spherecal_solver_test
