@@ -379,21 +379,21 @@ void CheckMatrixHeader(const cv::FileNode& node, std::size_t max_points, const s
 //   std::string of negative length (std::length_error).
 // So: directives and one optional "---" line (nothing after it but a comment), then one
 // document whose first content line is a key in column 1, no line starting with ':', and after
-// a "---" or "..." line in column 1 that ends it, only comments. (A lone CR ends a line for
-// OpenCV, so it does here too.)
+// a "---" or "..." line in column 1 that ends it, only comments.
 void CheckYamlDocumentStarts(const std::string& text, const std::string& file) {
   enum class State { kPreamble, kAfterStart, kContent, kEnded } state = State::kPreamble;
   int line = 0;
   auto fail = [&](const std::string& message) {
     throw InputError(file + ":" + std::to_string(line) + ": " + message);
   };
-  for (size_t pos = 0; pos < text.size();) {
-    size_t end = text.find_first_of("\r\n", pos);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view l(text.data() + pos, end - pos);
-    if (end < text.size() && text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') {
-      ++end;  // CRLF is one line break.
-    }
+  // OpenCV reads the text a line (to '\n') at a time; a NUL ends the text, and a CR ends the
+  // line's content: the rest of that line is never parsed.
+  const std::string_view all(text.data(), std::min(text.size(), text.find('\0')));
+  for (size_t pos = 0; pos < all.size();) {
+    size_t end = all.find('\n', pos);
+    if (end == std::string_view::npos) end = all.size();
+    std::string_view l = all.substr(pos, end - pos);
+    l = l.substr(0, l.find('\r'));
     pos = end + 1;
     ++line;
     const size_t k = l.find_first_not_of(' ');

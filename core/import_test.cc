@@ -721,6 +721,11 @@ TEST_F(ImportFilesTest, YamlOneDocumentOnly) {
                  ReadProfileFile(Write("flow.yaml", "%YAML:1.0\n---\n[ 0, 1, 2 ]\nab\n"));
                }),
                "flow.yaml:3: expected a map of named nodes at the top level");
+  // A CR ends what OpenCV parses of a line: "line:" after "---\r" is never read.
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("cr.yaml", "%YAML:1.0\n---\rline:\n   - [ 1, 2, 3 ]\n"));
+               }),
+               "cr.yaml:3: the top level of a YAML document must start in column 1, not 4");
   const ImportedProfile ok = ReadProfileFile(
       Write("ok.yaml", "%YAML:1.0\r\n---\r\npoints: [ 0, 1, 2 ]\r\n...\r\n# end\r\n"));
   EXPECT_EQ(ok.rows.size(), 1u);

@@ -158,7 +158,10 @@ if [ "$failed" -ne 0 ]; then
   for t in "${TARGETS[@]}"; do
     if [ "${STATUS[$t]}" -ne 0 ] || [ -n "$(ls -A "$run/$t/artifacts")" ]; then
       echo "=== $t: $run/$t/log (last lines)" >&2
-      grep -v '^#[0-9]' "$run/$t/log" | tail -40 >&2
+      # From the first report line (sanitizer, UBSan, timeout, exception, invariant) on.
+      grep -v -e '^#[0-9]' -e 'NEW_FUNC' "$run/$t/log" |
+        sed -n '/ERROR\|runtime error\|ALARM\|terminate called\|invariant violated\|did not start/,$p' |
+        head -45 >&2
       echo "=== $t: saved inputs (fix the cause, then add them to tests/fuzz/regressions/$t/):" >&2
       ls "$run/$t/artifacts" >&2
     fi

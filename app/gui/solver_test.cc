@@ -11,6 +11,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <random>
@@ -131,6 +132,8 @@ TEST_F(BackgroundSolverTest, SynchronousReferencesAreCloseToTheTruth) {
     const Eigen::Vector3d error = (*references_)[i].solution.flange_from_sensor.translation() -
                                   truth_->flange_from_sensor.translation();
     EXPECT_LT(error.norm(), 2.0) << "request " << i << ": " << error.transpose();
+    std::printf("request %zu (%s%s): translation error %.3f mm\n", i, Requests()[i].method.c_str(),
+                Requests()[i].window ? ", window" : "", error.norm());
   }
   // The default method, as the README's accuracy table: well below a millimetre.
   EXPECT_LT(((*references_)[0].solution.flange_from_sensor.translation() -
