@@ -291,6 +291,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       "huber, cauchy or none (default: the method's own: eiv huber, joint cauchy)");
   calibrate->add_option("--robust-scale", cal.robust_scale_sigma,
                         "Where the robust loss starts, in sigmas (default: eiv 3, joint 5)");
+  calibrate
+      ->add_option("--max-iterations", cal.max_iterations,
+                   "Solver iterations per pass before the solve counts as not converged "
+                   "(exit 3); 0: the method's own (eiv 50, joint 100)")
+      ->capture_default_str();
   std::string cal_reject, cal_review;
   calibrate->add_option("--reject", cal_reject, "Reject these sample ids: ID,ID,...");
   CLI::Option* review_option = calibrate->add_option(

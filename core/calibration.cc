@@ -481,6 +481,36 @@ void CheckMotion(const Prepared& prep, const std::string& method,
   }
 }
 
+bool ArcIsFinite(const ArcFit& fit) {
+  return fit.center.allFinite() && std::isfinite(fit.radius) && std::isfinite(fit.rms) &&
+         std::isfinite(fit.span_deg);
+}
+
+// The first value of `result` that would be written and is not finite, named for a person;
+// empty when every value is finite.
+std::string FirstNonFinite(const CalibrationResult& result) {
+  const HandEyeSolution& s = result.solution;
+  if (!s.flange_from_sensor.matrix().allFinite()) return "the hand-eye";
+  if (!s.sphere_center.allFinite() || !std::isfinite(s.sphere_radius)) return "the sphere";
+  if (!result.std_translation_mm.allFinite() || !result.std_rotation_deg.allFinite() ||
+      !result.std_center_mm.allFinite() || !std::isfinite(result.std_radius_mm)) {
+    return "the standard deviations";
+  }
+  for (const GroupStats& g : result.groups) {
+    if (!g.mean.allFinite() || !std::isfinite(g.sigma)) return "group " + g.name;
+  }
+  for (const BetweenGroups& b : result.between_groups) {
+    if (!std::isfinite(b.delta_d)) return "Delta D between " + b.a + " and " + b.b;
+  }
+  for (const SampleResult& r : result.samples) {
+    if (!ArcIsFinite(r.arc) || !r.center_sensor.allFinite() || !r.center_base.allFinite() ||
+        !std::isfinite(r.delta_d) || !std::isfinite(r.r_over_R) || !std::isfinite(r.weight)) {
+      return "sample " + r.id;
+    }
+  }
+  return "";
+}
+
 HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOptions& options) {
   const std::string& m = options.method;
   if (m == "paper") return SolvePaper(prep.obs, prep.weights, radius);
@@ -505,6 +535,7 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
     po.estimate_radius = options.estimate_radius;
     po.cancel = options.cancel;
     po.iterations = options.iterations;
+    if (options.max_iterations > 0) po.max_iterations = options.max_iterations;
     if (!options.robust_loss.empty()) po.loss = options.robust_loss;
     if (options.robust_scale_sigma > 0) {
       po.loss_scale_mm = options.robust_scale_sigma * po.point_sigma_mm;
@@ -517,6 +548,7 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   eo.estimate_radius = options.estimate_radius;
   eo.cancel = options.cancel;
   eo.iterations = options.iterations;
+  if (options.max_iterations > 0) eo.max_iterations = options.max_iterations;
   if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
   if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
@@ -550,6 +582,8 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   }
   if (!(robust_scale_sigma >= 0 && robust_scale_sigma <= 100))
     return fail("robust-scale: expected 0 (the method's own) to 100 sigmas");
+  if (!(max_iterations >= 0 && max_iterations <= 100000))
+    return fail("max-iterations: expected 0 (the method's own) to 100000");
   if (method == "paper" && estimate_radius)
     return fail("estimate-radius: not available with the paper method");
   return arc.IsValid(error);
@@ -704,6 +738,15 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
       sr.reason = fit.reason;
       continue;
     }
+    if (!ArcIsFinite(fit)) {
+      // A numerical fault upstream: set the sample aside rather than let the NaN travel.
+      sr.arc = ArcFit();
+      sr.arc.points = fit.points;
+      sr.arc.reason = "arc fit failed: non-finite centre, radius or RMS (numerical fault)";
+      sr.status = SampleStatus::kFitFailed;
+      sr.reason = sr.arc.reason;
+      continue;
+    }
     sr.r_over_R = fit.radius / radius;
     o.circle_center = session.SensorPoint(fit.center);
     o.circle_radius = fit.radius;
@@ -714,6 +757,14 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
       Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
       p(0, 1) = p(1, 0) = p(2, 2) = 1.0;
       cov = p * cov * p.transpose();
+    }
+    if (!cov.allFinite()) {
+      sr.arc.ok = false;
+      sr.arc.reason = "arc fit failed: its covariance is not finite (numerical fault)";
+      sr.status = SampleStatus::kFitFailed;
+      sr.reason = sr.arc.reason;
+      sr.r_over_R = 0.0;
+      continue;
     }
     o.circle_covariance = cov;
     o.side = s.side.value_or(1);
@@ -815,6 +866,10 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   for (const auto& w : sol.warnings) result.warnings.push_back(w);
   AddConsistencyWarnings(&result);
   if (!result.IsSolutionUsable()) throw CalibrationError("the solver returned no finite solution");
+  const std::string fault = FirstNonFinite(result);
+  if (!fault.empty()) {
+    throw CalibrationError("a non-finite value appeared in " + fault + " (numerical fault)");
+  }
   return result;
 }
 

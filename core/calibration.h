@@ -36,6 +36,9 @@ struct CalibrationOptions {
   // whitened centre residuals; joint: of 0.02 mm point noise); 0: the method's own (eiv 3,
   // joint 5). Default 0.
   double robust_scale_sigma = 0.0;
+  // Iterations the refining solver may take per pass before the solve counts as not converged
+  // (CalibrationError, exit 3); 0: the method's own (eiv 50, joint 100). Default 0.
+  int max_iterations = 0;
   double robot_accuracy_mm = 0.05;   // Robot position error prior, mm. Default 0.05.
   double robot_accuracy_deg = 0.01;  // Robot orientation error prior, deg. Default 0.01.
   // Samples whose flange orientations differ by less than this form one translation group when

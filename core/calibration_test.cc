@@ -410,5 +410,70 @@ TEST(CalibrationTest, RobustLossOptions) {
   EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), InputError);
 }
 
+// A refining solve stopped by its iteration cap is not a solution: CalibrationError naming the
+// solver and the cap, for both refining methods; with the default cap the same cell converges.
+TEST(CalibrationTest, SolveThatDoesNotConvergeIsAnError) {
+  SimulatorOptions sim;
+  sim.seed = 5;
+  const SimulatedSession cell = Simulate(sim);
+  const std::vector<ArcFit> arcs = FitArcs(cell.session, ArcFitOptions());
+  for (const std::string method : {"eiv", "joint"}) {
+    CalibrationOptions o = Method(method);
+    const CalibrationResult converged = CalibrateFromArcs(cell.session, arcs, o);
+    EXPECT_TRUE(converged.IsSolutionUsable()) << method;
+    // Fewer iterations than the converged solve needed in its first pass must fail.
+    o.max_iterations = 1;
+    try {
+      CalibrateFromArcs(cell.session, arcs, o);
+      ADD_FAILURE() << method << ": a solve capped at 1 iteration was accepted";
+    } catch (const CalibrationError& e) {
+      EXPECT_NE(std::string(e.what()).find("did not converge within 1 iteration"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  CalibrationOptions o;
+  o.max_iterations = -1;
+  EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), InputError);
+}
+
+// A NaN that appears mid-way (an arc fit that claims success but returns a NaN centre) must
+// never reach the result: each method either sets the sample aside or refuses, and whatever it
+// returns is finite.
+TEST(CalibrationTest, NanMidWayNeverReachesTheResult) {
+  SimulatorOptions sim;
+  sim.seed = 8;
+  const SimulatedSession cell = Simulate(sim);
+  std::vector<ArcFit> arcs = FitArcs(cell.session, ArcFitOptions());
+  ASSERT_TRUE(arcs[4].ok);
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    std::vector<ArcFit> broken = arcs;
+    broken[4].center.x() = bad;
+    std::vector<ArcFit> bad_radius = arcs;
+    bad_radius[7].radius = bad;
+    for (const auto* input : {&broken, &bad_radius}) {
+      for (const std::string method : {"eiv", "paper", "joint", "closed_form"}) {
+        CalibrationResult r;
+        try {
+          r = CalibrateFromArcs(cell.session, *input, Method(method));
+        } catch (const CalibrationError&) {
+          continue;  // Refusing is allowed; a NaN result is not.
+        }
+        EXPECT_TRUE(r.IsSolutionUsable()) << method;
+        EXPECT_TRUE(r.solution.flange_from_sensor.matrix().allFinite()) << method;
+        const size_t index = input == &broken ? 4 : 7;
+        EXPECT_NE(r.samples[index].status, SampleStatus::kUsed) << method;
+        EXPECT_FALSE(r.samples[index].reason.empty()) << method;
+        ExpectFinite(ResultToJson(cell.session, r), method);
+        EXPECT_LT((r.solution.flange_from_sensor.translation() -
+                   cell.truth.flange_from_sensor.translation())
+                      .norm(),
+                  2.0)
+            << method;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace spherecal

@@ -43,6 +43,29 @@ void ThrowIfCancelled(const std::atomic<bool>* flag) {
   if (flag != nullptr && flag->load()) throw SolveCancelled();
 }
 
+// A solve that failed, or stopped at its iteration cap before Ceres' tolerances were met, is
+// no solution: its covariance and residuals would describe a point that is not a minimum.
+void ThrowUnlessConverged(const ceres::Solver::Summary& summary, const std::string& what,
+                          int max_iterations) {
+  if (!summary.IsSolutionUsable()) {
+    throw CalibrationError(what + " failed: " + summary.message);
+  }
+  if (summary.termination_type == ceres::NO_CONVERGENCE) {
+    double change = 0.0;
+    if (!summary.iterations.empty() && summary.iterations.back().cost > 0) {
+      change =
+          100.0 * std::abs(summary.iterations.back().cost_change) / summary.iterations.back().cost;
+    }
+    char buffer[96];
+    std::snprintf(buffer, sizeof(buffer), "%.2g%%", change);
+    throw CalibrationError(what + " did not converge within " + std::to_string(max_iterations) +
+                           (max_iterations == 1 ? " iteration" : " iterations") +
+                           " (the cost still changed by " + buffer +
+                           " in the last one); raise --max-iterations, or check the poses' "
+                           "convention and the sphere radius");
+  }
+}
+
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
@@ -498,7 +521,7 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
     if (!options.estimate_radius) problem->SetParameterBlockConstant(&radius);
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-    solver_options.max_num_iterations = 50;
+    solver_options.max_num_iterations = options.max_iterations;
     solver_options.function_tolerance = 1e-12;
     solver_options.parameter_tolerance = 1e-12;
     solver_options.gradient_tolerance = 1e-14;
@@ -508,9 +531,7 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, problem.get(), &summary);
     ThrowIfCancelled(options.cancel);
-    if (!summary.IsSolutionUsable()) {
-      throw CalibrationError("errors-in-variables solve did not converge: " + summary.message);
-    }
+    ThrowUnlessConverged(summary, "the errors-in-variables solve", options.max_iterations);
     sol.iterations += static_cast<int>(summary.iterations.size());
     if (outer == options.outer_iterations || !options.estimate_variance) break;
     // Variance-component step: scale the robot's error so that chi^2 / dof = 1, counting the
@@ -569,7 +590,7 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
     if (!options.estimate_radius) problem->SetParameterBlockConstant(&radius);
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::DENSE_QR;
-    solver_options.max_num_iterations = 100;
+    solver_options.max_num_iterations = options.max_iterations;
     solver_options.function_tolerance = 1e-14;
     solver_options.parameter_tolerance = 1e-14;
     solver_options.gradient_tolerance = 1e-16;
@@ -578,9 +599,7 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
     ceres::Solver::Summary summary;
     ceres::Solve(solver_options, problem.get(), &summary);
     ThrowIfCancelled(options.cancel);
-    if (!summary.IsSolutionUsable()) {
-      throw CalibrationError("point fit did not converge: " + summary.message);
-    }
+    ThrowUnlessConverged(summary, "the joint point fit", options.max_iterations);
     sol.iterations += static_cast<int>(summary.iterations.size());
     ApplyRotationCorrection(w, &r0);
   }

@@ -89,6 +89,9 @@ struct EivOptions {
   std::string loss = "huber";
   double loss_scale = 3.0;   // Where the loss starts to down-weight, sigmas. Default 3.
   int outer_iterations = 3;  // Re-linearisations of the weights. Default 3.
+  // Ceres iterations allowed in each re-linearisation; a solve that has not converged by then
+  // throws CalibrationError (the residual would be a guess). Default 50.
+  int max_iterations = 50;
   // The robot's error at one flange orientation is modelled to first order, as an offset b_g
   // plus a gradient J_g over the group's positions, with priors tied to the estimated per-pose
   // position sigma: sigma_b = offset_prior_factor * sigma, sigma_J = gradient_prior_factor *
@@ -121,6 +124,9 @@ struct PointFitOptions {
   // Robust loss on the point residuals: "cauchy", "huber" or "none". Default cauchy.
   std::string loss = "cauchy";
   double loss_scale_mm = 0.1;  // Where the loss starts to down-weight, mm. Default 0.1.
+  // Ceres iterations allowed in each of the two passes; a solve that has not converged by then
+  // throws CalibrationError. Default 100.
+  int max_iterations = 100;
   // As EivOptions::cancel (SolvePointFit throws SolveCancelled). Default none.
   const std::atomic<bool>* cancel = nullptr;
   std::atomic<int>* iterations = nullptr;  // As EivOptions::iterations. Default none.

@@ -624,6 +624,11 @@ std::vector<Fault> Faults() {
          });
        },
        "", "only 3 usable samples"},
+      {"solver_not_converged_eiv", [] { return SessionFolder("default"); }, "--max-iterations 2",
+       "the errors-in-variables solve did not converge within 2 iterations"},
+      {"solver_not_converged_joint", [] { return SessionFolder("default"); },
+       "--method joint --max-iterations 1",
+       "the joint point fit did not converge within 1 iteration "},
   };
 }
 
