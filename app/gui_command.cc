@@ -9,9 +9,11 @@
 #include <algorithm>
 #include <cfloat>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <backends/imgui_impl_glfw.h>
@@ -113,6 +115,7 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     GuiAppOptions ao;
     ao.persist = false;
     ao.measured_frames = false;
+    ao.still_delay_s = 0.0;  // Its frames come back to back: the final 3D image on the second.
     ao.layout_json = LayoutPath(o);
     ao.always_render = o.always_render;
     GuiApp app(offscreen->render_window(), ao);
@@ -224,6 +227,12 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     static_cast<std::vector<KeyEvent>*>(glfwGetWindowUserPointer(w))->push_back({key, mods});
   });
   FrameStats stats;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> frame_log(nullptr, &std::fclose);
+  if (!o.frame_log.empty()) {
+    frame_log.reset(std::fopen(o.frame_log.c_str(), "a"));
+    if (!frame_log) throw InputError("--frame-log: cannot open " + o.frame_log);
+    std::setvbuf(frame_log.get(), nullptr, _IOLBF, 0);  // Each line as it happens.
+  }
   {
     ImGuiSession imgui;
     SetUpImGuiStyle();
@@ -271,7 +280,12 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
       glfwSwapBuffers(win);
       const auto now = std::chrono::steady_clock::now();
       if (frames > 2) {
-        stats.ms.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+        const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+        stats.ms.push_back(ms);
+        if (frame_log) {
+          std::fprintf(frame_log.get(), "%.2f %s\n", ms,
+                       app.state() ? app.views().last_work().c_str() : "none");
+        }
       }
       last = now;
       ++frames;
@@ -302,6 +316,8 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
   gui->add_flag("--always-render", o->always_render,
                 "Test mode: render the VTK views every frame instead of reusing the last image");
   gui->add_option("--frames", o->frames, "Quit after this many frames (0: until closed)");
+  gui->add_option("--frame-log", o->frame_log,
+                  "Measuring: append each frame's time (ms) and what VTK did to this file");
   gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
 }
 

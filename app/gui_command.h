@@ -22,7 +22,10 @@ struct GuiCommandOptions {
   std::string layout_json;         // Test mode: write the widgets' rectangles to this file.
   bool always_render = false;      // Test mode: render VTK every frame, no cached image.
   int frames = 0;                  // Window: quit after this many frames (0: run until closed).
-  bool help = false;               // Start with the help overlay shown.
+  // Measuring: append one line per frame to this file: "ms vtk" with the frame's time in ms and
+  // what VTK did (blit, draft, final, charts, or a '+' of them). Default none.
+  std::string frame_log;
+  bool help = false;  // Start with the help overlay shown.
 };
 
 // Registers the gui subcommand's options on `gui`.

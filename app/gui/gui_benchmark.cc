@@ -1,10 +1,14 @@
 // The window's VTK step at 1600x1000 on the bundled sample session, off-screen (EGL, llvmpipe
-// without a GPU): a render after the camera moved (what a drag costs per frame), a render after
-// the selection changed (rebuild + render), and a frame with nothing changed (the cached image,
-// one blit). ImGui's share of a frame is measured by the whole-window timings in the README.
+// without a GPU), each timed until its pixels are drawn (glFinish): a frame of a camera drag
+// (the 3D draft), the final 3D image once the camera stopped, a new selection (overlay and
+// profile chart rebuilt, 3D draft, charts rendered), and a frame with nothing changed (the
+// cached images, two blits). ImGui's share of a frame is in the whole-window timings of the
+// README.
 //
 //   build/release/app/spherecal_gui_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
+
+#include <GL/gl.h>
 
 #include <memory>
 #include <string>
@@ -12,7 +16,6 @@
 #include <vtkCamera.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
-#include <vtkRendererCollection.h>
 
 #include "app/gui/app_state.h"
 #include "app/gui/gui_views.h"
@@ -62,20 +65,60 @@ Fixture& Shared() {
   return f;
 }
 
-vtkCamera* Camera3D(const Fixture& f) {
-  return f.window->render_window()->GetRenderers()->GetFirstRenderer()->GetActiveCamera();
-}
+vtkCamera* Camera3D(const Fixture& f) { return f.views->renderer3d()->GetActiveCamera(); }
 
-void BM_GuiRenderCameraMoved(benchmark::State& st) {
+// Every camera benchmark turns the camera about the sphere in 5 degree steps from the reset
+// view, a full turn per 72 iterations: the cost depends on the view (how much of the image
+// the translucent patches cover).
+constexpr double kStepDeg = 5.0;
+constexpr int kTurn = 72;
+
+void Finish() {
+  glFinish();
+}  // llvmpipe draws asynchronously: a frame is done when its pixels are.
+
+// A frame of a camera drag: the 3D draft (half resolution, no FXAA), the charts' image reused.
+void BM_GuiRenderCameraDragged(benchmark::State& st) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
+  f.views->ResetCamera();
+  f.views->SetInteractive(true);
   for (auto _ : st) {
-    Camera3D(f)->Azimuth(1.0);
+    Camera3D(f)->Azimuth(kStepDeg);
     f.window->MakeCurrentAndBind();
     benchmark::DoNotOptimize(f.views->Render());
+    Finish();
   }
+  if (f.views->reduction() != GuiViews::kDraftReduction || f.views->final_image()) {
+    st.SkipWithError("the drag rendered a final image");
+  }
+  f.views->SetInteractive(false);
 }
-BENCHMARK(BM_GuiRenderCameraMoved)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GuiRenderCameraDragged)
+    ->Iterations(kTurn)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The frame after the camera stopped (the still delay passed): the final 3D image (full
+// resolution, FXAA). Once per interaction.
+void BM_GuiRenderFinalImage(benchmark::State& st) {
+  Fixture& f = Shared();
+  if (!f.ok) return st.SkipWithError(f.error.c_str());
+  f.views->ResetCamera();
+  f.views->SetStillDelay(0.0);
+  for (auto _ : st) {
+    st.PauseTiming();
+    Camera3D(f)->Azimuth(kStepDeg);
+    f.window->MakeCurrentAndBind();
+    f.views->Render();  // The draft.
+    Finish();
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(f.views->Render());
+    Finish();
+  }
+  if (!f.views->final_image()) st.SkipWithError("no final image");
+}
+BENCHMARK(BM_GuiRenderFinalImage)->Iterations(kTurn)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GuiRenderSelectionChanged(benchmark::State& st) {
   Fixture& f = Shared();
@@ -87,6 +130,7 @@ void BM_GuiRenderSelectionChanged(benchmark::State& st) {
     f.views->Update(*f.state);
     f.window->MakeCurrentAndBind();
     benchmark::DoNotOptimize(f.views->Render());
+    Finish();
   }
 }
 BENCHMARK(BM_GuiRenderSelectionChanged)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -95,12 +139,13 @@ void BM_GuiFrameUnchanged(benchmark::State& st) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
   f.window->MakeCurrentAndBind();
-  f.views->Render();
+  f.views->Render(true);
   f.views->Render();  // Settled after the previous benchmark's changes.
   const int renders = f.views->renders();
   for (auto _ : st) {
     f.window->MakeCurrentAndBind();
     benchmark::DoNotOptimize(f.views->Render());
+    Finish();
   }
   if (f.views->renders() != renders) st.SkipWithError("an unchanged frame rendered");
 }

@@ -107,6 +107,7 @@ void SetUpImGuiStyle() {
 GuiApp::GuiApp(vtkRenderWindow* window, GuiAppOptions options)
     : window_(window), options_(std::move(options)) {
   views_ = std::make_unique<GuiViews>(window_);
+  views_->SetStillDelay(options_.still_delay_s);
   ctx_.views = views_.get();
   ctx_.layout = &layout_;
   ctx_.export_folder = options_.export_folder;
@@ -126,6 +127,7 @@ bool GuiApp::Open(const std::string& folder) {
     views_.reset();
     state_ = std::move(s);
     views_ = std::make_unique<GuiViews>(window_);
+    views_->SetStillDelay(options_.still_delay_s);
     ctx_.views = views_.get();
     ctx_.open_error.clear();
     if (ctx_.export_folder.empty()) {
@@ -188,6 +190,9 @@ void GuiApp::Frame(int width, int height) {
     state_->Poll(12.0);
   }
   Mouse();
+  // A slider held with the mouse is an interaction like a camera drag: the 3D view may render
+  // at reduced resolution until it is let go.
+  views_->SetInteractive(ImGui::IsAnyItemActive() && ImGui::IsMouseDown(ImGuiMouseButton_Left));
   views_->Update(*state_);
   if (ctx_.frame_selection) {
     views_->FrameSample(*state_, state_->selected);

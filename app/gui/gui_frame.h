@@ -32,6 +32,9 @@ struct GuiAppOptions {
   bool measured_frames = true;     // Frame times are real (false: a headless frame).
   bool always_render = false;      // Render VTK every frame (test mode; default: only
                                    // when the views changed, else the last image).
+  // How long the 3D view must stay unchanged before its final image replaces the draft, s
+  // (GuiViews::SetStillDelay). Default 0.15; headless frames use 0.
+  double still_delay_s = 0.15;
 };
 
 // Sets ImGui's fonts and colours (call once after ImGui::CreateContext()).

@@ -13,6 +13,7 @@
 #include <vtkCellPicker.h>
 #include <vtkContextActor.h>
 #include <vtkContextScene.h>
+#include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkOpenGLFramebufferObject.h>
@@ -57,14 +58,24 @@ int Vtk(float v) { return static_cast<int>(std::lround(v)); }
 }  // namespace
 
 GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
-  view3d_ = NewRenderer(window, true);
-  view3d_->SetUseFXAA(true);
-  triad_ = NewRenderer(window, false);
+  // The 3D view's own window draws into its own framebuffers in the context that is current
+  // (the main window's); Render() copies its image into place.
+  window3d_ = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  window3d_->SetOwnContext(false);
+  window3d_->SetIsCurrent(true);
+  window3d_->SetReadyForRendering(true);
+  window3d_->SetFrameBlitModeToNoBlit();
+  window3d_->SetMultiSamples(0);
+  window3d_->SetSize(1, 1);
+  // Render() composes the window's image itself from both windows' framebuffers.
+  if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_)) gl->SetFrameBlitModeToNoBlit();
+  view3d_ = NewRenderer(window3d_, true);
+  triad_ = NewRenderer(window3d_, false);
   delta_view_ = NewRenderer(window, false);
   ratio_view_ = NewRenderer(window, false);
   profile_view_ = NewRenderer(window, false);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
-  interactor_->SetRenderWindow(window);
+  interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
   vtkNew<vtkInteractorStyleTrackballCamera> style;
   style->SetDefaultRenderer(view3d_);
@@ -76,6 +87,11 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
 
 GuiViews::~GuiViews() {
   if (interactor_) interactor_->SetRenderWindow(nullptr);
+  // Free the 3D window's GL objects in their context (the main window's).
+  window_->MakeCurrent();
+  window3d_->Finalize();
+  if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_))
+    gl->SetFrameBlitModeToBlitToCurrent();
 }
 
 void GuiViews::SetLayout(const ViewLayout& layout) {
@@ -86,16 +102,66 @@ void GuiViews::SetLayout(const ViewLayout& layout) {
 
 void GuiViews::PlaceViewports() {
   const int W = layout_.width, H = layout_.height;
-  SetViewport(view3d_, layout_.view3d, W, H);
+  const IntRect r = Rect3D();
   const float side = std::min({130.0f, layout_.view3d.w * 0.22f, layout_.view3d.h * 0.3f});
-  SetViewport(triad_,
-              {layout_.view3d.x + 4, layout_.view3d.y + layout_.view3d.h - side - 4, side, side}, W,
-              H);
+  const float w3 = static_cast<float>(r.width), h3 = static_cast<float>(r.height);
+  SetViewport(view3d_, {0, 0, w3, h3}, r.width, r.height);
+  SetViewport(triad_, {4, h3 - side - 4, side, side}, r.width, r.height);
   SetViewport(delta_view_, layout_.delta_d, W, H);
   SetViewport(ratio_view_, layout_.ratio, W, H);
   SetViewport(profile_view_, layout_.profile, W, H);
-  interactor_->UpdateSize(W, H);
-  ++version_.layout;
+  Resize3D(window_reduction_);
+  ++layout_version_;
+}
+
+void GuiViews::SetDraftVisibility(bool visible) {
+  for (const std::optional<Scene>* scene : {&scene_, &selection_}) {
+    if (!*scene) continue;
+    for (const SampleProps& s : (*scene)->samples) {
+      const bool hidden_by_selection = scene == &scene_ && s.index == selection_hidden_;
+      if (s.patch != nullptr) s.patch->SetVisibility(visible && !hidden_by_selection);
+      if (s.points != nullptr) s.points->SetVisibility(visible);
+    }
+  }
+}
+
+GuiViews::GlRect GuiViews::ToGl(const PixelRect& p, int window_height) {
+  GlRect r;
+  r.x = Vtk(p.x);
+  r.w = std::max(0, Vtk(p.x + p.w) - r.x);
+  const int top = Vtk(p.y), bottom = Vtk(p.y + p.h);
+  r.h = std::max(0, bottom - top);
+  r.y = window_height - bottom;
+  return r;
+}
+
+GuiViews::IntRect GuiViews::Rect3D() const {
+  const PixelRect& p = layout_.view3d;
+  IntRect r;
+  r.left = Vtk(p.x);
+  r.top = Vtk(p.y);
+  r.width = std::max(0, Vtk(p.x + p.w) - r.left);
+  r.height = std::max(0, Vtk(p.y + p.h) - r.top);
+  return r;
+}
+
+void GuiViews::Resize3D(int reduction) {
+  const IntRect r = Rect3D();
+  const int w = std::max(1, r.width / reduction), h = std::max(1, r.height / reduction);
+  window3d_->SetSize(w, h);
+  // Text is sized in points at the window's DPI (72 by default): keep its size on screen.
+  window3d_->SetDPI(std::max(1, 72 / reduction));
+  interactor_->UpdateSize(w, h);
+  window_reduction_ = reduction;
+}
+
+void GuiViews::ToDisplay3D(float x, float y, int* dx, int* dy) const {
+  const IntRect r = Rect3D();
+  const int* size = window3d_->GetSize();
+  const float sx = r.width > 0 ? static_cast<float>(size[0]) / r.width : 1.0f;
+  const float sy = r.height > 0 ? static_cast<float>(size[1]) / r.height : 1.0f;
+  *dx = static_cast<int>(std::floor((x - r.left) * sx));
+  *dy = size[1] - 1 - static_cast<int>(std::floor((y - r.top) * sy));
 }
 
 ChartFrame GuiViews::FrameOf(const vtkChartXY* chart_const, const PixelRect& rect) const {
@@ -141,7 +207,7 @@ void GuiViews::Update(const AppState& state) {
 
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
   ++rebuilds_;
-  ++version_.scene;
+  ++scene_version_;
   if (scene_) {
     view3d_->RemoveAllViewProps();
     triad_->RemoveAllViewProps();
@@ -170,7 +236,7 @@ SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
 }
 
 void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& result) {
-  ++version_.scene;
+  ++scene_version_;
   if (selection_) {
     for (const SampleProps& s : selection_->samples) {
       for (vtkActor* a : {s.patch.Get(), s.patch_outline.Get()}) {
@@ -206,7 +272,7 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
 }
 
 void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
-  ++version_.charts;
+  ++charts_version_;
   chart_style_.font_px = 13;
   chart_style_.line_width = 1.5f;
   chart_style_.marker_size = 7.0f;
@@ -231,7 +297,7 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
 }
 
 void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& result) {
-  ++version_.profile;
+  ++profile_version_;
   profile_view_->RemoveAllViewProps();
   profile_.reset();
   const int sel = state.selected;
@@ -269,18 +335,31 @@ void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& re
   profile_view_->AddActor(actor);
 }
 
-GuiViews::Drawn GuiViews::Current() const {
-  Drawn d = version_;
+GuiViews::Drawn GuiViews::Current3D() const {
+  Drawn d;
+  d.layout = layout_version_;
+  d.content = scene_version_;
   d.camera_mtime = view3d_->GetActiveCamera()->GetMTime();
-  // Not the renderers' MTimes: Project() (hover, every frame) sets their world point.
+  // Not the renderer's MTime: Project() (hover, every frame) sets its world point.
+  const IntRect r = Rect3D();
+  d.width = r.width;
+  d.height = r.height;
+  return d;
+}
+
+GuiViews::Drawn GuiViews::CurrentCharts() const {
+  Drawn d;
+  d.layout = layout_version_;
+  d.content = charts_version_;
+  d.more = profile_version_;
   const int* size = window_->GetSize();
   d.width = size[0];
   d.height = size[1];
   return d;
 }
 
-bool GuiViews::BlitLastImage() {
-  auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_);
+bool GuiViews::BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect& dst) {
+  auto* gl = vtkOpenGLRenderWindow::SafeDownCast(from);
   vtkOpenGLFramebufferObject* image = gl != nullptr ? gl->GetDisplayFramebuffer() : nullptr;
   if (image == nullptr || image->GetFBOIndex() == 0) return false;
   while (glGetError() != GL_NO_ERROR) {
@@ -291,31 +370,98 @@ bool GuiViews::BlitLastImage() {
   glDisable(GL_SCISSOR_TEST);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, image->GetFBOIndex());
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glBlitFramebuffer(0, 0, drawn_->width, drawn_->height, 0, 0, drawn_->width, drawn_->height,
-                    GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  const bool scaled = src.w != dst.w || src.h != dst.h;
+  glBlitFramebuffer(src.x, src.y, src.x + src.w, src.y + src.h, dst.x, dst.y, dst.x + dst.w,
+                    dst.y + dst.h, GL_COLOR_BUFFER_BIT, scaled ? GL_LINEAR : GL_NEAREST);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(read));
   if (scissor) glEnable(GL_SCISSOR_TEST);
   return glGetError() == GL_NO_ERROR;
 }
 
 bool GuiViews::Render(bool force) {
-  const Drawn now = Current();
-  // The image is reused once two renders in a row drew the same state: the first render after
-  // a rebuild is not final (the scalar bar and the chart axes lay themselves out from it).
-  if (!force && settled_ && drawn_ && *drawn_ == now && BlitLastImage()) {
-    ++blits_;
-    return false;
-  }
-  settled_ = drawn_ && *drawn_ == now;
-  // All viewports: VTK 9.1 clears the whole render framebuffer on every render, so a viewport
-  // left out (SetDraw(0)) would come out blank rather than keep its pixels.
   const auto t0 = std::chrono::steady_clock::now();
-  window_->Render();
-  last_render_ms_ =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  ++renders_;
-  drawn_ = Current();  // After the render, which may touch the cameras' clipping ranges.
-  return true;
+  bool rendered = false;
+  last_work_.clear();
+  // A part's image is reused once two renders in a row drew the same state: the first render
+  // after a rebuild is not final (the scalar bar and the chart axes lay themselves out from
+  // it). The charts first: the main window's render copies its whole image into the bound
+  // framebuffer (the 3D rectangle is overwritten next).
+  const Drawn charts = CurrentCharts();
+  const bool charts_same = charts_part_.drawn && *charts_part_.drawn == charts;
+  if (force || !charts_same || !charts_part_.settled) {
+    charts_part_.settled = charts_same;
+    window_->Render();
+    charts_part_.drawn = CurrentCharts();
+    rendered = true;
+    last_work_ = "charts";
+  }
+  // Only the views' rectangles are copied (the panels cover the rest, and with llvmpipe every
+  // copied pixel costs): the background first, for any gap between them.
+  const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
+               static_cast<float>(kPageBackground[2]), 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  if (scissor) glEnable(GL_SCISSOR_TEST);
+  for (const PixelRect* view : {&layout_.profile, &layout_.delta_d, &layout_.ratio}) {
+    const GlRect rect = ToGl(*view, charts.height);
+    if (rect.w > 0 && rect.h > 0) BlitImage(window_, rect, rect);
+  }
+  // The 3D view: a draft (reduced resolution, no anti-aliasing) for every change, then, once
+  // nothing changed for still_delay and no interaction is going on, the final image (full
+  // resolution, FXAA), which is kept until the next change.
+  const IntRect r = Rect3D();
+  if (r.width >= 2 && r.height >= 2) {
+    const auto clock = std::chrono::steady_clock::now();
+    const Drawn now = Current3D();
+    const bool changed = !part3d_.drawn || !(*part3d_.drawn == now);
+    if (changed) last_change_ = clock;
+    const bool still =
+        !interactive_ && !dragging() &&
+        std::chrono::duration<double>(clock - last_change_).count() >= still_delay_s_;
+    bool final_image = false;
+    bool render = true;
+    if (force) {
+      final_image = true;
+    } else if (changed) {
+      final_image = false;
+    } else if (!final3d_ && still) {
+      final_image = true;
+    } else {
+      render = false;
+    }
+    if (render) {
+      const int reduction = final_image ? 1 : kDraftReduction;
+      if (window_reduction_ != reduction) Resize3D(reduction);
+      view3d_->SetUseFXAA(final_image);
+      // A camera drag's drafts leave out the translucent fan patches and the arc points: with
+      // llvmpipe they are most of a frame (overdraw, sphere impostors); outlines, arcs, glyphs
+      // and the sphere show the geometry while it turns.
+      const bool light = !final_image && dragging();
+      if (light) SetDraftVisibility(false);
+      window3d_->Render();
+      if (light) SetDraftVisibility(true);
+      final3d_ = final_image;
+      drawn_reduction_ = reduction;
+      const int* size = window3d_->GetSize();
+      image3d_width_ = size[0];
+      image3d_height_ = size[1];
+      part3d_.drawn = Current3D();  // After the render, which may touch the clipping range.
+      rendered = true;
+      last_work_ += std::string(last_work_.empty() ? "" : "+") + (final_image ? "final" : "draft");
+    }
+    BlitImage(window3d_, {0, 0, image3d_width_, image3d_height_},
+              {r.left, charts.height - r.top - r.height, r.width, r.height});
+  }
+  if (rendered) {
+    last_render_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ++renders_;
+  } else {
+    ++blits_;
+    last_work_ = "blit";
+  }
+  return rendered;
 }
 
 void GuiViews::ResetCamera() {
@@ -403,8 +549,12 @@ void GuiViews::FrameSample(const AppState& state, int sample) {
 void GuiViews::MouseDown(int button, float x, float y, bool ctrl, bool shift) {
   if (!layout_.view3d.Contains(x, y) || drag_button_ >= 0) return;
   drag_button_ = button;
-  interactor_->SetEventInformation(Vtk(x), layout_.height - 1 - Vtk(y), ctrl ? 1 : 0,
-                                   shift ? 1 : 0);
+  // The drag renders at reduced resolution: resize first, so that every event of the drag is
+  // in the same display coordinates.
+  if (window_reduction_ != kDraftReduction) Resize3D(kDraftReduction);
+  int dx = 0, dy = 0;
+  ToDisplay3D(x, y, &dx, &dy);
+  interactor_->SetEventInformation(dx, dy, ctrl ? 1 : 0, shift ? 1 : 0);
   if (button == 0) interactor_->LeftButtonPressEvent();
   if (button == 1) interactor_->RightButtonPressEvent();
   if (button == 2) interactor_->MiddleButtonPressEvent();
@@ -412,16 +562,20 @@ void GuiViews::MouseDown(int button, float x, float y, bool ctrl, bool shift) {
 
 void GuiViews::MouseMove(float x, float y) {
   if (drag_button_ < 0) return;
-  interactor_->SetEventInformation(Vtk(x), layout_.height - 1 - Vtk(y),
-                                   interactor_->GetControlKey(), interactor_->GetShiftKey());
+  int dx = 0, dy = 0;
+  ToDisplay3D(x, y, &dx, &dy);
+  interactor_->SetEventInformation(dx, dy, interactor_->GetControlKey(),
+                                   interactor_->GetShiftKey());
   interactor_->MouseMoveEvent();
   view3d_->ResetCameraClippingRange();
 }
 
 void GuiViews::MouseUp(int button, float x, float y) {
   if (button != drag_button_) return;
-  interactor_->SetEventInformation(Vtk(x), layout_.height - 1 - Vtk(y),
-                                   interactor_->GetControlKey(), interactor_->GetShiftKey());
+  int dx = 0, dy = 0;
+  ToDisplay3D(x, y, &dx, &dy);
+  interactor_->SetEventInformation(dx, dy, interactor_->GetControlKey(),
+                                   interactor_->GetShiftKey());
   if (button == 0) interactor_->LeftButtonReleaseEvent();
   if (button == 1) interactor_->RightButtonReleaseEvent();
   if (button == 2) interactor_->MiddleButtonReleaseEvent();
@@ -441,8 +595,12 @@ bool GuiViews::Project(const Eigen::Vector3d& p, float* x, float* y) const {
   double d[3];
   view3d_->GetDisplayPoint(d);
   if (d[2] < 0 || d[2] > 1) return false;
-  *x = static_cast<float>(d[0]);
-  *y = static_cast<float>(layout_.height - d[1]);
+  const IntRect r = Rect3D();
+  const int* size = window3d_->GetSize();
+  const double sx = static_cast<double>(r.width) / std::max(1, size[0]);
+  const double sy = static_cast<double>(r.height) / std::max(1, size[1]);
+  *x = static_cast<float>(r.left + d[0] * sx);
+  *y = static_cast<float>(r.top + r.height - d[1] * sy);
   return true;
 }
 
@@ -480,7 +638,9 @@ int GuiViews::SampleAt(const AppState& state, float x, float y, bool exact) {
     }
   }
   if (best >= 0 || !exact) return best;
-  if (picker_->Pick(x, layout_.height - 1 - y, 0.0, view3d_) == 0) return -1;
+  int dx = 0, dy = 0;
+  ToDisplay3D(x, y, &dx, &dy);
+  if (picker_->Pick(dx, dy, 0.0, view3d_) == 0) return -1;
   vtkProp* prop = picker_->GetViewProp();
   for (const SampleProps& s : scene_->samples) {
     if (prop == s.points.Get() || prop == s.arc.Get() || prop == s.center.Get()) return s.index;

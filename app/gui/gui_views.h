@@ -1,22 +1,27 @@
 // The VTK part of the window: the 3D scene (views/scene.h), the ΔD and r/R charts and the
-// selected sample's in-plane profile (views/charts.h), each in a viewport of one
-// vtkRenderWindow (the GLFW window's or the off-screen one), rebuilt only when the result, the
-// selection or the layout changed. Also the camera (trackball through a
-// vtkGenericRenderWindowInteractor, reset, look along the laser plane, frame a sample) and
-// picking (3D: vtkCellPicker and the centre glyphs' projections; ΔD / r/R chart: the x axis).
+// selected sample's in-plane profile (views/charts.h), rebuilt only when the result, the
+// selection or the layout changed. The charts are viewports of the GLFW window's (or the
+// off-screen) vtkRenderWindow; the 3D view has a render window of its own in the same GL
+// context, so that moving the camera renders only the 3D view and reuses the charts' last
+// image, and so that it can render at reduced resolution while the operator drags. Also the
+// camera (trackball through a vtkGenericRenderWindowInteractor, reset, look along the laser
+// plane, frame a sample) and picking (3D: vtkCellPicker and the centre glyphs' projections;
+// ΔD / r/R chart: the x axis).
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
 #include "views/charts.h"
 #include "views/scene.h"
 
+class vtkGenericOpenGLRenderWindow;
 class vtkRenderWindow;
-class vtkRenderer;
 class vtkGenericRenderWindowInteractor;
 class vtkCellPicker;
 
@@ -65,16 +70,32 @@ class GuiViews {
   const ViewLayout& layout() const { return layout_; }
   // Rebuilds what changed since the last call. Cheap when nothing did.
   void Update(const AppState& state);
-  // The frame's VTK step, into the framebuffer bound now. Renders every viewport when anything
-  // drawn changed since the last render (a rebuild, the 3D camera, the layout, the window
-  // size) or when `force`; otherwise copies the last image (the render window's display
-  // framebuffer): a blit of ~1 ms instead of a render of ~50 ms with llvmpipe. Hover marks,
-  // tooltips and panels are ImGui's, drawn on top, so they never need a VTK render.
-  // Returns true when it rendered.
+  // The frame's VTK step, into the framebuffer bound now: the charts' image, then the 3D
+  // view's over its rectangle. Each part is rendered only when what it draws changed since
+  // its last render (a rebuild, the 3D camera, the layout, the window size) or when `force`;
+  // otherwise its last image is copied (one blit, ~0.2 ms, instead of a render of ~50 ms with
+  // llvmpipe). Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need
+  // a VTK render. Returns true when anything rendered.
   bool Render(bool force = false);
-  int renders() const { return renders_; }
-  int blits() const { return blits_; }
+  // The 3D view renders a draft (1/kDraftReduction of its resolution in each direction, scaled
+  // up, no anti-aliasing; text keeps its size) whenever what it shows changed, and its final
+  // image (full resolution, FXAA) once nothing changed for `still_delay_s` and no interaction
+  // is going on: a camera drag, or while SetInteractive(true) (a slider held). With llvmpipe a
+  // draft costs ~15 ms and a final image ~50-80 ms, so every frame of an interaction stays
+  // within 33 ms. `force` renders final images at once. Default delay 0.15 s; 0 (headless
+  // frames): final on the frame after the change.
+  void SetInteractive(bool interactive) { interactive_ = interactive; }
+  void SetStillDelay(double seconds) { still_delay_s_ = seconds; }
+  static constexpr int kDraftReduction = 2;
+  int reduction() const { return drawn_reduction_; }  // Of the 3D image shown now.
+  bool final_image() const { return final3d_; }       // The 3D image shown is final.
+  // What the last Render() did: "blit", or the parts it rendered, "+"-joined: "charts",
+  // "draft", "final".
+  const std::string& last_work() const { return last_work_; }
+  int renders() const { return renders_; }  // Frames in which a part rendered.
+  int blits() const { return blits_; }      // Frames that only copied images.
   double last_render_ms() const { return last_render_ms_; }
+  vtkRenderer* renderer3d() const { return view3d_; }
 
   // Camera.
   void ResetCamera();
@@ -114,21 +135,43 @@ class GuiViews {
   void RebuildProfile(const AppState& state, const CalibrationResult& result);
   void PlaceViewports();
   ChartFrame FrameOf(const vtkChartXY* chart, const PixelRect& rect) const;
-  // What the last rendered image depends on: a version per group of viewports (bumped by
-  // their rebuilds), the 3D camera and the window size.
+  // What a part's last rendered image depends on: versions bumped by its rebuilds, the 3D
+  // camera (0 for the charts) and the size it was drawn at.
   struct Drawn {
-    unsigned long layout = 0, scene = 0, charts = 0, profile = 0;
-    unsigned long camera_mtime = 0;
+    unsigned long layout = 0, content = 0, more = 0, camera_mtime = 0;
     int width = 0, height = 0;
     bool operator==(const Drawn& o) const {
-      return layout == o.layout && scene == o.scene && charts == o.charts && profile == o.profile &&
+      return layout == o.layout && content == o.content && more == o.more &&
              camera_mtime == o.camera_mtime && width == o.width && height == o.height;
     }
   };
-  Drawn Current() const;
-  bool BlitLastImage();
+  // The 3D view's rectangle in whole window pixels, top-left origin.
+  struct IntRect {
+    int left = 0, top = 0, width = 0, height = 0;
+  };
+  IntRect Rect3D() const;
+  Drawn Current3D() const;
+  Drawn CurrentCharts() const;
+  // Window pixel (top-left origin) to the 3D render window's display coordinates.
+  void ToDisplay3D(float x, float y, int* dx, int* dy) const;
+  void Resize3D(int reduction);
+  // Shows or hides the props a drag's draft leaves out (fan patches and arc points).
+  void SetDraftVisibility(bool visible);
+  // A rectangle in GL pixels, origin bottom left.
+  struct GlRect {
+    int x = 0, y = 0, w = 0, h = 0;
+  };
+  static GlRect ToGl(const PixelRect& p, int window_height);
+  // Copies `src` of render window `from`'s last image (its display framebuffer) to `dst` of the
+  // bound framebuffer, scaled (linear) if the sizes differ. False on a GL error.
+  static bool BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect& dst);
+  struct Part {
+    std::optional<Drawn> drawn;  // Unset: nothing rendered yet.
+    bool settled = false;        // The last two renders drew the same state.
+  };
 
   vtkRenderWindow* window_;
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;  // The 3D view's, same context.
   vtkSmartPointer<vtkRenderer> view3d_, triad_, delta_view_, ratio_view_, profile_view_;
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkCellPicker> picker_;
@@ -149,10 +192,18 @@ class GuiViews {
   bool layout_dirty_ = true;
   int drag_button_ = -1;
   int rebuilds_ = 0;
-  Drawn version_;               // Bumped by every rebuild and viewport placement.
-  std::optional<Drawn> drawn_;  // Unset: nothing rendered yet.
-  bool settled_ = false;        // The last two renders drew the same state.
+  unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
+  unsigned long profile_version_ = 0;
+  Part part3d_, charts_part_;
+  bool interactive_ = false;
+  int drawn_reduction_ = 1;  // Of the 3D image rendered last.
+  bool final3d_ = false;     // The 3D image rendered last is final.
+  double still_delay_s_ = 0.15;
+  std::chrono::steady_clock::time_point last_change_;
+  int window_reduction_ = 1;                    // Of the 3D window's size now.
+  int image3d_width_ = 0, image3d_height_ = 0;  // Of the 3D image rendered last.
   int renders_ = 0, blits_ = 0;
+  std::string last_work_;
   double last_render_ms_ = 0.0;
 };
 
