@@ -23,7 +23,7 @@ target_sources(spherecal_app PRIVATE
 spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
   LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
-  SOURCES gui/app_state_test.cc gui/screenshot_test.cc glew_shim.cc
+  SOURCES gui/app_state_test.cc gui/gui_views_test.cc gui/screenshot_test.cc glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)
   target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})

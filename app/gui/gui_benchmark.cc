@@ -77,8 +77,36 @@ void Finish() {
   glFinish();
 }  // llvmpipe draws asynchronously: a frame is done when its pixels are.
 
-// A frame of a camera drag: the 3D draft (half resolution, no FXAA), the charts' image reused.
+// A frame of a camera drag, through the mouse calls the window makes: the 3D draft (half
+// resolution, no FXAA, no patches or points), the charts' image reused.
 void BM_GuiRenderCameraDragged(benchmark::State& st) {
+  Fixture& f = Shared();
+  if (!f.ok) return st.SkipWithError(f.error.c_str());
+  f.views->ResetCamera();
+  const PixelRect v = SampleLayout().view3d;
+  const float x0 = v.x + 0.3f * v.w, y = v.y + 0.5f * v.h;
+  f.views->MouseDown(0, x0, y, false, false);
+  int k = 0;
+  for (auto _ : st) {
+    // Back and forth across 40% of the view.
+    const int step = k++ % 80;
+    f.views->MouseMove(x0 + 0.01f * v.w * static_cast<float>(step < 40 ? step : 80 - step), y);
+    f.window->MakeCurrentAndBind();
+    benchmark::DoNotOptimize(f.views->Render());
+    Finish();
+  }
+  if (f.views->reduction() != GuiViews::kDraftReduction || f.views->final_image()) {
+    st.SkipWithError("the drag rendered a final image");
+  }
+  f.views->MouseUp(0, x0, y);
+}
+BENCHMARK(BM_GuiRenderCameraDragged)
+    ->Iterations(kTurn)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// A slider held (SetInteractive): a camera change renders the 3D draft with every prop.
+void BM_GuiRenderInteractiveDraft(benchmark::State& st) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
   f.views->ResetCamera();
@@ -89,12 +117,9 @@ void BM_GuiRenderCameraDragged(benchmark::State& st) {
     benchmark::DoNotOptimize(f.views->Render());
     Finish();
   }
-  if (f.views->reduction() != GuiViews::kDraftReduction || f.views->final_image()) {
-    st.SkipWithError("the drag rendered a final image");
-  }
   f.views->SetInteractive(false);
 }
-BENCHMARK(BM_GuiRenderCameraDragged)
+BENCHMARK(BM_GuiRenderInteractiveDraft)
     ->Iterations(kTurn)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

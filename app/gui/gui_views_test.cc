@@ -1,0 +1,170 @@
+// GuiViews off-screen (EGL) on the bundled sample session: what each frame renders during and
+// after a camera drag (drafts, then the final image, charts reused), and the final image
+// against a forced full render, pixel for pixel.
+#include "app/gui/gui_views.h"
+
+#include <gtest/gtest.h>
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vtkCamera.h>
+#include <vtkRenderer.h>
+
+#include "app/gui/app_state.h"
+#include "app/offscreen_window.h"
+
+namespace spherecal {
+namespace {
+
+constexpr int kWidth = 960, kHeight = 600;
+
+ViewLayout Layout() {
+  ViewLayout v;
+  v.view3d = {230, 0, 450, 330};
+  v.profile = {230, 330, 180, 260};
+  v.delta_d = {410, 330, 270, 130};
+  v.ratio = {410, 460, 270, 130};
+  v.width = kWidth;
+  v.height = kHeight;
+  return v;
+}
+
+class GuiViewsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string error;
+    window_ = OffscreenWindow::Create(kWidth, kHeight, &error);
+    if (!window_) GTEST_SKIP() << "no EGL: " << error;
+    state_ =
+        AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
+    state_->WaitForSolve();
+    views_ = std::make_unique<GuiViews>(window_->render_window());
+    views_->SetLayout(Layout());
+    views_->SetStillDelay(0.0);
+    views_->Update(*state_);
+  }
+  void TearDown() override {
+    views_.reset();
+    state_.reset();
+    window_.reset();
+  }
+
+  // One frame's VTK step; returns what it did.
+  std::string Frame(bool force = false) {
+    EXPECT_TRUE(window_->MakeCurrentAndBind());
+    views_->Render(force);
+    return views_->last_work();
+  }
+  // The bound framebuffer's pixels inside `r` (RGB, rows bottom up).
+  std::vector<unsigned char> Pixels(const PixelRect& r) {
+    window_->MakeCurrentAndBind();
+    const int x = static_cast<int>(r.x), w = static_cast<int>(r.w), h = static_cast<int>(r.h);
+    const int y = kHeight - static_cast<int>(r.y) - h;
+    std::vector<unsigned char> p(static_cast<size_t>(w) * h * 3);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(x, y, w, h, GL_RGB, GL_UNSIGNED_BYTE, p.data());
+    return p;
+  }
+  static size_t Differ(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b) {
+    size_t n = 0;
+    for (size_t i = 0; i + 2 < a.size(); i += 3) {
+      n += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
+    }
+    return n;
+  }
+
+  std::unique_ptr<OffscreenWindow> window_;
+  std::unique_ptr<AppState> state_;
+  std::unique_ptr<GuiViews> views_;
+};
+
+TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
+  // First frames: both parts render (the 3D view as a draft), then settle to blits.
+  EXPECT_EQ(Frame(), "charts+draft");
+  EXPECT_EQ(Frame(), "charts+final");
+  EXPECT_EQ(Frame(), "blit");
+  EXPECT_TRUE(views_->final_image());
+  const std::vector<unsigned char> before = Pixels(Layout().view3d);
+  const std::vector<unsigned char> charts = Pixels(Layout().delta_d);
+  double position[3];
+  views_->renderer3d()->GetActiveCamera()->GetPosition(position);
+
+  // A drag: every moved frame is a draft at reduced resolution; the charts are not rendered.
+  const PixelRect v = Layout().view3d;
+  views_->MouseDown(0, v.x + 150, v.y + 160, false, false);
+  EXPECT_TRUE(views_->dragging());
+  for (int i = 1; i <= 5; ++i) {
+    views_->MouseMove(v.x + 150 + 12 * i, v.y + 160);
+    EXPECT_EQ(Frame(), "draft") << i;
+    EXPECT_EQ(views_->reduction(), GuiViews::kDraftReduction);
+    EXPECT_FALSE(views_->final_image());
+  }
+  EXPECT_EQ(Frame(), "blit") << "the mouse held still: the draft stays, no final image yet";
+  EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u) << "the charts' image is reused";
+  views_->MouseUp(0, v.x + 210, v.y + 160);
+
+  // Let go: the final image, then blits.
+  EXPECT_EQ(Frame(), "final");
+  EXPECT_EQ(views_->reduction(), 1);
+  EXPECT_EQ(Frame(), "blit");
+  double moved[3];
+  views_->renderer3d()->GetActiveCamera()->GetPosition(moved);
+  EXPECT_GT(std::hypot(moved[0] - position[0], moved[1] - position[1], moved[2] - position[2]),
+            1.0)
+      << "the drag turned the camera";
+  const std::vector<unsigned char> after = Pixels(v);
+  EXPECT_GT(Differ(after, before), after.size() / 3 / 20) << "the picture shows the new view";
+
+  // The final image is what a forced full render of the same state draws.
+  EXPECT_EQ(Frame(true), "charts+final");
+  EXPECT_EQ(Differ(Pixels(v), after), 0u);
+  EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
+}
+
+// Interaction held (a slider): changes draw drafts with every prop; the final image waits for
+// the end of the interaction and for the still delay.
+TEST_F(GuiViewsTest, FinalImageWaitsForTheInteractionAndTheStillDelay) {
+  Frame();
+  Frame();
+  views_->SetInteractive(true);
+  views_->renderer3d()->GetActiveCamera()->Azimuth(10);
+  EXPECT_EQ(Frame(), "draft");
+  EXPECT_EQ(Frame(), "blit");
+  EXPECT_FALSE(views_->final_image());
+  views_->SetInteractive(false);
+  views_->SetStillDelay(3600.0);
+  EXPECT_EQ(Frame(), "blit") << "still delay not over";
+  views_->SetStillDelay(0.0);
+  EXPECT_EQ(Frame(), "final");
+}
+
+// Project() (hover, glyph picking) gives the same window pixel whether the 3D window is at
+// full or at draft resolution.
+TEST_F(GuiViewsTest, ProjectionAgreesWithTheDraftAndTheFinalImage) {
+  Frame();
+  Frame();
+  const CalibrationResult* r = state_->last_good();
+  ASSERT_NE(r, nullptr);
+  float fx = 0, fy = 0;
+  ASSERT_TRUE(views_->Project(r->solution.sphere_center, &fx, &fy));
+  const PixelRect v = Layout().view3d;
+  views_->MouseDown(2, v.x + 10, v.y + 10, false, false);  // A middle press: no motion yet.
+  views_->renderer3d()->GetActiveCamera()->Modified();     // The same view, drawn again.
+  EXPECT_EQ(Frame(), "draft");
+  EXPECT_EQ(views_->reduction(), GuiViews::kDraftReduction);
+  float dx = 0, dy = 0;
+  ASSERT_TRUE(views_->Project(r->solution.sphere_center, &dx, &dy));
+  EXPECT_NEAR(dx, fx, 1.5);
+  EXPECT_NEAR(dy, fy, 1.5);
+  views_->MouseUp(2, v.x + 10, v.y + 10);
+  EXPECT_TRUE(v.Contains(fx, fy));
+}
+
+}  // namespace
+}  // namespace spherecal
