@@ -41,8 +41,7 @@ class GuiViewsTest : public ::testing::Test {
     std::string error;
     window_ = OffscreenWindow::Create(kWidth, kHeight, &error);
     if (!window_) GTEST_SKIP() << "no EGL: " << error;
-    state_ =
-        AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
+    state_ = AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
     state_->WaitForSolve();
     views_ = std::make_unique<GuiViews>(window_->render_window());
     views_->SetLayout(Layout());
@@ -115,8 +114,7 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   EXPECT_EQ(Frame(), "blit");
   double moved[3];
   views_->renderer3d()->GetActiveCamera()->GetPosition(moved);
-  EXPECT_GT(std::hypot(moved[0] - position[0], moved[1] - position[1], moved[2] - position[2]),
-            1.0)
+  EXPECT_GT(std::hypot(moved[0] - position[0], moved[1] - position[1], moved[2] - position[2]), 1.0)
       << "the drag turned the camera";
   const std::vector<unsigned char> after = Pixels(v);
   EXPECT_GT(Differ(after, before), after.size() / 3 / 20) << "the picture shows the new view";
