@@ -26,7 +26,8 @@ void OutputSet::Commit() {
       cleanup();
       throw InputError(path.string() + ": folder '" + dir.string() + "' does not exist");
     }
-    const fs::path tmp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(getpid()));
+    const fs::path tmp =
+        dir / ("." + path.filename().string() + ".tmp-" + std::to_string(getpid()));
     temps.push_back(tmp);
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(content.data(), static_cast<std::streamsize>(content.size()));

@@ -437,23 +437,8 @@ void CheckYamlDocumentStarts(const std::string& text, const std::string& file) {
 ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& o) {
   const std::string file = path.string();
   const std::string ext = ProfileExtension(path);
-  const bool gz = Lower(path.extension().string()) == ".gz";
   cv::FileStorage storage;
-  if (gz) {  // Opened by OpenCV (which decompresses); only the compressed size is limited.
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) {
-      throw InputError(file + ": not found or not a regular file");
-    }
-    if (fs::file_size(path, ec) > o.max_bytes) {
-      throw InputError(file + ": larger than the limit of " + FormatByteLimit(o.max_bytes) +
-                       " (raise it with --max-profile-mib)");
-    }
-    try {
-      storage.open(file, cv::FileStorage::READ);
-    } catch (const cv::Exception& e) {
-      throw InputError(FileStorageError(file, e));
-    }
-  } else {
+  {
     // Read here, so that the text is checked before OpenCV parses it: UTF-8, no byte order mark
     // (OpenCV cannot read one), nesting and keys given twice (OpenCV keeps one silently).
     std::string text = ReadFileLimited(path, o.max_bytes, "--max-profile-mib");
@@ -683,6 +668,14 @@ bool HasWildcard(const std::string& s) { return s.find_first_of("*?[") != std::s
 }  // namespace
 
 ImportedProfile ReadProfileFile(const fs::path& path, const ProfileReadOptions& options) {
+  if (Lower(path.extension().string()) == ".gz") {
+    // OpenCV would decompress a .yml.gz itself, past every check of ReadFileStorage: the size
+    // limit would apply to the compressed bytes (a gzip bomb), and the text its parser hangs or
+    // overflows on would not be seen first. Core links no zlib of its own.
+    throw InputError(path.string() +
+                     ": compressed (.gz) profiles are not read, because the checks of size, "
+                     "nesting and structure cannot see inside them; decompress first (gunzip -k)");
+  }
   const std::string ext = ProfileExtension(path);
   ImportedProfile p;
   if (IsFileStorageExtension(ext)) {

@@ -511,6 +511,20 @@ TEST(ImportProfilesTest, OpenCvSequencesAndXml) {
             Fixture("profile_seq.yml").string() + ": no node 'nope' (nodes: exposure, scan_line)");
 }
 
+// A compressed FileStorage profile is refused by name, before anything is decompressed: its
+// size limit would only see the compressed bytes (a gzip bomb) and the parser checks none of it.
+TEST(ImportProfilesTest, CompressedProfilesAreRefused) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "spherecal_gz_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path gz = dir / "profile.yml.gz";
+  std::ofstream(gz, std::ios::binary) << std::string("\x1f\x8b\x08\x00", 4) << "anything";
+  EXPECT_EQ(ErrorOf([&] { ReadProfileFile(gz); }),
+            gz.string() +
+                ": compressed (.gz) profiles are not read, because the checks of size, nesting "
+                "and structure cannot see inside them; decompress first (gunzip -k)");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ImportProfilesTest, CsvTwoAndThreeColumns) {
   const ImportedProfile two = ReadProfileFile(Fixture("profile_2col.csv"));
   EXPECT_EQ(two.columns, 2);
