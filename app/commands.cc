@@ -175,8 +175,8 @@ SessionReadOptions ParseLimits(const LimitFlags& f) {
   return o;
 }
 
-int CheckCommand(const std::string& folder, std::ostream& out) {
-  const Session s = ReadSession(folder);
+int CheckCommand(const std::string& folder, const SessionReadOptions& read, std::ostream& out) {
+  const Session s = ReadSession(folder, read);
   const std::vector<std::string> groups =
       EffectiveGroups(s, CalibrationOptions().group_tolerance_deg);
   bool groups_given = true;
@@ -347,12 +347,12 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
 
   try {
-    // The limits first: nothing is read before they are known to be valid. ReadSession's
-    // default is set too, so that the report and the window read with them.
+    // The limits first: nothing is read before they are known to be valid.
     const SessionReadOptions read_options = ParseLimits(limits);
-    SetDefaultSessionReadOptions(read_options);
     import_options.limits = read_options;
-    if (check->parsed()) return CheckCommand(check_session, out);
+    report_options.read = read_options;
+    gui_options.read = read_options;
+    if (check->parsed()) return CheckCommand(check_session, read_options, out);
     if (simulate->parsed()) {
       auto convention = ParsePoseConvention(sim_convention);
       if (!convention) throw InputError("--convention: '" + sim_convention + "' is unknown");
@@ -373,7 +373,7 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       CheckDistinctPaths(
           {{"--output", cal_out}, {"--opencv-yaml", cal_yaml}, {"--samples-csv", cal_csv}});
       OutputSet outputs;
-      const Session session = ReadSession(cal_session);
+      const Session session = ReadSession(cal_session, read_options);
       if (!cal_review.empty()) {
         cal = ReviewOptions(cal_review, session, cal);
         if (!cal.IsValid(&error)) throw InputError(cal_review + ": " + error);

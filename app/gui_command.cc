@@ -115,13 +115,14 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     GuiAppOptions ao;
     ao.persist = false;
     ao.measured_frames = false;
+    ao.read = o.read;
     ao.still_delay_s = 0.0;  // Its frames come back to back: the final 3D image on the second.
     ao.layout_json = LayoutPath(o);
     ao.always_render = o.always_render;
     GuiApp app(offscreen->render_window(), ao);
     if (!app.Open(o.session)) {
       // Re-read to get the error as the exception the CLI maps to an exit code.
-      ReadSession(o.session);
+      ReadSession(o.session, o.read);
     }
     ApplyStartOptions(o, &app);
     app.set_help_visible(o.help);
@@ -245,6 +246,7 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     ao.window_context.release = [] { glfwMakeContextCurrent(nullptr); };
     ao.window_context.restore = [win] { glfwMakeContextCurrent(win); };
     ao.always_render = o.always_render;
+    ao.read = o.read;
     GuiApp app(rw, ao);
     if (!o.session.empty() && app.Open(o.session)) {
       ApplyStartOptions(o, &app);

@@ -7,6 +7,8 @@
 #include <ostream>
 #include <string>
 
+#include "core/session_io.h"
+
 namespace CLI {
 class App;
 }
@@ -25,7 +27,8 @@ struct GuiCommandOptions {
   // Measuring: append one line per frame to this file: "ms vtk" with the frame's time in ms and
   // what VTK did (blit, draft, final, charts, or a '+' of them). Default none.
   std::string frame_log;
-  bool help = false;  // Start with the help overlay shown.
+  bool help = false;        // Start with the help overlay shown.
+  SessionReadOptions read;  // Read limits (the --max-* flags). Defaults of the struct.
 };
 
 // Registers the gui subcommand's options on `gui`.

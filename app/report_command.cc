@@ -97,7 +97,7 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
         "--method and --window choose how to calibrate; with --result the file's "
         "calibration is shown");
   }
-  const Session session = ReadSession(o.session);
+  const Session session = ReadSession(o.session, o.read);
   CheckOutputPath(o.output, o.session, "--output");
   const std::string gallery = GalleryPath(o.output);
   if (o.outliers > 0) CheckOutputPath(gallery, o.session, "--outliers");

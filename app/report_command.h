@@ -7,6 +7,8 @@
 #include <ostream>
 #include <string>
 
+#include "core/session_io.h"
+
 namespace CLI {
 class App;
 }
@@ -21,6 +23,7 @@ struct ReportCommandOptions {
   int outliers = 0;                // Also write a gallery of the N worst samples. Default 0.
   std::string method = "eiv";      // As `calibrate --method`. Default eiv.
   std::string window = "none";     // As `calibrate --window`. Default none.
+  SessionReadOptions read;         // Read limits (the --max-* flags). Defaults of the struct.
 };
 
 // The local date and time as the report prints it ("2026-12-13 17:18").

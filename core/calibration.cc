@@ -401,6 +401,30 @@ void AddConsistencyWarnings(CalibrationResult* result) {
   }
 }
 
+// Data that cannot be one sphere seen by one sensor (a wrong radius, convention, unit or
+// profile axis) still "solve", to centres scattered over centimetres: refuse them rather than
+// return a hand-eye with a huge sigma. The threshold, a median Delta D above 15% of R (at least
+// 2 mm), is ~100x what a real cell shows (0.02-1 mm) and far below what such errors give
+// (a radius 40% too small: ~100 mm).
+void CheckGrossInconsistency(const CalibrationResult& result, double radius) {
+  std::vector<double> dd;
+  for (const SampleResult& s : result.samples) {
+    if (s.status == SampleStatus::kUsed) dd.push_back(s.delta_d);
+  }
+  if (dd.size() < 4) return;
+  std::nth_element(dd.begin(), dd.begin() + dd.size() / 2, dd.end());
+  const double median = dd[dd.size() / 2];
+  const double limit = std::max(0.15 * radius, 2.0);
+  if (median > limit) {
+    throw CalibrationError(
+        Fmt("the sphere centres of the used samples disagree (median dD %.1f "
+            "mm, more than %.1f mm): the data do not show one sphere of "
+            "radius %.3f mm; check sphere.radius in session.json, the pose "
+            "convention and units, and the profile axes",
+            median, limit, radius));
+  }
+}
+
 // Weak-motion checks before solving: names the motion to add.
 void CheckMotion(const Prepared& prep, const std::string& method,
                  std::vector<std::string>* warnings) {
@@ -865,6 +889,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   }
   for (const auto& w : sol.warnings) result.warnings.push_back(w);
   AddConsistencyWarnings(&result);
+  CheckGrossInconsistency(result, radius);
   if (!result.IsSolutionUsable()) throw CalibrationError("the solver returned no finite solution");
   const std::string fault = FirstNonFinite(result);
   if (!fault.empty()) {

@@ -1,5 +1,6 @@
 #include "core/hand_eye.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -43,27 +44,31 @@ void ThrowIfCancelled(const std::atomic<bool>* flag) {
   if (flag != nullptr && flag->load()) throw SolveCancelled();
 }
 
-// A solve that failed, or stopped at its iteration cap before Ceres' tolerances were met, is
-// no solution: its covariance and residuals would describe a point that is not a minimum.
+// A solve that failed, or stopped at its iteration cap while still moving, is no solution: its
+// covariance and residuals would describe a point that is not a minimum. Ceres' tolerances
+// here are strict (1e-12 and below), so a solve that reaches the cap with the cost changing by
+// less than 1e-6 of itself per iteration (over the last three) is at its minimum for every
+// purpose of a calibration and is accepted.
 void ThrowUnlessConverged(const ceres::Solver::Summary& summary, const std::string& what,
                           int max_iterations) {
   if (!summary.IsSolutionUsable()) {
     throw CalibrationError(what + " failed: " + summary.message);
   }
-  if (summary.termination_type == ceres::NO_CONVERGENCE) {
-    double change = 0.0;
-    if (!summary.iterations.empty() && summary.iterations.back().cost > 0) {
-      change =
-          100.0 * std::abs(summary.iterations.back().cost_change) / summary.iterations.back().cost;
-    }
-    char buffer[96];
-    std::snprintf(buffer, sizeof(buffer), "%.2g%%", change);
-    throw CalibrationError(what + " did not converge within " + std::to_string(max_iterations) +
-                           (max_iterations == 1 ? " iteration" : " iterations") +
-                           " (the cost still changed by " + buffer +
-                           " in the last one); raise --max-iterations, or check the poses' "
-                           "convention and the sphere radius");
+  if (summary.termination_type != ceres::NO_CONVERGENCE) return;
+  double change = 0.0;
+  const auto& it = summary.iterations;
+  for (size_t k = it.size() > 3 ? it.size() - 3 : 0; k < it.size(); ++k) {
+    if (it[k].cost > 0) change = std::max(change, std::abs(it[k].cost_change) / it[k].cost);
   }
+  if (it.size() <= 1) change = 1.0;  // Not a single step taken.
+  if (change < 1e-6) return;
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2g%%", 100.0 * change);
+  throw CalibrationError(what + " did not converge within " + std::to_string(max_iterations) +
+                         (max_iterations == 1 ? " iteration" : " iterations") +
+                         " (the cost still changed by " + buffer +
+                         " per iteration); raise --max-iterations, or check the poses' "
+                         "convention and the sphere radius");
 }
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;

@@ -260,18 +260,7 @@ fs::path ResolveProfilePath(const fs::path& folder, const std::string& relative,
   return full;
 }
 
-SessionReadOptions& DefaultOptionsStorage() {
-  static SessionReadOptions options;
-  return options;
-}
-
 }  // namespace
-
-const SessionReadOptions& DefaultSessionReadOptions() { return DefaultOptionsStorage(); }
-
-void SetDefaultSessionReadOptions(const SessionReadOptions& options) {
-  DefaultOptionsStorage() = options;
-}
 
 std::string FormatByteLimit(std::uintmax_t bytes) {
   if (bytes < (1u << 20)) return std::to_string(bytes) + " bytes";

@@ -22,18 +22,12 @@ struct SessionReadOptions {
   std::size_t max_points_per_profile = 1000000;       // Default 10^6 points.
 };
 
-// The limits ReadSession uses when it is given none: SessionReadOptions() unless the command
-// line set others (RunCli calls SetDefaultSessionReadOptions before running a command, so the
-// report and the window read with the user's limits too). Set it before starting threads.
-const SessionReadOptions& DefaultSessionReadOptions();
-void SetDefaultSessionReadOptions(const SessionReadOptions& options);
-
 // Reads `folder`/session.json and every profile it names. Throws InputError with one line
 // "FILE: FIELD-or-LINE: what was expected" on any problem: also for duplicated JSON keys, text
 // that is not UTF-8, a profile without any point, and poses out of range (CheckPoseRange). The
 // folder is only read.
 Session ReadSession(const std::filesystem::path& folder,
-                    const SessionReadOptions& options = DefaultSessionReadOptions());
+                    const SessionReadOptions& options = SessionReadOptions());
 
 // Refuses text that is not UTF-8: UTF-16/32 (by their byte order marks), binary data (a NUL
 // byte) and invalid UTF-8 sequences. Throws InputError "NAME:LINE: ..." naming the line and

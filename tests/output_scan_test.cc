@@ -624,6 +624,13 @@ std::vector<Fault> Faults() {
          });
        },
        "", "only 3 usable samples"},
+      {"radius_40_percent_too_small",
+       [=] {
+         return Broken("radius_06", SessionFolder("default"), [](json* s, const fs::path&) {
+           (*s)["sphere"]["radius"] = (*s)["sphere"]["radius"].get<double>() * 0.6;
+         });
+       },
+       "", "the sphere centres of the used samples disagree (median dD"},
       {"solver_not_converged_eiv", [] { return SessionFolder("default"); }, "--max-iterations 2",
        "the errors-in-variables solve did not converge within 2 iterations"},
       {"solver_not_converged_joint", [] { return SessionFolder("default"); },

@@ -165,9 +165,10 @@ ReviewLoad LoadReview(const Session& session, bool keep_aside) {
   return load;
 }
 
-std::unique_ptr<AppState> AppState::Open(const fs::path& folder, bool persist) {
+std::unique_ptr<AppState> AppState::Open(const fs::path& folder, bool persist,
+                                         const SessionReadOptions& read) {
   std::unique_ptr<AppState> s(new AppState());
-  auto session = std::make_shared<Session>(ReadSession(folder));
+  auto session = std::make_shared<Session>(ReadSession(folder, read));
   s->arcs_ =
       std::make_shared<const std::vector<ArcFit>>(FitArcs(*session, CalibrationOptions().arc));
   s->session_ = session;

@@ -19,6 +19,7 @@
 #include "app/gui/solver.h"
 #include "core/calibration.h"
 #include "core/session.h"
+#include "core/session_io.h"
 
 namespace spherecal {
 
@@ -64,7 +65,8 @@ class AppState {
  public:
   // Reads the session, fits its arcs once and restores review.json. With persist false
   // (screenshots, tests) nothing is ever written. Throws InputError.
-  static std::unique_ptr<AppState> Open(const std::filesystem::path& folder, bool persist);
+  static std::unique_ptr<AppState> Open(const std::filesystem::path& folder, bool persist,
+                                        const SessionReadOptions& read = SessionReadOptions());
   ~AppState();
 
   const Session& session() const { return *session_; }

@@ -122,7 +122,7 @@ GuiApp::~GuiApp() = default;
 
 bool GuiApp::Open(const std::string& folder) {
   try {
-    std::unique_ptr<AppState> s = AppState::Open(folder, options_.persist);
+    std::unique_ptr<AppState> s = AppState::Open(folder, options_.persist, options_.read);
     // A fresh view for a fresh session (camera framed anew).
     views_.reset();
     state_ = std::move(s);

@@ -35,6 +35,7 @@ struct GuiAppOptions {
   // How long the 3D view must stay unchanged before its final image replaces the draft, s
   // (GuiViews::SetStillDelay). Default 0.15; headless frames use 0.
   double still_delay_s = 0.15;
+  SessionReadOptions read;  // Read limits for every session opened. Defaults of the struct.
 };
 
 // Sets ImGui's fonts and colours (call once after ImGui::CreateContext()).
