@@ -58,22 +58,17 @@ int Vtk(float v) { return static_cast<int>(std::lround(v)); }
 }  // namespace
 
 GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
-  // The 3D view's own window draws into its own framebuffers in the context that is current
-  // (the main window's); Render() copies its image into place.
-  window3d_ = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
-  window3d_->SetOwnContext(false);
-  window3d_->SetIsCurrent(true);
-  window3d_->SetReadyForRendering(true);
-  window3d_->SetFrameBlitModeToNoBlit();
-  window3d_->SetMultiSamples(0);
-  window3d_->SetSize(1, 1);
+  // The 3D view has a render window of its own (see Render()).
+  window3d_ = NewPartWindow();
+  // The selected sample's profile too: a new selection re-renders it alone.
+  window_profile_ = NewPartWindow();
   // Render() composes the window's image itself from both windows' framebuffers.
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_)) gl->SetFrameBlitModeToNoBlit();
   view3d_ = NewRenderer(window3d_, true);
   triad_ = NewRenderer(window3d_, false);
   delta_view_ = NewRenderer(window, false);
   ratio_view_ = NewRenderer(window, false);
-  profile_view_ = NewRenderer(window, false);
+  profile_view_ = NewRenderer(window_profile_, false);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -90,6 +85,7 @@ GuiViews::~GuiViews() {
   // Free the 3D window's GL objects in their context (the main window's).
   window_->MakeCurrent();
   window3d_->Finalize();
+  window_profile_->Finalize();
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_))
     gl->SetFrameBlitModeToBlitToCurrent();
 }
@@ -109,7 +105,10 @@ void GuiViews::PlaceViewports() {
   SetViewport(triad_, {4, h3 - side - 4, side, side}, r.width, r.height);
   SetViewport(delta_view_, layout_.delta_d, W, H);
   SetViewport(ratio_view_, layout_.ratio, W, H);
-  SetViewport(profile_view_, layout_.profile, W, H);
+  const GlRect profile = ToGl(layout_.profile, H);
+  SetViewport(profile_view_, {0, 0, static_cast<float>(profile.w), static_cast<float>(profile.h)},
+              profile.w, profile.h);
+  window_profile_->SetSize(std::max(1, profile.w), std::max(1, profile.h));
   Resize3D(window_reduction_);
   ++layout_version_;
 }
@@ -123,6 +122,19 @@ void GuiViews::SetDraftVisibility(bool visible) {
       if (s.points != nullptr) s.points->SetVisibility(visible);
     }
   }
+}
+
+vtkSmartPointer<vtkGenericOpenGLRenderWindow> GuiViews::NewPartWindow() {
+  // Draws into its own framebuffers in the context that is current (the main window's);
+  // Render() copies its image into place.
+  auto w = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+  w->SetOwnContext(false);
+  w->SetIsCurrent(true);
+  w->SetReadyForRendering(true);
+  w->SetFrameBlitModeToNoBlit();
+  w->SetMultiSamples(0);
+  w->SetSize(1, 1);
+  return w;
 }
 
 GuiViews::GlRect GuiViews::ToGl(const PixelRect& p, int window_height) {
@@ -351,7 +363,6 @@ GuiViews::Drawn GuiViews::CurrentCharts() const {
   Drawn d;
   d.layout = layout_version_;
   d.content = charts_version_;
-  d.more = profile_version_;
   const int* size = window_->GetSize();
   d.width = size[0];
   d.height = size[1];
@@ -403,9 +414,27 @@ bool GuiViews::Render(bool force) {
                static_cast<float>(kPageBackground[2]), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
   if (scissor) glEnable(GL_SCISSOR_TEST);
-  for (const PixelRect* view : {&layout_.profile, &layout_.delta_d, &layout_.ratio}) {
+  for (const PixelRect* view : {&layout_.delta_d, &layout_.ratio}) {
     const GlRect rect = ToGl(*view, charts.height);
     if (rect.w > 0 && rect.h > 0) BlitImage(window_, rect, rect);
+  }
+  // The profile, in a window of its own, under the same rule.
+  const GlRect profile = ToGl(layout_.profile, charts.height);
+  if (profile.w >= 2 && profile.h >= 2) {
+    Drawn now;
+    now.layout = layout_version_;
+    now.content = profile_version_;
+    now.width = profile.w;
+    now.height = profile.h;
+    const bool same = profile_part_.drawn && *profile_part_.drawn == now;
+    if (force || !same || !profile_part_.settled) {
+      profile_part_.settled = same;
+      window_profile_->Render();
+      profile_part_.drawn = now;
+      rendered = true;
+      last_work_ += std::string(last_work_.empty() ? "" : "+") + "profile";
+    }
+    BlitImage(window_profile_, {0, 0, profile.w, profile.h}, profile);
   }
   // The 3D view: a draft (reduced resolution, no anti-aliasing) for every change, then, once
   // nothing changed for still_delay and no interaction is going on, the final image (full

@@ -1,9 +1,10 @@
 // The VTK part of the window: the 3D scene (views/scene.h), the ΔD and r/R charts and the
 // selected sample's in-plane profile (views/charts.h), rebuilt only when the result, the
-// selection or the layout changed. The charts are viewports of the GLFW window's (or the
-// off-screen) vtkRenderWindow; the 3D view has a render window of its own in the same GL
-// context, so that moving the camera renders only the 3D view and reuses the charts' last
-// image, and so that it can render at reduced resolution while the operator drags. Also the
+// selection or the layout changed. The ΔD and r/R charts are viewports of the GLFW window's
+// (or the off-screen) vtkRenderWindow; the 3D view and the profile have render windows of
+// their own in the same GL context, so that moving the camera renders only the 3D view (at
+// reduced resolution while the operator drags) and a new selection only the 3D view and the
+// profile, the others' last images being reused. Also the
 // camera (trackball through a vtkGenericRenderWindowInteractor, reset, look along the laser
 // plane, frame a sample) and picking (3D: vtkCellPicker and the centre glyphs' projections;
 // ΔD / r/R chart: the x axis).
@@ -89,8 +90,8 @@ class GuiViews {
   static constexpr int kDraftReduction = 2;
   int reduction() const { return drawn_reduction_; }  // Of the 3D image shown now.
   bool final_image() const { return final3d_; }       // The 3D image shown is final.
-  // What the last Render() did: "blit", or the parts it rendered, "+"-joined: "charts",
-  // "draft", "final".
+  // What the last Render() did: "blit", or the parts it rendered, "+"-joined: "charts" (ΔD and
+  // r/R), "profile", "draft" or "final" (the 3D view).
   const std::string& last_work() const { return last_work_; }
   int renders() const { return renders_; }  // Frames in which a part rendered.
   int blits() const { return blits_; }      // Frames that only copied images.
@@ -162,6 +163,7 @@ class GuiViews {
     int x = 0, y = 0, w = 0, h = 0;
   };
   static GlRect ToGl(const PixelRect& p, int window_height);
+  static vtkSmartPointer<vtkGenericOpenGLRenderWindow> NewPartWindow();
   // Copies `src` of render window `from`'s last image (its display framebuffer) to `dst` of the
   // bound framebuffer, scaled (linear) if the sizes differ. False on a GL error.
   static bool BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect& dst);
@@ -171,7 +173,8 @@ class GuiViews {
   };
 
   vtkRenderWindow* window_;
-  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;  // The 3D view's, same context.
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;        // The 3D view's, same context.
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_profile_;  // The profile chart's.
   vtkSmartPointer<vtkRenderer> view3d_, triad_, delta_view_, ratio_view_, profile_view_;
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkCellPicker> picker_;
@@ -194,7 +197,7 @@ class GuiViews {
   int rebuilds_ = 0;
   unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
   unsigned long profile_version_ = 0;
-  Part part3d_, charts_part_;
+  Part part3d_, charts_part_, profile_part_;
   bool interactive_ = false;
   int drawn_reduction_ = 1;  // Of the 3D image rendered last.
   bool final3d_ = false;     // The 3D image rendered last is final.

@@ -85,8 +85,8 @@ class GuiViewsTest : public ::testing::Test {
 
 TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   // First frames: both parts render (the 3D view as a draft), then settle to blits.
-  EXPECT_EQ(Frame(), "charts+draft");
-  EXPECT_EQ(Frame(), "charts+final");
+  EXPECT_EQ(Frame(), "charts+profile+draft");
+  EXPECT_EQ(Frame(), "charts+profile+final");
   EXPECT_EQ(Frame(), "blit");
   EXPECT_TRUE(views_->final_image());
   const std::vector<unsigned char> before = Pixels(Layout().view3d);
@@ -120,9 +120,29 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   EXPECT_GT(Differ(after, before), after.size() / 3 / 20) << "the picture shows the new view";
 
   // The final image is what a forced full render of the same state draws.
-  EXPECT_EQ(Frame(true), "charts+final");
+  EXPECT_EQ(Frame(true), "charts+profile+final");
   EXPECT_EQ(Differ(Pixels(v), after), 0u);
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
+}
+
+// A new selection re-renders only what shows it: the 3D overlay and the profile chart, not the
+// ΔD and r/R charts (ImGui marks the selection on them).
+TEST_F(GuiViewsTest, NewSelectionRendersTheProfileAndThe3DViewOnly) {
+  Frame();
+  Frame();
+  EXPECT_EQ(Frame(), "blit");
+  const std::vector<unsigned char> empty_profile = Pixels(Layout().profile);
+  const std::vector<unsigned char> charts = Pixels(Layout().delta_d);
+  state_->selected = state_->IndexOf("y03");
+  views_->Update(*state_);
+  EXPECT_EQ(Frame(), "profile+draft");
+  EXPECT_EQ(Frame(), "profile+final");  // The profile settles; the 3D view's final image.
+  EXPECT_EQ(Frame(), "blit");
+  const std::vector<unsigned char> profile = Pixels(Layout().profile);
+  EXPECT_GT(Differ(profile, empty_profile), profile.size() / 3 / 50) << "the profile is drawn";
+  EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
+  EXPECT_EQ(Frame(true), "charts+profile+final");
+  EXPECT_EQ(Differ(Pixels(Layout().profile), profile), 0u) << "the cached profile is final";
 }
 
 // Interaction held (a slider): changes draw drafts with every prop; the final image waits for
