@@ -79,6 +79,18 @@ void RequirePoints(const ImportedProfile& p, const std::string& where) {
                    "; expected the profile's x, y, z points");
 }
 
+// If an XML comment starts at *i, moves *i to its end ("-->", or the end of the text) and
+// counts its line breaks into *line; true then.
+bool SkipXmlComment(const std::string& text, size_t* i, int* line) {
+  if (text.compare(*i, 4, "<!--") != 0) return false;
+  const size_t end = text.find("-->", *i + 4);
+  const size_t stop = end == std::string::npos ? text.size() : end;
+  *line += static_cast<int>(std::count(text.begin() + static_cast<long>(*i),
+                                       text.begin() + static_cast<long>(stop), '\n'));
+  *i = stop;
+  return true;
+}
+
 // Where the nesting of FileStorage text first exceeds `limit` levels, as a 1-based line, or 0.
 // OpenCV's parsers recurse once per level, so deep nesting would overflow the stack; this counts
 // without parsing and may over-count (brackets in comments), never under-count:
@@ -92,14 +104,9 @@ int FileStorageNestingExceeded(const std::string& text, bool xml, int limit) {
     for (size_t i = 0; i < text.size(); ++i) {
       if (text[i] == '\n') ++line;
       if (text[i] != '<' || i + 1 >= text.size()) continue;
+      if (SkipXmlComment(text, &i, &line)) continue;
       const char next = text[i + 1];
-      if (text.compare(i, 4, "<!--") == 0) {
-        const size_t end = text.find("-->", i + 4);
-        const size_t stop = end == std::string::npos ? text.size() : end;
-        line += static_cast<int>(std::count(text.begin() + static_cast<long>(i),
-                                            text.begin() + static_cast<long>(stop), '\n'));
-        i = stop;
-      } else if (next == '/') {
+      if (next == '/') {
         --depth;
       } else if (next != '?' && next != '!') {
         const size_t close = text.find('>', i);
@@ -217,14 +224,7 @@ void CheckFileStorageKeys(const std::string& text, bool xml, const std::string& 
     for (size_t i = 0; i < text.size(); ++i) {
       if (text[i] == '\n') ++line;
       if (text[i] != '<' || i + 1 >= text.size()) continue;
-      if (text.compare(i, 4, "<!--") == 0) {
-        const size_t end = text.find("-->", i + 4);
-        const size_t stop = end == std::string::npos ? text.size() : end;
-        line += static_cast<int>(std::count(text.begin() + static_cast<long>(i),
-                                            text.begin() + static_cast<long>(stop), '\n'));
-        i = stop;
-        continue;
-      }
+      if (SkipXmlComment(text, &i, &line)) continue;
       const char next = text[i + 1];
       if (next == '?' || next == '!') continue;
       if (next == '/') {
@@ -438,7 +438,7 @@ ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& 
   const std::string file = path.string();
   const std::string ext = ProfileExtension(path);
   cv::FileStorage storage;
-  {
+  {  // The text is freed once OpenCV holds its copy (a profile may be 256 MiB).
     // Read here, so that the text is checked before OpenCV parses it: UTF-8, no byte order mark
     // (OpenCV cannot read one), nesting and keys given twice (OpenCV keeps one silently).
     std::string text = ReadFileLimited(path, o.max_bytes, "--max-profile-mib");
