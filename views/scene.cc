@@ -7,7 +7,10 @@
 #include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkGlyph3D.h>
+#include <vtkIntArray.h>
 #include <vtkLookupTable.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -18,6 +21,7 @@
 #include <vtkScalarBarActor.h>
 #include <vtkSphereSource.h>
 #include <vtkTextProperty.h>
+#include <vtkUnsignedCharArray.h>
 
 #include "views/style.h"
 
@@ -25,6 +29,14 @@ namespace spherecal {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// How the samples are drawn, by BuildScene's actors and by MergedSampleProps.
+constexpr double kPatchOpacity = 0.025, kSelectedPatchOpacity = 0.12;
+constexpr double kOutlineOpacity = 0.22, kSelectedOutlineOpacity = 0.9;
+constexpr double kOutlineWidth = 1.0, kSelectedOutlineWidth = 1.5;
+constexpr double kGlyphSpecular = 0.3;
+constexpr double kGlyphRadius = 0.03;  // Of the sphere's radius.
+constexpr int kGlyphTheta = 16, kGlyphPhi = 12;
 
 // Largest 1, 2 or 5 times a power of ten not above v (v > 0).
 double NiceFloor(double v) {
@@ -170,6 +182,196 @@ void Scene::AddTriadTo(vtkRenderer* renderer) const {
   for (const auto& p : base_axes) renderer->AddViewProp(p);
 }
 
+namespace {
+
+vtkSmartPointer<vtkActor> MergedActor() {
+  vtkNew<vtkPolyData> data;
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(data);
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  return actor;
+}
+
+vtkPolyData* PolyDataOf(const vtkActor* actor) {
+  return vtkPolyData::SafeDownCast(const_cast<vtkActor*>(actor)->GetMapper()->GetInput());
+}
+
+// Cells of one kind of the merged samples, each tagged with its sample and its colour.
+class Cells {
+ public:
+  Cells() {
+    points_->SetDataTypeToDouble();
+    samples_->SetName("sample");
+    colors_->SetName("color");
+    colors_->SetNumberOfComponents(3);
+  }
+  // Points of a cell; returns the first one's id.
+  vtkIdType Add(const std::vector<Eigen::Vector3d>& pts) {
+    const vtkIdType first = points_->GetNumberOfPoints();
+    for (const auto& p : pts) points_->InsertNextPoint(p.x(), p.y(), p.z());
+    return first;
+  }
+  void Tag(int sample, const Rgb& color, int cells) {
+    const unsigned char rgb[3] = {Byte(color[0]), Byte(color[1]), Byte(color[2])};
+    for (int k = 0; k < cells; ++k) {
+      samples_->InsertNextValue(sample);
+      colors_->InsertNextTypedTuple(rgb);
+    }
+  }
+  // Into `actor`'s polydata, with `cells` as its verts, lines or polys.
+  void Finish(vtkActor* actor, vtkCellArray* verts, vtkCellArray* lines, vtkCellArray* polys) {
+    vtkPolyData* data = PolyDataOf(actor);
+    data->Initialize();
+    data->SetPoints(points_);
+    if (verts != nullptr) data->SetVerts(verts);
+    if (lines != nullptr) data->SetLines(lines);
+    if (polys != nullptr) data->SetPolys(polys);
+    data->GetCellData()->AddArray(samples_);
+    data->GetCellData()->SetScalars(colors_);
+    data->Modified();
+    actor->SetVisibility(data->GetNumberOfCells() > 0);
+  }
+
+ private:
+  static unsigned char Byte(double v) {
+    return static_cast<unsigned char>(std::clamp(std::lround(v * 255.0), 0l, 255l));
+  }
+  vtkNew<vtkPoints> points_;
+  vtkNew<vtkIntArray> samples_;
+  vtkNew<vtkUnsignedCharArray> colors_;
+};
+
+void UseCellColors(vtkActor* actor) {
+  auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
+  mapper->SetScalarModeToUseCellData();
+  mapper->SetColorModeToDirectScalars();
+  mapper->ScalarVisibilityOn();
+}
+
+}  // namespace
+
+MergedSampleProps::MergedSampleProps()
+    : patches_(MergedActor()),
+      outlines_(MergedActor()),
+      points_(MergedActor()),
+      arcs_(MergedActor()),
+      centers_(MergedActor()) {
+  for (vtkActor* a : {patches_.Get(), outlines_.Get(), arcs_.Get(), centers_.Get()}) {
+    UseCellColors(a);
+  }
+  for (vtkActor* a : {patches_.Get(), outlines_.Get(), arcs_.Get()}) {
+    a->GetProperty()->LightingOff();
+  }
+  patches_->GetProperty()->SetOpacity(kPatchOpacity);
+  patches_->GetProperty()->BackfaceCullingOff();
+  outlines_->GetProperty()->SetOpacity(kOutlineOpacity);
+  outlines_->GetProperty()->SetLineWidth(static_cast<float>(kOutlineWidth));
+  points_->GetProperty()->SetRenderPointsAsSpheres(true);
+  centers_->GetProperty()->SetSpecular(kGlyphSpecular);
+  auto* points = vtkPolyDataMapper::SafeDownCast(points_->GetMapper());
+  points->SetScalarModeToUsePointData();
+  points->UseLookupTableScalarRangeOn();
+  points->ScalarVisibilityOn();
+}
+
+void MergedSampleProps::Update(const Scene& scene, const SceneOptions& o, int skip_patch) {
+  Cells patch, outline, point, arc;
+  vtkNew<vtkCellArray> quads, outline_lines, verts, arc_lines;
+  vtkNew<vtkDoubleArray> residuals;
+  residuals->SetName("residual_mm");
+  vtkNew<vtkPoints> centers;
+  centers->SetDataTypeToDouble();
+  vtkNew<vtkUnsignedCharArray> center_colors;
+  center_colors->SetName("color");
+  center_colors->SetNumberOfComponents(3);
+  for (const SampleProps& s : scene.samples) {
+    if (s.index != skip_patch && !s.outline.empty()) {
+      // As PatchActor and LineActor: quads between the near and the far arc; a closed line.
+      const vtkIdType first = patch.Add(s.outline);
+      const int n = static_cast<int>(s.outline.size()) / 2;
+      for (int i = 0; i + 1 < n; ++i) {
+        const vtkIdType quad[4] = {first + i, first + i + 1, first + 2 * n - 2 - i,
+                                   first + 2 * n - 1 - i};
+        quads->InsertNextCell(4, quad);
+      }
+      patch.Tag(s.index, s.color, n - 1);
+      const vtkIdType o0 = outline.Add(s.outline);
+      outline_lines->InsertNextCell(static_cast<int>(s.outline.size()) + 1);
+      for (size_t k = 0; k < s.outline.size(); ++k) outline_lines->InsertCellPoint(o0 + k);
+      outline_lines->InsertCellPoint(o0);
+      outline.Tag(s.index, s.color, 1);
+    }
+    if (!s.has_arc) continue;
+    const vtkIdType p0 = point.Add(s.arc_points);
+    for (size_t k = 0; k < s.arc_points.size(); ++k) {
+      const vtkIdType id = p0 + static_cast<vtkIdType>(k);
+      verts->InsertNextCell(1, &id);
+      residuals->InsertNextValue(s.residuals_mm[k]);
+    }
+    point.Tag(s.index, s.color, static_cast<int>(s.arc_points.size()));
+    const vtkIdType a0 = arc.Add(s.arc_polyline);
+    arc_lines->InsertNextCell(static_cast<int>(s.arc_polyline.size()));
+    for (size_t k = 0; k < s.arc_polyline.size(); ++k) arc_lines->InsertCellPoint(a0 + k);
+    arc.Tag(s.index, s.color, 1);
+    centers->InsertNextPoint(s.center_drawn.data());
+    const unsigned char rgb[3] = {
+        static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[0], 0.0, 1.0))),
+        static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[1], 0.0, 1.0))),
+        static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[2], 0.0, 1.0)))};
+    center_colors->InsertNextTypedTuple(rgb);
+  }
+  patch.Finish(patches_, nullptr, nullptr, quads);
+  outline.Finish(outlines_, nullptr, outline_lines, nullptr);
+  point.Finish(points_, verts, nullptr, nullptr);
+  PolyDataOf(points_)->GetPointData()->SetScalars(residuals);
+  points_->GetMapper()->SetLookupTable(scene.residual_lut);
+  points_->GetProperty()->SetPointSize(static_cast<float>(o.point_size_px));
+  arc.Finish(arcs_, nullptr, arc_lines, nullptr);
+  arcs_->GetProperty()->SetLineWidth(static_cast<float>(o.line_width_px));
+
+  // The centre glyphs: a sphere at each centre (as BuildScene's), in its sample's colour.
+  vtkNew<vtkPolyData> at;
+  at->SetPoints(centers);
+  at->GetPointData()->SetScalars(center_colors);
+  vtkNew<vtkSphereSource> sphere;
+  sphere->SetRadius(scene.center_radius_mm);
+  sphere->SetThetaResolution(kGlyphTheta);
+  sphere->SetPhiResolution(kGlyphPhi);
+  vtkNew<vtkGlyph3D> glyphs;
+  glyphs->SetInputData(at);
+  glyphs->SetSourceConnection(sphere->GetOutputPort());
+  glyphs->ScalingOff();
+  glyphs->OrientOff();
+  glyphs->SetColorModeToColorByScalar();
+  glyphs->SetOutputPointsPrecision(vtkAlgorithm::DOUBLE_PRECISION);
+  glyphs->Update();
+  vtkPolyData* data = PolyDataOf(centers_);
+  data->ShallowCopy(glyphs->GetOutput());
+  auto* mapper = vtkPolyDataMapper::SafeDownCast(centers_->GetMapper());
+  mapper->SetScalarModeToUsePointData();
+  centers_->SetVisibility(centers->GetNumberOfPoints() > 0);
+}
+
+void MergedSampleProps::AddTo(vtkRenderer* renderer) const {
+  for (vtkActor* a :
+       {points_.Get(), arcs_.Get(), centers_.Get(), outlines_.Get(), patches_.Get()}) {
+    renderer->AddActor(a);
+  }
+}
+
+std::vector<vtkActor*> MergedSampleProps::Pickable() const { return {points_.Get(), arcs_.Get()}; }
+
+int MergedSampleProps::SampleOf(const vtkProp* prop, vtkIdType cell) const {
+  for (vtkActor* a : {patches_.Get(), outlines_.Get(), points_.Get(), arcs_.Get()}) {
+    if (a != prop) continue;
+    auto* index = vtkIntArray::SafeDownCast(PolyDataOf(a)->GetCellData()->GetArray("sample"));
+    if (index == nullptr || cell < 0 || cell >= index->GetNumberOfValues()) return -1;
+    return index->GetValue(cell);
+  }
+  return -1;
+}
+
 Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult& result,
                                  int sample) {
   return session.samples[sample].base_from_flange * result.solution.flange_from_sensor;
@@ -265,6 +467,8 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
         max_dev > 1e-9 ? std::max(1.0, NiceFloor(0.4 * radius / max_dev)) : 1.0;
   }
 
+  scene.center_radius_mm = kGlyphRadius * radius;
+
   Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i) {
     const SampleResult& r = result.samples[i];
@@ -297,26 +501,52 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       to = std::clamp(mid + width, -half, half);
       if (to - from < 0.5) to = std::min(half, from + 0.5);
     }
-    std::vector<Eigen::Vector3d> outline = FanOutline(session, near, far, from, to, 24);
-    for (auto& p : outline) p = pose * p;
-    props.patch = PatchActor(outline, color, selected ? 0.12 : 0.025);
-    props.patch_outline = LineActor(outline, color, selected ? 1.5 : 1.0, true);
-    props.patch_outline->GetProperty()->SetOpacity(selected ? 0.9 : 0.22);
-    for (size_t k = 0; k < outline.size(); k += 6) scene.frame_points.push_back(outline[k]);
-    scene.frame_points.push_back(outline.back());
-
+    props.color = color;
+    props.outline = FanOutline(session, near, far, from, to, 24);
+    for (auto& p : props.outline) p = pose * p;
+    for (size_t k = 0; k < props.outline.size(); k += 6) {
+      scene.frame_points.push_back(props.outline[k]);
+    }
+    scene.frame_points.push_back(props.outline.back());
     if (r.arc.ok) {
+      props.has_arc = true;
+      props.arc_points = std::move(arc_points[i]);
+      props.residuals_mm = std::move(residuals[i]);
+      props.arc_point_count = static_cast<int>(props.arc_points.size());
+      // Fitted arc over the inliers' span.
+      const auto [a0, a1] = ArcAngleRange(session.samples[i].profile, r.arc);
+      constexpr int kSteps = 64;
+      for (int k = 0; k <= kSteps; ++k) {
+        const double a = a0 + (a1 - a0) * k / kSteps;
+        const Eigen::Vector2d uv =
+            r.arc.center + r.arc.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+        props.arc_polyline.push_back(pose * session.SensorPoint(uv));
+      }
+      // Centre observation, its deviation exaggerated.
+      Eigen::Vector3d d = (r.center_base - c) * scene.center_exaggeration;
+      if (d.norm() > 0.9 * radius) d *= 0.9 * radius / d.norm();
+      props.center_drawn = c + d;
+    }
+    if (o.sample_actors) {
+      props.patch =
+          PatchActor(props.outline, color, selected ? kSelectedPatchOpacity : kPatchOpacity);
+      props.patch_outline =
+          LineActor(props.outline, color, selected ? kSelectedOutlineWidth : kOutlineWidth, true);
+      props.patch_outline->GetProperty()->SetOpacity(selected ? kSelectedOutlineOpacity
+                                                              : kOutlineOpacity);
+    }
+    if (o.sample_actors && props.has_arc) {
       // Arc inliers coloured by residual.
       vtkNew<vtkPolyData> data;
-      data->SetPoints(ToPoints(arc_points[i]));
+      data->SetPoints(ToPoints(props.arc_points));
       vtkNew<vtkCellArray> verts;
-      for (vtkIdType k = 0; k < static_cast<vtkIdType>(arc_points[i].size()); ++k) {
+      for (vtkIdType k = 0; k < static_cast<vtkIdType>(props.arc_points.size()); ++k) {
         verts->InsertNextCell(1, &k);
       }
       data->SetVerts(verts);
       vtkNew<vtkDoubleArray> values;
       values->SetName("residual_mm");
-      for (double v : residuals[i]) values->InsertNextValue(v);
+      for (double v : props.residuals_mm) values->InsertNextValue(v);
       data->GetPointData()->SetScalars(values);
       vtkNew<vtkPolyDataMapper> mapper;
       mapper->SetInputData(data);
@@ -327,32 +557,15 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       props.points->SetMapper(mapper);
       props.points->GetProperty()->SetPointSize(static_cast<float>(o.point_size_px));
       props.points->GetProperty()->SetRenderPointsAsSpheres(true);
-      props.arc_point_count = static_cast<int>(arc_points[i].size());
-
-      // Fitted arc over the inliers' span.
-      const auto [a0, a1] = ArcAngleRange(session.samples[i].profile, r.arc);
-      std::vector<Eigen::Vector3d> arc;
-      constexpr int kSteps = 64;
-      for (int k = 0; k <= kSteps; ++k) {
-        const double a = a0 + (a1 - a0) * k / kSteps;
-        const Eigen::Vector2d uv =
-            r.arc.center + r.arc.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
-        arc.push_back(pose * session.SensorPoint(uv));
-      }
-      props.arc = LineActor(arc, color, o.line_width_px);
-
-      // Centre observation, its deviation exaggerated.
-      Eigen::Vector3d d = (r.center_base - c) * scene.center_exaggeration;
-      if (d.norm() > 0.9 * radius) d *= 0.9 * radius / d.norm();
-      props.center_drawn = c + d;
+      props.arc = LineActor(props.arc_polyline, color, o.line_width_px);
       vtkNew<vtkSphereSource> glyph;
       glyph->SetCenter(props.center_drawn.x(), props.center_drawn.y(), props.center_drawn.z());
-      glyph->SetRadius(0.03 * radius);
-      glyph->SetThetaResolution(16);
-      glyph->SetPhiResolution(12);
+      glyph->SetRadius(scene.center_radius_mm);
+      glyph->SetThetaResolution(kGlyphTheta);
+      glyph->SetPhiResolution(kGlyphPhi);
       glyph->Update();
       props.center = ActorFor(glyph->GetOutput(), color);
-      props.center->GetProperty()->SetSpecular(0.3);
+      props.center->GetProperty()->SetSpecular(kGlyphSpecular);
     }
     scene.samples.push_back(props);
   }

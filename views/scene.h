@@ -21,6 +21,7 @@
 #include "core/calibration.h"
 #include "core/session.h"
 #include "core/simulator.h"
+#include "views/style.h"
 
 class vtkRenderer;
 
@@ -53,6 +54,10 @@ struct SceneOptions {
   int font_px = 16;            // Size of labels and the scalar bar's text. Default 16.
   double point_size_px = 4.0;  // Arc points. Default 4.
   double line_width_px = 2.5;  // Fitted arcs and axes. Default 2.5.
+  // Make each sample's actors (SampleProps::patch ... center). False keeps only their geometry
+  // (SampleProps::outline ...), for a window that draws the samples merged
+  // (MergedSampleProps): 150 actors cost ~10 ms to make and free. Default true.
+  bool sample_actors = true;
 };
 
 // The props of one sample. Props a sample cannot have (no arc: no points, arc, centre) are null.
@@ -67,6 +72,12 @@ struct SampleProps {
   vtkSmartPointer<vtkActor> center;         // Sphere-centre observation glyph, status colour.
   int arc_point_count = 0;                  // Points in `points`.
   Eigen::Vector3d center_drawn = Eigen::Vector3d::Zero();  // Where the glyph is, base, mm.
+  bool has_arc = false;  // The arc fit succeeded: points, arc and centre exist.
+  // What the actors draw, base frame, mm (also without actors): the patch outline (near arc,
+  // then far arc back), the fitted arc's polyline, the arc inliers and their residuals.
+  std::vector<Eigen::Vector3d> outline, arc_polyline, arc_points;
+  std::vector<double> residuals_mm;
+  Rgb color{};  // Status colour.
 };
 
 struct Scene {
@@ -80,6 +91,7 @@ struct Scene {
   std::vector<vtkSmartPointer<vtkProp>> base_axes;
   std::vector<vtkSmartPointer<vtkProp>> sensor_frame;  // Of the selected sample; may be empty.
   double center_exaggeration = 1.0;                    // The k used.
+  double center_radius_mm = 1.0;                       // Of the centre glyphs.
   double residual_max_mm = 0.0;                        // The colour scale's top used.
   // Box of the sphere, the patches and the sensor frame: what the camera must show. Base, mm.
   Eigen::AlignedBox3d bounds;
@@ -92,6 +104,35 @@ struct Scene {
   void AddTo(vtkRenderer* renderer) const;
   // Adds the base axes triad to `renderer` (a small corner viewport).
   void AddTriadTo(vtkRenderer* renderer) const;
+};
+
+// A scene's samples drawn with one actor per kind: fan patches, patch outlines, arc points,
+// fitted arcs and centre glyphs, each sample's cells in its status colour. For a window that
+// renders often: with llvmpipe each actor costs about 0.2 ms a render whatever its size, so a
+// scene's ~150 per-sample actors cost ~25 ms a frame and these five a few. Update() replaces
+// the geometry and colours in place (the actors and mappers stay in their renderer), so a new
+// result adds or removes no actor. Cells carry their sample's index (session order, cell array
+// "sample") for picking. Looks as BuildScene's per-sample actors of unselected samples.
+class MergedSampleProps {
+ public:
+  MergedSampleProps();
+  // Draws `scene`'s samples (their geometry: SceneOptions::sample_actors may be false) with
+  // `options`' sizes. The patch and outline of session index `skip_patch` are left out (-1:
+  // none), for a selection that draws its own.
+  void Update(const Scene& scene, const SceneOptions& options, int skip_patch = -1);
+  void AddTo(vtkRenderer* renderer) const;
+  // The merged points and arcs: what a click picks (centre glyphs are picked by projection).
+  std::vector<vtkActor*> Pickable() const;
+  // The sample of cell `cell` of `prop` (one of the merged actors); -1 for none.
+  int SampleOf(const vtkProp* prop, vtkIdType cell) const;
+  vtkActor* patches() const { return patches_; }
+  vtkActor* outlines() const { return outlines_; }
+  vtkActor* points() const { return points_; }
+  vtkActor* arcs() const { return arcs_; }
+  vtkActor* centers() const { return centers_; }
+
+ private:
+  vtkSmartPointer<vtkActor> patches_, outlines_, points_, arcs_, centers_;
 };
 
 // Base-frame pose of a sample's sensor: base_from_flange * flange_from_sensor.

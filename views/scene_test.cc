@@ -3,10 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <set>
+#include <string>
+#include <vector>
 
 #include <vtkCamera.h>
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
+#include <vtkIdList.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
@@ -229,6 +235,169 @@ TEST(SceneTest, SelectedSampleHasItsSensorFrameAndWholeFan) {
   EXPECT_EQ(unlabelled.sensor_frame.size() + 1, scene.sensor_frame.size());
   EXPECT_TRUE(scene.bounds.contains(pose.translation()));
   EXPECT_EQ(scene.base_axes.size(), 6u) << "three lines and three labels";
+}
+
+// The cells of `data` whose "sample" is `sample`: their points in order, and the colour of each.
+struct CellsOf {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::array<int, 3>> colors;
+  int cells = 0;
+};
+CellsOf Cells(vtkActor* actor, int sample) {
+  CellsOf out;
+  vtkPolyData* data = PolyOf(actor);
+  vtkDataArray* index = data->GetCellData()->GetArray("sample");
+  vtkDataArray* color = data->GetCellData()->GetScalars();
+  if (index == nullptr) return out;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < data->GetNumberOfCells(); ++c) {
+    if (static_cast<int>(index->GetTuple1(c)) != sample) continue;
+    ++out.cells;
+    data->GetCellPoints(c, ids);
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
+      out.points.push_back(Eigen::Vector3d(data->GetPoint(ids->GetId(k))));
+    }
+    if (color != nullptr) {
+      const double* rgb = color->GetTuple3(c);
+      out.colors.push_back(
+          {static_cast<int>(rgb[0]), static_cast<int>(rgb[1]), static_cast<int>(rgb[2])});
+    }
+  }
+  return out;
+}
+
+std::array<int, 3> Bytes(const Rgb& c) {
+  return {static_cast<int>(std::lround(c[0] * 255)), static_cast<int>(std::lround(c[1] * 255)),
+          static_cast<int>(std::lround(c[2] * 255))};
+}
+
+// The points of the cells of a per-sample actor, in order (as Cells() collects them).
+std::vector<Eigen::Vector3d> CellPoints(vtkActor* actor) {
+  std::vector<Eigen::Vector3d> out;
+  vtkPolyData* data = PolyOf(actor);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < data->GetNumberOfCells(); ++c) {
+    data->GetCellPoints(c, ids);
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k) {
+      out.push_back(Eigen::Vector3d(data->GetPoint(ids->GetId(k))));
+    }
+  }
+  return out;
+}
+
+TEST(SceneTest, MergedPropsDrawEachSampleAsItsOwnActorsDo) {
+  const SimulatedSession& sim = DefaultSimulation();
+  // Three statuses: a window sets the low and high r/R samples aside, one is rejected by hand.
+  const std::string rejected = sim.session.samples[5].id;
+  const CalibrationResult result = TruthResult(sim, std::array<double, 2>{0.6, 0.92}, {rejected});
+  const Scene scene = BuildScene(sim.session, result);
+  SceneOptions light;
+  light.sample_actors = false;
+  const Scene geometry = BuildScene(sim.session, result, light);
+  ASSERT_EQ(geometry.samples.size(), scene.samples.size());
+  MergedSampleProps merged;
+  constexpr int kSkipped = 3;
+  merged.Update(geometry, light, kSkipped);
+  std::set<SampleStatus> statuses;
+  for (size_t i = 0; i < scene.samples.size(); ++i) {
+    const SampleProps& own = scene.samples[i];
+    const SampleProps& g = geometry.samples[i];
+    SCOPED_TRACE(own.id);
+    EXPECT_EQ(g.patch, nullptr) << "no actors without sample_actors";
+    EXPECT_EQ(g.has_arc, own.points != nullptr);
+    statuses.insert(own.status);
+    const std::array<int, 3> color = Bytes(StatusColor(own.status));
+    // Patch and outline: the actors' points, in the status colour; none for the skipped sample.
+    const CellsOf patch = Cells(merged.patches(), own.index);
+    const CellsOf outline = Cells(merged.outlines(), own.index);
+    if (own.index == kSkipped) {
+      EXPECT_EQ(patch.cells, 0);
+      EXPECT_EQ(outline.cells, 0);
+    } else {
+      EXPECT_EQ(patch.points, CellPoints(own.patch));
+      EXPECT_EQ(outline.points, CellPoints(own.patch_outline));
+      ASSERT_FALSE(patch.colors.empty());
+      EXPECT_EQ(patch.colors.front(), color);
+      EXPECT_EQ(outline.colors.front(), color);
+    }
+    if (!g.has_arc) {
+      EXPECT_EQ(Cells(merged.points(), own.index).cells, 0);
+      continue;
+    }
+    // Points with their residuals, the arc in the status colour.
+    const CellsOf points = Cells(merged.points(), own.index);
+    EXPECT_EQ(points.points, CellPoints(own.points));
+    EXPECT_EQ(points.cells, own.arc_point_count);
+    const CellsOf arc = Cells(merged.arcs(), own.index);
+    EXPECT_EQ(arc.points, CellPoints(own.arc));
+    EXPECT_EQ(arc.colors.front(), color);
+    // Picking a cell names its sample.
+    vtkDataArray* index = PolyOf(merged.arcs())->GetCellData()->GetArray("sample");
+    for (vtkIdType c = 0; c < index->GetNumberOfTuples(); ++c) {
+      if (static_cast<int>(index->GetTuple1(c)) == own.index) {
+        EXPECT_EQ(merged.SampleOf(merged.arcs(), c), own.index);
+      }
+    }
+  }
+  EXPECT_EQ(statuses.size(), 3u) << "used, outside the window and rejected";
+  EXPECT_EQ(merged.SampleOf(scene.sphere, 0), -1);
+  EXPECT_EQ(merged.SampleOf(merged.arcs(), 100000), -1);
+  // The residuals are the per-sample actors' scalars, in order.
+  vtkDataArray* merged_residuals = PolyOf(merged.points())->GetPointData()->GetScalars();
+  vtkIdType k = 0;
+  for (const SampleProps& own : scene.samples) {
+    if (own.points == nullptr) continue;
+    vtkDataArray* r = PolyOf(own.points)->GetPointData()->GetScalars();
+    for (vtkIdType j = 0; j < r->GetNumberOfTuples(); ++j, ++k) {
+      ASSERT_EQ(merged_residuals->GetTuple1(k), r->GetTuple1(j));
+    }
+  }
+  EXPECT_EQ(k, merged_residuals->GetNumberOfTuples());
+  // Centre glyphs: a sphere of the scene's glyph radius around each drawn centre.
+  vtkPolyData* glyphs = PolyOf(merged.centers());
+  int with_arc = 0;
+  for (const SampleProps& g : geometry.samples) with_arc += g.has_arc;
+  ASSERT_GT(with_arc, 0);
+  const vtkIdType per_glyph = glyphs->GetNumberOfPoints() / with_arc;
+  ASSERT_EQ(per_glyph * with_arc, glyphs->GetNumberOfPoints());
+  int block = 0;
+  for (const SampleProps& g : geometry.samples) {
+    if (!g.has_arc) continue;
+    for (vtkIdType j = 0; j < per_glyph; ++j) {
+      const Eigen::Vector3d p(glyphs->GetPoint(block * per_glyph + j));
+      // The template sphere's points are single precision.
+      ASSERT_NEAR((p - g.center_drawn).norm(), geometry.center_radius_mm, 1e-6) << g.id;
+    }
+    const double* rgb = glyphs->GetPointData()->GetScalars()->GetTuple3(block * per_glyph);
+    EXPECT_EQ((std::array<int, 3>{static_cast<int>(rgb[0]), static_cast<int>(rgb[1]),
+                                  static_cast<int>(rgb[2])}),
+              Bytes(StatusColor(g.status)))
+        << g.id;
+    ++block;
+  }
+}
+
+TEST(SceneTest, MergedPropsUpdateInPlace) {
+  const SimulatedSession& sim = DefaultSimulation();
+  SceneOptions light;
+  light.sample_actors = false;
+  const Scene all_used = BuildScene(sim.session, TruthResult(sim), light);
+  const std::string rejected = sim.session.samples[2].id;
+  const Scene one_rejected =
+      BuildScene(sim.session, TruthResult(sim, std::nullopt, {rejected}), light);
+  MergedSampleProps merged;
+  merged.Update(all_used, light);
+  const std::vector<vtkActor*> before = {merged.patches(), merged.outlines(), merged.points(),
+                                         merged.arcs(), merged.centers()};
+  vtkDataObject* data_before = merged.arcs()->GetMapper()->GetInput();
+  EXPECT_EQ(Cells(merged.arcs(), 2).colors.front(), Bytes(StatusColor(SampleStatus::kUsed)));
+  merged.Update(one_rejected, light);
+  const std::vector<vtkActor*> after = {merged.patches(), merged.outlines(), merged.points(),
+                                        merged.arcs(), merged.centers()};
+  EXPECT_EQ(before, after) << "the same actors";
+  EXPECT_EQ(merged.arcs()->GetMapper()->GetInput(), data_before) << "the same polydata";
+  EXPECT_EQ(Cells(merged.arcs(), 2).colors.front(), Bytes(StatusColor(SampleStatus::kOperator)));
+  EXPECT_EQ(Cells(merged.arcs(), 1).colors.front(), Bytes(StatusColor(SampleStatus::kUsed)));
 }
 
 TEST(SceneTest, CameraSeesEveryFramePointFromAbove) {

@@ -10,6 +10,8 @@
 
 #include <GL/gl.h>
 
+#include <array>
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -159,6 +161,41 @@ void BM_GuiRenderSelectionChanged(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_GuiRenderSelectionChanged)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A new result, as while the r/R slider is held (SetInteractive): every sample's props, both
+// charts and the profile follow it, the 3D view draws a draft. Two results of the sample
+// session (the default window and r/R in [0.3, 0.9]) alternate. "update_ms" is the share of
+// GuiViews::Update (building props and charts), the rest is the render.
+void BM_GuiRenderNewResult(benchmark::State& st) {
+  Fixture& f = Shared();
+  if (!f.ok) return st.SkipWithError(f.error.c_str());
+  static std::unique_ptr<AppState> other = [] {
+    auto s = AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
+    Decisions d = s->decisions();
+    d.window = std::array<double, 2>{0.3, 0.9};
+    s->Preview(d);
+    s->WaitForSolve();
+    return s;
+  }();
+  other->selected = f.state->selected;
+  f.views->SetInteractive(true);
+  double update_ms = 0.0;
+  int i = 0;
+  for (auto _ : st) {
+    const AppState& s = (i++ % 2 == 0) ? *other : *f.state;
+    const auto t0 = std::chrono::steady_clock::now();
+    f.views->Update(s);
+    update_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    f.window->MakeCurrentAndBind();
+    benchmark::DoNotOptimize(f.views->Render());
+    Finish();
+  }
+  st.counters["update_ms"] = update_ms / std::max<int64_t>(1, st.iterations());
+  f.views->SetInteractive(false);
+  f.views->Update(*f.state);
+}
+BENCHMARK(BM_GuiRenderNewResult)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GuiFrameUnchanged(benchmark::State& st) {
   Fixture& f = Shared();

@@ -334,8 +334,7 @@ void GuiApp::Overlays() {
     if (sc == nullptr || i < 0 || i >= static_cast<int>(sc->samples.size())) return;
     const SampleProps& p = sc->samples[i];
     float px, py;
-    if (p.center != nullptr && views_->Project(p.center_drawn, &px, &py) &&
-        v.view3d.Contains(px, py)) {
+    if (p.has_arc && views_->Project(p.center_drawn, &px, &py) && v.view3d.Contains(px, py)) {
       dl->AddCircle(ImVec2(px, py), radius, U32(c), 24, thick);
     }
   };
@@ -343,8 +342,7 @@ void GuiApp::Overlays() {
   if (!options_.layout_json.empty() && sc != nullptr) {
     for (const SampleProps& p : sc->samples) {
       float px, py;
-      if (p.center != nullptr && views_->Project(p.center_drawn, &px, &py) &&
-          v.view3d.Contains(px, py)) {
+      if (p.has_arc && views_->Project(p.center_drawn, &px, &py) && v.view3d.Contains(px, py)) {
         layout_.Rect("glyph." + state_->session().samples[p.index].id, {px - 3, py - 3, 6, 6});
       }
     }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <initializer_list>
 
 #include <vtkAxis.h>
 #include <vtkCamera.h>
@@ -16,6 +17,7 @@
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkMapper.h>
 #include <vtkOpenGLFramebufferObject.h>
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkProp.h>
@@ -37,11 +39,17 @@ vtkSmartPointer<vtkRenderer> NewRenderer(vtkRenderWindow* window, bool interacti
   return r;
 }
 
-void AddChart(vtkRenderer* renderer, vtkChartXY* chart) {
-  renderer->RemoveAllViewProps();
-  vtkNew<vtkContextActor> actor;
-  actor->GetScene()->AddItem(chart);
+// A chart view's one context actor: kept across rebuilds, since its 2D device caches the
+// textures of the strings it drew (tick labels, sample ids), most of which a new result keeps.
+vtkSmartPointer<vtkContextActor> NewContextActor(vtkRenderer* renderer) {
+  auto actor = vtkSmartPointer<vtkContextActor>::New();
   renderer->AddActor(actor);
+  return actor;
+}
+
+void SetCharts(vtkContextActor* actor, std::initializer_list<vtkChartXY*> charts) {
+  actor->GetScene()->ClearItems();
+  for (vtkChartXY* chart : charts) actor->GetScene()->AddItem(chart);
 }
 
 void SetViewport(vtkRenderer* r, const PixelRect& p, int width, int height) {
@@ -69,6 +77,9 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   delta_view_ = NewRenderer(window, false);
   ratio_view_ = NewRenderer(window, false);
   profile_view_ = NewRenderer(window_profile_, false);
+  delta_actor_ = NewContextActor(delta_view_);
+  ratio_actor_ = NewContextActor(ratio_view_);
+  profile_actor_ = NewContextActor(profile_view_);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -114,13 +125,13 @@ void GuiViews::PlaceViewports() {
 }
 
 void GuiViews::SetDraftVisibility(bool visible) {
-  for (const std::optional<Scene>* scene : {&scene_, &selection_}) {
-    if (!*scene) continue;
-    for (const SampleProps& s : (*scene)->samples) {
-      const bool hidden_by_selection = scene == &scene_ && s.index == selection_hidden_;
-      if (s.patch != nullptr) s.patch->SetVisibility(visible && !hidden_by_selection);
-      if (s.points != nullptr) s.points->SetVisibility(visible);
-    }
+  const bool any_patch = merged_.patches()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
+  const bool any_point = merged_.points()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
+  merged_.patches()->SetVisibility(visible && any_patch);
+  merged_.points()->SetVisibility(visible && any_point);
+  if (!selection_) return;
+  for (const SampleProps& s : selection_->samples) {
+    if (s.patch != nullptr) s.patch->SetVisibility(visible);
   }
 }
 
@@ -220,21 +231,21 @@ void GuiViews::Update(const AppState& state) {
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
   ++rebuilds_;
   ++scene_version_;
+  // The samples' props are merged (ApplySelection, which follows): only the sphere and the
+  // residual bar are the new scene's own props.
   if (scene_) {
-    view3d_->RemoveAllViewProps();
-    triad_->RemoveAllViewProps();
+    view3d_->RemoveActor(scene_->sphere);
+    if (scene_->residual_bar) view3d_->RemoveViewProp(scene_->residual_bar);
+  } else {
+    merged_.AddTo(view3d_);
   }
   selection_.reset();
   selection_hidden_ = -1;
+  const bool first = !scene_;
   scene_ = BuildScene(state.session(), result, SceneOptionsFor(-1, false));
-  scene_->AddTo(view3d_);
-  scene_->AddTriadTo(triad_);
-  picker_->InitializePickList();
-  for (const SampleProps& s : scene_->samples) {
-    for (vtkActor* a : {s.points.Get(), s.arc.Get(), s.center.Get()}) {
-      if (a != nullptr) picker_->AddPickList(a);
-    }
-  }
+  view3d_->AddActor(scene_->sphere);
+  if (scene_->residual_bar) view3d_->AddViewProp(scene_->residual_bar);
+  if (first) scene_->AddTriadTo(triad_);  // The base axes never change.
 }
 
 SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
@@ -244,6 +255,8 @@ SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
   so.font_px = 14;
   so.point_size_px = 3.0;
   so.line_width_px = 2.0;
+  // The full scene's samples are drawn merged; the selection's by its own actors.
+  so.sample_actors = only_selected;
   return so;
 }
 
@@ -258,17 +271,15 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
     for (const auto& p : selection_->sensor_frame) view3d_->RemoveViewProp(p);
     selection_.reset();
   }
-  if (selection_hidden_ >= 0 && selection_hidden_ < static_cast<int>(scene_->samples.size())) {
-    const SampleProps& s = scene_->samples[selection_hidden_];
-    for (vtkActor* a : {s.patch.Get(), s.patch_outline.Get()}) {
-      if (a != nullptr) a->VisibilityOn();
-    }
-  }
-  selection_hidden_ = -1;
   const int sel = state.selected;
-  if (sel < 0 || sel >= static_cast<int>(result.samples.size())) return;
-  // The selected sample's whole fan and sensor frame from a one-sample scene, over the narrow
-  // patch of the full scene (hidden): a new selection costs one sample's props, not a scene.
+  const bool selected = sel >= 0 && sel < static_cast<int>(result.samples.size());
+  // The selected sample's whole fan and sensor frame from a one-sample scene, instead of its
+  // narrow patch in the merged props: a new selection costs one sample's props, not a scene.
+  selection_hidden_ = selected ? sel : -1;
+  merged_.Update(*scene_, SceneOptionsFor(-1, false), selection_hidden_);
+  picker_->InitializePickList();
+  for (vtkActor* a : merged_.Pickable()) picker_->AddPickList(a);
+  if (!selected) return;
   selection_ = BuildScene(state.session(), result, SceneOptionsFor(sel, true));
   for (const SampleProps& s : selection_->samples) {
     for (vtkActor* a : {s.patch_outline.Get(), s.patch.Get()}) {
@@ -276,11 +287,6 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
     }
   }
   for (const auto& p : selection_->sensor_frame) view3d_->AddViewProp(p);
-  const SampleProps& hidden = scene_->samples[sel];
-  for (vtkActor* a : {hidden.patch.Get(), hidden.patch_outline.Get()}) {
-    if (a != nullptr) a->VisibilityOff();
-  }
-  selection_hidden_ = sel;
 }
 
 void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
@@ -298,19 +304,19 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
   delta_d_title_ = delta_d_->chart->GetTitle();
   delta_d_->chart->SetTitle("");
   PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h), m);
-  AddChart(delta_view_, delta_d_->chart);
+  SetCharts(delta_actor_, {delta_d_->chart});
   ratio_ = BuildRatioChart(result, chart_style_);
   ratio_title_ = ratio_->chart->GetTitle();
   ratio_->chart->SetTitle("");
   PlaceChart(ratio_->chart, Vtk(layout_.ratio.w), Vtk(layout_.ratio.h), m);
-  AddChart(ratio_view_, ratio_->chart);
+  SetCharts(ratio_actor_, {ratio_->chart});
   delta_d_frame_ = FrameOf(delta_d_->chart, layout_.delta_d);
   ratio_frame_ = FrameOf(ratio_->chart, layout_.ratio);
 }
 
 void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& result) {
   ++profile_version_;
-  profile_view_->RemoveAllViewProps();
+  profile_actor_->GetScene()->ClearItems();
   profile_.reset();
   const int sel = state.selected;
   if (sel < 0 || sel >= static_cast<int>(result.samples.size())) return;
@@ -341,10 +347,7 @@ void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& re
   rb->SetMinimum(pb->GetMinimum());
   rb->SetMaximum(pb->GetMaximum());
   rb->SetRange(pb->GetMinimum(), pb->GetMaximum());
-  vtkNew<vtkContextActor> actor;
-  actor->GetScene()->AddItem(profile_->profile);
-  actor->GetScene()->AddItem(profile_->residuals);
-  profile_view_->AddActor(actor);
+  SetCharts(profile_actor_, {profile_->profile, profile_->residuals});
 }
 
 GuiViews::Drawn GuiViews::Current3D() const {
@@ -657,7 +660,7 @@ int GuiViews::SampleAt(const AppState& state, float x, float y, bool exact) {
   int best = -1;
   float best_d2 = 10.0f * 10.0f;
   for (const SampleProps& s : scene_->samples) {
-    if (s.center == nullptr) continue;
+    if (!s.has_arc) continue;
     float px, py;
     if (!Project(s.center_drawn, &px, &py)) continue;
     const float d2 = (px - x) * (px - x) + (py - y) * (py - y);
@@ -670,11 +673,7 @@ int GuiViews::SampleAt(const AppState& state, float x, float y, bool exact) {
   int dx = 0, dy = 0;
   ToDisplay3D(x, y, &dx, &dy);
   if (picker_->Pick(dx, dy, 0.0, view3d_) == 0) return -1;
-  vtkProp* prop = picker_->GetViewProp();
-  for (const SampleProps& s : scene_->samples) {
-    if (prop == s.points.Get() || prop == s.arc.Get() || prop == s.center.Get()) return s.index;
-  }
-  return -1;
+  return merged_.SampleOf(picker_->GetViewProp(), picker_->GetCellId());
 }
 
 }  // namespace spherecal

@@ -25,6 +25,7 @@ class vtkGenericOpenGLRenderWindow;
 class vtkRenderWindow;
 class vtkGenericRenderWindowInteractor;
 class vtkCellPicker;
+class vtkContextActor;
 
 namespace spherecal {
 
@@ -176,12 +177,17 @@ class GuiViews {
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;        // The 3D view's, same context.
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_profile_;  // The profile chart's.
   vtkSmartPointer<vtkRenderer> view3d_, triad_, delta_view_, ratio_view_, profile_view_;
+  // The charts' context actors, one per chart view (see NewContextActor).
+  vtkSmartPointer<vtkContextActor> delta_actor_, ratio_actor_, profile_actor_;
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkCellPicker> picker_;
   ViewLayout layout_;
-  std::optional<Scene> scene_;      // Every sample, none selected.
+  // Every sample, none selected: the sphere and the residual bar are rendered, the samples'
+  // props through merged_.
+  std::optional<Scene> scene_;
+  MergedSampleProps merged_;        // scene_'s samples but the selected one's patch.
   std::optional<Scene> selection_;  // The selected sample only (its fan and frame are shown).
-  int selection_hidden_ = -1;       // The sample whose patch in scene_ the selection covers.
+  int selection_hidden_ = -1;       // The sample whose patch merged_ leaves out.
   std::optional<DeltaDChart> delta_d_;
   std::optional<RatioChart> ratio_;
   std::optional<ProfileChart> profile_;
