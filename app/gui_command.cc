@@ -128,10 +128,11 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     app.set_help_visible(o.help);
     app.state()->WaitForSolve();
     ImGuiIO& io = ImGui::GetIO();
-    // A few frames so that ImGui's tables and auto-sized windows settle, each drawn as the
-    // window draws its frames (so the last one shows VTK's cached image unless --always-render).
-    constexpr int kFrames = 4;
-    for (int frame = 0; frame < kFrames; ++frame) {
+    // Frames as the window draws them, until ImGui's tables and auto-sized windows settled (4)
+    // and the views did: each frame renders at most one view, so the last frame shows VTK's
+    // cached images, all final, unless --always-render.
+    constexpr int kMinFrames = 4, kMaxFrames = 40;
+    for (int frame = 0; frame < kMaxFrames; ++frame) {
       ImGui_ImplOpenGL3_NewFrame();
       io.DisplaySize = ImVec2(static_cast<float>(size[0]), static_cast<float>(size[1]));
       io.DisplayFramebufferScale = ImVec2(1, 1);
@@ -145,6 +146,9 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
       }
       app.RenderVtk();
       app.DrawImGui();
+      const GuiViews& views = app.views();
+      if (frame + 1 >= kMinFrames && views.last_work() == "blit" && views.settled()) break;
+      if (o.always_render && frame + 1 >= kMinFrames) break;
     }
     GLint draw_fbo = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw_fbo);

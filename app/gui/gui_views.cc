@@ -66,20 +66,15 @@ int Vtk(float v) { return static_cast<int>(std::lround(v)); }
 }  // namespace
 
 GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
-  // The 3D view has a render window of its own (see Render()).
+  // Every view has a render window of its own (see Render()); Render() composes the window's
+  // image itself from their framebuffers.
   window3d_ = NewPartWindow();
-  // The selected sample's profile too: a new selection re-renders it alone.
-  window_profile_ = NewPartWindow();
-  // Render() composes the window's image itself from both windows' framebuffers.
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_)) gl->SetFrameBlitModeToNoBlit();
   view3d_ = NewRenderer(window3d_, true);
   triad_ = NewRenderer(window3d_, false);
-  delta_view_ = NewRenderer(window, false);
-  ratio_view_ = NewRenderer(window, false);
-  profile_view_ = NewRenderer(window_profile_, false);
-  delta_actor_ = NewContextActor(delta_view_);
-  ratio_actor_ = NewContextActor(ratio_view_);
-  profile_actor_ = NewContextActor(profile_view_);
+  delta_view_ = NewChartView("delta_d", &ViewLayout::delta_d, &charts_version_);
+  ratio_view_ = NewChartView("ratio", &ViewLayout::ratio, &charts_version_);
+  profile_view_ = NewChartView("profile", &ViewLayout::profile, &profile_version_);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -96,7 +91,7 @@ GuiViews::~GuiViews() {
   // Free the 3D window's GL objects in their context (the main window's).
   window_->MakeCurrent();
   window3d_->Finalize();
-  window_profile_->Finalize();
+  for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) v->window->Finalize();
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_))
     gl->SetFrameBlitModeToBlitToCurrent();
 }
@@ -108,20 +103,42 @@ void GuiViews::SetLayout(const ViewLayout& layout) {
 }
 
 void GuiViews::PlaceViewports() {
-  const int W = layout_.width, H = layout_.height;
   const IntRect r = Rect3D();
   const float side = std::min({130.0f, layout_.view3d.w * 0.22f, layout_.view3d.h * 0.3f});
   const float w3 = static_cast<float>(r.width), h3 = static_cast<float>(r.height);
   SetViewport(view3d_, {0, 0, w3, h3}, r.width, r.height);
   SetViewport(triad_, {4, h3 - side - 4, side, side}, r.width, r.height);
-  SetViewport(delta_view_, layout_.delta_d, W, H);
-  SetViewport(ratio_view_, layout_.ratio, W, H);
-  const GlRect profile = ToGl(layout_.profile, H);
-  SetViewport(profile_view_, {0, 0, static_cast<float>(profile.w), static_cast<float>(profile.h)},
-              profile.w, profile.h);
-  window_profile_->SetSize(std::max(1, profile.w), std::max(1, profile.h));
+  for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
+    const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
+    SetViewport(v->renderer, {0, 0, static_cast<float>(rect.w), static_cast<float>(rect.h)}, rect.w,
+                rect.h);
+    v->window->SetSize(std::max(1, rect.w), std::max(1, rect.h));
+  }
   Resize3D(window_reduction_);
   ++layout_version_;
+}
+
+GuiViews::ChartView GuiViews::NewChartView(const char* name, PixelRect ViewLayout::*rect,
+                                           const unsigned long* version) {
+  ChartView v;
+  v.name = name;
+  v.rect = rect;
+  v.version = version;
+  v.window = NewPartWindow();
+  v.renderer = NewRenderer(v.window, false);
+  v.actor = NewContextActor(v.renderer);
+  return v;
+}
+
+GuiViews::Drawn GuiViews::ChartView::Current(const ViewLayout& layout,
+                                             unsigned long layout_version) const {
+  Drawn d;
+  d.layout = layout_version;
+  d.content = *version;
+  const GlRect r = ToGl(layout.*rect, layout.height);
+  d.width = r.w;
+  d.height = r.h;
+  return d;
 }
 
 void GuiViews::SetDraftVisibility(bool visible) {
@@ -304,19 +321,19 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
   delta_d_title_ = delta_d_->chart->GetTitle();
   delta_d_->chart->SetTitle("");
   PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h), m);
-  SetCharts(delta_actor_, {delta_d_->chart});
+  SetCharts(delta_view_.actor, {delta_d_->chart});
   ratio_ = BuildRatioChart(result, chart_style_);
   ratio_title_ = ratio_->chart->GetTitle();
   ratio_->chart->SetTitle("");
   PlaceChart(ratio_->chart, Vtk(layout_.ratio.w), Vtk(layout_.ratio.h), m);
-  SetCharts(ratio_actor_, {ratio_->chart});
+  SetCharts(ratio_view_.actor, {ratio_->chart});
   delta_d_frame_ = FrameOf(delta_d_->chart, layout_.delta_d);
   ratio_frame_ = FrameOf(ratio_->chart, layout_.ratio);
 }
 
 void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& result) {
   ++profile_version_;
-  profile_actor_->GetScene()->ClearItems();
+  profile_view_.actor->GetScene()->ClearItems();
   profile_.reset();
   const int sel = state.selected;
   if (sel < 0 || sel >= static_cast<int>(result.samples.size())) return;
@@ -347,7 +364,7 @@ void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& re
   rb->SetMinimum(pb->GetMinimum());
   rb->SetMaximum(pb->GetMaximum());
   rb->SetRange(pb->GetMinimum(), pb->GetMaximum());
-  SetCharts(profile_actor_, {profile_->profile, profile_->residuals});
+  SetCharts(profile_view_.actor, {profile_->profile, profile_->residuals});
 }
 
 GuiViews::Drawn GuiViews::Current3D() const {
@@ -359,16 +376,6 @@ GuiViews::Drawn GuiViews::Current3D() const {
   const IntRect r = Rect3D();
   d.width = r.width;
   d.height = r.height;
-  return d;
-}
-
-GuiViews::Drawn GuiViews::CurrentCharts() const {
-  Drawn d;
-  d.layout = layout_version_;
-  d.content = charts_version_;
-  const int* size = window_->GetSize();
-  d.width = size[0];
-  d.height = size[1];
   return d;
 }
 
@@ -392,99 +399,128 @@ bool GuiViews::BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect&
   return glGetError() == GL_NO_ERROR;
 }
 
+GuiViews::Render3D GuiViews::Needed3D(bool force, std::chrono::steady_clock::time_point now) const {
+  const IntRect r = Rect3D();
+  if (r.width < 2 || r.height < 2) return Render3D::kNone;
+  if (force) return Render3D::kFinal;
+  const Drawn current = Current3D();
+  const bool changed = !part3d_.drawn || !(*part3d_.drawn == current);
+  // A draft for every change, then once nothing changed for still_delay after the last draft
+  // and no interaction is going on, the final image (full resolution, FXAA), which is kept
+  // until the next change.
+  if (changed) return Render3D::kDraft;
+  const bool still = !interactive_ && !dragging() &&
+                     std::chrono::duration<double>(now - last_change_).count() >= still_delay_s_;
+  return !final3d_ && still ? Render3D::kFinal : Render3D::kNone;
+}
+
+void GuiViews::RenderView3D(bool final_image) {
+  const int reduction = final_image ? 1 : kDraftReduction;
+  if (window_reduction_ != reduction) Resize3D(reduction);
+  view3d_->SetUseFXAA(final_image);
+  // A camera drag's drafts leave out the translucent fan patches and the arc points: with
+  // llvmpipe they are most of a frame (overdraw, sphere impostors); outlines, arcs, glyphs
+  // and the sphere show the geometry while it turns.
+  const bool light = !final_image && dragging();
+  if (light) SetDraftVisibility(false);
+  window3d_->Render();
+  if (light) SetDraftVisibility(true);
+  final3d_ = final_image;
+  drawn_reduction_ = reduction;
+  const int* size = window3d_->GetSize();
+  image3d_width_ = size[0];
+  image3d_height_ = size[1];
+  part3d_.drawn = Current3D();  // After the render, which may touch the clipping range.
+  if (!final_image) last_change_ = std::chrono::steady_clock::now();
+}
+
+bool GuiViews::settled() const {
+  if (Needed3D(false, std::chrono::steady_clock::now()) != Render3D::kNone) return false;
+  const bool interacting = interactive_ || dragging();
+  for (const ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
+    const Drawn current = v->Current(layout_, layout_version_);
+    if (current.width < 2 || current.height < 2) continue;
+    const bool same = v->part.drawn && *v->part.drawn == current;
+    if (!same || (!v->part.settled && !interacting)) return false;
+  }
+  return true;
+}
+
 bool GuiViews::Render(bool force) {
   const auto t0 = std::chrono::steady_clock::now();
-  bool rendered = false;
   last_work_.clear();
-  // A part's image is reused once two renders in a row drew the same state: the first render
-  // after a rebuild is not final (the scalar bar and the chart axes lay themselves out from
-  // it). The charts first: the main window's render copies its whole image into the bound
-  // framebuffer (the 3D rectangle is overwritten next).
-  const Drawn charts = CurrentCharts();
-  const bool charts_same = charts_part_.drawn && *charts_part_.drawn == charts;
-  if (force || !charts_same || !charts_part_.settled) {
-    charts_part_.settled = charts_same;
-    window_->Render();
-    charts_part_.drawn = CurrentCharts();
-    rendered = true;
-    last_work_ = "charts";
+  auto did = [this](const char* what) {
+    last_work_ += std::string(last_work_.empty() ? "" : "+") + what;
+  };
+  // What is out of date, and since when.
+  const bool interacting = interactive_ || dragging();
+  ChartView* views[] = {&delta_view_, &ratio_view_, &profile_view_};
+  bool stale[3] = {false, false, false};
+  for (int k = 0; k < 3; ++k) {
+    ChartView& v = *views[k];
+    const Drawn current = v.Current(layout_, layout_version_);
+    const bool same = v.part.drawn && *v.part.drawn == current;
+    stale[k] = current.width >= 2 && current.height >= 2 &&
+               (force || !same || (!v.part.settled && !interacting));
+    if (!stale[k]) v.part.pending_since.reset();
+    if (stale[k] && !v.part.pending_since) v.part.pending_since = t0;
   }
-  // Only the views' rectangles are copied (the panels cover the rest, and with llvmpipe every
-  // copied pixel costs): the background first, for any gap between them.
+  const Render3D need3d = Needed3D(force, t0);
+  if (need3d == Render3D::kNone) part3d_.pending_since.reset();
+  if (need3d != Render3D::kNone && !part3d_.pending_since) part3d_.pending_since = t0;
+
+  // Render: everything when forced, else the view out of date for the longest (3D first
+  // among equals).
+  int chosen = -2;  // -1: the 3D view; 0..2: views[k].
+  if (!force) {
+    std::optional<std::chrono::steady_clock::time_point> oldest;
+    if (need3d != Render3D::kNone) {
+      chosen = -1;
+      oldest = part3d_.pending_since;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (stale[k] && (!oldest || *views[k]->part.pending_since < *oldest)) {
+        chosen = k;
+        oldest = views[k]->part.pending_since;
+      }
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!stale[k] || !(force || chosen == k)) continue;
+    ChartView& v = *views[k];
+    const Drawn current = v.Current(layout_, layout_version_);
+    v.part.settled = v.part.drawn && *v.part.drawn == current;
+    v.window->Render();
+    v.part.drawn = current;
+    v.part.pending_since.reset();
+    did(v.name);
+  }
+  if (need3d != Render3D::kNone && (force || chosen == -1)) {
+    RenderView3D(need3d == Render3D::kFinal);
+    part3d_.pending_since.reset();
+    did(need3d == Render3D::kFinal ? "final" : "draft");
+  }
+
+  // Compose: the background, for any gap between the views (the panels cover the rest, and
+  // with llvmpipe every copied pixel costs), then each view's last image, scaled to its
+  // rectangle if it was drawn at another size.
   const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
   glDisable(GL_SCISSOR_TEST);
   glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
                static_cast<float>(kPageBackground[2]), 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
   if (scissor) glEnable(GL_SCISSOR_TEST);
-  for (const PixelRect* view : {&layout_.delta_d, &layout_.ratio}) {
-    const GlRect rect = ToGl(*view, charts.height);
-    if (rect.w > 0 && rect.h > 0) BlitImage(window_, rect, rect);
+  for (ChartView* v : views) {
+    const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
+    if (!v->part.drawn || rect.w < 2 || rect.h < 2) continue;
+    BlitImage(v->window, {0, 0, v->part.drawn->width, v->part.drawn->height}, rect);
   }
-  // The profile, in a window of its own, under the same rule.
-  const GlRect profile = ToGl(layout_.profile, charts.height);
-  if (profile.w >= 2 && profile.h >= 2) {
-    Drawn now;
-    now.layout = layout_version_;
-    now.content = profile_version_;
-    now.width = profile.w;
-    now.height = profile.h;
-    const bool same = profile_part_.drawn && *profile_part_.drawn == now;
-    if (force || !same || !profile_part_.settled) {
-      profile_part_.settled = same;
-      window_profile_->Render();
-      profile_part_.drawn = now;
-      rendered = true;
-      last_work_ += std::string(last_work_.empty() ? "" : "+") + "profile";
-    }
-    BlitImage(window_profile_, {0, 0, profile.w, profile.h}, profile);
-  }
-  // The 3D view: a draft (reduced resolution, no anti-aliasing) for every change, then, once
-  // nothing changed for still_delay and no interaction is going on, the final image (full
-  // resolution, FXAA), which is kept until the next change.
   const IntRect r = Rect3D();
-  if (r.width >= 2 && r.height >= 2) {
-    const auto clock = std::chrono::steady_clock::now();
-    const Drawn now = Current3D();
-    const bool changed = !part3d_.drawn || !(*part3d_.drawn == now);
-    if (changed) last_change_ = clock;
-    const bool still =
-        !interactive_ && !dragging() &&
-        std::chrono::duration<double>(clock - last_change_).count() >= still_delay_s_;
-    bool final_image = false;
-    bool render = true;
-    if (force) {
-      final_image = true;
-    } else if (changed) {
-      final_image = false;
-    } else if (!final3d_ && still) {
-      final_image = true;
-    } else {
-      render = false;
-    }
-    if (render) {
-      const int reduction = final_image ? 1 : kDraftReduction;
-      if (window_reduction_ != reduction) Resize3D(reduction);
-      view3d_->SetUseFXAA(final_image);
-      // A camera drag's drafts leave out the translucent fan patches and the arc points: with
-      // llvmpipe they are most of a frame (overdraw, sphere impostors); outlines, arcs, glyphs
-      // and the sphere show the geometry while it turns.
-      const bool light = !final_image && dragging();
-      if (light) SetDraftVisibility(false);
-      window3d_->Render();
-      if (light) SetDraftVisibility(true);
-      final3d_ = final_image;
-      drawn_reduction_ = reduction;
-      const int* size = window3d_->GetSize();
-      image3d_width_ = size[0];
-      image3d_height_ = size[1];
-      part3d_.drawn = Current3D();  // After the render, which may touch the clipping range.
-      rendered = true;
-      last_work_ += std::string(last_work_.empty() ? "" : "+") + (final_image ? "final" : "draft");
-    }
+  if (part3d_.drawn && r.width >= 2 && r.height >= 2) {
     BlitImage(window3d_, {0, 0, image3d_width_, image3d_height_},
-              {r.left, charts.height - r.top - r.height, r.width, r.height});
+              {r.left, layout_.height - r.top - r.height, r.width, r.height});
   }
+  const bool rendered = !last_work_.empty();
   if (rendered) {
     last_render_ms_ =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -1,13 +1,12 @@
-// The VTK part of the window: the 3D scene (views/scene.h), the ΔD and r/R charts and the
-// selected sample's in-plane profile (views/charts.h), rebuilt only when the result, the
-// selection or the layout changed. The ΔD and r/R charts are viewports of the GLFW window's
-// (or the off-screen) vtkRenderWindow; the 3D view and the profile have render windows of
-// their own in the same GL context, so that moving the camera renders only the 3D view (at
-// reduced resolution while the operator drags) and a new selection only the 3D view and the
-// profile, the others' last images being reused. Also the
-// camera (trackball through a vtkGenericRenderWindowInteractor, reset, look along the laser
-// plane, frame a sample) and picking (3D: vtkCellPicker and the centre glyphs' projections;
-// ΔD / r/R chart: the x axis).
+// The VTK part of the window: the 3D scene (views/scene.h, its samples merged into one actor
+// per kind), the ΔD and r/R charts and the selected sample's in-plane profile
+// (views/charts.h), rebuilt only when the result, the selection or the layout changed. Each
+// of the four views has a render window of its own in the GLFW window's (or the off-screen)
+// GL context, and Render() composes their last images: moving the camera renders only the 3D
+// view (at reduced resolution while the operator drags), a new selection only the 3D view and
+// the profile, and no frame renders more than one view. Also the camera (trackball through a
+// vtkGenericRenderWindowInteractor, reset, look along the laser plane, frame a sample) and
+// picking (3D: vtkCellPicker and the centre glyphs' projections; ΔD / r/R chart: the x axis).
 #pragma once
 
 #include <chrono>
@@ -72,12 +71,17 @@ class GuiViews {
   const ViewLayout& layout() const { return layout_; }
   // Rebuilds what changed since the last call. Cheap when nothing did.
   void Update(const AppState& state);
-  // The frame's VTK step, into the framebuffer bound now: the charts' image, then the 3D
-  // view's over its rectangle. Each part is rendered only when what it draws changed since
-  // its last render (a rebuild, the 3D camera, the layout, the window size) or when `force`;
-  // otherwise its last image is copied (one blit, ~0.2 ms, instead of a render of ~50 ms with
-  // llvmpipe). Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need
-  // a VTK render. Returns true when anything rendered.
+  // The frame's VTK step, into the framebuffer bound now: the views' last images, copied
+  // into their rectangles (a blit, ~0.2 ms each), after rendering at most one view whose
+  // image is out of date (a rebuild, the 3D camera, the layout): the one out of date for the
+  // longest, the 3D view first among equals. The views are the 3D view, the ΔD chart, the r/R
+  // chart and the profile, each in a render window of its own; with llvmpipe a render costs
+  // 8-20 ms, so one a frame keeps a frame within 33 ms while a new result (every view) or a
+  // new selection (3D and profile) reaches the views over the next frames. `force` renders
+  // every view at once, final (headless frames, tests). A chart renders twice after a
+  // rebuild (the first render lays its axes out), the second once no interaction is going
+  // on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need a VTK
+  // render. Returns true when a view rendered.
   bool Render(bool force = false);
   // The 3D view renders a draft (1/kDraftReduction of its resolution in each direction, scaled
   // up, no anti-aliasing; text keeps its size) whenever what it shows changed, and its final
@@ -91,10 +95,12 @@ class GuiViews {
   static constexpr int kDraftReduction = 2;
   int reduction() const { return drawn_reduction_; }  // Of the 3D image shown now.
   bool final_image() const { return final3d_; }       // The 3D image shown is final.
-  // What the last Render() did: "blit", or the parts it rendered, "+"-joined: "charts" (ΔD and
-  // r/R), "profile", "draft" or "final" (the 3D view).
+  // What the last Render() did: "blit", or the views it rendered, "+"-joined: "delta_d",
+  // "ratio", "profile", "draft" or "final" (the 3D view).
   const std::string& last_work() const { return last_work_; }
-  int renders() const { return renders_; }  // Frames in which a part rendered.
+  // No view's image is out of date or waits for its final render: Render() would only blit.
+  bool settled() const;
+  int renders() const { return renders_; }  // Frames in which a view rendered.
   int blits() const { return blits_; }      // Frames that only copied images.
   double last_render_ms() const { return last_render_ms_; }
   vtkRenderer* renderer3d() const { return view3d_; }
@@ -153,7 +159,6 @@ class GuiViews {
   };
   IntRect Rect3D() const;
   Drawn Current3D() const;
-  Drawn CurrentCharts() const;
   // Window pixel (top-left origin) to the 3D render window's display coordinates.
   void ToDisplay3D(float x, float y, int* dx, int* dy) const;
   void Resize3D(int reduction);
@@ -171,14 +176,34 @@ class GuiViews {
   struct Part {
     std::optional<Drawn> drawn;  // Unset: nothing rendered yet.
     bool settled = false;        // The last two renders drew the same state.
+    // Since when its image is out of date (or waits for its final render); unset: it is not.
+    std::optional<std::chrono::steady_clock::time_point> pending_since;
   };
+  // A chart view: a render window of its own with one renderer and one context actor (kept
+  // across rebuilds: its 2D device caches the textures of the strings it drew).
+  struct ChartView {
+    const char* name = "";
+    PixelRect ViewLayout::*rect = nullptr;
+    const unsigned long* version = nullptr;  // Bumped by the chart's rebuilds.
+    vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
+    vtkSmartPointer<vtkRenderer> renderer;
+    vtkSmartPointer<vtkContextActor> actor;
+    Part part;
+    Drawn Current(const ViewLayout& layout, unsigned long layout_version) const;
+  };
+  ChartView NewChartView(const char* name, PixelRect ViewLayout::*rect,
+                         const unsigned long* version);
+  // What the 3D view would render now, if anything: a draft or the final image.
+  enum class Render3D { kNone, kDraft, kFinal };
+  Render3D Needed3D(bool force, std::chrono::steady_clock::time_point now) const;
+  void RenderView3D(bool final_image);
 
   vtkRenderWindow* window_;
-  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;        // The 3D view's, same context.
-  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window_profile_;  // The profile chart's.
-  vtkSmartPointer<vtkRenderer> view3d_, triad_, delta_view_, ratio_view_, profile_view_;
-  // The charts' context actors, one per chart view (see NewContextActor).
-  vtkSmartPointer<vtkContextActor> delta_actor_, ratio_actor_, profile_actor_;
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;  // The 3D view's, same context.
+  vtkSmartPointer<vtkRenderer> view3d_, triad_;
+  unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
+  unsigned long profile_version_ = 0;
+  ChartView delta_view_, ratio_view_, profile_view_;
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkCellPicker> picker_;
   ViewLayout layout_;
@@ -201,16 +226,14 @@ class GuiViews {
   bool layout_dirty_ = true;
   int drag_button_ = -1;
   int rebuilds_ = 0;
-  unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
-  unsigned long profile_version_ = 0;
-  Part part3d_, charts_part_, profile_part_;
+  Part part3d_;
   bool interactive_ = false;
   int drawn_reduction_ = 1;  // Of the 3D image rendered last.
   bool final3d_ = false;     // The 3D image rendered last is final.
   double still_delay_s_ = 0.15;
-  std::chrono::steady_clock::time_point last_change_;
-  int window_reduction_ = 1;                    // Of the 3D window's size now.
-  int image3d_width_ = 0, image3d_height_ = 0;  // Of the 3D image rendered last.
+  std::chrono::steady_clock::time_point last_change_;  // Of the 3D view's last draft.
+  int window_reduction_ = 1;                           // Of the 3D window's size now.
+  int image3d_width_ = 0, image3d_height_ = 0;         // Of the 3D image rendered last.
   int renders_ = 0, blits_ = 0;
   std::string last_work_;
   double last_render_ms_ = 0.0;

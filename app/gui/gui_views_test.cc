@@ -1,6 +1,7 @@
-// GuiViews off-screen (EGL) on the bundled sample session: what each frame renders during and
-// after a camera drag (drafts, then the final image, charts reused), and the final image
-// against a forced full render, pixel for pixel.
+// GuiViews off-screen (EGL) on the bundled sample session: what each frame renders (at most one
+// view: drafts during a camera drag, then the final image, the charts reused; a new selection
+// or result reaching its views over the next frames), and the cached images against a forced
+// full render, pixel for pixel.
 #include "app/gui/gui_views.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,8 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -60,6 +63,23 @@ class GuiViewsTest : public ::testing::Test {
     views_->Render(force);
     return views_->last_work();
   }
+  // Frames until one only blits with nothing left to render; what each rendered (each must be
+  // one view: a frame renders at most one).
+  std::vector<std::string> FramesUntilSettled() {
+    std::vector<std::string> works;
+    for (int i = 0; i < 30; ++i) {
+      const std::string w = Frame();
+      if (w == "blit" && views_->settled()) return works;
+      EXPECT_EQ(w.find('+'), std::string::npos) << "one view a frame: " << w;
+      works.push_back(w);
+    }
+    ADD_FAILURE() << "the views never settled";
+    return works;
+  }
+  static std::vector<std::string> Sorted(std::vector<std::string> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  }
   // The bound framebuffer's pixels inside `r` (RGB, rows bottom up).
   std::vector<unsigned char> Pixels(const PixelRect& r) {
     window_->MakeCurrentAndBind();
@@ -84,10 +104,13 @@ class GuiViewsTest : public ::testing::Test {
 };
 
 TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
-  // First frames: both parts render (the 3D view as a draft), then settle to blits.
-  EXPECT_EQ(Frame(), "charts+profile+draft");
-  EXPECT_EQ(Frame(), "charts+profile+final");
-  EXPECT_EQ(Frame(), "blit");
+  // First frames: one view a frame, the 3D view first (as a draft); each chart twice (the
+  // second render after its axes laid themselves out); the 3D final image; then blits.
+  const std::vector<std::string> first = FramesUntilSettled();
+  ASSERT_FALSE(first.empty());
+  EXPECT_EQ(first.front(), "draft");
+  EXPECT_EQ(Sorted(first), (std::vector<std::string>{"delta_d", "delta_d", "draft", "final",
+                                                     "profile", "profile", "ratio", "ratio"}));
   EXPECT_TRUE(views_->final_image());
   const std::vector<unsigned char> before = Pixels(Layout().view3d);
   const std::vector<unsigned char> charts = Pixels(Layout().delta_d);
@@ -112,6 +135,7 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   EXPECT_EQ(Frame(), "final");
   EXPECT_EQ(views_->reduction(), 1);
   EXPECT_EQ(Frame(), "blit");
+  EXPECT_TRUE(views_->settled());
   double moved[3];
   views_->renderer3d()->GetActiveCamera()->GetPosition(moved);
   EXPECT_GT(std::hypot(moved[0] - position[0], moved[1] - position[1], moved[2] - position[2]), 1.0)
@@ -120,36 +144,94 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   EXPECT_GT(Differ(after, before), after.size() / 3 / 20) << "the picture shows the new view";
 
   // The final image is what a forced full render of the same state draws.
-  EXPECT_EQ(Frame(true), "charts+profile+final");
+  EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
   EXPECT_EQ(Differ(Pixels(v), after), 0u);
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
 }
 
-// A new selection re-renders only what shows it: the 3D overlay and the profile chart, not the
-// ΔD and r/R charts (ImGui marks the selection on them).
+// A new selection re-renders only what shows it: the 3D overlay and the profile chart, one a
+// frame, not the ΔD and r/R charts (ImGui marks the selection on them).
 TEST_F(GuiViewsTest, NewSelectionRendersTheProfileAndThe3DViewOnly) {
-  Frame();
-  Frame();
-  EXPECT_EQ(Frame(), "blit");
+  FramesUntilSettled();
   const std::vector<unsigned char> empty_profile = Pixels(Layout().profile);
   const std::vector<unsigned char> charts = Pixels(Layout().delta_d);
   state_->selected = state_->IndexOf("y03");
   views_->Update(*state_);
-  EXPECT_EQ(Frame(), "profile+draft");
-  EXPECT_EQ(Frame(), "profile+final");  // The profile settles; the 3D view's final image.
-  EXPECT_EQ(Frame(), "blit");
+  const std::vector<std::string> frames = FramesUntilSettled();
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.front(), "draft");
+  EXPECT_EQ(Sorted(frames), (std::vector<std::string>{"draft", "final", "profile", "profile"}));
   const std::vector<unsigned char> profile = Pixels(Layout().profile);
   EXPECT_GT(Differ(profile, empty_profile), profile.size() / 3 / 50) << "the profile is drawn";
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
-  EXPECT_EQ(Frame(true), "charts+profile+final");
+  EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
   EXPECT_EQ(Differ(Pixels(Layout().profile), profile), 0u) << "the cached profile is final";
+}
+
+// A new result while the operator holds the r/R slider: every view shows it within four
+// frames, one view a frame; the charts' second renders and the 3D final image wait for the
+// slider's release. Then the window shows exactly what a forced full render draws.
+TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
+  state_->selected = state_->IndexOf("x04");
+  views_->Update(*state_);
+  FramesUntilSettled();
+  auto other =
+      AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
+  Decisions d = other->decisions();
+  d.window = std::array<double, 2>{0.6, 0.92};
+  other->Preview(d);
+  other->WaitForSolve();
+  other->selected = state_->selected;
+  const std::vector<unsigned char> ratio_before = Pixels(Layout().ratio);
+  views_->SetInteractive(true);
+  views_->Update(*other);
+  std::vector<std::string> frames;
+  for (int i = 0; i < 4; ++i) frames.push_back(Frame());
+  EXPECT_EQ(frames.front(), "draft");
+  EXPECT_EQ(Sorted(frames), (std::vector<std::string>{"delta_d", "draft", "profile", "ratio"}));
+  EXPECT_EQ(Frame(), "blit") << "no settling render while the slider is held";
+  EXPECT_GT(Differ(Pixels(Layout().ratio), ratio_before), 100u) << "the window band moved";
+  views_->SetInteractive(false);
+  EXPECT_EQ(Sorted(FramesUntilSettled()),
+            (std::vector<std::string>{"delta_d", "final", "profile", "ratio"}));
+  const ViewLayout l = Layout();
+  const std::vector<PixelRect> rects = {l.view3d, l.delta_d, l.ratio, l.profile};
+  std::vector<std::vector<unsigned char>> cached;
+  for (const PixelRect& r : rects) cached.push_back(Pixels(r));
+  EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
+  for (size_t k = 0; k < rects.size(); ++k) {
+    EXPECT_EQ(Differ(Pixels(rects[k]), cached[k]), 0u) << "view " << k;
+  }
+}
+
+// While the camera moves every frame, a new result still reaches the charts: the view out of
+// date for the longest renders first, so the camera waits for them (three frames), then moves.
+TEST_F(GuiViewsTest, ChartsAreNotStarvedByACameraDrag) {
+  FramesUntilSettled();
+  auto other =
+      AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
+  Decisions d = other->decisions();
+  d.window = std::array<double, 2>{0.6, 0.92};
+  other->Preview(d);
+  other->WaitForSolve();
+  const PixelRect v = Layout().view3d;
+  views_->MouseDown(0, v.x + 150, v.y + 160, false, false);
+  views_->Update(*other);
+  std::vector<std::string> frames;
+  for (int i = 1; i <= 6; ++i) {
+    views_->MouseMove(v.x + 150 + 10 * i, v.y + 160);
+    frames.push_back(Frame());
+  }
+  views_->MouseUp(0, v.x + 210, v.y + 160);
+  // The first draft, then the views out of date since that frame, then the camera again.
+  EXPECT_EQ(frames,
+            (std::vector<std::string>{"draft", "delta_d", "ratio", "profile", "draft", "draft"}));
 }
 
 // Interaction held (a slider): changes draw drafts with every prop; the final image waits for
 // the end of the interaction and for the still delay.
 TEST_F(GuiViewsTest, FinalImageWaitsForTheInteractionAndTheStillDelay) {
-  Frame();
-  Frame();
+  FramesUntilSettled();
   views_->SetInteractive(true);
   views_->renderer3d()->GetActiveCamera()->Azimuth(10);
   EXPECT_EQ(Frame(), "draft");
@@ -165,8 +247,7 @@ TEST_F(GuiViewsTest, FinalImageWaitsForTheInteractionAndTheStillDelay) {
 // Project() (hover, glyph picking) gives the same window pixel whether the 3D window is at
 // full or at draft resolution.
 TEST_F(GuiViewsTest, ProjectionAgreesWithTheDraftAndTheFinalImage) {
-  Frame();
-  Frame();
+  FramesUntilSettled();
   const CalibrationResult* r = state_->last_good();
   ASSERT_NE(r, nullptr);
   float fx = 0, fy = 0;

@@ -170,10 +170,11 @@ TEST_F(GuiScreenshotTest, CachedViewImageEqualsAFreshRender) {
     return nlohmann::json::parse(in)["values"];
   };
   const nlohmann::json c = values(cached_layout), f = values(fresh_layout);
-  // The layout is written during the last frame, so it counts the frames before it.
-  // Four frames: render, render (settles), blit, and the last (a blit too) writes the file.
-  EXPECT_EQ(c["perf.vtk_renders"], "2");
-  EXPECT_EQ(c["perf.vtk_blits"], "1");
+  // The layout is written during the last frame, so it counts the frames before it: one view
+  // rendered a frame (the 3D draft and final image, each chart twice), then the last frame
+  // only blits. --always-render: four frames that render every view.
+  EXPECT_EQ(c["perf.vtk_renders"], "8");
+  EXPECT_EQ(c["perf.vtk_blits"], "0");
   EXPECT_EQ(f["perf.vtk_renders"], "3");
   EXPECT_EQ(f["perf.vtk_blits"], "0");
   const Image a = ReadPng(cached), b = ReadPng(fresh);
