@@ -237,6 +237,12 @@ std::vector<std::string> PoseValueUnits(PoseConvention convention, const std::st
   return {};
 }
 
+int PoseValueDecimals(const std::string& unit) {
+  if (unit == "m") return 7;
+  if (unit == "mm" || unit == "deg") return 4;
+  return 6;
+}
+
 int PoseValueCount(PoseConvention convention) {
   return static_cast<int>(Info(convention).value_names.size());
 }

@@ -39,6 +39,10 @@ std::vector<std::string> PoseValueNames(PoseConvention convention);
 // dimensionless matrix/quaternion entries.
 std::vector<std::string> PoseValueUnits(PoseConvention convention, const std::string& length_unit);
 
+// Decimals that show a number of PoseValueUnits' `unit` to about 0.1 µm or 0.0001 degree (what
+// a controller takes): "mm" 4, "m" 7, "deg" 4, "rad" and dimensionless 6.
+int PoseValueDecimals(const std::string& unit);
+
 // How many numbers a pose has in this convention (16, 7 or 6).
 int PoseValueCount(PoseConvention convention);
 

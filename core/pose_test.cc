@@ -179,6 +179,16 @@ TEST(PoseConventionTest, ValueNames) {
   EXPECT_EQ(matrix[15], "m33");
 }
 
+// Shown to 0.1 um and 0.0001 degree: 1e-4 mm, 1e-7 m, 1e-4 deg; 1e-6 rad is 0.00006 degree, a
+// quaternion's 1e-6 about 0.0001 degree.
+TEST(PoseConventionTest, ValueDecimalsResolveATenthOfAMicrometre) {
+  EXPECT_EQ(PoseValueDecimals("mm"), 4);
+  EXPECT_EQ(PoseValueDecimals("m"), 7);
+  EXPECT_EQ(PoseValueDecimals("deg"), 4);
+  EXPECT_EQ(PoseValueDecimals("rad"), 6);
+  EXPECT_EQ(PoseValueDecimals(""), 6);
+}
+
 TEST(PoseConventionTest, ValueUnits) {
   using V = std::vector<std::string>;
   EXPECT_EQ(PoseValueUnits(PoseConvention::kXyzQuatWxyz, "mm"),

@@ -231,7 +231,7 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   auto gap = [&]() { add("", TextLine::kBody); };
   const std::string u = session.units;
   const double to_mm = session.LengthToMm();
-  const int ld = u == "m" ? 7 : 4;  // Decimals of lengths.
+  const int ld = PoseValueDecimals(u);  // Decimals of lengths.
   const Eigen::Isometry3d& he = result.solution.flange_from_sensor;
   const bool std_ok = result.has_std;
 
@@ -260,7 +260,7 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
     add("rotation, " + PoseConventionName(session.convention) + " (as the controller takes it)");
     std::string line = " ";
     for (size_t k = 3; k < values.size(); ++k) {
-      const int decimals = units[k] == "deg" ? 4 : 6;
+      const int decimals = PoseValueDecimals(units[k]);
       line += Format(" %s %s%s", names[k].c_str(), Num(values[k], decimals).c_str(),
                      units[k] == "deg"  ? "°"
                      : units[k].empty() ? ""

@@ -44,8 +44,8 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
   const double u = s.LengthToMm();
   ImGui::TextWrapped("%s", s.name.empty() ? s.folder.filename().c_str() : s.name.c_str());
   ImGui::TextDisabled("%s", s.folder.c_str());
-  ImGui::Text("sphere R %.4f %s, units %s", s.sphere_radius_mm / u, s.units.c_str(),
-              s.units.c_str());
+  ImGui::Text("sphere R %.*f %s, units %s", PoseValueDecimals(s.units), s.sphere_radius_mm / u,
+              s.units.c_str(), s.units.c_str());
   ImGui::Text("poses %s, profile axes %s,%s", PoseConventionName(s.convention).c_str(),
               AxisName(s.profile_axes[0]).c_str(), AxisName(s.profile_axes[1]).c_str());
   int fit_ok = 0;

@@ -114,10 +114,11 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
       ImGui::TableNextColumn();
       ImGui::TextUnformatted(names[k].c_str());
       ImGui::TableNextColumn();
-      ImGui::Text("%12.4f %s", values[k], units[k].c_str());
+      const int decimals = PoseValueDecimals(units[k]);
+      ImGui::Text("%12.*f %s", decimals, values[k], units[k].c_str());
       ImGui::TableNextColumn();
       if (r->has_std && k < 3 && s.convention != PoseConvention::kMatrix) {
-        ImGui::Text("± %.4f", r->std_translation_mm[k] / u);
+        ImGui::Text("± %.*f", decimals, r->std_translation_mm[k] / u);
       }
     }
     ImGui::EndTable();
