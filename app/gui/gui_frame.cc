@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 
+#include <GL/gl.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
@@ -222,7 +223,14 @@ void GuiApp::Frame(int width, int height) {
 }
 
 void GuiApp::RenderVtk() {
-  if (state_) views_->Render(options_.always_render);
+  if (state_) {
+    views_->Render(options_.always_render);
+    return;
+  }
+  // No session yet: the open panel over the page's background.
+  glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
+               static_cast<float>(kPageBackground[2]), 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
 }
 
 void GuiApp::DrawImGui() { ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData()); }
