@@ -276,21 +276,33 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
       ImGui_ImplOpenGL3_NewFrame();
       ImGui_ImplGlfw_NewFrame();
       ImGui::NewFrame();
+      using Clock = std::chrono::steady_clock;
+      const auto t_ui = Clock::now();
       app.Frame(fw, fh);
       ImGui::Render();
+      const auto t_vtk = Clock::now();
       glBindFramebuffer(GL_FRAMEBUFFER, 0);
       glViewport(0, 0, fw, fh);
       rw->SetSize(fw, fh);
       app.RenderVtk();
+      const auto t_imgui = Clock::now();
       app.DrawImGui();
+      const auto t_swap = Clock::now();
       glfwSwapBuffers(win);
-      const auto now = std::chrono::steady_clock::now();
+      const auto now = Clock::now();
       if (frames > 2) {
         const double ms = std::chrono::duration<double, std::milli>(now - last).count();
         stats.ms.push_back(ms);
         if (frame_log) {
-          std::fprintf(frame_log.get(), "%.2f %s\n", ms,
-                       app.state() ? app.views().last_work().c_str() : "none");
+          auto span = [](Clock::time_point a, Clock::time_point b) {
+            return std::chrono::duration<double, std::milli>(b - a).count();
+          };
+          // The frame, what VTK did, then the time of: the UI step (panels, GuiViews::Update),
+          // VTK's calls, ImGui's draw calls, the swap (which waits for the GL work queued).
+          std::fprintf(frame_log.get(), "%.2f %s %.2f %.2f %.2f %.2f\n", ms,
+                       app.state() ? app.views().last_work().c_str() : "none",
+                       span(t_ui, t_vtk), span(t_vtk, t_imgui), span(t_imgui, t_swap),
+                       span(t_swap, now));
         }
       }
       last = now;
@@ -323,7 +335,7 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
                 "Test mode: render the VTK views every frame instead of reusing the last image");
   gui->add_option("--frames", o->frames, "Quit after this many frames (0: until closed)");
   gui->add_option("--frame-log", o->frame_log,
-                  "Measuring: append each frame's time (ms) and what VTK did to this file");
+                  "Measuring: append each frame's time (ms), what VTK did and the times of its UI step, VTK, ImGui's draw and the swap to this file");
   gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
 }
 
