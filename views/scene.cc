@@ -30,7 +30,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// How the samples are drawn, by BuildScene's actors and by MergedSampleProps.
+// How the samples are drawn, by BuildScene's actors and by LiveScene.
 constexpr double kPatchOpacity = 0.025, kSelectedPatchOpacity = 0.12;
 constexpr double kOutlineOpacity = 0.22, kSelectedOutlineOpacity = 0.9;
 constexpr double kOutlineWidth = 1.0, kSelectedOutlineWidth = 1.5;
@@ -146,6 +146,82 @@ void AddAxes(const Eigen::Vector3d& origin, const Eigen::Matrix3d& axes, double 
 
 }  // namespace
 
+namespace {
+
+vtkSmartPointer<vtkActor> SphereActor(vtkSphereSource* source, const Eigen::Vector3d& c,
+                                      double radius) {
+  source->SetCenter(c.x(), c.y(), c.z());
+  source->SetRadius(radius);
+  source->SetThetaResolution(72);
+  source->SetPhiResolution(48);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputConnection(source->GetOutputPort());
+  auto sphere = vtkSmartPointer<vtkActor>::New();
+  sphere->SetMapper(mapper);
+  vtkProperty* p = sphere->GetProperty();
+  p->SetColor(kSphereColor[0], kSphereColor[1], kSphereColor[2]);
+  p->SetOpacity(0.28);
+  p->SetSpecular(0.25);
+  p->SetSpecularPower(30);
+  return sphere;
+}
+
+vtkSmartPointer<vtkLookupTable> ResidualLookupTable(double max_mm) {
+  auto lut = vtkSmartPointer<vtkLookupTable>::New();
+  lut->SetNumberOfTableValues(256);
+  lut->SetRange(0.0, max_mm);
+  for (int k = 0; k < 256; ++k) {
+    const Rgb col = ResidualColor(k / 255.0, 1.0);
+    lut->SetTableValue(k, col[0], col[1], col[2], 1.0);
+  }
+  lut->Build();
+  return lut;
+}
+
+std::vector<vtkSmartPointer<vtkProp>> BaseAxes(const SceneOptions& o) {
+  std::vector<vtkSmartPointer<vtkProp>> axes;
+  std::vector<Eigen::Vector3d> ignored;
+  AddAxes(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 1.0, {"X", "Y", "Z"}, "", o.font_px,
+          o.line_width_px, &axes, &ignored);
+  return axes;
+}
+
+// Labels at round values (the top is 1, 2, 2.5 or 5 times a power of ten). Setting the same
+// values again leaves the bar unmodified (its text is not laid out again).
+void SetResidualBarLabels(vtkScalarBarActor* bar, double max_mm) {
+  const double p = std::pow(10.0, std::floor(std::log10(max_mm) + 1e-9));
+  const double m = max_mm / p;
+  const int labels = m > 1.5 && m < 2.2 ? 5 : 6;
+  const double step = max_mm / (labels - 1);
+  int decimals = 0;
+  while (decimals < 6 && std::abs(std::round(step * std::pow(10.0, decimals)) -
+                                  step * std::pow(10.0, decimals)) > 1e-6) {
+    ++decimals;
+  }
+  bar->SetNumberOfLabels(labels);
+  bar->SetLabelFormat(Format("%%.%df", decimals).c_str());
+}
+
+vtkSmartPointer<vtkScalarBarActor> ResidualBar(vtkLookupTable* lut, double max_mm,
+                                               const SceneOptions& o) {
+  auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
+  bar->SetLookupTable(lut);
+  bar->SetTitle(DisplayText("arc point residual |‖x − c‖ − R| (mm)").c_str());
+  bar->SetOrientationToHorizontal();
+  SetResidualBarLabels(bar, max_mm);
+  bar->SetTextPositionToSucceedScalarBar();
+  bar->UnconstrainedFontSizeOn();
+  ApplyFont(bar->GetTitleTextProperty(), FontFace::kSans, o.font_px);
+  ApplyFont(bar->GetLabelTextProperty(), FontFace::kSans, o.font_px);
+  bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  bar->SetPosition(0.58, 0.03);
+  bar->SetPosition2(0.36, 0.13);
+  bar->SetBarRatio(0.25);
+  return bar;
+}
+
+}  // namespace
+
 void Scene::AddTo(vtkRenderer* renderer) const {
   for (const SampleProps& s : samples) {
     for (vtkActor* a :
@@ -251,12 +327,14 @@ void UseCellColors(vtkActor* actor) {
 
 }  // namespace
 
-MergedSampleProps::MergedSampleProps()
-    : patches_(MergedActor()),
+LiveScene::LiveScene(const SceneOptions& options)
+    : options_(options),
+      patches_(MergedActor()),
       outlines_(MergedActor()),
       points_(MergedActor()),
       arcs_(MergedActor()),
-      centers_(MergedActor()) {
+      centers_(MergedActor()),
+      residual_lut_(ResidualLookupTable(1.0)) {
   for (vtkActor* a : {patches_.Get(), outlines_.Get(), arcs_.Get(), centers_.Get()}) {
     UseCellColors(a);
   }
@@ -273,11 +351,43 @@ MergedSampleProps::MergedSampleProps()
   points->SetScalarModeToUsePointData();
   points->UseLookupTableScalarRangeOn();
   points->ScalarVisibilityOn();
+  points->SetLookupTable(residual_lut_);
+  points_->GetProperty()->SetPointSize(static_cast<float>(options_.point_size_px));
+  arcs_->GetProperty()->SetLineWidth(static_cast<float>(options_.line_width_px));
+  sphere_source_ = vtkSmartPointer<vtkSphereSource>::New();
+  sphere_ = SphereActor(sphere_source_, Eigen::Vector3d::Zero(), 1.0);
+  residual_bar_ = ResidualBar(residual_lut_, 1.0, options_);
+  base_axes_ = BaseAxes(options_);
 }
 
-void MergedSampleProps::Update(const Scene& scene, const SceneOptions& o, int skip_patch) {
-  Cells patch, outline, point, arc;
-  vtkNew<vtkCellArray> quads, outline_lines, verts, arc_lines;
+void LiveScene::UpdatePatches(const Scene& scene, int skip_patch) {
+  Cells patch, outline;
+  vtkNew<vtkCellArray> quads, outline_lines;
+  for (const SampleProps& s : scene.samples) {
+    if (s.index == skip_patch || s.outline.empty()) continue;
+    // As PatchActor and LineActor: quads between the near and the far arc; a closed line.
+    const vtkIdType first = patch.Add(s.outline);
+    const int n = static_cast<int>(s.outline.size()) / 2;
+    for (int i = 0; i + 1 < n; ++i) {
+      const vtkIdType quad[4] = {first + i, first + i + 1, first + 2 * n - 2 - i,
+                                 first + 2 * n - 1 - i};
+      quads->InsertNextCell(4, quad);
+    }
+    patch.Tag(s.index, s.color, n - 1);
+    const vtkIdType o0 = outline.Add(s.outline);
+    outline_lines->InsertNextCell(static_cast<int>(s.outline.size()) + 1);
+    for (size_t k = 0; k < s.outline.size(); ++k) outline_lines->InsertCellPoint(o0 + k);
+    outline_lines->InsertCellPoint(o0);
+    outline.Tag(s.index, s.color, 1);
+  }
+  patch.Finish(patches_, nullptr, nullptr, quads);
+  outline.Finish(outlines_, nullptr, outline_lines, nullptr);
+}
+
+void LiveScene::Update(const Scene& scene, int skip_patch) {
+  UpdatePatches(scene, skip_patch);
+  Cells point, arc;
+  vtkNew<vtkCellArray> verts, arc_lines;
   vtkNew<vtkDoubleArray> residuals;
   residuals->SetName("residual_mm");
   vtkNew<vtkPoints> centers;
@@ -286,22 +396,6 @@ void MergedSampleProps::Update(const Scene& scene, const SceneOptions& o, int sk
   center_colors->SetName("color");
   center_colors->SetNumberOfComponents(3);
   for (const SampleProps& s : scene.samples) {
-    if (s.index != skip_patch && !s.outline.empty()) {
-      // As PatchActor and LineActor: quads between the near and the far arc; a closed line.
-      const vtkIdType first = patch.Add(s.outline);
-      const int n = static_cast<int>(s.outline.size()) / 2;
-      for (int i = 0; i + 1 < n; ++i) {
-        const vtkIdType quad[4] = {first + i, first + i + 1, first + 2 * n - 2 - i,
-                                   first + 2 * n - 1 - i};
-        quads->InsertNextCell(4, quad);
-      }
-      patch.Tag(s.index, s.color, n - 1);
-      const vtkIdType o0 = outline.Add(s.outline);
-      outline_lines->InsertNextCell(static_cast<int>(s.outline.size()) + 1);
-      for (size_t k = 0; k < s.outline.size(); ++k) outline_lines->InsertCellPoint(o0 + k);
-      outline_lines->InsertCellPoint(o0);
-      outline.Tag(s.index, s.color, 1);
-    }
     if (!s.has_arc) continue;
     const vtkIdType p0 = point.Add(s.arc_points);
     for (size_t k = 0; k < s.arc_points.size(); ++k) {
@@ -321,14 +415,14 @@ void MergedSampleProps::Update(const Scene& scene, const SceneOptions& o, int sk
         static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[2], 0.0, 1.0)))};
     center_colors->InsertNextTypedTuple(rgb);
   }
-  patch.Finish(patches_, nullptr, nullptr, quads);
-  outline.Finish(outlines_, nullptr, outline_lines, nullptr);
   point.Finish(points_, verts, nullptr, nullptr);
   PolyDataOf(points_)->GetPointData()->SetScalars(residuals);
-  points_->GetMapper()->SetLookupTable(scene.residual_lut);
-  points_->GetProperty()->SetPointSize(static_cast<float>(o.point_size_px));
   arc.Finish(arcs_, nullptr, arc_lines, nullptr);
-  arcs_->GetProperty()->SetLineWidth(static_cast<float>(o.line_width_px));
+  // The sphere and the colour scale: setting unchanged values modifies nothing.
+  sphere_source_->SetCenter(scene.sphere_center.data());
+  sphere_source_->SetRadius(scene.sphere_radius_mm);
+  residual_lut_->SetRange(0.0, scene.residual_max_mm);
+  SetResidualBarLabels(residual_bar_, scene.residual_max_mm);
 
   // The centre glyphs: a sphere at each centre (as BuildScene's), in its sample's colour.
   vtkNew<vtkPolyData> at;
@@ -353,16 +447,21 @@ void MergedSampleProps::Update(const Scene& scene, const SceneOptions& o, int sk
   centers_->SetVisibility(centers->GetNumberOfPoints() > 0);
 }
 
-void MergedSampleProps::AddTo(vtkRenderer* renderer) const {
-  for (vtkActor* a :
-       {points_.Get(), arcs_.Get(), centers_.Get(), outlines_.Get(), patches_.Get()}) {
+void LiveScene::AddTo(vtkRenderer* renderer) const {
+  for (vtkActor* a : {points_.Get(), arcs_.Get(), centers_.Get(), outlines_.Get(), patches_.Get(),
+                      sphere_.Get()}) {
     renderer->AddActor(a);
   }
+  if (options_.residual_bar) renderer->AddViewProp(residual_bar_);
 }
 
-std::vector<vtkActor*> MergedSampleProps::Pickable() const { return {points_.Get(), arcs_.Get()}; }
+void LiveScene::AddTriadTo(vtkRenderer* renderer) const {
+  for (const auto& p : base_axes_) renderer->AddViewProp(p);
+}
 
-int MergedSampleProps::SampleOf(const vtkProp* prop, vtkIdType cell) const {
+std::vector<vtkActor*> LiveScene::Pickable() const { return {points_.Get(), arcs_.Get()}; }
+
+int LiveScene::SampleOf(const vtkProp* prop, vtkIdType cell) const {
   for (vtkActor* a : {patches_.Get(), outlines_.Get(), points_.Get(), arcs_.Get()}) {
     if (a != prop) continue;
     auto* index = vtkIntArray::SafeDownCast(PolyDataOf(a)->GetCellData()->GetArray("sample"));
@@ -399,21 +498,11 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
   const int normal_axis = session.NormalAxis();
   const int n = static_cast<int>(session.samples.size());
 
-  scene.sphere_source = vtkSmartPointer<vtkSphereSource>::New();
-  scene.sphere_source->SetCenter(c.x(), c.y(), c.z());
-  scene.sphere_source->SetRadius(radius);
-  scene.sphere_source->SetThetaResolution(72);
-  scene.sphere_source->SetPhiResolution(48);
-  {
-    vtkNew<vtkPolyDataMapper> mapper;
-    mapper->SetInputConnection(scene.sphere_source->GetOutputPort());
-    scene.sphere = vtkSmartPointer<vtkActor>::New();
-    scene.sphere->SetMapper(mapper);
-    vtkProperty* p = scene.sphere->GetProperty();
-    p->SetColor(kSphereColor[0], kSphereColor[1], kSphereColor[2]);
-    p->SetOpacity(0.28);
-    p->SetSpecular(0.25);
-    p->SetSpecularPower(30);
+  scene.sphere_center = c;
+  scene.sphere_radius_mm = radius;
+  if (o.props && o.context) {
+    scene.sphere_source = vtkSmartPointer<vtkSphereSource>::New();
+    scene.sphere = SphereActor(scene.sphere_source, c, radius);
   }
   for (int k = 0; k < 8; ++k) {
     scene.frame_points.push_back(
@@ -445,14 +534,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
     }
     scene.residual_max_mm = NiceCeil(p98);
   }
-  scene.residual_lut = vtkSmartPointer<vtkLookupTable>::New();
-  scene.residual_lut->SetNumberOfTableValues(256);
-  scene.residual_lut->SetRange(0.0, scene.residual_max_mm);
-  for (int k = 0; k < 256; ++k) {
-    const Rgb col = ResidualColor(k / 255.0, 1.0);
-    scene.residual_lut->SetTableValue(k, col[0], col[1], col[2], 1.0);
-  }
-  scene.residual_lut->Build();
+  if (o.props) scene.residual_lut = ResidualLookupTable(scene.residual_max_mm);
 
   // Exaggeration of the centre observations' deviations.
   double max_dev = 0.0;
@@ -527,7 +609,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       if (d.norm() > 0.9 * radius) d *= 0.9 * radius / d.norm();
       props.center_drawn = c + d;
     }
-    if (o.sample_actors) {
+    if (o.props) {
       props.patch =
           PatchActor(props.outline, color, selected ? kSelectedPatchOpacity : kPatchOpacity);
       props.patch_outline =
@@ -535,7 +617,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       props.patch_outline->GetProperty()->SetOpacity(selected ? kSelectedOutlineOpacity
                                                               : kOutlineOpacity);
     }
-    if (o.sample_actors && props.has_arc) {
+    if (o.props && props.has_arc) {
       // Arc inliers coloured by residual.
       vtkNew<vtkPolyData> data;
       data->SetPoints(ToPoints(props.arc_points));
@@ -575,12 +657,14 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
   const double axis_length = 0.9 * radius;
   if (o.selected_sample >= 0 && o.selected_sample < n) {
     const Eigen::Isometry3d pose = BaseFromSensor(session, result, o.selected_sample);
+    std::vector<vtkSmartPointer<vtkProp>> unused;
     AddAxes(pose.translation(), pose.linear(), axis_length, {"x", "y", "z"},
             o.label_sensor_frame ? "sensor " + result.samples[o.selected_sample].id : "", o.font_px,
-            o.line_width_px, &scene.sensor_frame, &scene.frame_points);
+            o.line_width_px, o.props ? &scene.sensor_frame : &unused, &scene.frame_points);
     // The rays bounding the fan, from the sensor origin to the farthest range.
     const Rgb color = StatusColor(result.samples[o.selected_sample].status);
     for (double t : {-o.sensor.half_angle_deg, o.sensor.half_angle_deg}) {
+      if (!o.props) break;
       const std::vector<Eigen::Vector3d> ray =
           FanOutline(session, 0.0, o.sensor.max_range_mm, t, t, 1);
       auto line = LineActor({pose * ray[0], pose * ray[2]}, color, 1.0);
@@ -589,41 +673,11 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
     }
   }
 
-  // Base axes: a triad at the origin.
-  {
-    std::vector<Eigen::Vector3d> ignored;
-    AddAxes(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), 1.0, {"X", "Y", "Z"}, "",
-            o.font_px, o.line_width_px, &scene.base_axes, &ignored);
-  }
   for (const auto& p : scene.frame_points) scene.bounds.extend(p);
-
-  if (!o.residual_bar) return scene;
-  scene.residual_bar = vtkSmartPointer<vtkScalarBarActor>::New();
-  scene.residual_bar->SetLookupTable(scene.residual_lut);
-  scene.residual_bar->SetTitle(DisplayText("arc point residual |‖x − c‖ − R| (mm)").c_str());
-  scene.residual_bar->SetOrientationToHorizontal();
-  {
-    // Labels at round values (the top is 1, 2, 2.5 or 5 times a power of ten).
-    const double p = std::pow(10.0, std::floor(std::log10(scene.residual_max_mm) + 1e-9));
-    const double m = scene.residual_max_mm / p;
-    const int labels = m > 1.5 && m < 2.2 ? 5 : 6;
-    const double step = scene.residual_max_mm / (labels - 1);
-    int decimals = 0;
-    while (decimals < 6 && std::abs(std::round(step * std::pow(10.0, decimals)) -
-                                    step * std::pow(10.0, decimals)) > 1e-6) {
-      ++decimals;
-    }
-    scene.residual_bar->SetNumberOfLabels(labels);
-    scene.residual_bar->SetLabelFormat(Format("%%.%df", decimals).c_str());
-  }
-  scene.residual_bar->SetTextPositionToSucceedScalarBar();
-  scene.residual_bar->UnconstrainedFontSizeOn();
-  ApplyFont(scene.residual_bar->GetTitleTextProperty(), FontFace::kSans, o.font_px);
-  ApplyFont(scene.residual_bar->GetLabelTextProperty(), FontFace::kSans, o.font_px);
-  scene.residual_bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-  scene.residual_bar->SetPosition(0.58, 0.03);
-  scene.residual_bar->SetPosition2(0.36, 0.13);
-  scene.residual_bar->SetBarRatio(0.25);
+  if (!o.props || !o.context) return scene;
+  scene.base_axes = BaseAxes(o);
+  if (o.residual_bar)
+    scene.residual_bar = ResidualBar(scene.residual_lut, scene.residual_max_mm, o);
   return scene;
 }
 

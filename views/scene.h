@@ -54,10 +54,13 @@ struct SceneOptions {
   int font_px = 16;            // Size of labels and the scalar bar's text. Default 16.
   double point_size_px = 4.0;  // Arc points. Default 4.
   double line_width_px = 2.5;  // Fitted arcs and axes. Default 2.5.
-  // Make each sample's actors (SampleProps::patch ... center). False keeps only their geometry
-  // (SampleProps::outline ...), for a window that draws the samples merged
-  // (MergedSampleProps): 150 actors cost ~10 ms to make and free. Default true.
-  bool sample_actors = true;
+  // Make the VTK props. False makes only the geometry and the numbers (SampleProps::outline
+  // ..., Scene::frame_points, residual_max_mm ...), for a window that draws them with a
+  // LiveScene: a scene's ~200 props cost ~10 ms to make and free. Default true.
+  bool props = true;
+  // With props: also the sphere, the base axes and the residual bar (if residual_bar). False
+  // for a selection drawn over a LiveScene, which has them. Default true.
+  bool context = true;
 };
 
 // The props of one sample. Props a sample cannot have (no arc: no points, arc, centre) are null.
@@ -81,6 +84,8 @@ struct SampleProps {
 };
 
 struct Scene {
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // Of the calibration, base, mm.
+  double sphere_radius_mm = 1.0;
   vtkSmartPointer<vtkSphereSource> sphere_source;  // Centre and radius of the calibration.
   vtkSmartPointer<vtkActor> sphere;                // Translucent.
   std::vector<SampleProps> samples;                // In session order.
@@ -106,21 +111,28 @@ struct Scene {
   void AddTriadTo(vtkRenderer* renderer) const;
 };
 
-// A scene's samples drawn with one actor per kind: fan patches, patch outlines, arc points,
-// fitted arcs and centre glyphs, each sample's cells in its status colour. For a window that
-// renders often: with llvmpipe each actor costs about 0.2 ms a render whatever its size, so a
-// scene's ~150 per-sample actors cost ~25 ms a frame and these five a few. Update() replaces
-// the geometry and colours in place (the actors and mappers stay in their renderer), so a new
-// result adds or removes no actor. Cells carry their sample's index (session order, cell array
-// "sample") for picking. Looks as BuildScene's per-sample actors of unselected samples.
-class MergedSampleProps {
+// A scene's props for a window that renders often, kept and updated in place: the samples
+// drawn with one actor per kind (fan patches, patch outlines, arc points, fitted arcs, centre
+// glyphs; each sample's cells in its status colour), the sphere, the residual bar and the base
+// axes triad. With llvmpipe each actor costs about 0.2 ms a render whatever its size, so a
+// scene's ~150 per-sample actors cost ~25 ms a frame and these a few; and since Update()
+// replaces geometry, colours and labels in place (the actors, mappers and text stay in their
+// renderer, text is re-rendered only when it changed), a new result adds or removes no prop.
+// Cells carry their sample's index (session order, cell array "sample") for picking. Looks as
+// BuildScene's props of unselected samples.
+class LiveScene {
  public:
-  MergedSampleProps();
-  // Draws `scene`'s samples (their geometry: SceneOptions::sample_actors may be false) with
-  // `options`' sizes. The patch and outline of session index `skip_patch` are left out (-1:
-  // none), for a selection that draws its own.
-  void Update(const Scene& scene, const SceneOptions& options, int skip_patch = -1);
+  // Sizes (fonts, points, lines) from `options`.
+  explicit LiveScene(const SceneOptions& options = SceneOptions());
+  // Draws `scene` (its geometry: SceneOptions::props may be false). The patch and outline of
+  // session index `skip_patch` are left out (-1: none), for a selection that draws its own.
+  void Update(const Scene& scene, int skip_patch = -1);
+  // Only the patches and outlines, from the scene of the last Update (a new selection).
+  void UpdatePatches(const Scene& scene, int skip_patch);
+  // Adds the samples' actors, the sphere and the residual bar to `renderer`.
   void AddTo(vtkRenderer* renderer) const;
+  // Adds the base axes triad to `renderer` (a small corner viewport; see SyncTriadCamera).
+  void AddTriadTo(vtkRenderer* renderer) const;
   // The merged points and arcs: what a click picks (centre glyphs are picked by projection).
   std::vector<vtkActor*> Pickable() const;
   // The sample of cell `cell` of `prop` (one of the merged actors); -1 for none.
@@ -130,9 +142,18 @@ class MergedSampleProps {
   vtkActor* points() const { return points_; }
   vtkActor* arcs() const { return arcs_; }
   vtkActor* centers() const { return centers_; }
+  vtkActor* sphere() const { return sphere_; }
+  vtkScalarBarActor* residual_bar() const { return residual_bar_; }
+  vtkLookupTable* residual_lut() const { return residual_lut_; }
 
  private:
+  SceneOptions options_;
   vtkSmartPointer<vtkActor> patches_, outlines_, points_, arcs_, centers_;
+  vtkSmartPointer<vtkSphereSource> sphere_source_;
+  vtkSmartPointer<vtkActor> sphere_;
+  vtkSmartPointer<vtkLookupTable> residual_lut_;
+  vtkSmartPointer<vtkScalarBarActor> residual_bar_;
+  std::vector<vtkSmartPointer<vtkProp>> base_axes_;
 };
 
 // Base-frame pose of a sample's sensor: base_from_flange * flange_from_sensor.

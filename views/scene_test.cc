@@ -19,6 +19,8 @@
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSphereSource.h>
 
 #include "views/style.h"
 #include "views/test_util.h"
@@ -206,6 +208,22 @@ TEST(SceneTest, FanOutlineFollowsTheSensorModel) {
   EXPECT_NEAR(outline[0][s.profile_axes[1]], 120.0 * std::cos(t), 1e-9);
 }
 
+// A selection drawn over a LiveScene: its own props only, not the sphere, axes or colour bar.
+TEST(SceneTest, SelectionWithoutContextHasOnlyItsOwnProps) {
+  const SimulatedSession& sim = DefaultSimulation();
+  SceneOptions options;
+  options.selected_sample = 7;
+  options.only_selected = true;
+  options.context = false;
+  const Scene scene = BuildScene(sim.session, TruthResult(sim), options);
+  ASSERT_EQ(scene.samples.size(), 1u);
+  EXPECT_NE(scene.samples[0].patch, nullptr);
+  EXPECT_FALSE(scene.sensor_frame.empty());
+  EXPECT_EQ(scene.sphere, nullptr);
+  EXPECT_EQ(scene.residual_bar, nullptr);
+  EXPECT_TRUE(scene.base_axes.empty());
+}
+
 TEST(SceneTest, SelectedSampleHasItsSensorFrameAndWholeFan) {
   const SimulatedSession& sim = DefaultSimulation();
   const CalibrationResult result = TruthResult(sim);
@@ -285,25 +303,25 @@ std::vector<Eigen::Vector3d> CellPoints(vtkActor* actor) {
   return out;
 }
 
-TEST(SceneTest, MergedPropsDrawEachSampleAsItsOwnActorsDo) {
+TEST(SceneTest, LiveSceneDrawsEachSampleAsItsOwnActorsDo) {
   const SimulatedSession& sim = DefaultSimulation();
   // Three statuses: a window sets the low and high r/R samples aside, one is rejected by hand.
   const std::string rejected = sim.session.samples[5].id;
   const CalibrationResult result = TruthResult(sim, std::array<double, 2>{0.6, 0.92}, {rejected});
   const Scene scene = BuildScene(sim.session, result);
   SceneOptions light;
-  light.sample_actors = false;
+  light.props = false;
   const Scene geometry = BuildScene(sim.session, result, light);
   ASSERT_EQ(geometry.samples.size(), scene.samples.size());
-  MergedSampleProps merged;
+  LiveScene merged(light);
   constexpr int kSkipped = 3;
-  merged.Update(geometry, light, kSkipped);
+  merged.Update(geometry, kSkipped);
   std::set<SampleStatus> statuses;
   for (size_t i = 0; i < scene.samples.size(); ++i) {
     const SampleProps& own = scene.samples[i];
     const SampleProps& g = geometry.samples[i];
     SCOPED_TRACE(own.id);
-    EXPECT_EQ(g.patch, nullptr) << "no actors without sample_actors";
+    EXPECT_EQ(g.patch, nullptr) << "no props without SceneOptions::props";
     EXPECT_EQ(g.has_arc, own.points != nullptr);
     statuses.insert(own.status);
     const std::array<int, 3> color = Bytes(StatusColor(own.status));
@@ -340,6 +358,16 @@ TEST(SceneTest, MergedPropsDrawEachSampleAsItsOwnActorsDo) {
     }
   }
   EXPECT_EQ(statuses.size(), 3u) << "used, outside the window and rejected";
+  // The sphere and the colour scale are the scene's.
+  double c[3];
+  vtkSphereSource::SafeDownCast(merged.sphere()->GetMapper()->GetInputAlgorithm())->GetCenter(c);
+  EXPECT_EQ(Eigen::Vector3d(c[0], c[1], c[2]), result.solution.sphere_center);
+  EXPECT_EQ(geometry.sphere_center, result.solution.sphere_center);
+  EXPECT_EQ(merged.residual_lut()->GetRange()[1], scene.residual_max_mm);
+  EXPECT_EQ(merged.residual_bar()->GetNumberOfLabels(), scene.residual_bar->GetNumberOfLabels());
+  EXPECT_STREQ(merged.residual_bar()->GetLabelFormat(), scene.residual_bar->GetLabelFormat());
+  EXPECT_EQ(geometry.sphere, nullptr);
+  EXPECT_EQ(geometry.residual_bar, nullptr);
   EXPECT_EQ(merged.SampleOf(scene.sphere, 0), -1);
   EXPECT_EQ(merged.SampleOf(merged.arcs(), 100000), -1);
   // The residuals are the per-sample actors' scalars, in order.
@@ -377,27 +405,38 @@ TEST(SceneTest, MergedPropsDrawEachSampleAsItsOwnActorsDo) {
   }
 }
 
-TEST(SceneTest, MergedPropsUpdateInPlace) {
+TEST(SceneTest, LiveSceneUpdatesInPlace) {
   const SimulatedSession& sim = DefaultSimulation();
   SceneOptions light;
-  light.sample_actors = false;
+  light.props = false;
   const Scene all_used = BuildScene(sim.session, TruthResult(sim), light);
   const std::string rejected = sim.session.samples[2].id;
   const Scene one_rejected =
       BuildScene(sim.session, TruthResult(sim, std::nullopt, {rejected}), light);
-  MergedSampleProps merged;
-  merged.Update(all_used, light);
+  LiveScene merged(light);
+  merged.Update(all_used);
   const std::vector<vtkActor*> before = {merged.patches(), merged.outlines(), merged.points(),
                                          merged.arcs(), merged.centers()};
   vtkDataObject* data_before = merged.arcs()->GetMapper()->GetInput();
   EXPECT_EQ(Cells(merged.arcs(), 2).colors.front(), Bytes(StatusColor(SampleStatus::kUsed)));
-  merged.Update(one_rejected, light);
+  const vtkMTimeType bar_time = merged.residual_bar()->GetMTime();
+  merged.Update(one_rejected);
   const std::vector<vtkActor*> after = {merged.patches(), merged.outlines(), merged.points(),
                                         merged.arcs(), merged.centers()};
   EXPECT_EQ(before, after) << "the same actors";
   EXPECT_EQ(merged.arcs()->GetMapper()->GetInput(), data_before) << "the same polydata";
   EXPECT_EQ(Cells(merged.arcs(), 2).colors.front(), Bytes(StatusColor(SampleStatus::kOperator)));
   EXPECT_EQ(Cells(merged.arcs(), 1).colors.front(), Bytes(StatusColor(SampleStatus::kUsed)));
+  // A new selection: only the patches change (the sample's own patch is left out).
+  const vtkMTimeType points_time = merged.points()->GetMapper()->GetInput()->GetMTime();
+  merged.UpdatePatches(one_rejected, 4);
+  EXPECT_EQ(Cells(merged.patches(), 4).cells, 0);
+  EXPECT_EQ(Cells(merged.outlines(), 4).cells, 0);
+  EXPECT_GT(Cells(merged.patches(), 3).cells, 0);
+  EXPECT_EQ(merged.points()->GetMapper()->GetInput()->GetMTime(), points_time);
+  // The same colour scale: the bar's labels are not laid out again.
+  ASSERT_EQ(one_rejected.residual_max_mm, all_used.residual_max_mm);
+  EXPECT_EQ(merged.residual_bar()->GetMTime(), bar_time);
 }
 
 TEST(SceneTest, CameraSeesEveryFramePointFromAbove) {

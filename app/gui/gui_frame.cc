@@ -159,8 +159,6 @@ void GuiApp::Frame(int width, int height) {
   layout_.Rect("view.ratio", f.views.ratio);
 
   if (state_) state_->Poll(0.0);
-  const unsigned long generation_before = state_ ? state_->result_generation() : 0;
-  const bool solving_before = state_ && state_->solving();
 
   if (!ctx_.open_request.empty()) {
     const std::string folder = ctx_.open_request;
@@ -185,11 +183,9 @@ void GuiApp::Frame(int width, int height) {
   DrawSamplesPanel(*state_, f.samples, ctx_);
   DrawReviewPanel(*state_, f.review, ctx_);
   StatusBar(f.status);
-  // A solve started this frame: wait a little for it, so that a fast recompute (all methods
-  // but the point fit, ~ms) shows in this very frame; slower ones finish in the background.
-  if (state_->solving() && (!solving_before || state_->result_generation() != generation_before)) {
-    state_->Poll(12.0);
-  }
+  // A solve started this frame runs in the background: its result is picked up by the next
+  // frames' Poll (a fast recompute, ~2-9 ms, by the next frame). Waiting for it here would add
+  // the solve to this frame's time.
   Mouse();
   // A slider held with the mouse is an interaction like a camera drag: the 3D view may render
   // at reduced resolution until it is let go.

@@ -75,6 +75,8 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   delta_view_ = NewChartView("delta_d", &ViewLayout::delta_d, &charts_version_);
   ratio_view_ = NewChartView("ratio", &ViewLayout::ratio, &charts_version_);
   profile_view_ = NewChartView("profile", &ViewLayout::profile, &profile_version_);
+  live_.AddTo(view3d_);
+  live_.AddTriadTo(triad_);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -142,10 +144,10 @@ GuiViews::Drawn GuiViews::ChartView::Current(const ViewLayout& layout,
 }
 
 void GuiViews::SetDraftVisibility(bool visible) {
-  const bool any_patch = merged_.patches()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
-  const bool any_point = merged_.points()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
-  merged_.patches()->SetVisibility(visible && any_patch);
-  merged_.points()->SetVisibility(visible && any_point);
+  const bool any_patch = live_.patches()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
+  const bool any_point = live_.points()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
+  live_.patches()->SetVisibility(visible && any_patch);
+  live_.points()->SetVisibility(visible && any_point);
   if (!selection_) return;
   for (const SampleProps& s : selection_->samples) {
     if (s.patch != nullptr) s.patch->SetVisibility(visible);
@@ -233,7 +235,7 @@ void GuiViews::Update(const AppState& state) {
     return;
   }
   if (result_changed) Rebuild3D(state, *result);
-  if (result_changed || selection_changed) ApplySelection(state, *result);
+  if (result_changed || selection_changed) ApplySelection(state, *result, result_changed);
   if (result_changed || layout_changed) RebuildCharts(state, *result);
   if (result_changed || selection_changed || layout_changed) RebuildProfile(state, *result);
   if (!camera_set_ || (layout_changed && !result_changed)) {
@@ -248,21 +250,10 @@ void GuiViews::Update(const AppState& state) {
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
   ++rebuilds_;
   ++scene_version_;
-  // The samples' props are merged (ApplySelection, which follows): only the sphere and the
-  // residual bar are the new scene's own props.
-  if (scene_) {
-    view3d_->RemoveActor(scene_->sphere);
-    if (scene_->residual_bar) view3d_->RemoveViewProp(scene_->residual_bar);
-  } else {
-    merged_.AddTo(view3d_);
-  }
+  // Geometry and numbers only: live_ draws them (ApplySelection, which follows, updates it).
   selection_.reset();
   selection_hidden_ = -1;
-  const bool first = !scene_;
   scene_ = BuildScene(state.session(), result, SceneOptionsFor(-1, false));
-  view3d_->AddActor(scene_->sphere);
-  if (scene_->residual_bar) view3d_->AddViewProp(scene_->residual_bar);
-  if (first) scene_->AddTriadTo(triad_);  // The base axes never change.
 }
 
 SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
@@ -272,12 +263,14 @@ SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
   so.font_px = 14;
   so.point_size_px = 3.0;
   so.line_width_px = 2.0;
-  // The full scene's samples are drawn merged; the selection's by its own actors.
-  so.sample_actors = only_selected;
+  // The full scene is drawn by live_; the selection by its own props over it.
+  so.props = only_selected;
+  so.context = !only_selected;
   return so;
 }
 
-void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& result) {
+void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& result,
+                              bool new_scene) {
   ++scene_version_;
   if (selection_) {
     for (const SampleProps& s : selection_->samples) {
@@ -293,9 +286,13 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
   // The selected sample's whole fan and sensor frame from a one-sample scene, instead of its
   // narrow patch in the merged props: a new selection costs one sample's props, not a scene.
   selection_hidden_ = selected ? sel : -1;
-  merged_.Update(*scene_, SceneOptionsFor(-1, false), selection_hidden_);
+  if (new_scene) {
+    live_.Update(*scene_, selection_hidden_);
+  } else {
+    live_.UpdatePatches(*scene_, selection_hidden_);
+  }
   picker_->InitializePickList();
-  for (vtkActor* a : merged_.Pickable()) picker_->AddPickList(a);
+  for (vtkActor* a : live_.Pickable()) picker_->AddPickList(a);
   if (!selected) return;
   selection_ = BuildScene(state.session(), result, SceneOptionsFor(sel, true));
   for (const SampleProps& s : selection_->samples) {
@@ -539,9 +536,8 @@ void GuiViews::ResetCamera() {
   // would shrink the sphere to a few pixels.
   Scene near = *scene_;
   near.frame_points.clear();
-  const Eigen::Vector3d c = near.sphere_source ? Eigen::Vector3d(near.sphere_source->GetCenter())
-                                               : Eigen::Vector3d::Zero();
-  const double R = near.sphere_source ? near.sphere_source->GetRadius() : 1.0;
+  const Eigen::Vector3d c = near.sphere_center;
+  const double R = near.sphere_radius_mm;
   for (const Eigen::Vector3d& p : scene_->frame_points) {
     if ((p - c).norm() < 3.0 * R) near.frame_points.push_back(p);
   }
@@ -709,7 +705,7 @@ int GuiViews::SampleAt(const AppState& state, float x, float y, bool exact) {
   int dx = 0, dy = 0;
   ToDisplay3D(x, y, &dx, &dy);
   if (picker_->Pick(dx, dy, 0.0, view3d_) == 0) return -1;
-  return merged_.SampleOf(picker_->GetViewProp(), picker_->GetCellId());
+  return live_.SampleOf(picker_->GetViewProp(), picker_->GetCellId());
 }
 
 }  // namespace spherecal

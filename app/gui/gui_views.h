@@ -137,7 +137,8 @@ class GuiViews {
  private:
   void Rebuild3D(const AppState& state, const CalibrationResult& result);
   // The selected sample's fan and sensor frame over the scene (which is built unselected).
-  void ApplySelection(const AppState& state, const CalibrationResult& result);
+  // `new_scene`: scene_ was rebuilt (live_ takes all of it, else only the patches).
+  void ApplySelection(const AppState& state, const CalibrationResult& result, bool new_scene);
   static SceneOptions SceneOptionsFor(int selected, bool only_selected);
   void RebuildCharts(const AppState& state, const CalibrationResult& result);
   void RebuildProfile(const AppState& state, const CalibrationResult& result);
@@ -207,12 +208,11 @@ class GuiViews {
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
   vtkSmartPointer<vtkCellPicker> picker_;
   ViewLayout layout_;
-  // Every sample, none selected: the sphere and the residual bar are rendered, the samples'
-  // props through merged_.
+  // Every sample, none selected: geometry and numbers, drawn by live_.
   std::optional<Scene> scene_;
-  MergedSampleProps merged_;        // scene_'s samples but the selected one's patch.
+  LiveScene live_{SceneOptionsFor(-1, false)};  // scene_ but the selected sample's patch.
   std::optional<Scene> selection_;  // The selected sample only (its fan and frame are shown).
-  int selection_hidden_ = -1;       // The sample whose patch merged_ leaves out.
+  int selection_hidden_ = -1;       // The sample whose patch live_ leaves out.
   std::optional<DeltaDChart> delta_d_;
   std::optional<RatioChart> ratio_;
   std::optional<ProfileChart> profile_;
