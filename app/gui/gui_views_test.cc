@@ -76,6 +76,16 @@ class GuiViewsTest : public ::testing::Test {
     ADD_FAILURE() << "the views never settled";
     return works;
   }
+  // The sample session with the paper's r/R window applied: another result, as a slider gives.
+  static std::unique_ptr<AppState> PaperWindowState() {
+    auto other =
+        AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
+    Decisions d = other->decisions();
+    d.window = std::array<double, 2>{0.6, 0.92};
+    other->Preview(d);
+    other->WaitForSolve();
+    return other;
+  }
   static std::vector<std::string> Sorted(std::vector<std::string> v) {
     std::sort(v.begin(), v.end());
     return v;
@@ -175,12 +185,7 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   state_->selected = state_->IndexOf("x04");
   views_->Update(*state_);
   FramesUntilSettled();
-  auto other =
-      AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
-  Decisions d = other->decisions();
-  d.window = std::array<double, 2>{0.6, 0.92};
-  other->Preview(d);
-  other->WaitForSolve();
+  const std::unique_ptr<AppState> other = PaperWindowState();
   other->selected = state_->selected;
   const std::vector<unsigned char> ratio_before = Pixels(Layout().ratio);
   views_->SetInteractive(true);
@@ -208,12 +213,7 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
 // date for the longest renders first, so the camera waits for them (three frames), then moves.
 TEST_F(GuiViewsTest, ChartsAreNotStarvedByACameraDrag) {
   FramesUntilSettled();
-  auto other =
-      AppState::Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session", false);
-  Decisions d = other->decisions();
-  d.window = std::array<double, 2>{0.6, 0.92};
-  other->Preview(d);
-  other->WaitForSolve();
+  const std::unique_ptr<AppState> other = PaperWindowState();
   const PixelRect v = Layout().view3d;
   views_->MouseDown(0, v.x + 150, v.y + 160, false, false);
   views_->Update(*other);
