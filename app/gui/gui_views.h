@@ -76,8 +76,9 @@ class GuiViews {
   // image is out of date (a rebuild, the 3D camera, the layout): the one out of date for the
   // longest, the 3D view first among equals. The views are the 3D view, the ΔD chart, the r/R
   // chart and the profile, each in a render window of its own; with llvmpipe a render costs
-  // 8-20 ms, so one a frame keeps a frame within 33 ms while a new result (every view) or a
-  // new selection (3D and profile) reaches the views over the next frames. `force` renders
+  // 2-25 ms, so one a frame keeps the frames of an interaction near 33 ms (README: measured)
+  // while a new result (every view) or a new selection (3D and profile) reaches the views
+  // over the next frames. `force` renders
   // every view at once, final (headless frames, tests). A chart renders twice after a
   // rebuild (the first render lays its axes out), the second once no interaction is going
   // on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need a VTK
@@ -87,9 +88,9 @@ class GuiViews {
   // up, no anti-aliasing; text keeps its size) whenever what it shows changed, and its final
   // image (full resolution, FXAA) once nothing changed for `still_delay_s` and no interaction
   // is going on: a camera drag, or while SetInteractive(true) (a slider held). With llvmpipe a
-  // draft costs ~15 ms and a final image ~50-80 ms, so every frame of an interaction stays
-  // within 33 ms. `force` renders final images at once. Default delay 0.15 s; 0 (headless
-  // frames): final on the frame after the change.
+  // draft costs ~10-20 ms and a final image ~50-80 ms, so only one frame after the
+  // interaction pays for the final image. `force` renders final images at once. Default delay 0.15
+  // s; 0 (headless frames): final on the frame after the change.
   void SetInteractive(bool interactive) { interactive_ = interactive; }
   void SetStillDelay(double seconds) { still_delay_s_ = seconds; }
   static constexpr int kDraftReduction = 2;
