@@ -273,6 +273,11 @@ vtkPolyData* PolyDataOf(const vtkActor* actor) {
   return vtkPolyData::SafeDownCast(const_cast<vtkActor*>(actor)->GetMapper()->GetInput());
 }
 
+// A colour component, 0..1, as a byte.
+unsigned char ColorByte(double v) {
+  return static_cast<unsigned char>(std::clamp(std::lround(v * 255.0), 0l, 255l));
+}
+
 // Cells of one kind of the merged samples, each tagged with its sample and its colour.
 class Cells {
  public:
@@ -289,7 +294,7 @@ class Cells {
     return first;
   }
   void Tag(int sample, const Rgb& color, int cells) {
-    const unsigned char rgb[3] = {Byte(color[0]), Byte(color[1]), Byte(color[2])};
+    const unsigned char rgb[3] = {ColorByte(color[0]), ColorByte(color[1]), ColorByte(color[2])};
     for (int k = 0; k < cells; ++k) {
       samples_->InsertNextValue(sample);
       colors_->InsertNextTypedTuple(rgb);
@@ -310,9 +315,6 @@ class Cells {
   }
 
  private:
-  static unsigned char Byte(double v) {
-    return static_cast<unsigned char>(std::clamp(std::lround(v * 255.0), 0l, 255l));
-  }
   vtkNew<vtkPoints> points_;
   vtkNew<vtkIntArray> samples_;
   vtkNew<vtkUnsignedCharArray> colors_;
@@ -409,10 +411,8 @@ void LiveScene::Update(const Scene& scene, int skip_patch) {
     for (size_t k = 0; k < s.arc_polyline.size(); ++k) arc_lines->InsertCellPoint(a0 + k);
     arc.Tag(s.index, s.color, 1);
     centers->InsertNextPoint(s.center_drawn.data());
-    const unsigned char rgb[3] = {
-        static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[0], 0.0, 1.0))),
-        static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[1], 0.0, 1.0))),
-        static_cast<unsigned char>(std::lround(255 * std::clamp(s.color[2], 0.0, 1.0)))};
+    const unsigned char rgb[3] = {ColorByte(s.color[0]), ColorByte(s.color[1]),
+                                  ColorByte(s.color[2])};
     center_colors->InsertNextTypedTuple(rgb);
   }
   point.Finish(points_, verts, nullptr, nullptr);
