@@ -369,13 +369,13 @@ void LiveScene::UpdatePatches(const Scene& scene, int skip_patch) {
     if (s.index == skip_patch || s.outline.empty()) continue;
     // As PatchActor and LineActor: quads between the near and the far arc; a closed line.
     const vtkIdType first = patch.Add(s.outline);
-    const int n = static_cast<int>(s.outline.size()) / 2;
-    for (int i = 0; i + 1 < n; ++i) {
+    const vtkIdType n = static_cast<vtkIdType>(s.outline.size()) / 2;
+    for (vtkIdType i = 0; i + 1 < n; ++i) {
       const vtkIdType quad[4] = {first + i, first + i + 1, first + 2 * n - 2 - i,
                                  first + 2 * n - 1 - i};
       quads->InsertNextCell(4, quad);
     }
-    patch.Tag(s.index, s.color, n - 1);
+    patch.Tag(s.index, s.color, static_cast<int>(n - 1));
     const vtkIdType o0 = outline.Add(s.outline);
     outline_lines->InsertNextCell(static_cast<int>(s.outline.size()) + 1);
     for (size_t k = 0; k < s.outline.size(); ++k) outline_lines->InsertCellPoint(o0 + k);
