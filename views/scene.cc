@@ -89,18 +89,26 @@ vtkSmartPointer<vtkActor> LineActor(const std::vector<Eigen::Vector3d>& pts, con
   return actor;
 }
 
-// A fan patch from its outline (near arc, then far arc back, each n points): quads between
-// the arcs, so the non-convex annular sector is drawn right.
+// The quads of a fan patch whose outline (near arc, then far arc back, `points` in all) starts
+// at point id `first`: quads between the arcs, so the non-convex annular sector is drawn
+// right. Returns how many.
+int AddFanQuads(vtkIdType first, size_t points, vtkCellArray* quads) {
+  const vtkIdType n = static_cast<vtkIdType>(points) / 2;
+  for (vtkIdType i = 0; i + 1 < n; ++i) {
+    const vtkIdType quad[4] = {first + i, first + i + 1, first + 2 * n - 2 - i,
+                               first + 2 * n - 1 - i};
+    quads->InsertNextCell(4, quad);
+  }
+  return static_cast<int>(std::max<vtkIdType>(0, n - 1));
+}
+
+// A fan patch from its outline (see AddFanQuads).
 vtkSmartPointer<vtkActor> PatchActor(const std::vector<Eigen::Vector3d>& outline, const Rgb& color,
                                      double opacity) {
-  const int n = static_cast<int>(outline.size()) / 2;
   vtkNew<vtkPolyData> data;
   data->SetPoints(ToPoints(outline));
   vtkNew<vtkCellArray> quads;
-  for (int i = 0; i + 1 < n; ++i) {
-    const vtkIdType quad[4] = {i, i + 1, 2 * n - 2 - i, 2 * n - 1 - i};
-    quads->InsertNextCell(4, quad);
-  }
+  AddFanQuads(0, outline.size(), quads);
   data->SetPolys(quads);
   auto actor = ActorFor(data, color);
   vtkProperty* p = actor->GetProperty();
@@ -368,14 +376,7 @@ void LiveScene::UpdatePatches(const Scene& scene, int skip_patch) {
   for (const SampleProps& s : scene.samples) {
     if (s.index == skip_patch || s.outline.empty()) continue;
     // As PatchActor and LineActor: quads between the near and the far arc; a closed line.
-    const vtkIdType first = patch.Add(s.outline);
-    const vtkIdType n = static_cast<vtkIdType>(s.outline.size()) / 2;
-    for (vtkIdType i = 0; i + 1 < n; ++i) {
-      const vtkIdType quad[4] = {first + i, first + i + 1, first + 2 * n - 2 - i,
-                                 first + 2 * n - 1 - i};
-      quads->InsertNextCell(4, quad);
-    }
-    patch.Tag(s.index, s.color, static_cast<int>(n - 1));
+    patch.Tag(s.index, s.color, AddFanQuads(patch.Add(s.outline), s.outline.size(), quads));
     const vtkIdType o0 = outline.Add(s.outline);
     outline_lines->InsertNextCell(static_cast<int>(s.outline.size()) + 1);
     for (size_t k = 0; k < s.outline.size(); ++k) outline_lines->InsertCellPoint(o0 + k);

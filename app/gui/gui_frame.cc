@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <map>
 
-#include <GL/gl.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
@@ -223,10 +222,7 @@ void GuiApp::RenderVtk() {
     views_->Render(options_.always_render);
     return;
   }
-  // No session yet: the open panel over the page's background.
-  glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
-               static_cast<float>(kPageBackground[2]), 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
+  GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
 }
 
 void GuiApp::DrawImGui() { ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData()); }

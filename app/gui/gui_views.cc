@@ -435,12 +435,26 @@ bool GuiViews::settled() const {
   if (Needed3D(false, std::chrono::steady_clock::now()) != Render3D::kNone) return false;
   const bool interacting = interactive_ || dragging();
   for (const ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
-    const Drawn current = v->Current(layout_, layout_version_);
-    if (current.width < 2 || current.height < 2) continue;
-    const bool same = v->part.drawn && *v->part.drawn == current;
-    if (!same || (!v->part.settled && !interacting)) return false;
+    if (v->Stale(layout_, layout_version_, interacting)) return false;
   }
   return true;
+}
+
+bool GuiViews::ChartView::Stale(const ViewLayout& layout, unsigned long layout_version,
+                                bool interacting) const {
+  const Drawn current = Current(layout, layout_version);
+  if (current.width < 2 || current.height < 2) return false;
+  const bool same = part.drawn && *part.drawn == current;
+  return !same || (!part.settled && !interacting);
+}
+
+void GuiViews::ClearToBackground() {
+  const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+  glDisable(GL_SCISSOR_TEST);
+  glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
+               static_cast<float>(kPageBackground[2]), 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  if (scissor) glEnable(GL_SCISSOR_TEST);
 }
 
 bool GuiViews::Render(bool force) {
@@ -456,9 +470,8 @@ bool GuiViews::Render(bool force) {
   for (int k = 0; k < 3; ++k) {
     ChartView& v = *views[k];
     const Drawn current = v.Current(layout_, layout_version_);
-    const bool same = v.part.drawn && *v.part.drawn == current;
     stale[k] = current.width >= 2 && current.height >= 2 &&
-               (force || !same || (!v.part.settled && !interacting));
+               (force || v.Stale(layout_, layout_version_, interacting));
     if (!stale[k]) v.part.pending_since.reset();
     if (stale[k] && !v.part.pending_since) v.part.pending_since = t0;
   }
@@ -501,12 +514,7 @@ bool GuiViews::Render(bool force) {
   // Compose: the background, for any gap between the views (the panels cover the rest, and
   // with llvmpipe every copied pixel costs), then each view's last image, scaled to its
   // rectangle if it was drawn at another size.
-  const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
-  glDisable(GL_SCISSOR_TEST);
-  glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
-               static_cast<float>(kPageBackground[2]), 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
-  if (scissor) glEnable(GL_SCISSOR_TEST);
+  ClearToBackground();
   for (ChartView* v : views) {
     const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
     if (!v->part.drawn || rect.w < 2 || rect.h < 2) continue;

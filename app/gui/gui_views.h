@@ -84,6 +84,9 @@ class GuiViews {
   // on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need a VTK
   // render. Returns true when a view rendered.
   bool Render(bool force = false);
+  // Clears the bound framebuffer to the page background (what Render() composes on; the
+  // window without a session).
+  static void ClearToBackground();
   // The 3D view renders a draft (1/kDraftReduction of its resolution in each direction, scaled
   // up, no anti-aliasing; text keeps its size) whenever what it shows changed, and its final
   // image (full resolution, FXAA) once nothing changed for `still_delay_s` and no interaction
@@ -192,6 +195,8 @@ class GuiViews {
     vtkSmartPointer<vtkContextActor> actor;
     Part part;
     Drawn Current(const ViewLayout& layout, unsigned long layout_version) const;
+    // Its image is out of date, or waits for its second render (not while `interacting`).
+    bool Stale(const ViewLayout& layout, unsigned long layout_version, bool interacting) const;
   };
   ChartView NewChartView(const char* name, PixelRect ViewLayout::*rect,
                          const unsigned long* version);
