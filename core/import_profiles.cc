@@ -434,6 +434,69 @@ void CheckYamlDocumentStarts(const std::string& text, const std::string& file) {
   }
 }
 
+// OpenCV's base64 reader (cv::FileStorage::BASE64 output) spins forever on a header of zero
+// bytes ("$base64$AAAA..."), so base64-encoded nodes are refused, in every format, before it runs.
+constexpr const char* kBase64Refused =
+    "base64-encoded data (written with cv::FileStorage::BASE64) is not read; write the profile "
+    "as text, OpenCV's default";
+
+// Refuses base64-encoded nodes of YAML ("!!binary") and JSON ("\"$base64$"): the 1-based line of
+// the first `marker` in the text.
+void CheckNoBase64(const std::string& text, const std::string& marker, const std::string& file) {
+  const size_t at = text.find(marker);
+  if (at == std::string::npos) return;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+  throw InputError(file + ":" + std::to_string(line) + ": " + kBase64Refused);
+}
+
+// Refuses an XML attribute whose quoted value does not start on the line of its '=' (after
+// spaces or tabs only). OpenCV's XML parser reads the line after such a '=' without checking that
+// there is one: at the end of the text it dereferences a null pointer (a crash, not an error).
+// Its lines end at '\n', and a '\r' ends what it reads of one, so "b=\r\"1\"" on the last line
+// crashes as well (a NUL is refused before, by CheckUtf8Text). Also refuses type_id="binary", a
+// base64-encoded element (kBase64Refused). Tags are found as in
+// FileStorageNestingExceeded; inside a tag, quoted values are skipped, so a '=' or '>' in one is
+// not taken for markup.
+void CheckXmlAttributeValues(const std::string& text, const std::string& file) {
+  int line = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\n') ++line;
+    if (text[i] != '<') continue;
+    if (SkipXmlComment(text, &i, &line)) continue;
+    size_t name_begin = std::string::npos, name_end = std::string::npos, k = i + 1;
+    for (; k < text.size() && text[k] != '>'; ++k) {
+      const char c = text[k];
+      if (c == '\n') ++line;
+      if (c == '"' || c == '\'') {  // A quoted value: skipped to its closing quote.
+        for (++k; k < text.size() && text[k] != c; ++k) line += text[k] == '\n';
+        continue;
+      }
+      if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') {
+        if (name_end != k) name_begin = k;
+        name_end = k + 1;
+        continue;
+      }
+      if (c != '=') continue;
+      size_t v = k + 1;
+      while (v < text.size() && (text[v] == ' ' || text[v] == '\t')) ++v;
+      const std::string name = name_begin == std::string::npos
+                                   ? std::string()
+                                   : text.substr(name_begin, name_end - name_begin);
+      if (v < text.size() && (text[v] == '"' || text[v] == '\'')) {
+        if (name == "type_id" && text.compare(v + 1, 7, "binary" + std::string(1, text[v])) == 0) {
+          throw InputError(file + ":" + std::to_string(line) + ": " + kBase64Refused);
+        }
+        k = v - 1;  // The quoted value is skipped next.
+        continue;
+      }
+      throw InputError(file + ":" + std::to_string(line) + ": attribute '" + Excerpt(name) +
+                       "': expected a quoted value after '=' on the same line, e.g. " +
+                       (name.empty() ? std::string("type_id") : Excerpt(name)) + "=\"...\"");
+    }
+    i = k;  // The tag's '>' (its line breaks are counted).
+  }
+}
+
 ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& o) {
   const std::string file = path.string();
   const std::string ext = ProfileExtension(path);
@@ -462,6 +525,9 @@ ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& 
                        std::to_string(o.max_points) +
                        " points of 3 coordinates, the limit (raise it with --max-points)");
     }
+    if (ext == ".xml") CheckXmlAttributeValues(text, file);
+    if (ext == ".json") CheckNoBase64(text, "\"$base64$", file);
+    if (ext != ".xml" && ext != ".json") CheckNoBase64(text, "!!binary", file);
     if (ext != ".xml" && ext != ".json") CheckYamlDocumentStarts(text, file);
     const int format = ext == ".xml"    ? cv::FileStorage::FORMAT_XML
                        : ext == ".json" ? cv::FileStorage::FORMAT_JSON

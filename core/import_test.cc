@@ -710,6 +710,50 @@ TEST_F(ImportFilesTest, YamlEmptyKeyIsAnInputError) {
                "flow.yaml: not a readable OpenCV FileStorage file");
 }
 
+// Found by the profile_filestorage fuzz target: OpenCV's XML parser dereferenced a null pointer
+// (SIGSEGV) when the text ended after an attribute's '=', as in "<?xml versio2n=", also when a
+// CR ends what it reads of that line.
+TEST_F(ImportFilesTest, XmlAttributeWithoutQuotedValueIsAnInputError) {
+  EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("end.xml", "<?xml versio2n=")); }),
+               "end.xml:1: attribute 'versio2n': expected a quoted value after '=' on the same "
+               "line, e.g. versio2n=\"...\"");
+  const std::string head = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
+  for (const std::string tag : {"<a b= \t\n\n", "<a b=\r\"1\">1</a>\n"}) {
+    EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("tag.xml", head + tag)); }),
+                 "tag.xml:3: attribute 'b': expected a quoted value after '='")
+        << tag;
+  }
+  // Quoted values may hold '=' and '>', and may follow "= " or a space before '='.
+  const ImportedProfile ok = ReadProfileFile(
+      Write("ok.xml", head + "<note x = 'a=>b'>1</note>\n<profile type_id=\"opencv-matrix\">\n"
+                             "<rows>1</rows><cols>3</cols><dt>d</dt><data>1 2 3</data></profile>\n"
+                             "</opencv_storage>\n"));
+  EXPECT_EQ(ok.rows.size(), 1u);
+}
+
+// OpenCV's base64 reader spun forever on a header of zero bytes, in every format (found by
+// hand, reading OpenCV's parsers after the XML finding above): base64 nodes are refused.
+TEST_F(ImportFilesTest, Base64NodesAreRefusedNotAHang) {
+  const std::string zeros(48, 'A');
+  EXPECT_PRED2(
+      Contains, ErrorOf([&] {
+        ReadProfileFile(Write("b.json", "{\n  \"profile\": \"$base64$" + zeros + "\"\n}\n"));
+      }),
+      "b.json:2: base64-encoded data (written with cv::FileStorage::BASE64) is not read");
+  EXPECT_PRED2(
+      Contains, ErrorOf([&] {
+        ReadProfileFile(Write("b.yaml", "%YAML:1.0\n---\nprofile: !!binary |\n  " + zeros + "\n"));
+      }),
+      "b.yaml:3: base64-encoded data");
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("b.xml",
+                                       "<?xml version=\"1.0\"?>\n<opencv_storage>\n"
+                                       "<profile type_id='binary'>" +
+                                           zeros + "</profile>\n</opencv_storage>\n"));
+               }),
+               "b.xml:3: base64-encoded data");
+}
+
 // Found by the pose_fanuc fuzz target: a motion to P[699999999999999999] converted the number to
 // int (undefined behaviour), and P[2.5] was taken as P[2].
 TEST(ImportPosesTest, FanucMotionPositionNumberMustBeWhole) {
