@@ -15,7 +15,8 @@ vtk_module_autoinit(TARGETS spherecal_app MODULES ${VTK_LIBRARIES})
 # The operator's window (`spherecal gui`): app/gui/, one file per panel.
 target_sources(spherecal_app PRIVATE
   gui_command.cc
-  gui/app_state.cc gui/export.cc gui/gui_frame.cc gui/gui_views.cc gui/layout.cc gui/panels.cc
+  gui/app_state.cc gui/export.cc gui/gui_frame.cc gui/gui_views.cc gui/imgui_draw.cc gui/layout.cc
+  gui/panels.cc
   gui/recent.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)
 # The background solver thread alone: it depends only on core (the tsan preset builds this test
@@ -23,7 +24,8 @@ target_sources(spherecal_app PRIVATE
 spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
   LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
-  SOURCES gui/app_state_test.cc gui/gui_views_test.cc gui/screenshot_test.cc glew_shim.cc
+  SOURCES gui/app_state_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
+    glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)
   target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})

@@ -2,8 +2,8 @@
 // without a GPU), each timed until its pixels are drawn (glFinish): a frame of a camera drag
 // (the 3D draft), the final 3D image once the camera stopped, a new selection (overlay and
 // profile chart rebuilt, 3D draft, charts rendered), and a frame with nothing changed (the
-// cached images, two blits). ImGui's share of a frame is in the whole-window timings of the
-// README.
+// cached images, two blits), and ImGui's draw of the panels on an unchanged frame. The
+// whole-window timings of the README add the UI step and the swap.
 //
 //   build/release/app/spherecal_gui_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
@@ -19,7 +19,11 @@
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
 #include "app/gui/app_state.h"
+#include "app/gui/gui_frame.h"
 #include "app/gui/gui_views.h"
 #include "app/offscreen_window.h"
 
@@ -212,6 +216,63 @@ void BM_GuiFrameUnchanged(benchmark::State& st) {
   if (f.views->renders() != renders) st.SkipWithError("an unchanged frame rendered");
 }
 BENCHMARK(BM_GuiFrameUnchanged)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// ImGui's draw of the window on the sample session at 1600x1000 (five panels, the status bar,
+// the views' captions), nothing changed since the last frame: GuiApp::DrawImGui, to its
+// pixels. Argument 1: the panels' backgrounds cleared (the window's default), 0: drawn by
+// ImGui. Counter ui_ms: the frame's UI step before it (GuiApp::Frame, ImGui::Render).
+void BM_GuiImGuiDraw(benchmark::State& st) {
+  std::string error;
+  auto window = OffscreenWindow::Create(kWidth, kHeight, &error);
+  if (!window) return st.SkipWithError(error.c_str());
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  SetUpImGuiStyle();
+  ImGui_ImplOpenGL3_Init("#version 150");
+  double ui_ms = 0.0;
+  {
+    GuiAppOptions ao;
+    ao.persist = false;
+    ao.measured_frames = false;
+    ao.still_delay_s = 0.0;
+    GuiApp app(window->render_window(), ao);
+    app.set_clear_panels(st.range(0) != 0);
+    app.Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session");
+    app.state()->WaitForSolve();
+    ImGuiIO& io = ImGui::GetIO();
+    auto ui_and_vtk = [&] {
+      ImGui_ImplOpenGL3_NewFrame();
+      io.DisplaySize = ImVec2(kWidth, kHeight);
+      io.DisplayFramebufferScale = ImVec2(1, 1);
+      io.DeltaTime = 1.0f / 30.0f;
+      io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+      ImGui::NewFrame();
+      app.Frame(kWidth, kHeight);
+      ImGui::Render();
+      window->MakeCurrentAndBind();
+      app.RenderVtk();
+      Finish();
+    };
+    for (int i = 0; i < 40; ++i) ui_and_vtk();  // Tables and views settled.
+    int n = 0;
+    for (auto _ : st) {
+      st.PauseTiming();
+      const auto t = std::chrono::steady_clock::now();
+      ui_and_vtk();
+      ui_ms +=
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+      ++n;
+      st.ResumeTiming();
+      app.DrawImGui();
+      Finish();
+    }
+    if (n > 0) ui_ms /= n;
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui::DestroyContext();
+  st.counters["ui_ms"] = ui_ms;
+}
+BENCHMARK(BM_GuiImGuiDraw)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace spherecal

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <map>
 
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
 #include "app/gui/export.h"
+#include "app/gui/imgui_draw.h"
 #include "app/gui/recent.h"
 #include "core/error.h"
 
@@ -164,10 +166,24 @@ void GuiApp::Frame(int width, int height) {
     ctx_.open_request.clear();
     Open(folder);
   }
+  // The panels' windows have no background of their own: DrawImGui clears their rectangles
+  // (ClearWindowBackgrounds). Popups, tooltips and the help overlay keep theirs.
+  panel_rects_.clear();
+  const bool clear_panels = clear_panels_;
+  auto begin_panels = [&](std::initializer_list<PixelRect> rects) {
+    if (!clear_panels) return;
+    panel_rects_.assign(rects);
+    ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0, 0, 0, 0));
+  };
+  auto end_panels = [&] {
+    if (clear_panels) ImGui::PopStyleColor();
+  };
   if (!state_) {
     PixelRect r = {0.5f * width - 300, 0.25f * height, 600, 360};
+    begin_panels({r, f.status});
     DrawSessionPanel(nullptr, r, ctx_);
     StatusBar(f.status);
+    end_panels();
     if (help_) HelpOverlay();
     Shortcuts();
     if (!options_.layout_json.empty()) {
@@ -176,12 +192,14 @@ void GuiApp::Frame(int width, int height) {
     return;
   }
   Shortcuts();
+  begin_panels({f.session, f.window, f.solve, f.samples, f.review, f.status});
   DrawSessionPanel(state_.get(), f.session, ctx_);
   DrawWindowPanel(*state_, f.window, ctx_);
   DrawSolvePanel(*state_, f.solve, ctx_);
   DrawSamplesPanel(*state_, f.samples, ctx_);
   DrawReviewPanel(*state_, f.review, ctx_);
   StatusBar(f.status);
+  end_panels();
   // A solve started this frame runs in the background: its result is picked up by the next
   // frames' Poll (a fast recompute, ~2-9 ms, by the next frame). Waiting for it here would add
   // the solve to this frame's time.
@@ -225,7 +243,20 @@ void GuiApp::RenderVtk() {
   GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
 }
 
-void GuiApp::DrawImGui() { ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData()); }
+void GuiApp::DrawImGui() {
+  ImDrawData* data = ImGui::GetDrawData();
+  if (data == nullptr) return;
+  // ImGui's background list (the views' captions and overlays) is below every window: drawn
+  // first, then the panels' backgrounds (empty unless cleared, see Frame), then the windows.
+  ImDrawData below = *data, above = *data;
+  below.CmdListsCount =
+      data->CmdListsCount > 0 && data->CmdLists[0] == ImGui::GetBackgroundDrawList() ? 1 : 0;
+  above.CmdLists += below.CmdListsCount;
+  above.CmdListsCount -= below.CmdListsCount;
+  if (below.CmdListsCount > 0) ImGui_ImplOpenGL3_RenderDrawData(&below);
+  ClearWindowBackgrounds(panel_rects_, kPanelBackground, *data);
+  ImGui_ImplOpenGL3_RenderDrawData(&above);
+}
 
 void GuiApp::Shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();

@@ -62,6 +62,9 @@ class GuiApp {
   // draw data on top.
   void RenderVtk();
   void DrawImGui();
+  // Whether the panels' backgrounds are cleared by DrawImGui (default, the same pixels at a
+  // fraction of llvmpipe's cost) or drawn by ImGui. Takes effect at the next Frame.
+  void set_clear_panels(bool v) { clear_panels_ = v; }
 
   bool quit_requested() const { return quit_; }
   bool help_visible() const { return help_; }
@@ -94,6 +97,10 @@ class GuiApp {
     bool ctrl, shift;
   };
   std::vector<KeyEvent> keys_;
+  // The panels' rectangles this frame, their backgrounds cleared by DrawImGui
+  // (ClearWindowBackgrounds) instead of drawn by ImGui, when clear_panels_.
+  std::vector<PixelRect> panel_rects_;
+  bool clear_panels_ = true;
 };
 
 }  // namespace spherecal
