@@ -95,8 +95,9 @@ bool SkipXmlComment(const std::string& text, size_t* i, int* line) {
 // OpenCV's parsers recurse once per level, so deep nesting would overflow the stack; this counts
 // without parsing and may over-count (brackets in comments), never under-count:
 //   XML: elements ('<' can appear in no string or attribute, so every tag is real).
-//   YAML/JSON: flow brackets outside quoted strings and keys, plus block levels (indentation,
-//   and on one line each "- " marker and "key:" opening a nested value).
+//   YAML: flow brackets outside quoted strings and keys, plus block levels (indentation, and on
+//   one line each "- " marker and "key:" opening a nested value).
+// JSON has its own count (JsonNestingExceeded).
 int FileStorageNestingExceeded(const std::string& text, bool xml, int limit) {
   int line = 1;
   if (xml) {
@@ -190,6 +191,37 @@ int FileStorageNestingExceeded(const std::string& text, bool xml, int limit) {
       previous = c;
     }
     b = next_line;
+  }
+  return 0;
+}
+
+// Where the nesting of JSON text first exceeds `limit` levels, as a 1-based line, or 0: brackets
+// outside strings ("...", '\\' escaping the next character, ending at their line at the latest)
+// and outside the comments OpenCV's JSON reader skips ("//" to the line's end, "/* */"). Single
+// quotes are no strings to it, so none here either.
+int JsonNestingExceeded(const std::string& text, int limit) {
+  int line = 1, depth = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '"') {
+      while (++i < text.size() && text[i] != '"' && text[i] != '\n') {
+        if (text[i] == '\\') ++i;
+      }
+      if (i < text.size() && text[i] == '\n') --i;  // Counted next.
+    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '/') {
+      i = std::min(text.size(), text.find('\n', i)) - 1;
+    } else if (c == '/' && i + 1 < text.size() && text[i + 1] == '*') {
+      const size_t end = std::min(text.size(), text.find("*/", i + 2));
+      line += static_cast<int>(std::count(text.begin() + static_cast<long>(i),
+                                          text.begin() + static_cast<long>(end), '\n'));
+      i = end + 1;
+    } else if (c == '[' || c == '{') {
+      if (++depth > limit) return line;
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    }
   }
   return 0;
 }
@@ -434,16 +466,42 @@ void CheckYamlDocumentStarts(const std::string& text, const std::string& file) {
   }
 }
 
+// Refuses a CR that does not end its line (LF and CRLF line ends are fine). OpenCV's parsers
+// read the text a line (to LF) at a time and take a CR for the line's end: what follows a CR on
+// its line is never parsed, while the checks here would read it, so a '<!--', a quote or a
+// bracket after a CR could hide from them what OpenCV does parse (an XML attribute's '=' at the
+// end, deep nesting, a base64 node). A file with CR-only line ends was one line to OpenCV.
+void CheckLineEnds(const std::string& text, const std::string& file) {
+  for (size_t at = text.find('\r'); at != std::string::npos; at = text.find('\r', at + 1)) {
+    if (at + 1 < text.size() && text[at + 1] == '\n') continue;
+    if (at + 1 == text.size()) return;  // A CR at the very end hides nothing.
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+    throw InputError(file + ":" + std::to_string(line) +
+                     ": a carriage return (CR) inside a line; expected LF or CRLF line ends "
+                     "(OpenCV would read nothing after it on its line)");
+  }
+}
+
 // OpenCV's base64 reader (cv::FileStorage::BASE64 output) spins forever on a header of zero
 // bytes ("$base64$AAAA..."), so base64-encoded nodes are refused, in every format, before it runs.
 constexpr const char* kBase64Refused =
     "base64-encoded data (written with cv::FileStorage::BASE64) is not read; write the profile "
     "as text, OpenCV's default";
 
-// Refuses base64-encoded nodes of YAML ("!!binary") and JSON ("\"$base64$"): the 1-based line of
-// the first `marker` in the text.
-void CheckNoBase64(const std::string& text, const std::string& marker, const std::string& file) {
-  const size_t at = text.find(marker);
+// Refuses base64-encoded nodes of JSON ("\"$base64$") and YAML: any tag (a word starting with
+// '!') that names binary, as OpenCV reads "!!binary", "!^binary" and
+// "!<tag:yaml.org,2002:binary>" alike. Strict: such a word in a comment or a string is refused too.
+void CheckNoBase64(const std::string& text, bool json, const std::string& file) {
+  size_t at = std::string::npos;
+  if (json) {
+    at = text.find("\"$base64$");
+  } else {
+    for (size_t tag = text.find('!'); tag != std::string::npos && at == std::string::npos;
+         tag = text.find('!', tag + 1)) {
+      const size_t end = std::min(text.size(), text.find_first_of(" \t\r\n", tag));
+      if (text.substr(tag, end - tag).find("binary") != std::string::npos) at = tag;
+    }
+  }
   if (at == std::string::npos) return;
   const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
   throw InputError(file + ":" + std::to_string(line) + ": " + kBase64Refused);
@@ -467,8 +525,11 @@ void CheckXmlAttributeValues(const std::string& text, const std::string& file) {
     for (; k < text.size() && text[k] != '>'; ++k) {
       const char c = text[k];
       if (c == '\n') ++line;
-      if (c == '"' || c == '\'') {  // A quoted value: skipped to its closing quote.
-        for (++k; k < text.size() && text[k] != c; ++k) line += text[k] == '\n';
+      if (c == '"' || c == '\'') {  // A quoted value: skipped to its closing quote, on its line
+        // (OpenCV's ends there too, with an error).
+        while (++k < text.size() && text[k] != c && text[k] != '\n') {
+        }
+        if (k < text.size() && text[k] == '\n') --k;  // Counted next.
         continue;
       }
       if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') {
@@ -513,8 +574,11 @@ ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& 
                        " file with the profile's points");
     }
     CheckUtf8Text(text, file);
+    CheckLineEnds(text, file);
     if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);
-    if (const int line = FileStorageNestingExceeded(text, ext == ".xml", o.max_nesting)) {
+    if (const int line = ext == ".json"
+                             ? JsonNestingExceeded(text, o.max_nesting)
+                             : FileStorageNestingExceeded(text, ext == ".xml", o.max_nesting)) {
       throw InputError(file + ":" + std::to_string(line) + ": nesting deeper than " +
                        std::to_string(o.max_nesting) + (o.max_nesting == 1 ? " level" : " levels") +
                        ", the limit (raise it with --max-nesting)");
@@ -526,8 +590,7 @@ ImportedProfile ReadFileStorage(const fs::path& path, const ProfileReadOptions& 
                        " points of 3 coordinates, the limit (raise it with --max-points)");
     }
     if (ext == ".xml") CheckXmlAttributeValues(text, file);
-    if (ext == ".json") CheckNoBase64(text, "\"$base64$", file);
-    if (ext != ".xml" && ext != ".json") CheckNoBase64(text, "!!binary", file);
+    if (ext != ".xml") CheckNoBase64(text, ext == ".json", file);
     if (ext != ".xml" && ext != ".json") CheckYamlDocumentStarts(text, file);
     const int format = ext == ".xml"    ? cv::FileStorage::FORMAT_XML
                        : ext == ".json" ? cv::FileStorage::FORMAT_JSON

@@ -712,17 +712,18 @@ TEST_F(ImportFilesTest, YamlEmptyKeyIsAnInputError) {
 
 // Found by the profile_filestorage fuzz target: OpenCV's XML parser dereferenced a null pointer
 // (SIGSEGV) when the text ended after an attribute's '=', as in "<?xml versio2n=", also when a
-// CR ends what it reads of that line.
+// CR ended what it reads of that line.
 TEST_F(ImportFilesTest, XmlAttributeWithoutQuotedValueIsAnInputError) {
   EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("end.xml", "<?xml versio2n=")); }),
                "end.xml:1: attribute 'versio2n': expected a quoted value after '=' on the same "
                "line, e.g. versio2n=\"...\"");
   const std::string head = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
-  for (const std::string tag : {"<a b= \t\n\n", "<a b=\r\"1\">1</a>\n"}) {
-    EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("tag.xml", head + tag)); }),
-                 "tag.xml:3: attribute 'b': expected a quoted value after '='")
-        << tag;
-  }
+  EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("tag.xml", head + "<a b= \t\n\n")); }),
+               "tag.xml:3: attribute 'b': expected a quoted value after '='");
+  // After a CR OpenCV reads nothing more of the line: refused as such (CheckLineEnds).
+  EXPECT_PRED2(Contains,
+               ErrorOf([&] { ReadProfileFile(Write("cr.xml", head + "<a b=\r\"1\">1</a>\n")); }),
+               "cr.xml:3: a carriage return (CR) inside a line");
   // Quoted values may hold '=' and '>', and may follow "= " or a space before '='.
   const ImportedProfile ok = ReadProfileFile(
       Write("ok.xml", head + "<note x = 'a=>b'>1</note>\n<profile type_id=\"opencv-matrix\">\n"
@@ -754,6 +755,47 @@ TEST_F(ImportFilesTest, Base64NodesAreRefusedNotAHang) {
                "b.xml:3: base64-encoded data");
 }
 
+// Found by reading OpenCV's parsers (a review of the checks above): what follows a CR on its line
+// is never parsed by OpenCV but was read by the checks, so a "<!--" or a quote after a CR hid
+// the crash above from them; YAML reads "!^binary" and "!<tag:yaml.org,2002:binary>" as
+// "!!binary"; and a "/* */" comment holding ",'" hid JSON's brackets from the nesting count
+// (OpenCV then overflowed its stack).
+TEST_F(ImportFilesTest, WhatOpenCvParsesIsWhatIsChecked) {
+  const std::string head = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
+  EXPECT_PRED2(Contains,
+               ErrorOf([&] { ReadProfileFile(Write("cr.xml", head + "<a>1</a>\r<!--\n<a b=")); }),
+               "cr.xml:3: a carriage return (CR) inside a line; expected LF or CRLF line ends");
+  // CRLF, and a CR at the very end, are line ends.
+  EXPECT_EQ(ReadProfileFile(Write("crlf.xml",
+                                  "<?xml version=\"1.0\"?>\r\n<opencv_storage>\r\n"
+                                  "<p>1 2 3</p>\r\n</opencv_storage>\r"))
+                .rows.size(),
+            1u);
+  for (const char* tag : {"!^binary", "!<tag:yaml.org,2002:binary>", "!!binary"}) {
+    EXPECT_PRED2(Contains, ErrorOf([&] {
+                   ReadProfileFile(Write("tag.yaml", "%YAML:1.0\n---\na: 1\nprofile: " +
+                                                         std::string(tag) + " |\n  AAAA\n"));
+                 }),
+                 "tag.yaml:4: base64-encoded data")
+        << tag;
+  }
+  const std::string deep = "{\"a\": /*,'*/ " + std::string(200000, '[') + "'\n";
+  EXPECT_PRED2(Contains, ErrorOf([&] { ReadProfileFile(Write("deep.json", deep)); }),
+               "deep.json:1: nesting deeper than 64 levels");
+  // Brackets in strings and comments are not counted; a '[' after a comment is.
+  const ImportedProfile ok =
+      ReadProfileFile(Write("ok.json",
+                            "{ // [[[ {\n  \"note\": \"[[[\\\"[[\", /* [[[[\n ]]] */\n"
+                            "  \"profile\": [ [1, 2, 3], [4, 5, 6] ]\n}\n"));
+  EXPECT_EQ(ok.rows.size(), 2u);
+  ProfileReadOptions two;
+  two.max_nesting = 2;
+  EXPECT_PRED2(Contains, ErrorOf([&] {
+                 ReadProfileFile(Write("three.json", "{ /* ]] */ \"p\": [ [1, 2, 3] ] }\n"), two);
+               }),
+               "three.json:1: nesting deeper than 2 levels");
+}
+
 // Found by the pose_fanuc fuzz target: a motion to P[699999999999999999] converted the number to
 // int (undefined behaviour), and P[2.5] was taken as P[2].
 TEST(ImportPosesTest, FanucMotionPositionNumberMustBeWhole) {
@@ -779,11 +821,11 @@ TEST_F(ImportFilesTest, YamlOneDocumentOnly) {
                  ReadProfileFile(Write("flow.yaml", "%YAML:1.0\n---\n[ 0, 1, 2 ]\nab\n"));
                }),
                "flow.yaml:3: expected a map of named nodes at the top level");
-  // A CR ends what OpenCV parses of a line: "line:" after "---\r" is never read.
+  // A CR ends what OpenCV parses of a line: "line:" after "---\r" would never be read.
   EXPECT_PRED2(Contains, ErrorOf([&] {
                  ReadProfileFile(Write("cr.yaml", "%YAML:1.0\n---\rline:\n   - [ 1, 2, 3 ]\n"));
                }),
-               "cr.yaml:3: the top level of a YAML document must start in column 1, not 4");
+               "cr.yaml:2: a carriage return (CR) inside a line; expected LF or CRLF line ends");
   const ImportedProfile ok = ReadProfileFile(
       Write("ok.yaml", "%YAML:1.0\r\n---\r\npoints: [ 0, 1, 2 ]\r\n...\r\n# end\r\n"));
   EXPECT_EQ(ok.rows.size(), 1u);

@@ -1,0 +1,4 @@
+<?xml version="1.0"?>
+<opencv_storage>
+<a b"
+=
