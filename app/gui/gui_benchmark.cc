@@ -206,7 +206,11 @@ void BM_GuiFrameUnchanged(benchmark::State& st) {
   if (!f.ok) return st.SkipWithError(f.error.c_str());
   f.window->MakeCurrentAndBind();
   f.views->Render(true);
-  f.views->Render();  // Settled after the previous benchmark's changes.
+  // Settled after the previous benchmark's changes: one view renders a frame, so this takes a
+  // frame for each view still out of date.
+  for (int i = 0; i < 40 && !(f.views->last_work() == "blit" && f.views->settled()); ++i) {
+    f.views->Render();
+  }
   const int renders = f.views->renders();
   for (auto _ : st) {
     f.window->MakeCurrentAndBind();

@@ -9,7 +9,9 @@
 #include <cmath>
 #include <initializer_list>
 
+#include <vtkActor.h>
 #include <vtkAxis.h>
+#include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellPicker.h>
 #include <vtkContextActor.h>
@@ -20,7 +22,9 @@
 #include <vtkMapper.h>
 #include <vtkOpenGLFramebufferObject.h>
 #include <vtkOpenGLRenderWindow.h>
+#include <vtkPolyDataMapper.h>
 #include <vtkProp.h>
+#include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 
@@ -250,9 +254,8 @@ void GuiViews::Update(const AppState& state) {
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
   ++rebuilds_;
   ++scene_version_;
-  // Geometry and numbers only: live_ draws them (ApplySelection, which follows, updates it).
-  selection_.reset();
-  selection_hidden_ = -1;
+  // Geometry and numbers only: live_ draws them (ApplySelection, which follows, updates it and
+  // the selection's props).
   scene_ = BuildScene(state.session(), result, SceneOptionsFor(-1, false));
 }
 
@@ -269,18 +272,51 @@ SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
   return so;
 }
 
+namespace {
+
+// The props of a one-sample selection scene, in a fixed order.
+std::vector<vtkProp*> SelectionProps(const Scene& s) {
+  std::vector<vtkProp*> props;
+  for (const SampleProps& p : s.samples) {
+    for (vtkActor* a : {p.patch_outline.Get(), p.patch.Get()}) {
+      if (a != nullptr) props.push_back(a);
+    }
+  }
+  for (const auto& p : s.sensor_frame) props.push_back(p);
+  return props;
+}
+
+// Makes each prop of `to` show what the matching prop of `from` shows, if both have the same
+// kinds of props in the same order; false (nothing changed) if not. Actors take the new data and
+// property (not the visibility, the draft's business); labels the new text and position (their
+// fonts and colours are fixed by the scene options), so that a text is laid out again only
+// when it changes.
+bool CopyInto(const std::vector<vtkProp*>& from, const std::vector<vtkProp*>& to) {
+  if (from.size() != to.size()) return false;
+  for (size_t i = 0; i < from.size(); ++i) {
+    if (std::string(from[i]->GetClassName()) != to[i]->GetClassName()) return false;
+  }
+  for (size_t i = 0; i < from.size(); ++i) {
+    if (auto* a = vtkActor::SafeDownCast(from[i])) {
+      auto* b = vtkActor::SafeDownCast(to[i]);
+      b->GetMapper()->SetInputDataObject(a->GetMapper()->GetInputDataObject(0, 0));
+      b->GetProperty()->DeepCopy(a->GetProperty());
+    } else if (auto* t = vtkBillboardTextActor3D::SafeDownCast(from[i])) {
+      auto* u = vtkBillboardTextActor3D::SafeDownCast(to[i]);
+      u->SetInput(t->GetInput());
+      u->SetPosition(t->GetPosition());
+    } else {
+      return false;  // Not reached: a selection scene has only these.
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& result,
                               bool new_scene) {
   ++scene_version_;
-  if (selection_) {
-    for (const SampleProps& s : selection_->samples) {
-      for (vtkActor* a : {s.patch.Get(), s.patch_outline.Get()}) {
-        if (a != nullptr) view3d_->RemoveActor(a);
-      }
-    }
-    for (const auto& p : selection_->sensor_frame) view3d_->RemoveViewProp(p);
-    selection_.reset();
-  }
   const int sel = state.selected;
   const bool selected = sel >= 0 && sel < static_cast<int>(result.samples.size());
   // The selected sample's whole fan and sensor frame from a one-sample scene, instead of its
@@ -293,14 +329,22 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
   }
   picker_->InitializePickList();
   for (vtkActor* a : live_.Pickable()) picker_->AddPickList(a);
-  if (!selected) return;
-  selection_ = BuildScene(state.session(), result, SceneOptionsFor(sel, true));
-  for (const SampleProps& s : selection_->samples) {
-    for (vtkActor* a : {s.patch_outline.Get(), s.patch.Get()}) {
-      if (a != nullptr) view3d_->AddActor(a);
+  std::optional<Scene> next;
+  if (selected) next = BuildScene(state.session(), result, SceneOptionsFor(sel, true));
+  // The props already in the view show the new selection if they can (a new prop costs its
+  // first render: buffers, shaders, a text texture); else they are replaced.
+  if (selection_ && next && CopyInto(SelectionProps(*next), SelectionProps(*selection_))) {
+    next->samples = selection_->samples;
+    next->sensor_frame = selection_->sensor_frame;
+  } else {
+    if (selection_) {
+      for (vtkProp* p : SelectionProps(*selection_)) view3d_->RemoveViewProp(p);
+    }
+    if (next) {
+      for (vtkProp* p : SelectionProps(*next)) view3d_->AddViewProp(p);
     }
   }
-  for (const auto& p : selection_->sensor_frame) view3d_->AddViewProp(p);
+  selection_ = std::move(next);
 }
 
 void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {

@@ -17,6 +17,8 @@
 #include <vector>
 
 #include <vtkCamera.h>
+#include <vtkProp.h>
+#include <vtkPropCollection.h>
 #include <vtkRenderer.h>
 
 #include "app/gui/app_state.h"
@@ -207,6 +209,40 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   for (size_t k = 0; k < rects.size(); ++k) {
     EXPECT_EQ(Differ(Pixels(rects[k]), cached[k]), 0u) << "view " << k;
   }
+}
+
+// A new result with a sample selected replaces the selection's props: the 3D view holds as many
+// props after ten results as after one (the old selection's were left in it, each new result
+// adding eleven more to every render), and the same ones (updated in place).
+TEST_F(GuiViewsTest, NewResultsKeepOneSelectionsProps) {
+  state_->selected = state_->IndexOf("x04");
+  views_->Update(*state_);
+  FramesUntilSettled();
+  const std::unique_ptr<AppState> other = PaperWindowState();
+  other->selected = state_->selected;
+  vtkRenderer* r = views_->renderer3d();
+  const int props = r->GetViewProps()->GetNumberOfItems();
+  std::vector<vtkProp*> before;
+  for (int i = 0; i < props; ++i) {
+    before.push_back(vtkProp::SafeDownCast(r->GetViewProps()->GetItemAsObject(i)));
+  }
+  for (int i = 0; i < 10; ++i) {
+    views_->Update(i % 2 == 0 ? *other : *state_);
+    Frame();
+  }
+  ASSERT_EQ(r->GetViewProps()->GetNumberOfItems(), props);
+  for (int i = 0; i < props; ++i) {
+    EXPECT_EQ(r->GetViewProps()->GetItemAsObject(i), before[i]) << "prop " << i;
+  }
+  // Another selection: the same props again, now showing that sample.
+  state_->selected = state_->IndexOf("y05");
+  views_->Update(*state_);
+  Frame();
+  EXPECT_EQ(r->GetViewProps()->GetNumberOfItems(), props);
+  state_->selected = -1;
+  views_->Update(*state_);
+  Frame();
+  EXPECT_LT(r->GetViewProps()->GetNumberOfItems(), props) << "none selected: none shown";
 }
 
 // While the camera moves every frame, a new result still reaches the charts: the view out of
