@@ -7,7 +7,6 @@
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
-#include <cfloat>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -127,18 +126,12 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     ApplyStartOptions(o, &app);
     app.set_help_visible(o.help);
     app.state()->WaitForSolve();
-    ImGuiIO& io = ImGui::GetIO();
     // Frames as the window draws them, until ImGui's tables and auto-sized windows settled (4)
     // and the views did: each frame renders at most one view, so the last frame shows VTK's
     // cached images, all final, unless --always-render.
     constexpr int kMinFrames = 4, kMaxFrames = 40;
     for (int frame = 0; frame < kMaxFrames; ++frame) {
-      ImGui_ImplOpenGL3_NewFrame();
-      io.DisplaySize = ImVec2(static_cast<float>(size[0]), static_cast<float>(size[1]));
-      io.DisplayFramebufferScale = ImVec2(1, 1);
-      io.DeltaTime = 1.0f / 30.0f;
-      io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
-      ImGui::NewFrame();
+      NewHeadlessImGuiFrame(size[0], size[1]);
       app.Frame(size[0], size[1]);
       ImGui::Render();
       if (!offscreen->MakeCurrentAndBind()) {
@@ -300,9 +293,8 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
           // The frame, what VTK did, then the time of: the UI step (panels, GuiViews::Update),
           // VTK's calls, ImGui's draw calls, the swap (which waits for the GL work queued).
           std::fprintf(frame_log.get(), "%.2f %s %.2f %.2f %.2f %.2f\n", ms,
-                       app.state() ? app.views().last_work().c_str() : "none",
-                       span(t_ui, t_vtk), span(t_vtk, t_imgui), span(t_imgui, t_swap),
-                       span(t_swap, now));
+                       app.state() ? app.views().last_work().c_str() : "none", span(t_ui, t_vtk),
+                       span(t_vtk, t_imgui), span(t_imgui, t_swap), span(t_swap, now));
         }
       }
       last = now;
@@ -335,7 +327,8 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
                 "Test mode: render the VTK views every frame instead of reusing the last image");
   gui->add_option("--frames", o->frames, "Quit after this many frames (0: until closed)");
   gui->add_option("--frame-log", o->frame_log,
-                  "Measuring: append each frame's time (ms), what VTK did and the times of its UI step, VTK, ImGui's draw and the swap to this file");
+                  "Measuring: append each frame's time (ms), what VTK did and the times of its UI "
+                  "step, VTK, ImGui's draw and the swap to this file");
   gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
 }
 

@@ -243,14 +243,8 @@ void BM_GuiImGuiDraw(benchmark::State& st) {
     app.set_clear_panels(st.range(0) != 0);
     app.Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session");
     app.state()->WaitForSolve();
-    ImGuiIO& io = ImGui::GetIO();
     auto ui_and_vtk = [&] {
-      ImGui_ImplOpenGL3_NewFrame();
-      io.DisplaySize = ImVec2(kWidth, kHeight);
-      io.DisplayFramebufferScale = ImVec2(1, 1);
-      io.DeltaTime = 1.0f / 30.0f;
-      io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
-      ImGui::NewFrame();
+      NewHeadlessImGuiFrame(kWidth, kHeight);
       app.Frame(kWidth, kHeight);
       ImGui::Render();
       window->MakeCurrentAndBind();

@@ -1,6 +1,7 @@
 #include "app/gui/gui_frame.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <filesystem>
 #include <initializer_list>
@@ -104,6 +105,16 @@ void SetUpImGuiStyle() {
   style.Colors[ImGuiCol_TitleBg] = ImVec4(0.80f, 0.84f, 0.88f, 1.0f);
   style.Colors[ImGuiCol_TitleBgActive] = ImVec4(0.80f, 0.84f, 0.88f, 1.0f);
   style.Colors[ImGuiCol_Text] = ToImColor(kTextColor);
+}
+
+void NewHeadlessImGuiFrame(int width, int height) {
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGuiIO& io = ImGui::GetIO();
+  io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
+  io.DisplayFramebufferScale = ImVec2(1, 1);
+  io.DeltaTime = 1.0f / 30.0f;
+  io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+  ImGui::NewFrame();
 }
 
 GuiApp::GuiApp(vtkRenderWindow* window, GuiAppOptions options)

@@ -41,6 +41,11 @@ struct GuiAppOptions {
 // Sets ImGui's fonts and colours (call once after ImGui::CreateContext()).
 void SetUpImGuiStyle();
 
+// The platform step of a headless frame (the screenshot, tests, benchmarks): the renderer's new
+// frame, a width x height display at scale 1 with no mouse, 1/30 s after the last frame, then
+// ImGui::NewFrame().
+void NewHeadlessImGuiFrame(int width, int height);
+
 class GuiApp {
  public:
   GuiApp(vtkRenderWindow* window, GuiAppOptions options);

@@ -22,6 +22,7 @@
 #include <vtkRenderer.h>
 
 #include "app/gui/app_state.h"
+#include "app/gui/test_pixels.h"
 #include "app/offscreen_window.h"
 
 namespace spherecal {
@@ -97,17 +98,10 @@ class GuiViewsTest : public ::testing::Test {
     window_->MakeCurrentAndBind();
     const int x = static_cast<int>(r.x), w = static_cast<int>(r.w), h = static_cast<int>(r.h);
     const int y = kHeight - static_cast<int>(r.y) - h;
-    std::vector<unsigned char> p(static_cast<size_t>(w) * h * 3);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(x, y, w, h, GL_RGB, GL_UNSIGNED_BYTE, p.data());
-    return p;
+    return testing_util::ReadRgb(x, y, w, h);
   }
   static size_t Differ(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b) {
-    size_t n = 0;
-    for (size_t i = 0; i + 2 < a.size(); i += 3) {
-      n += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
-    }
-    return n;
+    return testing_util::DifferentPixels(a, b);
   }
 
   std::unique_ptr<OffscreenWindow> window_;

@@ -9,13 +9,13 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
-#include <cfloat>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "app/gui/app_state.h"
 #include "app/gui/gui_frame.h"
+#include "app/gui/test_pixels.h"
 #include "app/offscreen_window.h"
 
 namespace spherecal {
@@ -50,24 +50,15 @@ class ImGuiDrawTest : public ::testing::Test {
 
   // `n` frames as the headless screenshot draws them; the last one's RGB pixels.
   std::vector<unsigned char> Frames(int n) {
-    ImGuiIO& io = ImGui::GetIO();
     for (int i = 0; i < n; ++i) {
-      ImGui_ImplOpenGL3_NewFrame();
-      io.DisplaySize = ImVec2(kWidth, kHeight);
-      io.DisplayFramebufferScale = ImVec2(1, 1);
-      io.DeltaTime = 1.0f / 30.0f;
-      io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
-      ImGui::NewFrame();
+      NewHeadlessImGuiFrame(kWidth, kHeight);
       app_->Frame(kWidth, kHeight);
       ImGui::Render();
       EXPECT_TRUE(window_->MakeCurrentAndBind());
       app_->RenderVtk();
       app_->DrawImGui();
     }
-    std::vector<unsigned char> p(static_cast<size_t>(kWidth) * kHeight * 3);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, kWidth, kHeight, GL_RGB, GL_UNSIGNED_BYTE, p.data());
-    return p;
+    return testing_util::ReadRgb(0, 0, kWidth, kHeight);
   }
   // Pixels (x, y from the top left) of `p` with exactly `c`.
   static bool Is(const std::vector<unsigned char>& p, int x, int y, const Rgb& c) {
@@ -78,11 +69,7 @@ class ImGuiDrawTest : public ::testing::Test {
     return true;
   }
   static size_t Differ(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b) {
-    size_t n = 0;
-    for (size_t i = 0; i + 2 < a.size(); i += 3) {
-      n += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
-    }
-    return n;
+    return testing_util::DifferentPixels(a, b);
   }
 
   std::unique_ptr<OffscreenWindow> window_;
