@@ -333,8 +333,13 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
   if (selected) next = BuildScene(state.session(), result, SceneOptionsFor(sel, true));
   // The props already in the view show the new selection if they can (a new prop costs its
   // first render: buffers, shaders, a text texture); else they are replaced.
-  if (selection_ && next && CopyInto(SelectionProps(*next), SelectionProps(*selection_))) {
-    next->samples = selection_->samples;
+  if (selection_ && next && next->samples.size() == selection_->samples.size() &&
+      CopyInto(SelectionProps(*next), SelectionProps(*selection_))) {
+    // The new scene's numbers with the props in the view (showing it now).
+    for (size_t i = 0; i < next->samples.size(); ++i) {
+      next->samples[i].patch = selection_->samples[i].patch;
+      next->samples[i].patch_outline = selection_->samples[i].patch_outline;
+    }
     next->sensor_frame = selection_->sensor_frame;
   } else {
     if (selection_) {
