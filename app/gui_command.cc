@@ -335,6 +335,7 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
 int RunGuiCommand(const GuiCommandOptions& o, std::ostream& out, std::ostream& err) {
   const std::array<int, 2> size = ParseReportSize(o.size);
   if (!o.window.empty()) ParseWindowSpec(o.window);  // Fails early on a bad spec.
+  KeepFreedMemoryForFrames();
   if (!o.screenshot.empty()) return RunScreenshot(o, size, out);
   if (!o.window.empty()) {
     throw InputError(

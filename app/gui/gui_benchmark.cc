@@ -275,4 +275,11 @@ BENCHMARK(BM_GuiImGuiDraw)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRe
 }  // namespace
 }  // namespace spherecal
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  spherecal::KeepFreedMemoryForFrames();  // As `spherecal gui` does.
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -7,6 +7,10 @@
 #include <initializer_list>
 #include <map>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
@@ -83,6 +87,15 @@ void DrawLegend(ImDrawList* dl, const std::vector<LegendEntry>& entries, float x
 }
 
 }  // namespace
+
+void KeepFreedMemoryForFrames() {
+#if defined(__GLIBC__)
+  // Setting the trim threshold also fixes the mmap threshold (glibc then stops raising it for
+  // large blocks freed): up to 32 MiB, blocks come from the heap and stay there.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
 
 void SetUpImGuiStyle() {
   ImGuiIO& io = ImGui::GetIO();

@@ -38,6 +38,16 @@ struct GuiAppOptions {
   SessionReadOptions read;  // Read limits for every session opened. Defaults of the struct.
 };
 
+// Makes glibc's malloc keep the memory a frame frees for the next frame (call once, before the
+// first frame; it is process-wide). By default glibc gives the top of the heap back to the
+// system once 128 KiB of it is free, and Mesa's llvmpipe frees and allocates buffers of the
+// image's size for every render, so each render paid for fresh zeroed pages: rendering the
+// 3D view at full resolution over and over took 50-53 ms a frame, half of it page faults on
+// the main thread, and 23-26 ms with the memory kept (gui_benchmark). The window's final
+// images gain less (BM_GuiRenderFinalImage 45-47 -> 42-44 ms): they alternate with drafts.
+// Keeps up to 256 MiB free; no effect without glibc.
+void KeepFreedMemoryForFrames();
+
 // Sets ImGui's fonts and colours (call once after ImGui::CreateContext()).
 void SetUpImGuiStyle();
 
