@@ -168,6 +168,56 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
 }
 
 // ---- The window. ----
+
+// A framebuffer of the window's size that keeps its pixels from frame to frame (the window's
+// own need not: after a swap its back buffer's content is undefined), so that a frame can
+// redraw only what changed (GuiAppOptions::retained_frame) and then be copied to the window.
+class RetainedFramebuffer {
+ public:
+  RetainedFramebuffer() = default;
+  RetainedFramebuffer(const RetainedFramebuffer&) = delete;
+  RetainedFramebuffer& operator=(const RetainedFramebuffer&) = delete;
+  ~RetainedFramebuffer() { Release(); }
+  // Binds it for drawing, (re)made at width x height; false when it was (re)made: its pixels
+  // are undefined and the frame must be drawn whole.
+  bool Bind(int width, int height) {
+    bool kept = fbo_ != 0 && width == width_ && height == height_;
+    if (!kept) {
+      Release();
+      glGenFramebuffers(1, &fbo_);
+      glGenRenderbuffers(1, &color_);
+      glBindRenderbuffer(GL_RENDERBUFFER, color_);
+      glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, std::max(1, width), std::max(1, height));
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+      width_ = width;
+      height_ = height;
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+    return kept;
+  }
+  // Copies it to the window's back buffer (which is left bound).
+  void CopyToWindow() {
+    const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+    glDisable(GL_SCISSOR_TEST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
+                      GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (scissor) glEnable(GL_SCISSOR_TEST);
+  }
+
+ private:
+  void Release() {
+    if (fbo_ != 0) glDeleteFramebuffers(1, &fbo_);
+    if (color_ != 0) glDeleteRenderbuffers(1, &color_);
+    fbo_ = color_ = 0;
+  }
+  GLuint fbo_ = 0, color_ = 0;
+  int width_ = 0, height_ = 0;
+};
+
 void OnMakeCurrent(vtkObject*, unsigned long, void* client, void*) {
   glfwMakeContextCurrent(static_cast<GLFWwindow*>(client));
 }
@@ -218,11 +268,18 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
   struct KeyEvent {
     int key, mods;
   };
-  std::vector<KeyEvent> keys;
-  glfwSetWindowUserPointer(win, &keys);
+  struct WindowEvents {
+    std::vector<KeyEvent> keys;
+    bool exposed = true;  // The window's pixels need drawing again (shown, uncovered).
+  } events;
+  std::vector<KeyEvent>& keys = events.keys;
+  glfwSetWindowUserPointer(win, &events);
   glfwSetKeyCallback(win, [](GLFWwindow* w, int key, int, int action, int mods) {
     if (action == GLFW_RELEASE) return;
-    static_cast<std::vector<KeyEvent>*>(glfwGetWindowUserPointer(w))->push_back({key, mods});
+    static_cast<WindowEvents*>(glfwGetWindowUserPointer(w))->keys.push_back({key, mods});
+  });
+  glfwSetWindowRefreshCallback(win, [](GLFWwindow* w) {
+    static_cast<WindowEvents*>(glfwGetWindowUserPointer(w))->exposed = true;
   });
   FrameStats stats;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> frame_log(nullptr, &std::fclose);
@@ -244,6 +301,7 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     ao.window_context.restore = [win] { glfwMakeContextCurrent(win); };
     ao.always_render = o.always_render;
     ao.read = o.read;
+    ao.retained_frame = true;  // Into `frame` below, which keeps its pixels.
     GuiApp app(rw, ao);
     if (!o.session.empty() && app.Open(o.session)) {
       ApplyStartOptions(o, &app);
@@ -254,8 +312,17 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     app.set_help_visible(o.help);
     int frames = 0;
     auto last = std::chrono::steady_clock::now();
+    RetainedFramebuffer frame;
+    bool idle = false;  // The last frame changed nothing on screen.
     while (!glfwWindowShouldClose(win) && !app.quit_requested()) {
-      glfwPollEvents();
+      if (idle) {
+        // Nothing to show: wait for input, or 1/60 s for what the frames poll (a solve
+        // finishing, the still delay before the final 3D image). Not counted as frame time.
+        glfwWaitEventsTimeout(1.0 / 60.0);
+        last = std::chrono::steady_clock::now();
+      } else {
+        glfwPollEvents();
+      }
       for (const KeyEvent& k : keys) {
         app.QueueKey(k.key, (k.mods & GLFW_MOD_CONTROL) != 0, (k.mods & GLFW_MOD_SHIFT) != 0);
       }
@@ -274,17 +341,26 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
       app.Frame(fw, fh);
       ImGui::Render();
       const auto t_vtk = Clock::now();
-      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      if (!frame.Bind(fw, fh) || events.exposed) app.InvalidateFrame();
+      events.exposed = false;
       glViewport(0, 0, fw, fh);
       rw->SetSize(fw, fh);
       app.RenderVtk();
       const auto t_imgui = Clock::now();
       app.DrawImGui();
       const auto t_swap = Clock::now();
+      idle = app.damage().empty();
+      if (idle) {  // The window shows this frame already.
+        if (o.frames > 0 && ++frames >= o.frames) break;
+        continue;
+      }
+      frame.CopyToWindow();
       glfwSwapBuffers(win);
       const auto now = Clock::now();
+      // The frame's time: since the last frame shown, or since waiting for input ended.
+      const double ms = std::chrono::duration<double, std::milli>(now - last).count();
+      app.ReportFrameTime(ms);
       if (frames > 2) {
-        const double ms = std::chrono::duration<double, std::milli>(now - last).count();
         stats.ms.push_back(ms);
         if (frame_log) {
           auto span = [](Clock::time_point a, Clock::time_point b) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <initializer_list>
@@ -120,13 +121,13 @@ void SetUpImGuiStyle() {
   style.Colors[ImGuiCol_Text] = ToImColor(kTextColor);
 }
 
-void NewHeadlessImGuiFrame(int width, int height) {
+void NewHeadlessImGuiFrame(int width, int height, float mouse_x, float mouse_y) {
   ImGui_ImplOpenGL3_NewFrame();
   ImGuiIO& io = ImGui::GetIO();
   io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
   io.DisplayFramebufferScale = ImVec2(1, 1);
   io.DeltaTime = 1.0f / 30.0f;
-  io.MousePos = ImVec2(-FLT_MAX, -FLT_MAX);
+  io.MousePos = mouse_x > -1e29f ? ImVec2(mouse_x, mouse_y) : ImVec2(-FLT_MAX, -FLT_MAX);
   ImGui::NewFrame();
 }
 
@@ -170,11 +171,6 @@ bool GuiApp::Open(const std::string& folder) {
 void GuiApp::Frame(int width, int height) {
   width_ = width;
   height_ = height;
-  const ImGuiIO& io = ImGui::GetIO();
-  if (io.DeltaTime > 0) {
-    const double ms = 1000.0 * io.DeltaTime;
-    frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
-  }
   layout_.Clear();
   const FrameLayout f = MakeLayout(width, height);
   views_->SetLayout(f.views);
@@ -259,27 +255,55 @@ void GuiApp::Frame(int width, int height) {
   }
 }
 
+void GuiApp::ReportFrameTime(double ms) {
+  frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
+  const auto now = std::chrono::steady_clock::now();
+  // Twice a second: a figure that changed every frame would make every frame redraw it.
+  if (now - frame_ms_shown_at_ >= std::chrono::milliseconds(500)) {
+    shown_frame_ms_ = frame_ms_;
+    frame_ms_shown_at_ = now;
+  }
+}
+
 void GuiApp::RenderVtk() {
-  if (state_) {
-    views_->Render(options_.always_render);
+  const ImDrawData* data = ImGui::GetDrawData();
+  if (!state_ || data == nullptr) {
+    GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
+    redraw_all_ = true;
+    damage_ = {{0, 0, width_, height_}};
     return;
   }
-  GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
+  views_->RenderParts(options_.always_render);
+  if (!options_.retained_frame) {
+    views_->Compose();
+    return;
+  }
+  damage_ = imgui_damage_.Update(*data);
+  if (redraw_all_ || panel_rects_ != drawn_panel_rects_) {
+    damage_ = {{0, 0, width_, height_}};
+  } else {
+    damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
+  }
+  MergeOverlapping(&damage_);
+  redraw_all_ = false;
+  drawn_panel_rects_ = panel_rects_;
+  if (!damage_.empty()) views_->Compose(&damage_);
 }
 
 void GuiApp::DrawImGui() {
   ImDrawData* data = ImGui::GetDrawData();
   if (data == nullptr) return;
+  const bool clipped = options_.retained_frame && state_ != nullptr;
+  if (clipped && damage_.empty()) return;
+  const std::vector<IntBox>* clip = clipped ? &damage_ : nullptr;
+  const ImGuiDamage* boxes = clipped ? &imgui_damage_ : nullptr;
   // ImGui's background list (the views' captions and overlays) is below every window: drawn
   // first, then the panels' backgrounds (empty unless cleared, see Frame), then the windows.
-  ImDrawData below = *data, above = *data;
-  below.CmdListsCount =
+  const int below =
       data->CmdListsCount > 0 && data->CmdLists[0] == ImGui::GetBackgroundDrawList() ? 1 : 0;
-  above.CmdLists += below.CmdListsCount;
-  above.CmdListsCount -= below.CmdListsCount;
-  if (below.CmdListsCount > 0) ImGui_ImplOpenGL3_RenderDrawData(&below);
-  ClearWindowBackgrounds(panel_rects_, kPanelBackground, *data);
-  ImGui_ImplOpenGL3_RenderDrawData(&above);
+  RenderDrawLists(*data, 0, below, clip, boxes);
+  ClearWindowBackgrounds(panel_rects_, kPanelBackground, *data, clip);
+  RenderDrawLists(*data, below, data->CmdListsCount - below, clip, boxes);
 }
 
 void GuiApp::Shortcuts() {
@@ -465,7 +489,7 @@ void GuiApp::StatusBar(const PixelRect& rect) {
   if (state_) {
     ImGui::SameLine();
     const std::string frame =
-        options_.measured_frames ? Format("frame %.1f ms", frame_ms_) : "headless frame";
+        options_.measured_frames ? Format("frame %.1f ms", shown_frame_ms_) : "headless frame";
     ImGui::TextDisabled("  |  undo %zu  |  %s  |  solve %.1f ms", state_->undo_depth(),
                         frame.c_str(), state_->last_solve_ms());
   }

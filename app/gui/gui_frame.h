@@ -8,6 +8,7 @@
 //   swap / read pixels
 #pragma once
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -16,6 +17,7 @@
 #include "app/gui/app_state.h"
 #include "app/gui/export.h"
 #include "app/gui/gui_views.h"
+#include "app/gui/imgui_draw.h"
 #include "app/gui/layout.h"
 #include "app/gui/panels.h"
 
@@ -36,6 +38,11 @@ struct GuiAppOptions {
   // (GuiViews::SetStillDelay). Default 0.15; headless frames use 0.
   double still_delay_s = 0.15;
   SessionReadOptions read;  // Read limits for every session opened. Defaults of the struct.
+  // The framebuffer drawn into keeps its pixels from one frame to the next (the window's own
+  // framebuffer, the off-screen one): each frame redraws only the boxes where the views'
+  // images or ImGui's drawing changed (ImGuiDamage), and nothing when nothing did. Default
+  // false: every frame drawn whole.
+  bool retained_frame = false;
 };
 
 // Makes glibc's malloc keep the memory a frame frees for the next frame (call once, before the
@@ -52,9 +59,9 @@ void KeepFreedMemoryForFrames();
 void SetUpImGuiStyle();
 
 // The platform step of a headless frame (the screenshot, tests, benchmarks): the renderer's new
-// frame, a width x height display at scale 1 with no mouse, 1/30 s after the last frame, then
-// ImGui::NewFrame().
-void NewHeadlessImGuiFrame(int width, int height);
+// frame, a width x height display at scale 1, 1/30 s after the last frame, then
+// ImGui::NewFrame(). The mouse is at (mouse_x, mouse_y) (display pixels), by default nowhere.
+void NewHeadlessImGuiFrame(int width, int height, float mouse_x = -1e30f, float mouse_y = -1e30f);
 
 class GuiApp {
  public:
@@ -77,6 +84,15 @@ class GuiApp {
   // draw data on top.
   void RenderVtk();
   void DrawImGui();
+  // With GuiAppOptions::retained_frame: the boxes this frame redraws (after RenderVtk), empty
+  // when it looks as the last one; InvalidateFrame() makes the next frame redraw everything
+  // (its framebuffer was recreated or lost its pixels).
+  const std::vector<IntBox>& damage() const { return damage_; }
+  void InvalidateFrame() { redraw_all_ = true; }
+  void set_retained_frame(bool v) {
+    options_.retained_frame = v;
+    redraw_all_ = true;
+  }
   // Whether the panels' backgrounds are cleared by DrawImGui (default, the same pixels at a
   // fraction of llvmpipe's cost) or drawn by ImGui. Takes effect at the next Frame.
   void set_clear_panels(bool v) { clear_panels_ = v; }
@@ -84,7 +100,9 @@ class GuiApp {
   bool quit_requested() const { return quit_; }
   bool help_visible() const { return help_; }
   void set_help_visible(bool v) { help_ = v; }
-  // Frame time, ms: exponential average of the platform's reported frame intervals.
+  // Frame time, ms: exponential average of the times the platform reports, of the frames it
+  // showed (the status bar shows it, updated twice a second).
+  void ReportFrameTime(double ms);
   double frame_ms() const { return frame_ms_; }
   const LayoutRecorder& layout() const { return layout_; }
 
@@ -104,7 +122,8 @@ class GuiApp {
   int width_ = 0, height_ = 0;
   bool quit_ = false;
   bool help_ = false;
-  double frame_ms_ = 0.0;
+  double frame_ms_ = 0.0, shown_frame_ms_ = 0.0;
+  std::chrono::steady_clock::time_point frame_ms_shown_at_;
   bool press_in_views_ = false;
   int hovered_ = -1;
   struct KeyEvent {
@@ -116,6 +135,12 @@ class GuiApp {
   // (ClearWindowBackgrounds) instead of drawn by ImGui, when clear_panels_.
   std::vector<PixelRect> panel_rects_;
   bool clear_panels_ = true;
+  // Retained frames: what ImGui drew last, the boxes redrawn this frame, the panels' cleared
+  // rectangles of the last frame drawn.
+  ImGuiDamage imgui_damage_;
+  std::vector<IntBox> damage_;
+  std::vector<PixelRect> drawn_panel_rects_;
+  bool redraw_all_ = true;
 };
 
 }  // namespace spherecal

@@ -433,15 +433,12 @@ bool GuiViews::BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect&
   }
   GLint read = 0;
   glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &read);
-  const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
-  glDisable(GL_SCISSOR_TEST);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, image->GetFBOIndex());
   glReadBuffer(GL_COLOR_ATTACHMENT0);
   const bool scaled = src.w != dst.w || src.h != dst.h;
   glBlitFramebuffer(src.x, src.y, src.x + src.w, src.y + src.h, dst.x, dst.y, dst.x + dst.w,
                     dst.y + dst.h, GL_COLOR_BUFFER_BIT, scaled ? GL_LINEAR : GL_NEAREST);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(read));
-  if (scissor) glEnable(GL_SCISSOR_TEST);
   return glGetError() == GL_NO_ERROR;
 }
 
@@ -497,16 +494,54 @@ bool GuiViews::ChartView::Stale(const ViewLayout& layout, unsigned long layout_v
   return !same || (!part.settled && !interacting);
 }
 
-void GuiViews::ClearToBackground() {
+namespace {
+
+// Runs `draw` once with no scissor (clip null) or once per box of `clip` with the scissor set
+// to it (GL's origin is the bottom left of a `height` pixels high framebuffer); restores the
+// scissor state.
+template <typename F>
+void ForEachClip(const std::vector<IntBox>* clip, int height, F draw) {
   const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
-  glDisable(GL_SCISSOR_TEST);
+  GLint box[4];
+  glGetIntegerv(GL_SCISSOR_BOX, box);
+  if (clip == nullptr) {
+    glDisable(GL_SCISSOR_TEST);
+    draw();
+  } else {
+    glEnable(GL_SCISSOR_TEST);
+    for (const IntBox& b : *clip) {
+      if (b.empty()) continue;
+      glScissor(b.x0, height - b.y1, b.x1 - b.x0, b.y1 - b.y0);
+      draw();
+    }
+  }
+  glScissor(box[0], box[1], box[2], box[3]);
+  if (scissor) {
+    glEnable(GL_SCISSOR_TEST);
+  } else {
+    glDisable(GL_SCISSOR_TEST);
+  }
+}
+
+}  // namespace
+
+void GuiViews::ClearToBackground(const std::vector<IntBox>* clip, int height) {
   glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
                static_cast<float>(kPageBackground[2]), 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT);
-  if (scissor) glEnable(GL_SCISSOR_TEST);
+  ForEachClip(clip, height, [] { glClear(GL_COLOR_BUFFER_BIT); });
+}
+
+IntBox GuiViews::BoxOf(const GlRect& r) const {
+  return {r.x, layout_.height - r.y - r.h, r.x + r.w, layout_.height - r.y};
 }
 
 bool GuiViews::Render(bool force) {
+  const bool rendered = RenderParts(force);
+  Compose();
+  return rendered;
+}
+
+bool GuiViews::RenderParts(bool force) {
   const auto t0 = std::chrono::steady_clock::now();
   last_work_.clear();
   auto did = [this](const char* what) {
@@ -544,8 +579,10 @@ bool GuiViews::Render(bool force) {
       }
     }
   }
+  bool rendered_chart[3] = {false, false, false};
   for (int k = 0; k < 3; ++k) {
     if (!stale[k] || !(force || chosen == k)) continue;
+    rendered_chart[k] = true;
     ChartView& v = *views[k];
     const Drawn current = v.Current(layout_, layout_version_);
     v.part.settled = v.part.drawn && *v.part.drawn == current;
@@ -554,25 +591,23 @@ bool GuiViews::Render(bool force) {
     v.part.pending_since.reset();
     did(v.name);
   }
-  if (need3d != Render3D::kNone && (force || chosen == -1)) {
+  const bool rendered3d = need3d != Render3D::kNone && (force || chosen == -1);
+  if (rendered3d) {
     RenderView3D(need3d == Render3D::kFinal);
     part3d_.pending_since.reset();
     did(need3d == Render3D::kFinal ? "final" : "draft");
   }
 
-  // Compose: the background, for any gap between the views (the panels cover the rest, and
-  // with llvmpipe every copied pixel costs), then each view's last image, scaled to its
-  // rectangle if it was drawn at another size.
-  ClearToBackground();
-  for (ChartView* v : views) {
-    const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
-    if (!v->part.drawn || rect.w < 2 || rect.h < 2) continue;
-    BlitImage(v->window, {0, 0, v->part.drawn->width, v->part.drawn->height}, rect);
-  }
+  // What changed on screen: the views rendered, or all after a layout change.
+  changed_.clear();
+  const bool relaid = composed_layout_ != layout_version_;
+  composed_layout_ = layout_version_;
   const IntRect r = Rect3D();
-  if (part3d_.drawn && r.width >= 2 && r.height >= 2) {
-    BlitImage(window3d_, {0, 0, image3d_width_, image3d_height_},
-              {r.left, layout_.height - r.top - r.height, r.width, r.height});
+  if (relaid || rendered3d) changed_.push_back({r.left, r.top, r.left + r.width, r.top + r.height});
+  for (int k = 0; k < 3; ++k) {
+    if (relaid || rendered_chart[k]) {
+      changed_.push_back(BoxOf(ToGl(layout_.*(views[k]->rect), layout_.height)));
+    }
   }
   const bool rendered = !last_work_.empty();
   if (rendered) {
@@ -584,6 +619,25 @@ bool GuiViews::Render(bool force) {
     last_work_ = "blit";
   }
   return rendered;
+}
+
+void GuiViews::Compose(const std::vector<IntBox>* clip) const {
+  // The background, for any gap between the views (the panels cover the rest, and with
+  // llvmpipe every copied pixel costs), then each view's last image, scaled to its rectangle
+  // if it was drawn at another size.
+  ClearToBackground(clip, layout_.height);
+  ForEachClip(clip, layout_.height, [this] {
+    for (const ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
+      const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
+      if (!v->part.drawn || rect.w < 2 || rect.h < 2) continue;
+      BlitImage(v->window, {0, 0, v->part.drawn->width, v->part.drawn->height}, rect);
+    }
+    const IntRect r = Rect3D();
+    if (part3d_.drawn && r.width >= 2 && r.height >= 2) {
+      BlitImage(window3d_, {0, 0, image3d_width_, image3d_height_},
+                {r.left, layout_.height - r.top - r.height, r.width, r.height});
+    }
+  });
 }
 
 void GuiViews::ResetCamera() {

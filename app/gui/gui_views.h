@@ -9,10 +9,12 @@
 // picking (3D: vtkCellPicker and the centre glyphs' projections; ΔD / r/R chart: the x axis).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
@@ -35,6 +37,18 @@ struct PixelRect {
   float x = 0, y = 0, w = 0, h = 0;
   bool Contains(float px, float py) const { return px >= x && py >= y && px < x + w && py < y + h; }
   bool operator==(const PixelRect& o) const { return x == o.x && y == o.y && w == o.w && h == o.h; }
+};
+
+// A rectangle in whole pixels, origin top left: [x0, x1) x [y0, y1).
+struct IntBox {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  IntBox Intersect(const IntBox& o) const {
+    return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
+  }
+  bool operator==(const IntBox& o) const {
+    return x0 == o.x0 && y0 == o.y0 && x1 == o.x1 && y1 == o.y1;
+  }
 };
 
 struct ViewLayout {
@@ -84,9 +98,19 @@ class GuiViews {
   // on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need a VTK
   // render. Returns true when a view rendered.
   bool Render(bool force = false);
+  // Render() in two steps, for a frame that redraws only what changed: RenderParts() renders
+  // (at most one view, or all with `force`) and returns true when a view rendered; Compose()
+  // then copies the views' images into the bound framebuffer, only inside `clip` (whole
+  // pixels, top-left origin) when given, and everywhere when null.
+  bool RenderParts(bool force = false);
+  void Compose(const std::vector<IntBox>* clip = nullptr) const;
+  // The rectangles of the views whose image changed in the last RenderParts(): each view
+  // rendered, and every view after a layout change.
+  const std::vector<IntBox>& changed() const { return changed_; }
   // Clears the bound framebuffer to the page background (what Render() composes on; the
-  // window without a session).
-  static void ClearToBackground();
+  // window without a session), or only inside `clip` when given (a framebuffer `height`
+  // pixels high).
+  static void ClearToBackground(const std::vector<IntBox>* clip = nullptr, int height = 0);
   // The 3D view renders a draft (1/kDraftReduction of its resolution in each direction, scaled
   // up, no anti-aliasing; text keeps its size) whenever what it shows changed, and its final
   // image (full resolution, FXAA) once nothing changed for `still_delay_s` and no interaction
@@ -176,7 +200,8 @@ class GuiViews {
   static GlRect ToGl(const PixelRect& p, int window_height);
   static vtkSmartPointer<vtkGenericOpenGLRenderWindow> NewPartWindow();
   // Copies `src` of render window `from`'s last image (its display framebuffer) to `dst` of the
-  // bound framebuffer, scaled (linear) if the sizes differ. False on a GL error.
+  // bound framebuffer, scaled (linear) if the sizes differ, inside the scissor box if the
+  // scissor test is on. False on a GL error.
   static bool BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect& dst);
   struct Part {
     std::optional<Drawn> drawn;  // Unset: nothing rendered yet.
@@ -243,6 +268,10 @@ class GuiViews {
   int renders_ = 0, blits_ = 0;
   std::string last_work_;
   double last_render_ms_ = 0.0;
+  std::vector<IntBox> changed_;
+  unsigned long composed_layout_ = ~0ul;  // layout_version_ of the last RenderParts().
+  // A GL rectangle (origin bottom left) as a box in window pixels (origin top left).
+  IntBox BoxOf(const GlRect& r) const;
 };
 
 }  // namespace spherecal

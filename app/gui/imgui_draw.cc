@@ -4,16 +4,106 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 
-#include <imgui.h>
+#include <backends/imgui_impl_opengl3.h>
 
 namespace spherecal {
+namespace {
+
+// The pixels (framebuffer, origin top left) the OpenGL 3 backend's scissor for `clip` covers:
+// it truncates the rectangle's origin and size (imgui_impl_opengl3.cpp, RenderDrawData).
+IntBox ScissorPixels(const ImVec4& clip, const ImDrawData& data, int fb_height) {
+  const ImVec2 off = data.DisplayPos, scale = data.FramebufferScale;
+  const float x0 = (clip.x - off.x) * scale.x, y0 = (clip.y - off.y) * scale.y;
+  const float x1 = (clip.z - off.x) * scale.x, y1 = (clip.w - off.y) * scale.y;
+  if (x1 <= x0 || y1 <= y0) return {};
+  IntBox b;
+  b.x0 = static_cast<int>(x0);
+  b.x1 = b.x0 + static_cast<int>(x1 - x0);
+  b.y1 = fb_height - static_cast<int>(static_cast<float>(fb_height) - y1);
+  b.y0 = b.y1 - static_cast<int>(y1 - y0);
+  return b;
+}
+
+// The clip rectangle for which the backend's scissor covers exactly `b`.
+ImVec4 ClipFor(const IntBox& b, const ImDrawData& data) {
+  const ImVec2 off = data.DisplayPos, scale = data.FramebufferScale;
+  return {static_cast<float>(b.x0) / scale.x + off.x, static_cast<float>(b.y0) / scale.y + off.y,
+          static_cast<float>(b.x1) / scale.x + off.x, static_cast<float>(b.y1) / scale.y + off.y};
+}
+
+int FramebufferWidth(const ImDrawData& d) {
+  return static_cast<int>(d.DisplaySize.x * d.FramebufferScale.x);
+}
+int FramebufferHeight(const ImDrawData& d) {
+  return static_cast<int>(d.DisplaySize.y * d.FramebufferScale.y);
+}
+
+IntBox Union(const IntBox& a, const IntBox& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+}
+
+// Every pixel list `l` draws: its commands' triangles' bounding boxes, within their scissors.
+IntBox BoxOf(const ImDrawList& l, const ImDrawData& data) {
+  const int fb_height = FramebufferHeight(data);
+  const IntBox display = {0, 0, FramebufferWidth(data), fb_height};
+  const ImVec2 off = data.DisplayPos, scale = data.FramebufferScale;
+  IntBox box;
+  for (const ImDrawCmd& c : l.CmdBuffer) {
+    if (c.UserCallback != nullptr) return display;  // Could draw anything.
+    if (c.ElemCount == 0) continue;
+    float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+    for (unsigned k = 0; k < c.ElemCount; ++k) {
+      const ImVec2 p = l.VtxBuffer[static_cast<int>(l.IdxBuffer[static_cast<int>(c.IdxOffset + k)] +
+                                                    c.VtxOffset)]
+                           .pos;
+      x0 = std::min(x0, p.x);
+      y0 = std::min(y0, p.y);
+      x1 = std::max(x1, p.x);
+      y1 = std::max(y1, p.y);
+    }
+    // A pixel is drawn when its centre is inside a triangle: within one pixel of the box.
+    const IntBox drawn = {static_cast<int>(std::floor((x0 - off.x) * scale.x)) - 1,
+                          static_cast<int>(std::floor((y0 - off.y) * scale.y)) - 1,
+                          static_cast<int>(std::ceil((x1 - off.x) * scale.x)) + 1,
+                          static_cast<int>(std::ceil((y1 - off.y) * scale.y)) + 1};
+    box = Union(box, drawn.Intersect(ScissorPixels(c.ClipRect, data, fb_height)));
+  }
+  return box.Intersect(display);
+}
+
+bool SameCommands(const ImVector<ImDrawCmd>& a, const std::vector<ImDrawCmd>& b) {
+  if (static_cast<size_t>(a.Size) != b.size()) return false;
+  for (size_t i = 0; i < b.size(); ++i) {
+    const ImDrawCmd &x = a[static_cast<int>(i)], &y = b[i];
+    if (x.ClipRect.x != y.ClipRect.x || x.ClipRect.y != y.ClipRect.y ||
+        x.ClipRect.z != y.ClipRect.z || x.ClipRect.w != y.ClipRect.w ||
+        x.TextureId != y.TextureId || x.VtxOffset != y.VtxOffset || x.IdxOffset != y.IdxOffset ||
+        x.ElemCount != y.ElemCount || x.UserCallback != y.UserCallback ||
+        x.UserCallbackData != y.UserCallbackData) {
+      return false;
+    }
+  }
+  return true;
+}
+
+template <typename T>
+bool SameData(const ImVector<T>& a, const std::vector<T>& b) {
+  return static_cast<size_t>(a.Size) == b.size() &&
+         (b.empty() || std::memcmp(a.Data, b.data(), b.size() * sizeof(T)) == 0);
+}
+
+}  // namespace
 
 void ClearWindowBackgrounds(const std::vector<PixelRect>& rects, const Rgb& color,
-                            const ImDrawData& data) {
+                            const ImDrawData& data, const std::vector<IntBox>* clip) {
   const float sx = data.FramebufferScale.x, sy = data.FramebufferScale.y;
-  const int fb_width = static_cast<int>(data.DisplaySize.x * sx);
-  const int fb_height = static_cast<int>(data.DisplaySize.y * sy);
+  const int fb_width = FramebufferWidth(data);
+  const int fb_height = FramebufferHeight(data);
   if (rects.empty() || fb_width <= 0 || fb_height <= 0) return;
   GLint box[4];
   GLfloat clear[4];
@@ -27,18 +117,108 @@ void ClearWindowBackgrounds(const std::vector<PixelRect>& rects, const Rgb& colo
   // [a, b) when i >= a - 0.5 and i < b - 0.5 (with a framebuffer scale, a and b need not be
   // whole).
   auto first = [](float a) { return static_cast<int>(std::ceil(a - 0.5f)); };
+  const std::vector<IntBox> all = {{0, 0, fb_width, fb_height}};
   for (const PixelRect& r : rects) {
     const float x = std::floor(r.x) - data.DisplayPos.x, y = std::floor(r.y) - data.DisplayPos.y;
     const float w = std::floor(r.w), h = std::floor(r.h);
-    const int x0 = std::max(0, first(x * sx)), x1 = std::min(fb_width, first((x + w) * sx));
-    const int y0 = std::max(0, first(y * sy)), y1 = std::min(fb_height, first((y + h) * sy));
-    if (x1 <= x0 || y1 <= y0) continue;
-    glScissor(x0, fb_height - y1, x1 - x0, y1 - y0);  // GL's origin is the bottom left.
-    glClear(GL_COLOR_BUFFER_BIT);
+    const IntBox window = {first(x * sx), first(y * sy), first((x + w) * sx), first((y + h) * sy)};
+    for (const IntBox& c : clip != nullptr ? *clip : all) {
+      const IntBox b = window.Intersect(c).Intersect(all[0]);
+      if (b.empty()) continue;
+      glScissor(b.x0, fb_height - b.y1, b.x1 - b.x0, b.y1 - b.y0);  // GL: origin bottom left.
+      glClear(GL_COLOR_BUFFER_BIT);
+    }
   }
   glScissor(box[0], box[1], box[2], box[3]);
   glClearColor(clear[0], clear[1], clear[2], clear[3]);
   if (!scissor) glDisable(GL_SCISSOR_TEST);
+}
+
+std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
+  const int w = FramebufferWidth(data), h = FramebufferHeight(data);
+  std::vector<IntBox> damage;
+  const bool everything = lists_.empty() || w != width_ || h != height_;
+  width_ = w;
+  height_ = h;
+  std::vector<List> now(static_cast<size_t>(std::max(0, data.CmdListsCount)));
+  for (int i = 0; i < data.CmdListsCount; ++i) {
+    const ImDrawList& l = *data.CmdLists[i];
+    List& n = now[static_cast<size_t>(i)];
+    const List* old =
+        static_cast<size_t>(i) < lists_.size() ? &lists_[static_cast<size_t>(i)] : nullptr;
+    const bool same = old != nullptr && old->id == &l && SameData(l.VtxBuffer, old->vtx) &&
+                      SameData(l.IdxBuffer, old->idx) && SameCommands(l.CmdBuffer, old->cmd);
+    if (same) {
+      n = std::move(lists_[static_cast<size_t>(i)]);
+      continue;
+    }
+    n.id = &l;
+    n.vtx.assign(l.VtxBuffer.begin(), l.VtxBuffer.end());
+    n.idx.assign(l.IdxBuffer.begin(), l.IdxBuffer.end());
+    n.cmd.assign(l.CmdBuffer.begin(), l.CmdBuffer.end());
+    n.box = BoxOf(l, data);
+    if (old != nullptr && !old->box.empty()) damage.push_back(old->box);
+    if (!n.box.empty()) damage.push_back(n.box);
+  }
+  for (size_t i = now.size(); i < lists_.size(); ++i) {
+    if (!lists_[i].box.empty()) damage.push_back(lists_[i].box);
+  }
+  lists_ = std::move(now);
+  if (everything) damage = {{0, 0, w, h}};
+  return damage;
+}
+
+void MergeOverlapping(std::vector<IntBox>* boxes) {
+  std::vector<IntBox>& b = *boxes;
+  b.erase(std::remove_if(b.begin(), b.end(), [](const IntBox& x) { return x.empty(); }), b.end());
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < b.size() && !merged; ++i) {
+      for (size_t j = i + 1; j < b.size() && !merged; ++j) {
+        if (b[i].Intersect(b[j]).empty()) continue;
+        b[i] = Union(b[i], b[j]);
+        b.erase(b.begin() + static_cast<std::ptrdiff_t>(j));
+        merged = true;
+      }
+    }
+  }
+}
+
+void RenderDrawLists(const ImDrawData& data, int first, int count, const std::vector<IntBox>* clip,
+                     const ImGuiDamage* damage) {
+  if (count <= 0) return;
+  ImDrawData part = data;
+  part.CmdLists = data.CmdLists + first;
+  part.CmdListsCount = count;
+  if (clip == nullptr) {
+    ImGui_ImplOpenGL3_RenderDrawData(&part);
+    return;
+  }
+  const int fb_height = FramebufferHeight(data);
+  std::vector<ImDrawList*> lists;
+  std::vector<ImVec4> saved;
+  for (const IntBox& b : *clip) {
+    lists.clear();
+    saved.clear();
+    for (int i = first; i < first + count; ++i) {
+      if (damage != nullptr && damage->box(i).Intersect(b).empty()) continue;
+      ImDrawList* l = data.CmdLists[i];
+      lists.push_back(l);
+      for (ImDrawCmd& c : l->CmdBuffer) {
+        saved.push_back(c.ClipRect);
+        const IntBox s = ScissorPixels(c.ClipRect, data, fb_height).Intersect(b);
+        c.ClipRect = s.empty() ? ImVec4(0, 0, 0, 0) : ClipFor(s, data);
+      }
+    }
+    if (lists.empty()) continue;
+    part.CmdLists = lists.data();
+    part.CmdListsCount = static_cast<int>(lists.size());
+    ImGui_ImplOpenGL3_RenderDrawData(&part);
+    size_t k = 0;
+    for (ImDrawList* l : lists) {
+      for (ImDrawCmd& c : l->CmdBuffer) c.ClipRect = saved[k++];
+    }
+  }
 }
 
 }  // namespace spherecal

@@ -1,12 +1,14 @@
-// Drawing ImGui's frame with less of llvmpipe's fragment work.
+// Drawing ImGui's frame with less of llvmpipe's fragment work: the panels' backgrounds by
+// scissored clears, and, for a framebuffer that keeps its pixels between frames, only what
+// changed since the last frame.
 #pragma once
 
 #include <vector>
 
+#include <imgui.h>
+
 #include "app/gui/gui_views.h"
 #include "views/style.h"
-
-struct ImDrawData;
 
 namespace spherecal {
 
@@ -16,8 +18,49 @@ namespace spherecal {
 // of its own (ImGuiCol_WindowBg transparent: ImGui then draws none). With Mesa's llvmpipe a clear
 // costs next to nothing while ImGui's filled rectangle is shaded and blended pixel by pixel: the
 // panels' backgrounds are about two thirds of the pixels ImGui drew at 1600x1000, and clearing
-// them took BM_GuiImGuiDraw from 9.3-9.9 to 7.2-7.7 ms. GL state is left as found.
+// them took BM_GuiImGuiDraw from 9.3-9.9 to 7.2-7.7 ms. Only inside `clip` (framebuffer pixels,
+// origin top left) when given. GL state is left as found.
 void ClearWindowBackgrounds(const std::vector<PixelRect>& rects, const Rgb& color,
-                            const ImDrawData& data);
+                            const ImDrawData& data, const std::vector<IntBox>* clip = nullptr);
+
+// Where ImGui's frame may look different from the last frame given to Update(): ImGui redraws
+// every widget every frame, and with llvmpipe its ~7 000 triangles cost ~6.5 ms a frame at
+// 1600x1000 whether anything changed or not.
+class ImGuiDamage {
+ public:
+  // Compares the draw lists of `data` with those of the last call, list by list in drawing
+  // order (vertices, indices and commands), and returns boxes (framebuffer pixels, origin top
+  // left) that hold every pixel ImGui draws differently: for each list that changed, appeared
+  // or went, the box of its old and of its new drawing. The whole display on the first call,
+  // after Reset() and when the display's size changed.
+  std::vector<IntBox> Update(const ImDrawData& data);
+  void Reset() { lists_.clear(); }
+  // The box of list `i` of the last Update()'s data (empty for a list that draws nothing).
+  const IntBox& box(int i) const { return lists_[static_cast<size_t>(i)].box; }
+
+ private:
+  struct List {
+    const ImDrawList* id = nullptr;
+    std::vector<ImDrawVert> vtx;
+    std::vector<ImDrawIdx> idx;
+    std::vector<ImDrawCmd> cmd;
+    IntBox box;
+  };
+  std::vector<List> lists_;
+  int width_ = -1, height_ = -1;
+};
+
+// Replaces boxes that overlap by the box around them until none overlap, so that a frame
+// drawn box by box draws each pixel once (translucent text drawn twice would come out
+// darker). Empty boxes are dropped.
+void MergeOverlapping(std::vector<IntBox>* boxes);
+
+// Draws lists [first, first + count) of `data` with ImGui's OpenGL 3 backend into the bound
+// framebuffer: as ImGui_ImplOpenGL3_RenderDrawData does without `clip`; with it, once for each
+// of its boxes, each command scissored to exactly the pixels it covers without clipping inside
+// the box. `damage` gives the lists' boxes (lists outside a box are not drawn for it).
+void RenderDrawLists(const ImDrawData& data, int first, int count,
+                     const std::vector<IntBox>* clip = nullptr,
+                     const ImGuiDamage* damage = nullptr);
 
 }  // namespace spherecal

@@ -1,5 +1,6 @@
-// ClearWindowBackgrounds (app/gui/imgui_draw.h) against ImGui's own drawing: whole GuiApp frames
-// off-screen (EGL), the panels' backgrounds cleared or drawn by ImGui, compared pixel for pixel.
+// ClearWindowBackgrounds (app/gui/imgui_draw.h) against ImGui's own drawing, and retained frames
+// (only what changed redrawn) against whole ones: GuiApp frames off-screen (EGL), compared pixel
+// for pixel.
 #include "app/gui/imgui_draw.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,9 +51,9 @@ class ImGuiDrawTest : public ::testing::Test {
   }
 
   // `n` frames as the headless screenshot draws them; the last one's RGB pixels.
-  std::vector<unsigned char> Frames(int n) {
+  std::vector<unsigned char> Frames(int n, float mouse_x = -1e30f, float mouse_y = -1e30f) {
     for (int i = 0; i < n; ++i) {
-      NewHeadlessImGuiFrame(kWidth, kHeight);
+      NewHeadlessImGuiFrame(kWidth, kHeight, mouse_x, mouse_y);
       app_->Frame(kWidth, kHeight);
       ImGui::Render();
       EXPECT_TRUE(window_->MakeCurrentAndBind());
@@ -96,6 +98,56 @@ TEST_F(ImGuiDrawTest, ClearedPanelsEqualImGuisBackgrounds) {
   const std::vector<unsigned char> help_drawn = Frames(2);
   EXPECT_EQ(Differ(help_cleared, help_drawn), 0u);
   EXPECT_GT(Differ(help_drawn, drawn), 10000u) << "the overlay is drawn";
+}
+
+// Retained frames redraw only the boxes ImGuiDamage and the views report; after each change a
+// technician makes (a tooltip comes and goes, a selection, a new result, the help overlay),
+// the retained image must equal the same frame drawn whole: a box missed leaves stale pixels.
+TEST_F(ImGuiDrawTest, RetainedFramesEqualWholeFrames) {
+  ASSERT_TRUE(app_->Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session"));
+  app_->state()->WaitForSolve();
+  app_->set_retained_frame(true);
+  float mx = -1e30f, my = -1e30f;
+  auto check = [&](const char* step, int frames) {
+    const std::vector<unsigned char> retained = Frames(frames, mx, my);
+    app_->set_retained_frame(false);
+    const std::vector<unsigned char> whole = Frames(1, mx, my);
+    EXPECT_EQ(Differ(retained, whole), 0u) << step;
+    app_->set_retained_frame(true);
+    Frames(2, mx, my);  // Whole once more (invalidated), then retained, before the next step.
+  };
+  check("opened", 8);
+  // Nothing changed: nothing redrawn.
+  Frames(1, mx, my);
+  EXPECT_TRUE(app_->damage().empty());
+
+  // Hover a sample's column in the ΔD chart: its tooltip and mark.
+  const ChartFrame& f = app_->views().delta_d_frame();
+  ASSERT_TRUE(f.valid && app_->views().delta_d() != nullptr);
+  mx = f.XToPixel(app_->views().delta_d()->axis.x[5]);
+  my = f.axes.y + 0.5f * f.axes.h;
+  Frames(1, mx, my);
+  Frames(1, mx, my);
+  ASSERT_EQ(app_->layout().values().at("hovered"), app_->state()->session().samples[5].id);
+  long area = 0;
+  for (const IntBox& b : app_->damage()) area += long{b.x1 - b.x0} * (b.y1 - b.y0);
+  EXPECT_LT(area, long{kWidth} * kHeight / 4) << "a tooltip redraws a small part";
+  check("tooltip shown", 3);
+  mx = my = -1e30f;
+  check("tooltip gone", 3);
+  app_->state()->selected = 3;
+  check("selected", 8);
+  Decisions d = app_->state()->decisions();
+  d.window = std::array<double, 2>{0.3, 0.9};
+  app_->state()->Preview(d);
+  app_->state()->WaitForSolve();
+  check("new result", 10);
+  app_->set_help_visible(true);
+  check("help shown", 3);
+  app_->set_help_visible(false);
+  check("help gone", 3);
+  app_->state()->selected = -1;
+  check("deselected", 8);
 }
 
 TEST_F(ImGuiDrawTest, ClearedOpenPanelEqualsImGuisBackground) {

@@ -18,6 +18,7 @@ class LayoutRecorder {
   void Window(const std::string& name);
   void Rect(const std::string& name, const PixelRect& rect);
   void Value(const std::string& name, const std::string& value);
+  const std::map<std::string, std::string>& values() const { return values_; }
   void Clear() {
     rects_.clear();
     values_.clear();
