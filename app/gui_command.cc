@@ -33,6 +33,7 @@
 #include "app/offscreen_window.h"
 #include "app/paths.h"
 #include "app/report_command.h"
+#include "app/window_present.h"
 #include "core/error.h"
 #include "core/session_io.h"
 
@@ -312,7 +313,11 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     app.set_help_visible(o.help);
     int frames = 0;
     auto last = std::chrono::steady_clock::now();
+    // The frame is drawn straight into the back buffer and shown by copying what changed,
+    // or, without GLX_MESA_copy_sub_buffer, into `frame`, copied whole and swapped.
+    const std::unique_ptr<SubBufferPresenter> present = SubBufferPresenter::Create(win);
     RetainedFramebuffer frame;
+    int drawn_width = 0, drawn_height = 0;
     bool idle = false;  // The last frame changed nothing on screen.
     while (!glfwWindowShouldClose(win) && !app.quit_requested()) {
       if (idle) {
@@ -341,7 +346,15 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
       app.Frame(fw, fh);
       ImGui::Render();
       const auto t_vtk = Clock::now();
-      if (!frame.Bind(fw, fh) || events.exposed) app.InvalidateFrame();
+      if (present) {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        // A resized back buffer has lost its pixels.
+        if (fw != drawn_width || fh != drawn_height || events.exposed) app.InvalidateFrame();
+      } else if (!frame.Bind(fw, fh) || events.exposed) {
+        app.InvalidateFrame();
+      }
+      drawn_width = fw;
+      drawn_height = fh;
       events.exposed = false;
       glViewport(0, 0, fw, fh);
       rw->SetSize(fw, fh);
@@ -354,8 +367,12 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
         if (o.frames > 0 && ++frames >= o.frames) break;
         continue;
       }
-      frame.CopyToWindow();
-      glfwSwapBuffers(win);
+      if (present) {
+        for (const IntBox& b : app.damage()) present->Copy(b.x0, b.y0, b.x1, b.y1, fh);
+      } else {
+        frame.CopyToWindow();
+        glfwSwapBuffers(win);
+      }
       const auto now = Clock::now();
       // The frame's time: since the last frame shown, or since waiting for input ended.
       const double ms = std::chrono::duration<double, std::milli>(now - last).count();

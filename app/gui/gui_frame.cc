@@ -284,7 +284,7 @@ void GuiApp::RenderVtk() {
   } else {
     damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
   }
-  MergeOverlapping(&damage_);
+  MakeDisjoint(&damage_);
   redraw_all_ = false;
   drawn_panel_rects_ = panel_rects_;
   if (!damage_.empty()) views_->Compose(&damage_);

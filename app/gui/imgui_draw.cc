@@ -168,20 +168,32 @@ std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
   return damage;
 }
 
-void MergeOverlapping(std::vector<IntBox>* boxes) {
-  std::vector<IntBox>& b = *boxes;
-  b.erase(std::remove_if(b.begin(), b.end(), [](const IntBox& x) { return x.empty(); }), b.end());
-  for (bool merged = true; merged;) {
-    merged = false;
-    for (size_t i = 0; i < b.size() && !merged; ++i) {
-      for (size_t j = i + 1; j < b.size() && !merged; ++j) {
-        if (b[i].Intersect(b[j]).empty()) continue;
-        b[i] = Union(b[i], b[j]);
-        b.erase(b.begin() + static_cast<std::ptrdiff_t>(j));
-        merged = true;
+void MakeDisjoint(std::vector<IntBox>* boxes) {
+  std::vector<IntBox> out, pieces, next;
+  for (const IntBox& box : *boxes) {
+    pieces.assign(1, box);
+    // Each box less what the boxes before it cover: up to four bands around the overlap.
+    for (const IntBox& o : out) {
+      next.clear();
+      for (const IntBox& p : pieces) {
+        const IntBox i = p.Intersect(o);
+        if (i.empty()) {
+          next.push_back(p);
+          continue;
+        }
+        next.push_back({p.x0, p.y0, p.x1, i.y0});  // Above.
+        next.push_back({p.x0, i.y1, p.x1, p.y1});  // Below.
+        next.push_back({p.x0, i.y0, i.x0, i.y1});  // Left.
+        next.push_back({i.x1, i.y0, p.x1, i.y1});  // Right.
+      }
+      pieces.clear();
+      for (const IntBox& p : next) {
+        if (!p.empty()) pieces.push_back(p);
       }
     }
+    out.insert(out.end(), pieces.begin(), pieces.end());
   }
+  *boxes = std::move(out);
 }
 
 void RenderDrawLists(const ImDrawData& data, int first, int count, const std::vector<IntBox>* clip,

@@ -50,10 +50,10 @@ class ImGuiDamage {
   int width_ = -1, height_ = -1;
 };
 
-// Replaces boxes that overlap by the box around them until none overlap, so that a frame
-// drawn box by box draws each pixel once (translucent text drawn twice would come out
-// darker). Empty boxes are dropped.
-void MergeOverlapping(std::vector<IntBox>* boxes);
+// Replaces `boxes` by boxes that cover the same pixels and do not overlap, so that a frame drawn
+// box by box draws each pixel once (translucent text drawn twice would come out darker). Empty
+// boxes are dropped.
+void MakeDisjoint(std::vector<IntBox>* boxes);
 
 // Draws lists [first, first + count) of `data` with ImGui's OpenGL 3 backend into the bound
 // framebuffer: as ImGui_ImplOpenGL3_RenderDrawData does without `clip`; with it, once for each
