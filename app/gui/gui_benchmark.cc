@@ -84,7 +84,7 @@ void Finish() {
 }  // llvmpipe draws asynchronously: a frame is done when its pixels are.
 
 // A frame of a camera drag, through the mouse calls the window makes: the 3D draft (half
-// resolution, no FXAA, no patches or points), the charts' image reused.
+// resolution, no FXAA, no patches or points, as every draft), the charts' image reused.
 void BM_GuiRenderCameraDragged(benchmark::State& st) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
@@ -107,25 +107,6 @@ void BM_GuiRenderCameraDragged(benchmark::State& st) {
   f.views->MouseUp(0, x0, y);
 }
 BENCHMARK(BM_GuiRenderCameraDragged)
-    ->Iterations(kTurn)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-
-// A slider held (SetInteractive): a camera change renders the 3D draft with every prop.
-void BM_GuiRenderInteractiveDraft(benchmark::State& st) {
-  Fixture& f = Shared();
-  if (!f.ok) return st.SkipWithError(f.error.c_str());
-  f.views->ResetCamera();
-  f.views->SetInteractive(true);
-  for (auto _ : st) {
-    Camera3D(f)->Azimuth(kStepDeg);
-    f.window->MakeCurrentAndBind();
-    benchmark::DoNotOptimize(f.views->Render());
-    Finish();
-  }
-  f.views->SetInteractive(false);
-}
-BENCHMARK(BM_GuiRenderInteractiveDraft)
     ->Iterations(kTurn)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -461,10 +461,12 @@ void GuiViews::RenderView3D(bool final_image) {
   const int reduction = final_image ? 1 : kDraftReduction;
   if (window_reduction_ != reduction) Resize3D(reduction);
   view3d_->SetUseFXAA(final_image);
-  // A camera drag's drafts leave out the translucent fan patches and the arc points: with
-  // llvmpipe they are most of a frame (overdraw, sphere impostors); outlines, arcs, glyphs
-  // and the sphere show the geometry while it turns.
-  const bool light = !final_image && dragging();
+  // Drafts leave out the translucent fan patches and the arc points: with llvmpipe they are
+  // most of a frame (overdraw, sphere impostors), the more so zoomed in on a selection
+  // (a draft with them took 30 ms of VTK in the window, 10 ms without). Outlines, arcs,
+  // glyphs and the sphere show the geometry and the status colours while the camera turns,
+  // a slider is held or samples are stepped through; the final image has everything.
+  const bool light = !final_image;
   if (light) SetDraftVisibility(false);
   window3d_->Render();
   if (light) SetDraftVisibility(true);

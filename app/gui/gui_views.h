@@ -112,12 +112,13 @@ class GuiViews {
   // pixels high).
   static void ClearToBackground(const std::vector<IntBox>* clip = nullptr, int height = 0);
   // The 3D view renders a draft (1/kDraftReduction of its resolution in each direction, scaled
-  // up, no anti-aliasing; text keeps its size) whenever what it shows changed, and its final
-  // image (full resolution, FXAA) once nothing changed for `still_delay_s` and no interaction
-  // is going on: a camera drag, or while SetInteractive(true) (a slider held). With llvmpipe a
-  // draft costs ~10-20 ms and a final image ~50-80 ms, so only one frame after the
-  // interaction pays for the final image. `force` renders final images at once. Default delay 0.15
-  // s; 0 (headless frames): final on the frame after the change.
+  // up, no anti-aliasing, no fan patches or arc points; text keeps its size) whenever what it
+  // shows changed, and its final image (full resolution, FXAA, everything) once nothing
+  // changed for `still_delay_s` and no interaction is going on: a camera drag, or while
+  // SetInteractive(true) (a slider held). With llvmpipe a draft costs ~10 ms and a final
+  // image ~45-120 ms, so only one frame after the interaction pays for the final image.
+  // `force` renders final images at once. Default delay 0.15 s; 0 (headless frames): final on
+  // the frame after the change.
   void SetInteractive(bool interactive) { interactive_ = interactive; }
   void SetStillDelay(double seconds) { still_delay_s_ = seconds; }
   static constexpr int kDraftReduction = 2;
@@ -191,7 +192,7 @@ class GuiViews {
   // Window pixel (top-left origin) to the 3D render window's display coordinates.
   void ToDisplay3D(float x, float y, int* dx, int* dy) const;
   void Resize3D(int reduction);
-  // Shows or hides the props a drag's draft leaves out (fan patches and arc points).
+  // Shows or hides the props a draft leaves out (fan patches and arc points).
   void SetDraftVisibility(bool visible);
   // A rectangle in GL pixels, origin bottom left.
   struct GlRect {
