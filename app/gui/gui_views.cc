@@ -73,14 +73,23 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   // Every view has a render window of its own (see Render()); Render() composes the window's
   // image itself from their framebuffers.
   window3d_ = NewPartWindow();
+  window3d_final_ = NewPartWindow();
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_)) gl->SetFrameBlitModeToNoBlit();
   view3d_ = NewRenderer(window3d_, true);
   triad_ = NewRenderer(window3d_, false);
+  // The final image's renderers: the same props, cameras and background.
+  view3d_final_ = NewRenderer(window3d_final_, true);
+  triad_final_ = NewRenderer(window3d_final_, false);
+  view3d_final_->SetActiveCamera(view3d_->GetActiveCamera());
+  triad_final_->SetActiveCamera(triad_->GetActiveCamera());
+  view3d_final_->SetUseFXAA(true);
   delta_view_ = NewChartView("delta_d", &ViewLayout::delta_d, &charts_version_);
   ratio_view_ = NewChartView("ratio", &ViewLayout::ratio, &charts_version_);
   profile_view_ = NewChartView("profile", &ViewLayout::profile, &profile_version_);
   live_.AddTo(view3d_);
+  live_.AddTo(view3d_final_);
   live_.AddTriadTo(triad_);
+  live_.AddTriadTo(triad_final_);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -97,6 +106,7 @@ GuiViews::~GuiViews() {
   // Free the 3D window's GL objects in their context (the main window's).
   window_->MakeCurrent();
   window3d_->Finalize();
+  window3d_final_->Finalize();
   for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) v->window->Finalize();
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_))
     gl->SetFrameBlitModeToBlitToCurrent();
@@ -112,15 +122,25 @@ void GuiViews::PlaceViewports() {
   const IntRect r = Rect3D();
   const float side = std::min({130.0f, layout_.view3d.w * 0.22f, layout_.view3d.h * 0.3f});
   const float w3 = static_cast<float>(r.width), h3 = static_cast<float>(r.height);
-  SetViewport(view3d_, {0, 0, w3, h3}, r.width, r.height);
-  SetViewport(triad_, {4, h3 - side - 4, side, side}, r.width, r.height);
+  for (vtkRenderer* v : {view3d_.Get(), view3d_final_.Get()})
+    SetViewport(v, {0, 0, w3, h3}, r.width, r.height);
+  for (vtkRenderer* t : {triad_.Get(), triad_final_.Get()}) {
+    SetViewport(t, {4, h3 - side - 4, side, side}, r.width, r.height);
+  }
   for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
     const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
     SetViewport(v->renderer, {0, 0, static_cast<float>(rect.w), static_cast<float>(rect.h)}, rect.w,
                 rect.h);
     v->window->SetSize(std::max(1, rect.w), std::max(1, rect.h));
   }
-  Resize3D(window_reduction_);
+  // Each window keeps its size: resizing one window between a draft and a final image
+  // reallocated its framebuffers, which cost the final image 25-45 ms in the window.
+  const int w = std::max(1, r.width / kDraftReduction), h = std::max(1, r.height / kDraftReduction);
+  window3d_->SetSize(w, h);
+  // Text is sized in points at the window's DPI (72 by default): keep its size on screen.
+  window3d_->SetDPI(std::max(1, 72 / kDraftReduction));
+  interactor_->UpdateSize(w, h);
+  window3d_final_->SetSize(std::max(1, r.width), std::max(1, r.height));
   ++layout_version_;
 }
 
@@ -191,16 +211,6 @@ GuiViews::IntRect GuiViews::Rect3D() const {
   return r;
 }
 
-void GuiViews::Resize3D(int reduction) {
-  const IntRect r = Rect3D();
-  const int w = std::max(1, r.width / reduction), h = std::max(1, r.height / reduction);
-  window3d_->SetSize(w, h);
-  // Text is sized in points at the window's DPI (72 by default): keep its size on screen.
-  window3d_->SetDPI(std::max(1, 72 / reduction));
-  interactor_->UpdateSize(w, h);
-  window_reduction_ = reduction;
-}
-
 void GuiViews::ToDisplay3D(float x, float y, int* dx, int* dy) const {
   const IntRect r = Rect3D();
   const int* size = window3d_->GetSize();
@@ -248,7 +258,7 @@ void GuiViews::Update(const AppState& state) {
   built_for_ = result;
   built_selected_ = state.selected;
   built_generation_ = state.result_generation();
-  SyncTriadCamera(view3d_, triad_);
+  SyncTriadCamera(view3d_, triad_);  // triad_final_ has triad_'s camera.
 }
 
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
@@ -343,10 +353,16 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
     next->sensor_frame = selection_->sensor_frame;
   } else {
     if (selection_) {
-      for (vtkProp* p : SelectionProps(*selection_)) view3d_->RemoveViewProp(p);
+      for (vtkProp* p : SelectionProps(*selection_)) {
+        view3d_->RemoveViewProp(p);
+        view3d_final_->RemoveViewProp(p);
+      }
     }
     if (next) {
-      for (vtkProp* p : SelectionProps(*next)) view3d_->AddViewProp(p);
+      for (vtkProp* p : SelectionProps(*next)) {
+        view3d_->AddViewProp(p);
+        view3d_final_->AddViewProp(p);
+      }
     }
   }
   selection_ = std::move(next);
@@ -458,21 +474,18 @@ GuiViews::Render3D GuiViews::Needed3D(bool force, std::chrono::steady_clock::tim
 }
 
 void GuiViews::RenderView3D(bool final_image) {
-  const int reduction = final_image ? 1 : kDraftReduction;
-  if (window_reduction_ != reduction) Resize3D(reduction);
-  view3d_->SetUseFXAA(final_image);
   // Drafts leave out the translucent fan patches and the arc points: with llvmpipe they are
   // most of a frame (overdraw, sphere impostors), the more so zoomed in on a selection
   // (a draft with them took 30 ms of VTK in the window, 10 ms without). Outlines, arcs,
   // glyphs and the sphere show the geometry and the status colours while the camera turns,
   // a slider is held or samples are stepped through; the final image has everything.
-  const bool light = !final_image;
-  if (light) SetDraftVisibility(false);
-  window3d_->Render();
-  if (light) SetDraftVisibility(true);
+  vtkGenericOpenGLRenderWindow* window = final_image ? window3d_final_ : window3d_;
+  if (!final_image) SetDraftVisibility(false);
+  window->Render();
+  if (!final_image) SetDraftVisibility(true);
   final3d_ = final_image;
-  drawn_reduction_ = reduction;
-  const int* size = window3d_->GetSize();
+  drawn_reduction_ = final_image ? 1 : kDraftReduction;
+  const int* size = window->GetSize();
   image3d_width_ = size[0];
   image3d_height_ = size[1];
   part3d_.drawn = Current3D();  // After the render, which may touch the clipping range.
@@ -636,7 +649,8 @@ void GuiViews::Compose(const std::vector<IntBox>* clip) const {
     }
     const IntRect r = Rect3D();
     if (part3d_.drawn && r.width >= 2 && r.height >= 2) {
-      BlitImage(window3d_, {0, 0, image3d_width_, image3d_height_},
+      BlitImage(final3d_ ? window3d_final_.Get() : window3d_.Get(),
+                {0, 0, image3d_width_, image3d_height_},
                 {r.left, layout_.height - r.top - r.height, r.width, r.height});
     }
   });
@@ -726,9 +740,6 @@ void GuiViews::FrameSample(const AppState& state, int sample) {
 void GuiViews::MouseDown(int button, float x, float y, bool ctrl, bool shift) {
   if (!layout_.view3d.Contains(x, y) || drag_button_ >= 0) return;
   drag_button_ = button;
-  // The drag renders at reduced resolution: resize first, so that every event of the drag is
-  // in the same display coordinates.
-  if (window_reduction_ != kDraftReduction) Resize3D(kDraftReduction);
   int dx = 0, dy = 0;
   ToDisplay3D(x, y, &dx, &dy);
   interactor_->SetEventInformation(dx, dy, ctrl ? 1 : 0, shift ? 1 : 0);

@@ -191,7 +191,6 @@ class GuiViews {
   Drawn Current3D() const;
   // Window pixel (top-left origin) to the 3D render window's display coordinates.
   void ToDisplay3D(float x, float y, int* dx, int* dy) const;
-  void Resize3D(int reduction);
   // Shows or hides the props a draft leaves out (fan patches and arc points).
   void SetDraftVisibility(bool visible);
   // A rectangle in GL pixels, origin bottom left.
@@ -232,8 +231,12 @@ class GuiViews {
   void RenderView3D(bool final_image);
 
   vtkRenderWindow* window_;
-  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_;  // The 3D view's, same context.
-  vtkSmartPointer<vtkRenderer> view3d_, triad_;
+  // The 3D view's windows (in the same context): drafts at 1/kDraftReduction of the view's
+  // size, and final images at its size, each with its renderers for the view and the axes
+  // triad (the same props and cameras). The draft's renderer is the one the mouse, picking
+  // and Project() use.
+  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_, window3d_final_;
+  vtkSmartPointer<vtkRenderer> view3d_, triad_, view3d_final_, triad_final_;
   unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
   unsigned long profile_version_ = 0;
   ChartView delta_view_, ratio_view_, profile_view_;
@@ -264,7 +267,6 @@ class GuiViews {
   bool final3d_ = false;     // The 3D image rendered last is final.
   double still_delay_s_ = 0.15;
   std::chrono::steady_clock::time_point last_change_;  // Of the 3D view's last draft.
-  int window_reduction_ = 1;                           // Of the 3D window's size now.
   int image3d_width_ = 0, image3d_height_ = 0;         // Of the 3D image rendered last.
   int renders_ = 0, blits_ = 0;
   std::string last_work_;
