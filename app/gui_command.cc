@@ -116,7 +116,8 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     ao.persist = false;
     ao.measured_frames = false;
     ao.read = o.read;
-    ao.still_delay_s = 0.0;  // Its frames come back to back: the final 3D image on the second.
+    ao.still_delay_s = 0.0;      // Its frames come back to back: the final 3D image on the second,
+    ao.final_in_strips = false;  // whole.
     ao.layout_json = LayoutPath(o);
     ao.always_render = o.always_render;
     GuiApp app(offscreen->render_window(), ao);
@@ -318,12 +319,12 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
     const std::unique_ptr<SubBufferPresenter> present = SubBufferPresenter::Create(win);
     RetainedFramebuffer frame;
     int drawn_width = 0, drawn_height = 0;
-    bool idle = false;  // The last frame changed nothing on screen.
+    double wait_s = 0.0;  // The last frame did nothing: wait for input up to this long.
     while (!glfwWindowShouldClose(win) && !app.quit_requested()) {
-      if (idle) {
-        // Nothing to show: wait for input, or 1/60 s for what the frames poll (a solve
-        // finishing, the still delay before the final 3D image). Not counted as frame time.
-        glfwWaitEventsTimeout(1.0 / 60.0);
+      if (wait_s > 0.0) {
+        // Nothing to show: wait for input, or for what the frames poll (a solve finishing,
+        // the still delay before the final 3D image). Not counted as frame time.
+        glfwWaitEventsTimeout(wait_s);
         last = std::chrono::steady_clock::now();
       } else {
         glfwPollEvents();
@@ -362,14 +363,20 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
       const auto t_imgui = Clock::now();
       app.DrawImGui();
       const auto t_swap = Clock::now();
-      idle = app.damage().empty();
-      if (idle) {  // The window shows this frame already.
+      // A frame that changed nothing on screen is not shown; one that rendered nothing either
+      // (the window shows it already) is not a frame: wait, 1/60 s at most, or 5 ms while a
+      // view waits for its next render (the still delay, a final image's strips).
+      const bool shown = !app.damage().empty();
+      const bool rendered = app.state() != nullptr && app.views().last_work() != "blit";
+      wait_s = 0.0;
+      if (!shown && !rendered) {
+        wait_s = app.state() == nullptr || app.views().settled() ? 1.0 / 60.0 : 0.005;
         if (o.frames > 0 && ++frames >= o.frames) break;
         continue;
       }
-      if (present) {
+      if (shown && present) {
         for (const IntBox& b : app.damage()) present->Copy(b.x0, b.y0, b.x1, b.y1, fh);
-      } else {
+      } else if (shown) {
         frame.CopyToWindow();
         glfwSwapBuffers(win);
       }

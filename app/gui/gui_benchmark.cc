@@ -111,13 +111,17 @@ BENCHMARK(BM_GuiRenderCameraDragged)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The frame after the camera stopped (the still delay passed): the final 3D image (full
-// resolution, FXAA). Once per interaction.
+// The frames after the camera stopped (the still delay passed): the final 3D image (full
+// resolution, FXAA), once per interaction. Argument 1: in strips, one a frame, as the window
+// renders it (the time is all of them; counter strip_ms: one frame's share); 0: whole.
 void BM_GuiRenderFinalImage(benchmark::State& st) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
   f.views->ResetCamera();
   f.views->SetStillDelay(0.0);
+  f.views->SetFinalInStrips(st.range(0) != 0);
+  const int strips = f.views->final_strips();
+  double total_ms = 0.0;
   for (auto _ : st) {
     st.PauseTiming();
     Camera3D(f)->Azimuth(kStepDeg);
@@ -125,12 +129,27 @@ void BM_GuiRenderFinalImage(benchmark::State& st) {
     f.views->Render();  // The draft.
     Finish();
     st.ResumeTiming();
-    benchmark::DoNotOptimize(f.views->Render());
-    Finish();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < strips; ++k) {
+      benchmark::DoNotOptimize(f.views->Render());
+      Finish();
+    }
+    total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   if (!f.views->final_image()) st.SkipWithError("no final image");
+  st.counters["strips"] = strips;
+  st.counters["strip_ms"] =
+      benchmark::Counter(static_cast<double>(st.iterations()) * strips * 1e-3,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  f.views->SetFinalInStrips(true);
 }
-BENCHMARK(BM_GuiRenderFinalImage)->Iterations(kTurn)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GuiRenderFinalImage)
+    ->Arg(0)
+    ->Arg(1)
+    ->Iterations(kTurn)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_GuiRenderSelectionChanged(benchmark::State& st) {
   Fixture& f = Shared();
@@ -220,6 +239,7 @@ void BM_GuiImGuiDraw(benchmark::State& st) {
     ao.persist = false;
     ao.measured_frames = false;
     ao.still_delay_s = 0.0;
+    ao.final_in_strips = false;
     GuiApp app(window->render_window(), ao);
     app.set_clear_panels(st.range(0) != 0);
     app.Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session");

@@ -135,6 +135,7 @@ GuiApp::GuiApp(vtkRenderWindow* window, GuiAppOptions options)
     : window_(window), options_(std::move(options)) {
   views_ = std::make_unique<GuiViews>(window_);
   views_->SetStillDelay(options_.still_delay_s);
+  views_->SetFinalInStrips(options_.final_in_strips);
   ctx_.views = views_.get();
   ctx_.layout = &layout_;
   ctx_.export_folder = options_.export_folder;
@@ -155,6 +156,7 @@ bool GuiApp::Open(const std::string& folder) {
     state_ = std::move(s);
     views_ = std::make_unique<GuiViews>(window_);
     views_->SetStillDelay(options_.still_delay_s);
+    views_->SetFinalInStrips(options_.final_in_strips);
     ctx_.views = views_.get();
     ctx_.open_error.clear();
     if (ctx_.export_folder.empty()) {

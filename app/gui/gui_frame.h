@@ -37,6 +37,9 @@ struct GuiAppOptions {
   // How long the 3D view must stay unchanged before its final image replaces the draft, s
   // (GuiViews::SetStillDelay). Default 0.15; headless frames use 0.
   double still_delay_s = 0.15;
+  // The 3D view's final image in strips, one a frame (GuiViews::SetFinalInStrips). Default
+  // true; headless frames render it whole.
+  bool final_in_strips = true;
   SessionReadOptions read;  // Read limits for every session opened. Defaults of the struct.
   // The framebuffer drawn into keeps its pixels from one frame to the next (the window's own
   // framebuffer, the off-screen one): each frame redraws only the boxes where the views'

@@ -20,6 +20,7 @@
 #include <vtkGenericRenderWindowInteractor.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkMapper.h>
+#include <vtkMatrix4x4.h>
 #include <vtkOpenGLFramebufferObject.h>
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkPolyDataMapper.h>
@@ -27,6 +28,7 @@
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 
 #include "app/gui/app_state.h"
 #include "views/style.h"
@@ -80,19 +82,34 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   // The final image's renderers: the same props, cameras and background.
   view3d_final_ = NewRenderer(window3d_final_, true);
   triad_final_ = NewRenderer(window3d_final_, false);
-  view3d_final_->SetActiveCamera(view3d_->GetActiveCamera());
+  // The final image is rendered in strips (RenderView3D), each with its own projection: its
+  // camera is a copy of the view's, and the residual bar (placed in its renderer's viewport)
+  // is drawn over it by a renderer of its own.
+  final_camera_ = vtkSmartPointer<vtkCamera>::New();
+  view3d_final_->SetActiveCamera(final_camera_);
   triad_final_->SetActiveCamera(triad_->GetActiveCamera());
   view3d_final_->SetUseFXAA(true);
+  window3d_final_->SetNumberOfLayers(2);
+  bar_final_ = vtkSmartPointer<vtkRenderer>::New();
+  bar_final_->SetLayer(1);
+  bar_final_->SetPreserveColorBuffer(1);
+  bar_final_->SetInteractive(0);
+  window3d_final_->AddRenderer(bar_final_);
   delta_view_ = NewChartView("delta_d", &ViewLayout::delta_d, &charts_version_);
   ratio_view_ = NewChartView("ratio", &ViewLayout::ratio, &charts_version_);
   profile_view_ = NewChartView("profile", &ViewLayout::profile, &profile_version_);
   live_.AddTo(view3d_);
   live_.AddTo(view3d_final_);
+  view3d_final_->RemoveViewProp(live_.residual_bar());
+  bar_final_->AddViewProp(live_.residual_bar());
   live_.AddTriadTo(triad_);
   live_.AddTriadTo(triad_final_);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
+  // Takes mouse events from now on (else only after window3d_'s first render, which a first
+  // frame forced final, in window3d_final_, is not).
+  interactor_->Initialize();
   vtkNew<vtkInteractorStyleTrackballCamera> style;
   style->SetDefaultRenderer(view3d_);
   interactor_->SetInteractorStyle(style);
@@ -127,6 +144,10 @@ void GuiViews::PlaceViewports() {
   for (vtkRenderer* t : {triad_.Get(), triad_final_.Get()}) {
     SetViewport(t, {4, h3 - side - 4, side, side}, r.width, r.height);
   }
+  SetViewport(bar_final_, {0, 0, w3, h3}, r.width, r.height);
+  // Strips at least as high as the triad's corner and a quarter of the view: the last holds
+  // the triad (bottom left) and the residual bar (bottom right, the bottom 16%).
+  final_strips_ = std::clamp(r.height / static_cast<int>(side + 6.0f), 1, kMaxFinalStrips);
   for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
     const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
     SetViewport(v->renderer, {0, 0, static_cast<float>(rect.w), static_cast<float>(rect.h)}, rect.w,
@@ -473,23 +494,76 @@ GuiViews::Render3D GuiViews::Needed3D(bool force, std::chrono::steady_clock::tim
   return !final3d_ && still ? Render3D::kFinal : Render3D::kNone;
 }
 
-void GuiViews::RenderView3D(bool final_image) {
-  // Drafts leave out the translucent fan patches and the arc points: with llvmpipe they are
-  // most of a frame (overdraw, sphere impostors), the more so zoomed in on a selection
-  // (a draft with them took 30 ms of VTK in the window, 10 ms without). Outlines, arcs,
-  // glyphs and the sphere show the geometry and the status colours while the camera turns,
-  // a slider is held or samples are stepped through; the final image has everything.
-  vtkGenericOpenGLRenderWindow* window = final_image ? window3d_final_ : window3d_;
-  if (!final_image) SetDraftVisibility(false);
-  window->Render();
-  if (!final_image) SetDraftVisibility(true);
-  final3d_ = final_image;
-  drawn_reduction_ = final_image ? 1 : kDraftReduction;
-  const int* size = window->GetSize();
-  image3d_width_ = size[0];
-  image3d_height_ = size[1];
-  part3d_.drawn = Current3D();  // After the render, which may touch the clipping range.
-  if (!final_image) last_change_ = std::chrono::steady_clock::now();
+bool GuiViews::RenderView3D(bool final_image, bool whole) {
+  if (!final_image) {
+    // Drafts leave out the translucent fan patches and the arc points: with llvmpipe they are
+    // most of a frame (overdraw, sphere impostors), the more so zoomed in on a selection (a
+    // draft with them took 30 ms of VTK in the window, 10 ms without). Outlines, arcs, glyphs
+    // and the sphere show the geometry and the status colours while the camera turns, a
+    // slider is held or samples are stepped through; the final image has everything.
+    strips_done_ = 0;
+    SetDraftVisibility(false);
+    window3d_->Render();
+    SetDraftVisibility(true);
+    final3d_ = false;
+    drawn_reduction_ = kDraftReduction;
+    image3d_width_ = window3d_->GetSize()[0];
+    image3d_height_ = window3d_->GetSize()[1];
+    part3d_.drawn = Current3D();  // After the render, which may touch the clipping range.
+    last_change_ = std::chrono::steady_clock::now();
+    return true;
+  }
+  // The final image, whole or in final_strips_ horizontal strips, one a frame, each rendered
+  // with the whole view's projection remapped to the strip (the same pixels, but for FXAA a
+  // few pixels from the strips' edges); the draft is shown until the last strip is done.
+  const int w = window3d_final_->GetSize()[0], h = window3d_final_->GetSize()[1];
+  const int n = whole ? 1 : final_strips();
+  if (whole) strips_done_ = 0;
+  if (strips_done_ == 0) final_camera_->DeepCopy(view3d_->GetActiveCamera());
+  const int strip_h = (h + n - 1) / n;
+  // Rows from the top; the last strip is as high as the others, over the one before it.
+  const int top = std::min(strips_done_ * strip_h, h - strip_h);
+  SetViewport(view3d_final_,
+              {0, static_cast<float>(top), static_cast<float>(w), static_cast<float>(strip_h)}, w,
+              h);
+  if (n > 1) {
+    // Clip y of the strip, rows [top, top + strip_h), to [-1, 1].
+    const double y0 = 1.0 - 2.0 * (top + strip_h) / h, y1 = 1.0 - 2.0 * top / h;
+    vtkNew<vtkMatrix4x4> remap;
+    remap->SetElement(1, 1, 2.0 / (y1 - y0));
+    remap->SetElement(1, 3, -(y0 + y1) / (y1 - y0));
+    vtkNew<vtkMatrix4x4> projection;
+    vtkMatrix4x4::Multiply4x4(remap,
+                              view3d_->GetActiveCamera()->GetProjectionTransformMatrix(
+                                  static_cast<double>(w) / std::max(1, h), -1.0, 1.0),
+                              projection);
+    final_camera_->SetExplicitProjectionTransformMatrix(projection);
+    final_camera_->UseExplicitProjectionTransformMatrixOn();
+  } else {
+    final_camera_->UseExplicitProjectionTransformMatrixOff();
+  }
+  const bool triad = triad_final_->GetDraw() != 0;
+  triad_final_->SetDraw(triad && strips_done_ == n - 1);
+  bar_final_->SetDraw(strips_done_ == n - 1);
+  window3d_final_->Render();
+  triad_final_->SetDraw(triad);
+  bar_final_->SetDraw(1);
+  if (++strips_done_ < n) return false;
+  strips_done_ = 0;
+  final3d_ = true;
+  drawn_reduction_ = 1;
+  image3d_width_ = w;
+  image3d_height_ = h;
+  part3d_.drawn = Current3D();
+  return true;
+}
+
+std::vector<int> GuiViews::final_seams() const {
+  const int h = window3d_final_->GetSize()[1], n = final_strips();
+  const int strip_h = (h + n - 1) / n;
+  std::vector<int> seams;
+  for (int k = 1; k < n; ++k) seams.push_back(std::min(k * strip_h, h - strip_h));
+  return seams;
 }
 
 bool GuiViews::settled() const {
@@ -607,8 +681,9 @@ bool GuiViews::RenderParts(bool force) {
     did(v.name);
   }
   const bool rendered3d = need3d != Render3D::kNone && (force || chosen == -1);
+  bool shown3d_changed = false;
   if (rendered3d) {
-    RenderView3D(need3d == Render3D::kFinal);
+    shown3d_changed = RenderView3D(need3d == Render3D::kFinal, force);
     part3d_.pending_since.reset();
     did(need3d == Render3D::kFinal ? "final" : "draft");
   }
@@ -618,7 +693,8 @@ bool GuiViews::RenderParts(bool force) {
   const bool relaid = composed_layout_ != layout_version_;
   composed_layout_ = layout_version_;
   const IntRect r = Rect3D();
-  if (relaid || rendered3d) changed_.push_back({r.left, r.top, r.left + r.width, r.top + r.height});
+  if (relaid || shown3d_changed)
+    changed_.push_back({r.left, r.top, r.left + r.width, r.top + r.height});
   for (int k = 0; k < 3; ++k) {
     if (relaid || rendered_chart[k]) {
       changed_.push_back(BoxOf(ToGl(layout_.*(views[k]->rect), layout_.height)));

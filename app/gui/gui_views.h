@@ -25,6 +25,7 @@
 class vtkGenericOpenGLRenderWindow;
 class vtkRenderWindow;
 class vtkGenericRenderWindowInteractor;
+class vtkCamera;
 class vtkCellPicker;
 class vtkContextActor;
 
@@ -124,6 +125,16 @@ class GuiViews {
   static constexpr int kDraftReduction = 2;
   int reduction() const { return drawn_reduction_; }  // Of the 3D image shown now.
   bool final_image() const { return final3d_; }       // The 3D image shown is final.
+  // The frames a final image takes (not forced): it is rendered in as many horizontal strips,
+  // one a frame (each "final" in last_work()), the draft shown until the last.
+  int final_strips() const { return strips_ ? final_strips_ : 1; }
+  // Whether the final image is rendered in strips (default true, the window's way: no frame
+  // then renders all of it) or whole (headless frames: only the last one is seen).
+  void SetFinalInStrips(bool v) { strips_ = v; }
+  // Where the strips meet: rows from the top of the 3D view. FXAA, applied to each strip, looks
+  // up to ~24 pixels along an edge and not across a seam, so pixels near one may differ from
+  // the final image rendered whole; the others are the same.
+  std::vector<int> final_seams() const;
   // What the last Render() did: "blit", or the views it rendered, "+"-joined: "delta_d",
   // "ratio", "profile", "draft" or "final" (the 3D view).
   const std::string& last_work() const { return last_work_; }
@@ -228,7 +239,9 @@ class GuiViews {
   // What the 3D view would render now, if anything: a draft or the final image.
   enum class Render3D { kNone, kDraft, kFinal };
   Render3D Needed3D(bool force, std::chrono::steady_clock::time_point now) const;
-  void RenderView3D(bool final_image);
+  // Renders a draft, or the next strip of the final image (the whole final image when
+  // `whole`); true when the image to show changed (a draft, the final image's last strip).
+  bool RenderView3D(bool final_image, bool whole);
 
   vtkRenderWindow* window_;
   // The 3D view's windows (in the same context): drafts at 1/kDraftReduction of the view's
@@ -236,7 +249,12 @@ class GuiViews {
   // triad (the same props and cameras). The draft's renderer is the one the mouse, picking
   // and Project() use.
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_, window3d_final_;
-  vtkSmartPointer<vtkRenderer> view3d_, triad_, view3d_final_, triad_final_;
+  vtkSmartPointer<vtkRenderer> view3d_, triad_, view3d_final_, triad_final_, bar_final_;
+  vtkSmartPointer<vtkCamera> final_camera_;  // view3d_final_'s, a copy of the view's.
+  static constexpr int kMaxFinalStrips = 4;
+  int final_strips_ = 1;  // The final image's strips, one rendered a frame.
+  int strips_done_ = 0;   // Of the final image being rendered.
+  bool strips_ = true;
   unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
   unsigned long profile_version_ = 0;
   ChartView delta_view_, ratio_view_, profile_view_;

@@ -89,9 +89,17 @@ class GuiViewsTest : public ::testing::Test {
     other->WaitForSolve();
     return other;
   }
-  static std::vector<std::string> Sorted(std::vector<std::string> v) {
+  // Sorted, with each "final" repeated for the final image's strips (one a frame).
+  std::vector<std::string> Sorted(std::vector<std::string> v) {
     std::sort(v.begin(), v.end());
     return v;
+  }
+  std::vector<std::string> WithStrips(std::vector<std::string> v) {
+    std::vector<std::string> out;
+    for (const std::string& w : v) {
+      for (int k = 0; k < (w == "final" ? views_->final_strips() : 1); ++k) out.push_back(w);
+    }
+    return Sorted(out);
   }
   // The bound framebuffer's pixels inside `r` (RGB, rows bottom up).
   std::vector<unsigned char> Pixels(const PixelRect& r) {
@@ -102,6 +110,28 @@ class GuiViewsTest : public ::testing::Test {
   }
   static size_t Differ(const std::vector<unsigned char>& a, const std::vector<unsigned char>& b) {
     return testing_util::DifferentPixels(a, b);
+  }
+  // Pixels of the 3D view's images `a` and `b` (Pixels(view3d)) that differ more than 24 rows
+  // from a seam of the final image's strips (see GuiViews::final_seams). A strip's projection
+  // is the whole view's remapped, which moves depths in the last bits: where translucent
+  // patches overlap a few pixels come out a level or two apart (16-32 of 410 000 here).
+  size_t DifferAwayFromSeams(const std::vector<unsigned char>& a,
+                             const std::vector<unsigned char>& b) {
+    const PixelRect v = Layout().view3d;
+    const int w = static_cast<int>(v.w), h = static_cast<int>(v.h);
+    const std::vector<int> seams = views_->final_seams();
+    size_t n = 0;
+    for (int row = 0; row < h; ++row) {  // From the bottom.
+      const int top = h - 1 - row;
+      bool near = false;
+      for (int s : seams) near = near || std::abs(top - s) <= 24;
+      if (near) continue;
+      for (int x = 0; x < w; ++x) {
+        const size_t i = 3 * (static_cast<size_t>(row) * static_cast<size_t>(w) + x);
+        n += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
+      }
+    }
+    return n;
   }
 
   std::unique_ptr<OffscreenWindow> window_;
@@ -115,8 +145,9 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   const std::vector<std::string> first = FramesUntilSettled();
   ASSERT_FALSE(first.empty());
   EXPECT_EQ(first.front(), "draft");
-  EXPECT_EQ(Sorted(first), (std::vector<std::string>{"delta_d", "delta_d", "draft", "final",
-                                                     "profile", "profile", "ratio", "ratio"}));
+  EXPECT_GT(views_->final_strips(), 1);
+  EXPECT_EQ(Sorted(first), WithStrips({"delta_d", "delta_d", "draft", "final", "profile", "profile",
+                                       "ratio", "ratio"}));
   EXPECT_TRUE(views_->final_image());
   const std::vector<unsigned char> before = Pixels(Layout().view3d);
   const std::vector<unsigned char> charts = Pixels(Layout().delta_d);
@@ -137,8 +168,15 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u) << "the charts' image is reused";
   views_->MouseUp(0, v.x + 210, v.y + 160);
 
-  // Let go: the final image, then blits.
+  // Let go: the final image, a strip a frame (the draft shown until the last), then blits.
+  const std::vector<unsigned char> draft = Pixels(v);
+  for (int k = 1; k < views_->final_strips(); ++k) {
+    EXPECT_EQ(Frame(), "final") << k;
+    EXPECT_FALSE(views_->final_image());
+    EXPECT_EQ(Differ(Pixels(v), draft), 0u) << "the draft stays until the last strip";
+  }
   EXPECT_EQ(Frame(), "final");
+  EXPECT_TRUE(views_->final_image());
   EXPECT_EQ(views_->reduction(), 1);
   EXPECT_EQ(Frame(), "blit");
   EXPECT_TRUE(views_->settled());
@@ -149,10 +187,25 @@ TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
   const std::vector<unsigned char> after = Pixels(v);
   EXPECT_GT(Differ(after, before), after.size() / 3 / 20) << "the picture shows the new view";
 
-  // The final image is what a forced full render of the same state draws.
+  // The final image is what a forced full render of the same state draws (which renders it
+  // whole: near the strips' seams FXAA may differ).
   EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
-  EXPECT_EQ(Differ(Pixels(v), after), 0u);
+  EXPECT_LT(DifferAwayFromSeams(Pixels(v), after), after.size() / 3 / 2000);
+  EXPECT_LT(Differ(Pixels(v), after), after.size() / 3 / 100);
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
+}
+
+// The mouse turns the camera even when every frame so far was forced (final images only, as a
+// headless frame draws them): the drafts' window had never rendered.
+TEST_F(GuiViewsTest, DragAfterForcedFramesTurnsTheCamera) {
+  EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
+  vtkCamera* camera = views_->renderer3d()->GetActiveCamera();
+  const unsigned long before = camera->GetMTime();
+  const PixelRect v = Layout().view3d;
+  views_->MouseDown(0, v.x + 150, v.y + 160, false, false);
+  views_->MouseMove(v.x + 190, v.y + 160);
+  views_->MouseUp(0, v.x + 190, v.y + 160);
+  EXPECT_GT(camera->GetMTime(), before);
 }
 
 // A new selection re-renders only what shows it: the 3D overlay and the profile chart, one a
@@ -166,7 +219,7 @@ TEST_F(GuiViewsTest, NewSelectionRendersTheProfileAndThe3DViewOnly) {
   const std::vector<std::string> frames = FramesUntilSettled();
   ASSERT_FALSE(frames.empty());
   EXPECT_EQ(frames.front(), "draft");
-  EXPECT_EQ(Sorted(frames), (std::vector<std::string>{"draft", "final", "profile", "profile"}));
+  EXPECT_EQ(Sorted(frames), WithStrips({"draft", "final", "profile", "profile"}));
   const std::vector<unsigned char> profile = Pixels(Layout().profile);
   EXPECT_GT(Differ(profile, empty_profile), profile.size() / 3 / 50) << "the profile is drawn";
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
@@ -193,14 +246,16 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   EXPECT_EQ(Frame(), "blit") << "no settling render while the slider is held";
   EXPECT_GT(Differ(Pixels(Layout().ratio), ratio_before), 100u) << "the window band moved";
   views_->SetInteractive(false);
-  EXPECT_EQ(Sorted(FramesUntilSettled()),
-            (std::vector<std::string>{"delta_d", "final", "profile", "ratio"}));
+  EXPECT_EQ(Sorted(FramesUntilSettled()), WithStrips({"delta_d", "final", "profile", "ratio"}));
   const ViewLayout l = Layout();
   const std::vector<PixelRect> rects = {l.view3d, l.delta_d, l.ratio, l.profile};
   std::vector<std::vector<unsigned char>> cached;
   for (const PixelRect& r : rects) cached.push_back(Pixels(r));
   EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
-  for (size_t k = 0; k < rects.size(); ++k) {
+  EXPECT_LT(DifferAwayFromSeams(Pixels(rects[0]), cached[0]), cached[0].size() / 3 / 2000)
+      << "3D, strips or whole";
+  EXPECT_LT(Differ(Pixels(rects[0]), cached[0]), cached[0].size() / 3 / 100);
+  for (size_t k = 1; k < rects.size(); ++k) {
     EXPECT_EQ(Differ(Pixels(rects[k]), cached[k]), 0u) << "view " << k;
   }
 }

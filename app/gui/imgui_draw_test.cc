@@ -40,6 +40,7 @@ class ImGuiDrawTest : public ::testing::Test {
     o.persist = false;
     o.measured_frames = false;
     o.still_delay_s = 0.0;
+    o.final_in_strips = false;  // As the headless screenshot.
     app_ = std::make_unique<GuiApp>(window_->render_window(), o);
   }
   void TearDown() override {
