@@ -103,8 +103,8 @@ class GuiApp {
   bool quit_requested() const { return quit_; }
   bool help_visible() const { return help_; }
   void set_help_visible(bool v) { help_ = v; }
-  // Frame time, ms: exponential average of the times the platform reports, of the frames it
-  // showed (the status bar shows it, updated twice a second).
+  // Frame time, ms: exponential average of the times the platform reports for the frames it
+  // drew (the status bar shows it, updated twice a second).
   void ReportFrameTime(double ms);
   double frame_ms() const { return frame_ms_; }
   const LayoutRecorder& layout() const { return layout_; }

@@ -31,10 +31,9 @@ class ImGuiDamage {
   // Compares the draw lists of `data` with those of the last call, list by list in drawing
   // order (vertices, indices and commands), and returns boxes (framebuffer pixels, origin top
   // left) that hold every pixel ImGui draws differently: for each list that changed, appeared
-  // or went, the box of its old and of its new drawing. The whole display on the first call,
-  // after Reset() and when the display's size changed.
+  // or went, the box of its old and of its new drawing. The whole display on the first call
+  // and when the display's size changed.
   std::vector<IntBox> Update(const ImDrawData& data);
-  void Reset() { lists_.clear(); }
   // The box of list `i` of the last Update()'s data (empty for a list that draws nothing).
   const IntBox& box(int i) const { return lists_[static_cast<size_t>(i)].box; }
 
