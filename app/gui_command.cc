@@ -374,6 +374,8 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
         if (o.frames > 0 && ++frames >= o.frames) break;
         continue;
       }
+      long damaged = 0;  // Pixels redrawn and shown.
+      for (const IntBox& b : app.damage()) damaged += long{b.x1 - b.x0} * (b.y1 - b.y0);
       if (shown && present) {
         for (const IntBox& b : app.damage()) present->Copy(b.x0, b.y0, b.x1, b.y1, fh);
       } else if (shown) {
@@ -391,10 +393,12 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
             return std::chrono::duration<double, std::milli>(b - a).count();
           };
           // The frame, what VTK did, then the time of: the UI step (panels, GuiViews::Update),
-          // VTK's calls, ImGui's draw calls, the swap (which waits for the GL work queued).
-          std::fprintf(frame_log.get(), "%.2f %s %.2f %.2f %.2f %.2f\n", ms,
+          // VTK's calls, ImGui's draw calls, the swap (which waits for the GL work queued);
+          // then the thousands of pixels redrawn and in how many boxes.
+          std::fprintf(frame_log.get(), "%.2f %s %.2f %.2f %.2f %.2f %.0f %zu\n", ms,
                        app.state() ? app.views().last_work().c_str() : "none", span(t_ui, t_vtk),
-                       span(t_vtk, t_imgui), span(t_imgui, t_swap), span(t_swap, now));
+                       span(t_vtk, t_imgui), span(t_imgui, t_swap), span(t_swap, now),
+                       static_cast<double>(damaged) / 1000.0, app.damage().size());
         }
       }
       last = now;
@@ -428,7 +432,8 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
   gui->add_option("--frames", o->frames, "Quit after this many frames (0: until closed)");
   gui->add_option("--frame-log", o->frame_log,
                   "Measuring: append each frame's time (ms), what VTK did and the times of its UI "
-                  "step, VTK, ImGui's draw and the swap to this file");
+                  "step, VTK, ImGui's draw and the swap, the pixels redrawn (thousands) and their "
+                  "boxes to this file");
   gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
 }
 

@@ -55,9 +55,10 @@ print("%-8s all     %s" % (sys.argv[2], stats([float(r[0]) for r in rows])))
 for kind in sorted({r[1] for r in rows}):
     sel = [r for r in rows if r[1] == kind]
     parts = ""
-    if all(len(r) >= 6 for r in sel):
+    if all(len(r) >= 8 for r in sel):
         med = lambda k: sorted(float(r[k]) for r in sel)[len(sel) // 2]
-        parts = "  (median ui %.1f, vtk %.1f, imgui %.1f, swap %.1f)" % tuple(med(k) for k in range(2, 6))
+        parts = "  (median ui %.1f, vtk %.1f, imgui %.1f, swap %.1f ms; %.0fk px in %.0f boxes)" % tuple(
+            med(k) for k in range(2, 8))
     print("%-8s %-7s %s%s" % ("", kind, stats([float(r[0]) for r in sel]), parts))
 PY
 }

@@ -286,6 +286,8 @@ void GuiApp::RenderVtk() {
   } else {
     damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
   }
+  // Few boxes (each costs a pass and a copy), then none overlapping.
+  MergeNearbyBoxes(&damage_);
   MakeDisjoint(&damage_);
   redraw_all_ = false;
   drawn_panel_rects_ = panel_rects_;

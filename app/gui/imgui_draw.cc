@@ -76,6 +76,105 @@ IntBox BoxOf(const ImDrawList& l, const ImDrawData& data) {
   return box.Intersect(display);
 }
 
+static_assert(sizeof(ImDrawVert) == 2 * sizeof(ImVec2) + sizeof(ImU32),
+              "ImDrawVert is compared byte by byte: it must have no padding");
+
+// The triangles of `l` in drawing order; false (and none) when it has a callback.
+bool Triangles(const ImDrawList& l, std::vector<ImGuiDamage::Triangle>* out) {
+  out->clear();
+  for (const ImDrawCmd& c : l.CmdBuffer) {
+    if (c.UserCallback != nullptr) {
+      out->clear();
+      return false;
+    }
+    for (unsigned k = 0; k + 2 < c.ElemCount; k += 3) {
+      ImGuiDamage::Triangle t;
+      for (unsigned j = 0; j < 3; ++j) {
+        t.v[j] = l.VtxBuffer[static_cast<int>(l.IdxBuffer[static_cast<int>(c.IdxOffset + k + j)] +
+                                              c.VtxOffset)];
+      }
+      t.clip = c.ClipRect;
+      t.texture = c.TextureId;
+      out->push_back(t);
+    }
+  }
+  return true;
+}
+
+// The pixels triangle `t` can draw: its bounding box grown by a pixel (a pixel is drawn when
+// its centre is inside), within its scissor.
+IntBox BoxOf(const ImGuiDamage::Triangle& t, const ImDrawData& data, int fb_height) {
+  const ImVec2 off = data.DisplayPos, scale = data.FramebufferScale;
+  float x0 = t.v[0].pos.x, y0 = t.v[0].pos.y, x1 = x0, y1 = y0;
+  for (int j = 1; j < 3; ++j) {
+    x0 = std::min(x0, t.v[j].pos.x);
+    y0 = std::min(y0, t.v[j].pos.y);
+    x1 = std::max(x1, t.v[j].pos.x);
+    y1 = std::max(y1, t.v[j].pos.y);
+  }
+  const IntBox drawn = {static_cast<int>(std::floor((x0 - off.x) * scale.x)) - 1,
+                        static_cast<int>(std::floor((y0 - off.y) * scale.y)) - 1,
+                        static_cast<int>(std::ceil((x1 - off.x) * scale.x)) + 1,
+                        static_cast<int>(std::ceil((y1 - off.y) * scale.y)) + 1};
+  return drawn.Intersect(ScissorPixels(t.clip, data, fb_height));
+}
+
+long Area(const IntBox& b) { return b.empty() ? 0 : long{b.x1 - b.x0} * (b.y1 - b.y0); }
+
+// True when drawing `a` and `b` as one box costs no more than as two (see MergeNearbyBoxes):
+// two boxes draw the pixels they cover (once each, made disjoint) and pay one more pass.
+bool CheaperAsOne(const IntBox& a, const IntBox& b, long slack) {
+  return Area(Union(a, b)) <= Area(a) + Area(b) - Area(a.Intersect(b)) + slack;
+}
+
+// Collects boxes in drawing order, each grown while that is cheaper than starting a new one:
+// the triangles of a table's column come one after the other, so its changed cells make one
+// box.
+class BoxCollector {
+ public:
+  BoxCollector(std::vector<IntBox>* out, long slack) : out_(out), slack_(slack) {}
+  ~BoxCollector() { Flush(); }
+  void Add(const IntBox& b) {
+    if (b.empty()) return;
+    if (!box_.empty() && !CheaperAsOne(box_, b, slack_)) Flush();
+    box_ = Union(box_, b);
+  }
+
+ private:
+  void Flush() {
+    if (!box_.empty()) out_->push_back(box_);
+    box_ = {};
+  }
+  std::vector<IntBox>* out_;
+  long slack_;
+  IntBox box_;
+};
+
+// Adds to `damage` boxes holding every pixel that triangles `o` and `n` draw differently.
+void AddDifferences(const std::vector<ImGuiDamage::Triangle>& o,
+                    const std::vector<ImGuiDamage::Triangle>& n, const ImDrawData& data,
+                    std::vector<IntBox>* damage) {
+  const int fb_height = FramebufferHeight(data);
+  size_t p = 0;
+  while (p < o.size() && p < n.size() && o[p] == n[p]) ++p;
+  size_t s = 0;
+  while (s < o.size() - p && s < n.size() - p && o[o.size() - 1 - s] == n[n.size() - 1 - s]) {
+    ++s;
+  }
+  BoxCollector boxes(damage, kDamageBoxSlack);
+  if (o.size() == n.size()) {
+    for (size_t k = p; k < o.size() - s; ++k) {
+      if (o[k] == n[k]) continue;
+      boxes.Add(Union(BoxOf(o[k], data, fb_height), BoxOf(n[k], data, fb_height)));
+    }
+    return;
+  }
+  // Triangles added or removed: all of both middles.
+  for (size_t k = p; k < o.size() - s; ++k) boxes.Add(BoxOf(o[k], data, fb_height));
+  BoxCollector more(damage, kDamageBoxSlack);
+  for (size_t k = p; k < n.size() - s; ++k) more.Add(BoxOf(n[k], data, fb_height));
+}
+
 bool SameCommands(const ImVector<ImDrawCmd>& a, const std::vector<ImDrawCmd>& b) {
   if (static_cast<size_t>(a.Size) != b.size()) return false;
   for (size_t i = 0; i < b.size(); ++i) {
@@ -137,7 +236,7 @@ void ClearWindowBackgrounds(const std::vector<PixelRect>& rects, const Rgb& colo
 std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
   const int w = FramebufferWidth(data), h = FramebufferHeight(data);
   std::vector<IntBox> damage;
-  const bool everything = lists_.empty() || w != width_ || h != height_;
+  bool everything = lists_.empty() || w != width_ || h != height_;
   width_ = w;
   height_ = h;
   std::vector<List> now(static_cast<size_t>(std::max(0, data.CmdListsCount)));
@@ -156,9 +255,16 @@ std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
     n.vtx.assign(l.VtxBuffer.begin(), l.VtxBuffer.end());
     n.idx.assign(l.IdxBuffer.begin(), l.IdxBuffer.end());
     n.cmd.assign(l.CmdBuffer.begin(), l.CmdBuffer.end());
+    n.callback = !Triangles(l, &n.triangles);
     n.box = BoxOf(l, data);
-    if (old != nullptr && !old->box.empty()) damage.push_back(old->box);
-    if (!n.box.empty()) damage.push_back(n.box);
+    if (n.callback || (old != nullptr && old->callback)) {
+      everything = true;
+    } else if (old != nullptr && old->id == &l) {
+      AddDifferences(old->triangles, n.triangles, data, &damage);
+    } else {
+      if (old != nullptr && !old->box.empty()) damage.push_back(old->box);
+      if (!n.box.empty()) damage.push_back(n.box);
+    }
   }
   for (size_t i = now.size(); i < lists_.size(); ++i) {
     if (!lists_[i].box.empty()) damage.push_back(lists_[i].box);
@@ -166,6 +272,28 @@ std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
   lists_ = std::move(now);
   if (everything) damage = {{0, 0, w, h}};
   return damage;
+}
+
+bool ImGuiDamage::Triangle::operator==(const Triangle& o) const {
+  return std::memcmp(v, o.v, sizeof v) == 0 && clip.x == o.clip.x && clip.y == o.clip.y &&
+         clip.z == o.clip.z && clip.w == o.clip.w && texture == o.texture;
+}
+
+void MergeNearbyBoxes(std::vector<IntBox>* boxes, long slack) {
+  std::vector<IntBox>& b = *boxes;
+  b.erase(std::remove_if(b.begin(), b.end(), [](const IntBox& x) { return x.empty(); }), b.end());
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < b.size(); ++i) {
+      for (size_t j = i + 1; j < b.size(); ++j) {
+        if (!CheaperAsOne(b[i], b[j], slack)) continue;
+        b[i] = Union(b[i], b[j]);
+        b.erase(b.begin() + static_cast<std::ptrdiff_t>(j));
+        j = i;  // b[i] grew: compare it with the others again.
+        merged = true;
+      }
+    }
+  }
 }
 
 void MakeDisjoint(std::vector<IntBox>* boxes) {
@@ -207,30 +335,35 @@ void RenderDrawLists(const ImDrawData& data, int first, int count, const std::ve
     return;
   }
   const int fb_height = FramebufferHeight(data);
+  // Each command once for each box it draws in, scissored to it: the boxes are disjoint, so
+  // every pixel still sees the commands in their order. The lists' own commands are swapped
+  // out for these while the backend draws.
   std::vector<ImDrawList*> lists;
-  std::vector<ImVec4> saved;
-  for (const IntBox& b : *clip) {
-    lists.clear();
-    saved.clear();
-    for (int i = first; i < first + count; ++i) {
+  std::vector<ImVector<ImDrawCmd>> cmds;  // ImVector copies on growth: no moves needed.
+  cmds.reserve(static_cast<size_t>(count));
+  for (int i = first; i < first + count; ++i) {
+    ImDrawList* l = data.CmdLists[i];
+    ImVector<ImDrawCmd> split;
+    for (const IntBox& b : *clip) {
       if (damage != nullptr && damage->box(i).Intersect(b).empty()) continue;
-      ImDrawList* l = data.CmdLists[i];
-      lists.push_back(l);
-      for (ImDrawCmd& c : l->CmdBuffer) {
-        saved.push_back(c.ClipRect);
+      for (const ImDrawCmd& c : l->CmdBuffer) {
         const IntBox s = ScissorPixels(c.ClipRect, data, fb_height).Intersect(b);
-        c.ClipRect = s.empty() ? ImVec4(0, 0, 0, 0) : ClipFor(s, data);
+        if (s.empty()) continue;
+        split.push_back(c);
+        split.back().ClipRect = ClipFor(s, data);
       }
     }
-    if (lists.empty()) continue;
-    part.CmdLists = lists.data();
-    part.CmdListsCount = static_cast<int>(lists.size());
-    ImGui_ImplOpenGL3_RenderDrawData(&part);
-    size_t k = 0;
-    for (ImDrawList* l : lists) {
-      for (ImDrawCmd& c : l->CmdBuffer) c.ClipRect = saved[k++];
-    }
+    if (split.empty()) continue;
+    lists.push_back(l);
+    cmds.emplace_back();
+    cmds.back().swap(split);
   }
+  if (lists.empty()) return;
+  for (size_t k = 0; k < lists.size(); ++k) lists[k]->CmdBuffer.swap(cmds[k]);
+  part.CmdLists = lists.data();
+  part.CmdListsCount = static_cast<int>(lists.size());
+  ImGui_ImplOpenGL3_RenderDrawData(&part);
+  for (size_t k = 0; k < lists.size(); ++k) lists[k]->CmdBuffer.swap(cmds[k]);
 }
 
 }  // namespace spherecal

@@ -29,13 +29,25 @@ void ClearWindowBackgrounds(const std::vector<PixelRect>& rects, const Rgb& colo
 class ImGuiDamage {
  public:
   // Compares the draw lists of `data` with those of the last call, list by list in drawing
-  // order (vertices, indices and commands), and returns boxes (framebuffer pixels, origin top
-  // left) that hold every pixel ImGui draws differently: for each list that changed, appeared
-  // or went, the box of its old and of its new drawing. The whole display on the first call
-  // and when the display's size changed.
+  // order, and returns boxes (framebuffer pixels, origin top left) that hold every pixel ImGui
+  // draws differently. A list is a sequence of triangles, each drawn over the ones before it;
+  // a pixel outside every triangle that differs (in its vertices, texture or scissor) between
+  // the two sequences is drawn the same. So for a list that changed, the boxes are those of the
+  // old and new triangles between the common start and the common end, taken run by run when
+  // the two have as many triangles there (a number changed in a table redraws its cell, not the
+  // table). A list that appeared or went: the box of its drawing. The whole display on the
+  // first call, when the display's size changed, and for a list with a callback.
   std::vector<IntBox> Update(const ImDrawData& data);
   // The box of list `i` of the last Update()'s data (empty for a list that draws nothing).
   const IntBox& box(int i) const { return lists_[static_cast<size_t>(i)].box; }
+
+  // A triangle as the backend draws it.
+  struct Triangle {
+    ImDrawVert v[3];
+    ImVec4 clip;
+    ImTextureID texture;
+    bool operator==(const Triangle& o) const;
+  };
 
  private:
   struct List {
@@ -43,11 +55,22 @@ class ImGuiDamage {
     std::vector<ImDrawVert> vtx;
     std::vector<ImDrawIdx> idx;
     std::vector<ImDrawCmd> cmd;
+    std::vector<Triangle> triangles;  // Empty for a list with a callback.
+    bool callback = false;
     IntBox box;
   };
   std::vector<List> lists_;
   int width_ = -1, height_ = -1;
 };
+
+// What a box of a retained frame costs beyond its pixels, in pixels: each box is a pass of the
+// views' composition, the panels' clears and ImGui's commands, and a copy to the window.
+constexpr long kDamageBoxSlack = 4000;
+
+// Replaces boxes that are cheaper to draw as one by their union, until none are: two boxes
+// become one when the union has at most `slack` pixels more than the two cover. Empty boxes are
+// dropped.
+void MergeNearbyBoxes(std::vector<IntBox>* boxes, long slack = kDamageBoxSlack);
 
 // Replaces `boxes` by boxes that cover the same pixels and do not overlap, so that a frame drawn
 // box by box draws each pixel once (translucent text drawn twice would come out darker). Empty
@@ -55,9 +78,10 @@ class ImGuiDamage {
 void MakeDisjoint(std::vector<IntBox>* boxes);
 
 // Draws lists [first, first + count) of `data` with ImGui's OpenGL 3 backend into the bound
-// framebuffer: as ImGui_ImplOpenGL3_RenderDrawData does without `clip`; with it, once for each
-// of its boxes, each command scissored to exactly the pixels it covers without clipping inside
-// the box. `damage` gives the lists' boxes (lists outside a box are not drawn for it).
+// framebuffer: as ImGui_ImplOpenGL3_RenderDrawData does without `clip`; with it, each command
+// once for each of its boxes (disjoint, see MakeDisjoint), scissored to exactly the pixels it
+// covers without clipping inside the box, in one pass (each list uploaded once). `damage` gives the
+// lists' boxes (lists outside a box are not drawn for it).
 void RenderDrawLists(const ImDrawData& data, int first, int count,
                      const std::vector<IntBox>* clip = nullptr,
                      const ImGuiDamage* damage = nullptr);

@@ -160,5 +160,127 @@ TEST_F(ImGuiDrawTest, ClearedOpenPanelEqualsImGuisBackground) {
   EXPECT_TRUE(Is(cleared, 5, kHeight / 2, kPageBackground));
 }
 
+// Hand-made draw lists for ImGuiDamage: axis-aligned quads (two triangles each) on a 200x100
+// display, one command per clip rectangle. Damage boxes are computed by hand: a quad at
+// [x0, x1) x [y0, y1) can draw the pixels [x0 - 1, x1 + 1) x [y0 - 1, y1 + 1).
+struct Quad {
+  float x0, y0, x1, y1;
+  ImU32 color = 0xffffffffu;
+};
+void Fill(ImDrawList* l, const std::vector<std::vector<Quad>>& commands,
+          const std::vector<ImVec4>& clips) {
+  l->CmdBuffer.clear();
+  l->VtxBuffer.clear();
+  l->IdxBuffer.clear();
+  for (size_t c = 0; c < commands.size(); ++c) {
+    ImDrawCmd cmd;
+    cmd.ClipRect = clips[c];
+    cmd.IdxOffset = static_cast<unsigned>(l->IdxBuffer.Size);
+    for (const Quad& q : commands[c]) {
+      const auto base = static_cast<ImDrawIdx>(l->VtxBuffer.Size);
+      for (const ImVec2 p :
+           {ImVec2(q.x0, q.y0), ImVec2(q.x1, q.y0), ImVec2(q.x1, q.y1), ImVec2(q.x0, q.y1)}) {
+        ImDrawVert v;
+        v.pos = p;
+        v.uv = ImVec2(0, 0);
+        v.col = q.color;
+        l->VtxBuffer.push_back(v);
+      }
+      for (const int k : {0, 1, 2, 0, 2, 3})
+        l->IdxBuffer.push_back(static_cast<ImDrawIdx>(base + k));
+    }
+    cmd.ElemCount = static_cast<unsigned>(l->IdxBuffer.Size) - cmd.IdxOffset;
+    l->CmdBuffer.push_back(cmd);
+  }
+}
+ImDrawData Data(ImDrawList** lists, int n) {
+  ImDrawData d;
+  d.Valid = true;
+  d.CmdLists = lists;
+  d.CmdListsCount = n;
+  d.DisplayPos = ImVec2(0, 0);
+  d.DisplaySize = ImVec2(200, 100);
+  d.FramebufferScale = ImVec2(1, 1);
+  return d;
+}
+bool Covers(const std::vector<IntBox>& boxes, const IntBox& b) {
+  for (const IntBox& x : boxes) {
+    if (x.Intersect(b) == b) return true;
+  }
+  return false;
+}
+long Area(const std::vector<IntBox>& boxes) {
+  long a = 0;
+  for (const IntBox& b : boxes) a += long{b.x1 - b.x0} * (b.y1 - b.y0);
+  return a;
+}
+
+TEST(ImGuiDamageTest, OnlyTheTrianglesThatChanged) {
+  ImDrawList list(nullptr), other(nullptr);
+  ImDrawList* lists[] = {&list, &other};
+  const ImVec4 all(0, 0, 200, 100);
+  // A "table column" of three cells, and a second list elsewhere.
+  std::vector<Quad> cells = {{10, 10, 30, 20}, {10, 30, 30, 40}, {10, 50, 30, 60}};
+  Fill(&list, {cells}, {all});
+  Fill(&other, {{{150, 10, 190, 90}}}, {all});
+  ImGuiDamage damage;
+  std::vector<IntBox> boxes = damage.Update(Data(lists, 2));
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0], (IntBox{0, 0, 200, 100})) << "the first frame is drawn whole";
+  EXPECT_TRUE(damage.Update(Data(lists, 2)).empty()) << "nothing changed";
+  EXPECT_EQ(damage.box(0), (IntBox{9, 9, 31, 61}));
+
+  // One cell's colour: that cell only.
+  cells[1].color = 0xff0000ffu;
+  Fill(&list, {cells}, {all});
+  boxes = damage.Update(Data(lists, 2));
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0], (IntBox{9, 29, 31, 41}));
+
+  // A cell moved: where it was and where it is.
+  cells[2] = {40, 50, 60, 60};
+  Fill(&list, {cells}, {all});
+  boxes = damage.Update(Data(lists, 2));
+  EXPECT_TRUE(Covers(boxes, {9, 49, 31, 61}) && Covers(boxes, {39, 49, 61, 61}));
+  EXPECT_LE(Area(boxes), 2 * 22 * 12 + kDamageBoxSlack);
+
+  // A cell added at the start: the others are drawn as before, after it.
+  std::vector<Quad> more = cells;
+  more.insert(more.begin(), Quad{10, 80, 20, 90});
+  Fill(&list, {more}, {all});
+  boxes = damage.Update(Data(lists, 2));
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0], (IntBox{9, 79, 21, 91}));
+
+  // The same triangles under another scissor: what either scissor let them draw.
+  Fill(&list, {more}, {ImVec4(0, 0, 200, 35)});
+  boxes = damage.Update(Data(lists, 2));
+  EXPECT_TRUE(Covers(boxes, {9, 29, 31, 41}) && Covers(boxes, {9, 79, 21, 91}));
+  EXPECT_FALSE(Covers(boxes, {150, 10, 190, 90})) << "the other list is unchanged";
+
+  // A list gone: all it drew.
+  boxes = damage.Update(Data(lists, 1));
+  EXPECT_TRUE(Covers(boxes, {149, 9, 191, 91}));
+}
+
+TEST(ImGuiDamageTest, MergeNearbyBoxesKeepsFarBoxesApart) {
+  // Two cells a row apart (the gap costs less than a box) and one far away.
+  std::vector<IntBox> boxes = {{10, 10, 80, 25}, {10, 27, 80, 42}, {500, 400, 520, 410}};
+  MergeNearbyBoxes(&boxes, 4000);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[0], (IntBox{10, 10, 80, 42}));
+  EXPECT_EQ(boxes[1], (IntBox{500, 400, 520, 410}));
+  // Without slack: boxes whose union covers nothing more merge, others do not; empty ones go.
+  boxes = {{0, 0, 10, 10}, {0, 5, 10, 15}, {3, 3, 3, 9}, {20, 20, 30, 30}, {25, 25, 35, 35}};
+  MergeNearbyBoxes(&boxes, 0);
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_EQ(boxes[0], (IntBox{0, 0, 10, 15}));
+  EXPECT_EQ(boxes[1], (IntBox{20, 20, 30, 30}));
+  // With it, the union of the last two (225 pixels) is 50 more than they cover.
+  MergeNearbyBoxes(&boxes, 50);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[1], (IntBox{20, 20, 35, 35}));
+}
+
 }  // namespace
 }  // namespace spherecal
