@@ -7,6 +7,7 @@
 # full-resolution 3D image after the interaction; charts: the charts re-rendered).
 #
 #   scripts/gui-frame-times.sh [SPHERECAL_EXE]      (default build/release/app/spherecal)
+#   SPHERECAL_FRAME_LOGS=DIR keeps each phase's --frame-log in DIR.
 # Needs Xvfb and xdotool. Run it on an idle machine: the figures are wall times.
 set -eu
 cd "$(dirname "$0")/.."
@@ -17,7 +18,9 @@ export XDG_CONFIG_HOME=$WORK/config
 Xvfb "$DISPLAY" -screen 0 1600x1000x24 -nolisten tcp >"$WORK/xvfb.log" 2>&1 &
 XVFB=$!
 GUI=""
-trap '[ -n "$GUI" ] && kill "$GUI" 2>/dev/null; kill $XVFB 2>/dev/null; wait 2>/dev/null; rm -rf "$WORK"' EXIT
+KEEP=${SPHERECAL_FRAME_LOGS:-}
+trap '[ -n "$GUI" ] && kill "$GUI" 2>/dev/null; kill $XVFB 2>/dev/null; wait 2>/dev/null
+      [ -n "$KEEP" ] && mkdir -p "$KEEP" && cp "$WORK"/*.log "$KEEP"/; rm -rf "$WORK"' EXIT
 for _ in $(seq 50); do xdotool getmouselocation >/dev/null 2>&1 && break; sleep 0.1; done
 cp -r resources/sample-session "$WORK/session"
 rm -f "$WORK/session/review.json"

@@ -151,25 +151,62 @@ BENCHMARK(BM_GuiRenderFinalImage)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-void BM_GuiRenderSelectionChanged(benchmark::State& st) {
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// The frames after an Update() until the 3D view has drawn its draft: the frame of the rebuild
+// renders no view (GuiViews::Render), then one view a frame, the one out of date the longest
+// first. Returns the draft's frame time (ms), or -1 if it did not come in five frames (the
+// rebuild's, each chart's, the draft's).
+double FramesUntilDraft(Fixture& f) {
+  for (int k = 0; k < 5; ++k) {
+    const auto t = Clock::now();
+    f.window->MakeCurrentAndBind();
+    benchmark::DoNotOptimize(f.views->Render());
+    Finish();
+    if (f.views->last_work() == "draft") return MsSince(t);
+  }
+  return -1.0;
+}
+
+// A new selection (a click in the table; a step with N also frames it, below): GuiViews::Update
+// and the frames until the 3D draft shows it. Counters per selection: update_ms (Update's
+// share) and draft_ms (the draft's frame).
+void SelectionFrames(benchmark::State& st, bool frame_it) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
   const int n = static_cast<int>(f.state->session().samples.size());
   int i = 0;
+  double update_ms = 0.0, draft_ms = 0.0;
   for (auto _ : st) {
     f.state->selected = (i++) % n;
+    const auto t0 = Clock::now();
     f.views->Update(*f.state);
-    f.window->MakeCurrentAndBind();
-    benchmark::DoNotOptimize(f.views->Render());
-    Finish();
+    if (frame_it) f.views->FrameSample(*f.state, f.state->selected);
+    update_ms += MsSince(t0);
+    const double draft = FramesUntilDraft(f);
+    if (draft < 0) return st.SkipWithError("no draft");
+    draft_ms += draft;
   }
+  const double steps = static_cast<double>(std::max<int64_t>(1, st.iterations()));
+  st.counters["update_ms"] = update_ms / steps;
+  st.counters["draft_ms"] = draft_ms / steps;
+  f.views->ResetCamera();
 }
+void BM_GuiRenderSelectionChanged(benchmark::State& st) { SelectionFrames(st, false); }
 BENCHMARK(BM_GuiRenderSelectionChanged)->Unit(benchmark::kMillisecond)->UseRealTime();
+// A step to the next sample (the N key): the 3D camera frames the selected arc.
+void BM_GuiRenderSampleFramed(benchmark::State& st) { SelectionFrames(st, true); }
+BENCHMARK(BM_GuiRenderSampleFramed)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A new result, as while the r/R slider is held (SetInteractive): every sample's props, both
 // charts and the profile follow it, the 3D view draws a draft. Two results of the sample
-// session (the default window and r/R in [0.3, 0.9]) alternate. "update_ms" is the share of
-// GuiViews::Update (building props and charts), the rest is the render.
+// session (the default window and r/R in [0.3, 0.9]) alternate. The time is all the frames
+// until every view shows the result (the rebuild's, each chart's, the 3D draft's; the charts
+// still out of date from the result before render first); counters per result: update_ms
+// (GuiViews::Update: building props and charts) and draft_ms (the 3D draft's frame).
 void BM_GuiRenderNewResult(benchmark::State& st) {
   Fixture& f = Shared();
   if (!f.ok) return st.SkipWithError(f.error.c_str());
@@ -183,19 +220,20 @@ void BM_GuiRenderNewResult(benchmark::State& st) {
   }();
   other->selected = f.state->selected;
   f.views->SetInteractive(true);
-  double update_ms = 0.0;
+  double update_ms = 0.0, draft_ms = 0.0;
   int i = 0;
   for (auto _ : st) {
     const AppState& s = (i++ % 2 == 0) ? *other : *f.state;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = Clock::now();
     f.views->Update(s);
-    update_ms +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    f.window->MakeCurrentAndBind();
-    benchmark::DoNotOptimize(f.views->Render());
-    Finish();
+    update_ms += MsSince(t0);
+    const double draft = FramesUntilDraft(f);
+    if (draft < 0) return st.SkipWithError("no draft");
+    draft_ms += draft;
   }
-  st.counters["update_ms"] = update_ms / std::max<int64_t>(1, st.iterations());
+  const double results = static_cast<double>(std::max<int64_t>(1, st.iterations()));
+  st.counters["update_ms"] = update_ms / results;
+  st.counters["draft_ms"] = draft_ms / results;
   f.views->SetInteractive(false);
   f.views->Update(*f.state);
 }

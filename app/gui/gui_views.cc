@@ -276,6 +276,7 @@ void GuiViews::Update(const AppState& state) {
   if (!camera_set_ || (layout_changed && !result_changed)) {
     if (!camera_set_) ResetCamera();
   }
+  if (result_changed || selection_changed || layout_changed) rebuilt_ = true;
   built_for_ = result;
   built_selected_ = state.selected;
   built_generation_ = state.result_generation();
@@ -655,7 +656,10 @@ bool GuiViews::RenderParts(bool force) {
   // Render: everything when forced, else the view out of date for the longest (3D first
   // among equals).
   int chosen = -2;  // -1: the 3D view; 0..2: views[k].
-  if (!force) {
+  const bool defer = !force && rebuilt_ && !deferred_;
+  deferred_ = defer;
+  rebuilt_ = false;
+  if (!force && !defer) {
     std::optional<std::chrono::steady_clock::time_point> oldest;
     if (need3d != Render3D::kNone) {
       chosen = -1;

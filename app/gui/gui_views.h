@@ -97,7 +97,10 @@ class GuiViews {
   // every view at once, final (headless frames, tests). A chart renders twice after a
   // rebuild (the first render lays its axes out), the second once no interaction is going
   // on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need a VTK
-  // render. Returns true when a view rendered.
+  // render. A frame in which Update() rebuilt something (a new result or selection: 3-5 ms of
+  // props and charts, besides the panels' redraw) renders no view: the views follow in the next
+  // frames, so that no frame pays for both. Not two frames in a row: a result every frame (a
+  // slider moved every frame) still reaches the views. Returns true when a view rendered.
   bool Render(bool force = false);
   // Render() in two steps, for a frame that redraws only what changed: RenderParts() renders
   // (at most one view, or all with `force`) and returns true when a view rendered; Compose()
@@ -279,6 +282,9 @@ class GuiViews {
   bool layout_dirty_ = true;
   int drag_button_ = -1;
   int rebuilds_ = 0;
+  // Update() rebuilt props or charts since the last RenderParts(), which then renders no view
+  // unless the frame before did not render for the same reason (see RenderParts).
+  bool rebuilt_ = false, deferred_ = false;
   Part part3d_;
   bool interactive_ = false;
   int drawn_reduction_ = 1;  // Of the 3D image rendered last.

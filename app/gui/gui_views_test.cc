@@ -140,14 +140,16 @@ class GuiViewsTest : public ::testing::Test {
 };
 
 TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
-  // First frames: one view a frame, the 3D view first (as a draft); each chart twice (the
-  // second render after its axes laid themselves out); the 3D final image; then blits.
+  // First frames: none in the frame of the first build (Update's rebuild is that frame's work),
+  // then one view a frame, the 3D view first (as a draft); each chart twice (the second render
+  // after its axes laid themselves out); the 3D final image; then blits.
   const std::vector<std::string> first = FramesUntilSettled();
-  ASSERT_FALSE(first.empty());
-  EXPECT_EQ(first.front(), "draft");
+  ASSERT_GE(first.size(), 2u);
+  EXPECT_EQ(first[0], "blit");
+  EXPECT_EQ(first[1], "draft");
   EXPECT_GT(views_->final_strips(), 1);
-  EXPECT_EQ(Sorted(first), WithStrips({"delta_d", "delta_d", "draft", "final", "profile", "profile",
-                                       "ratio", "ratio"}));
+  EXPECT_EQ(Sorted(first), WithStrips({"blit", "delta_d", "delta_d", "draft", "final", "profile",
+                                       "profile", "ratio", "ratio"}));
   EXPECT_TRUE(views_->final_image());
   const std::vector<unsigned char> before = Pixels(Layout().view3d);
   const std::vector<unsigned char> charts = Pixels(Layout().delta_d);
@@ -217,9 +219,10 @@ TEST_F(GuiViewsTest, NewSelectionRendersTheProfileAndThe3DViewOnly) {
   state_->selected = state_->IndexOf("y03");
   views_->Update(*state_);
   const std::vector<std::string> frames = FramesUntilSettled();
-  ASSERT_FALSE(frames.empty());
-  EXPECT_EQ(frames.front(), "draft");
-  EXPECT_EQ(Sorted(frames), WithStrips({"draft", "final", "profile", "profile"}));
+  ASSERT_GE(frames.size(), 2u);
+  EXPECT_EQ(frames[0], "blit") << "the frame of the rebuild";
+  EXPECT_EQ(frames[1], "draft");
+  EXPECT_EQ(Sorted(frames), WithStrips({"blit", "draft", "final", "profile", "profile"}));
   const std::vector<unsigned char> profile = Pixels(Layout().profile);
   EXPECT_GT(Differ(profile, empty_profile), profile.size() / 3 / 50) << "the profile is drawn";
   EXPECT_EQ(Differ(Pixels(Layout().delta_d), charts), 0u);
@@ -227,9 +230,10 @@ TEST_F(GuiViewsTest, NewSelectionRendersTheProfileAndThe3DViewOnly) {
   EXPECT_EQ(Differ(Pixels(Layout().profile), profile), 0u) << "the cached profile is final";
 }
 
-// A new result while the operator holds the r/R slider: every view shows it within four
-// frames, one view a frame; the charts' second renders and the 3D final image wait for the
-// slider's release. Then the window shows exactly what a forced full render draws.
+// A new result while the operator holds the r/R slider: every view shows it within five
+// frames (the rebuild's, then one view a frame); the charts' second renders and the 3D final
+// image wait for the slider's release. Then the window shows exactly what a forced full render
+// draws.
 TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   state_->selected = state_->IndexOf("x04");
   views_->Update(*state_);
@@ -240,9 +244,11 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   views_->SetInteractive(true);
   views_->Update(*other);
   std::vector<std::string> frames;
-  for (int i = 0; i < 4; ++i) frames.push_back(Frame());
-  EXPECT_EQ(frames.front(), "draft");
-  EXPECT_EQ(Sorted(frames), (std::vector<std::string>{"delta_d", "draft", "profile", "ratio"}));
+  for (int i = 0; i < 5; ++i) frames.push_back(Frame());
+  EXPECT_EQ(frames[0], "blit");
+  EXPECT_EQ(frames[1], "draft");
+  EXPECT_EQ(Sorted(frames),
+            (std::vector<std::string>{"blit", "delta_d", "draft", "profile", "ratio"}));
   EXPECT_EQ(Frame(), "blit") << "no settling render while the slider is held";
   EXPECT_GT(Differ(Pixels(Layout().ratio), ratio_before), 100u) << "the window band moved";
   views_->SetInteractive(false);
@@ -258,6 +264,22 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   for (size_t k = 1; k < rects.size(); ++k) {
     EXPECT_EQ(Differ(Pixels(rects[k]), cached[k]), 0u) << "view " << k;
   }
+}
+
+// A frame that rebuilds renders no view, but not two in a row: with a new result every frame
+// (a slider moved every frame) every other frame renders one, and each view is reached.
+TEST_F(GuiViewsTest, AResultEveryFrameStillReachesTheViews) {
+  FramesUntilSettled();
+  const std::unique_ptr<AppState> other = PaperWindowState();
+  views_->SetInteractive(true);
+  std::vector<std::string> frames;
+  for (int i = 0; i < 8; ++i) {
+    views_->Update(i % 2 == 0 ? *other : *state_);
+    frames.push_back(Frame());
+  }
+  views_->SetInteractive(false);
+  EXPECT_EQ(frames, (std::vector<std::string>{"blit", "draft", "blit", "delta_d", "blit", "ratio",
+                                              "blit", "profile"}));
 }
 
 // A new result with a sample selected replaces the selection's props: the 3D view holds as many
@@ -308,9 +330,10 @@ TEST_F(GuiViewsTest, ChartsAreNotStarvedByACameraDrag) {
     frames.push_back(Frame());
   }
   views_->MouseUp(0, v.x + 210, v.y + 160);
-  // The first draft, then the views out of date since that frame, then the camera again.
+  // The rebuild's frame, the first draft, then the views out of date since that frame, then
+  // the camera again.
   EXPECT_EQ(frames,
-            (std::vector<std::string>{"draft", "delta_d", "ratio", "profile", "draft", "draft"}));
+            (std::vector<std::string>{"blit", "draft", "delta_d", "ratio", "profile", "draft"}));
 }
 
 // Interaction held (a slider): changes draw drafts with every prop; the final image waits for

@@ -170,11 +170,12 @@ TEST_F(GuiScreenshotTest, CachedViewImageEqualsAFreshRender) {
     return nlohmann::json::parse(in)["values"];
   };
   const nlohmann::json c = values(cached_layout), f = values(fresh_layout);
-  // The layout is written during the last frame, so it counts the frames before it: one view
-  // rendered a frame (the 3D draft and final image, each chart twice), then the last frame
-  // only blits. --always-render: four frames that render every view.
+  // The layout is written during the last frame, so it counts the frames before it: the first
+  // build's frame renders no view (a blit), then one view a frame (the 3D draft and final
+  // image, each chart twice), then the last frame only blits. --always-render: four frames
+  // that render every view.
   EXPECT_EQ(c["perf.vtk_renders"], "8");
-  EXPECT_EQ(c["perf.vtk_blits"], "0");
+  EXPECT_EQ(c["perf.vtk_blits"], "1");
   EXPECT_EQ(f["perf.vtk_renders"], "3");
   EXPECT_EQ(f["perf.vtk_blits"], "0");
   const Image a = ReadPng(cached), b = ReadPng(fresh);
