@@ -154,6 +154,7 @@ bool GuiApp::Open(const std::string& folder) {
     // A fresh view for a fresh session (camera framed anew).
     views_.reset();
     state_ = std::move(s);
+    redraw_all_ = true;  // New views: none of their images is on screen.
     views_ = std::make_unique<GuiViews>(window_);
     views_->SetStillDelay(options_.still_delay_s);
     views_->SetFinalInStrips(options_.final_in_strips);
@@ -269,21 +270,26 @@ void GuiApp::ReportFrameTime(double ms) {
 
 void GuiApp::RenderVtk() {
   const ImDrawData* data = ImGui::GetDrawData();
-  if (!state_ || data == nullptr) {
-    GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
+  if (data == nullptr) {
+    GuiViews::ClearToBackground();
     redraw_all_ = true;
     damage_ = {{0, 0, width_, height_}};
     return;
   }
-  views_->RenderParts(options_.always_render);
+  if (state_) views_->RenderParts(options_.always_render);
   if (!options_.retained_frame) {
-    views_->Compose();
+    damage_ = {{0, 0, width_, height_}};
+    if (state_) {
+      views_->Compose();
+    } else {
+      GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
+    }
     return;
   }
   damage_ = imgui_damage_.Update(*data);
   if (redraw_all_ || panel_rects_ != drawn_panel_rects_) {
     damage_ = {{0, 0, width_, height_}};
-  } else {
+  } else if (state_) {
     damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
   }
   // Few boxes (each costs a pass and a copy), then none overlapping.
@@ -291,13 +297,18 @@ void GuiApp::RenderVtk() {
   MakeDisjoint(&damage_);
   redraw_all_ = false;
   drawn_panel_rects_ = panel_rects_;
-  if (!damage_.empty()) views_->Compose(&damage_);
+  if (damage_.empty()) return;
+  if (state_) {
+    views_->Compose(&damage_);
+  } else {
+    GuiViews::ClearToBackground(&damage_, height_);
+  }
 }
 
 void GuiApp::DrawImGui() {
   ImDrawData* data = ImGui::GetDrawData();
   if (data == nullptr) return;
-  const bool clipped = options_.retained_frame && state_ != nullptr;
+  const bool clipped = options_.retained_frame;
   if (clipped && damage_.empty()) return;
   const std::vector<IntBox>* clip = clipped ? &damage_ : nullptr;
   const ImGuiDamage* boxes = clipped ? &imgui_damage_ : nullptr;

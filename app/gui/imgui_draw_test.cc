@@ -151,6 +151,38 @@ TEST_F(ImGuiDrawTest, RetainedFramesEqualWholeFrames) {
   check("deselected", 8);
 }
 
+// Without a session (the open panel), retained frames too redraw only what changed: nothing
+// when nothing did, so the window waits for input instead of drawing.
+TEST_F(ImGuiDrawTest, RetainedOpenPanelRedrawsOnlyWhatChanged) {
+  app_->set_retained_frame(true);
+  Frames(3);
+  Frames(1);
+  EXPECT_TRUE(app_->damage().empty()) << "nothing changed";
+  // Hover the open panel's Open button: it lights up; the retained image equals a whole one.
+  ASSERT_EQ(app_->layout().rects().count("session.open"), 1u);
+  const PixelRect open = app_->layout().rects().at("session.open");
+  const float mx = open.x + 0.5f * open.w, my = open.y + 0.5f * open.h;
+  const std::vector<unsigned char> before = Frames(1);
+  const std::vector<unsigned char> retained = Frames(2, mx, my);
+  EXPECT_GT(Differ(retained, before), 100u) << "the button lights up";
+  app_->set_retained_frame(false);
+  const std::vector<unsigned char> whole = Frames(1, mx, my);
+  EXPECT_EQ(Differ(retained, whole), 0u);
+  app_->set_retained_frame(true);
+  Frames(2);  // Whole (invalidated), then retained.
+  Frames(1, mx, my);
+  long area = 0;
+  for (const IntBox& b : app_->damage()) area += long{b.x1 - b.x0} * (b.y1 - b.y0);
+  EXPECT_LT(area, long{kWidth} * kHeight / 4) << "a hover redraws a small part";
+  EXPECT_EQ(Differ(Frames(1, mx, my), whole), 0u);
+  // A session opened in the retained window: all of it is drawn anew.
+  ASSERT_TRUE(app_->Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session"));
+  app_->state()->WaitForSolve();
+  const std::vector<unsigned char> opened = Frames(8);
+  app_->set_retained_frame(false);
+  EXPECT_EQ(Differ(opened, Frames(1)), 0u);
+}
+
 TEST_F(ImGuiDrawTest, ClearedOpenPanelEqualsImGuisBackground) {
   const std::vector<unsigned char> cleared = Frames(4);  // No session: the open panel.
   app_->set_clear_panels(false);

@@ -19,6 +19,7 @@ class LayoutRecorder {
   void Rect(const std::string& name, const PixelRect& rect);
   void Value(const std::string& name, const std::string& value);
   const std::map<std::string, std::string>& values() const { return values_; }
+  const std::map<std::string, PixelRect>& rects() const { return rects_; }
   void Clear() {
     rects_.clear();
     values_.clear();
