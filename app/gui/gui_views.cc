@@ -145,9 +145,10 @@ void GuiViews::PlaceViewports() {
     SetViewport(t, {4, h3 - side - 4, side, side}, r.width, r.height);
   }
   SetViewport(bar_final_, {0, 0, w3, h3}, r.width, r.height);
-  // Strips at least as high as the triad's corner and a quarter of the view: the last holds
-  // the triad (bottom left) and the residual bar (bottom right, the bottom 16%).
-  final_strips_ = std::clamp(r.height / static_cast<int>(side + 6.0f), 1, kMaxFinalStrips);
+  // Strips at least 90 pixels high: each render of a strip pays for all the scene's geometry,
+  // so thinner ones would save little. The triad and the residual bar (renderers of their own,
+  // over the view) are drawn with the last strip, over the strips done before it.
+  final_strips_ = std::clamp(r.height / 90, 1, kMaxFinalStrips);
   for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
     const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
     SetViewport(v->renderer, {0, 0, static_cast<float>(rect.w), static_cast<float>(rect.h)}, rect.w,

@@ -254,7 +254,7 @@ class GuiViews {
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_, window3d_final_;
   vtkSmartPointer<vtkRenderer> view3d_, triad_, view3d_final_, triad_final_, bar_final_;
   vtkSmartPointer<vtkCamera> final_camera_;  // view3d_final_'s, a copy of the view's.
-  static constexpr int kMaxFinalStrips = 4;
+  static constexpr int kMaxFinalStrips = 6;
   int final_strips_ = 1;  // The final image's strips, one rendered a frame.
   int strips_done_ = 0;   // Of the final image being rendered.
   bool strips_ = true;
