@@ -155,6 +155,8 @@ bool GuiApp::Open(const std::string& folder) {
     views_.reset();
     state_ = std::move(s);
     redraw_all_ = true;  // New views: none of their images is on screen.
+    started_ = false;
+    frame_ms_ = shown_frame_ms_ = 0.0;
     views_ = std::make_unique<GuiViews>(window_);
     views_->SetStillDelay(options_.still_delay_s);
     views_->SetFinalInStrips(options_.final_in_strips);
@@ -259,6 +261,10 @@ void GuiApp::Frame(int width, int height) {
 }
 
 void GuiApp::ReportFrameTime(double ms) {
+  if (state_ && !started_) {
+    started_ = views_->settled();
+    return;
+  }
   frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
   const auto now = std::chrono::steady_clock::now();
   // Twice a second: a figure that changed every frame would make every frame redraw it.
@@ -503,8 +509,9 @@ void GuiApp::StatusBar(const PixelRect& rect) {
   ImGui::Text("F1 help · Ctrl+Z undo · Ctrl+Shift+Z redo · N/P next/previous");
   if (state_) {
     ImGui::SameLine();
-    const std::string frame =
-        options_.measured_frames ? Format("frame %.1f ms", shown_frame_ms_) : "headless frame";
+    const std::string frame = !options_.measured_frames ? "headless frame"
+                              : shown_frame_ms_ > 0.0   ? Format("frame %.1f ms", shown_frame_ms_)
+                                                        : "frame – ms";
     ImGui::TextDisabled("  |  undo %zu  |  %s  |  solve %.1f ms", state_->undo_depth(),
                         frame.c_str(), state_->last_solve_ms());
   }

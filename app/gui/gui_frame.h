@@ -104,7 +104,9 @@ class GuiApp {
   bool help_visible() const { return help_; }
   void set_help_visible(bool v) { help_ = v; }
   // Frame time, ms: exponential average of the times the platform reports for the frames it
-  // drew (the status bar shows it, updated twice a second).
+  // drew (the status bar shows it, updated twice a second). The frames of a session's start,
+  // until its views first settle, are left out: their first renders compile shaders and
+  // allocate buffers, which no later frame does.
   void ReportFrameTime(double ms);
   double frame_ms() const { return frame_ms_; }
   const LayoutRecorder& layout() const { return layout_; }
@@ -126,6 +128,7 @@ class GuiApp {
   bool quit_ = false;
   bool help_ = false;
   double frame_ms_ = 0.0, shown_frame_ms_ = 0.0;
+  bool started_ = false;  // The session's views have settled once since Open().
   std::chrono::steady_clock::time_point frame_ms_shown_at_;
   bool press_in_views_ = false;
   int hovered_ = -1;

@@ -183,6 +183,24 @@ TEST_F(ImGuiDrawTest, RetainedOpenPanelRedrawsOnlyWhatChanged) {
   EXPECT_EQ(Differ(opened, Frames(1)), 0u);
 }
 
+// The status bar's frame time leaves out a session's first frames (shader compiles, first
+// renders: hundreds of ms each), which would otherwise show until the next interaction.
+TEST_F(ImGuiDrawTest, FrameTimeLeavesOutTheSessionsStart) {
+  ASSERT_TRUE(app_->Open(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session"));
+  app_->state()->WaitForSolve();
+  Frames(1);
+  app_->ReportFrameTime(400.0);  // A start-up frame.
+  Frames(10);                    // The views settle.
+  ASSERT_TRUE(app_->views().settled());
+  app_->ReportFrameTime(400.0);  // The frame that finds them settled, still start-up.
+  Frames(1);
+  EXPECT_EQ(app_->layout().values().at("perf.frame_ms"), "0.00");
+  app_->ReportFrameTime(20.0);
+  app_->ReportFrameTime(30.0);
+  Frames(1);
+  EXPECT_EQ(app_->layout().values().at("perf.frame_ms"), "21.00");  // 0.9 * 20 + 0.1 * 30.
+}
+
 TEST_F(ImGuiDrawTest, ClearedOpenPanelEqualsImGuisBackground) {
   const std::vector<unsigned char> cleared = Frames(4);  // No session: the open panel.
   app_->set_clear_panels(false);
