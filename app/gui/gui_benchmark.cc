@@ -171,28 +171,36 @@ double FramesUntilDraft(Fixture& f) {
   return -1.0;
 }
 
-// A new selection (a click in the table; a step with N also frames it, below): GuiViews::Update
-// and the frames until the 3D draft shows it. Counters per selection: update_ms (Update's
-// share) and draft_ms (the draft's frame).
-void SelectionFrames(benchmark::State& st, bool frame_it) {
-  Fixture& f = Shared();
-  if (!f.ok) return st.SkipWithError(f.error.c_str());
-  const int n = static_cast<int>(f.state->session().samples.size());
-  int i = 0;
+// The benchmark loop of a change: `change(i)` makes the i-th change and calls GuiViews::Update
+// (counter update_ms), then FramesUntilDraft (counter draft_ms: the draft's frame), per change.
+template <typename Change>
+void ChangeThenDraft(benchmark::State& st, Fixture& f, Change change) {
   double update_ms = 0.0, draft_ms = 0.0;
+  int i = 0;
   for (auto _ : st) {
-    f.state->selected = (i++) % n;
     const auto t0 = Clock::now();
-    f.views->Update(*f.state);
-    if (frame_it) f.views->FrameSample(*f.state, f.state->selected);
+    change(i++);
     update_ms += MsSince(t0);
     const double draft = FramesUntilDraft(f);
     if (draft < 0) return st.SkipWithError("no draft");
     draft_ms += draft;
   }
-  const double steps = static_cast<double>(std::max<int64_t>(1, st.iterations()));
-  st.counters["update_ms"] = update_ms / steps;
-  st.counters["draft_ms"] = draft_ms / steps;
+  const double changes = static_cast<double>(std::max<int64_t>(1, st.iterations()));
+  st.counters["update_ms"] = update_ms / changes;
+  st.counters["draft_ms"] = draft_ms / changes;
+}
+
+// A new selection (a click in the table; a step with N also frames it, below): GuiViews::Update
+// and the frames until the 3D draft shows it.
+void SelectionFrames(benchmark::State& st, bool frame_it) {
+  Fixture& f = Shared();
+  if (!f.ok) return st.SkipWithError(f.error.c_str());
+  const int n = static_cast<int>(f.state->session().samples.size());
+  ChangeThenDraft(st, f, [&](int i) {
+    f.state->selected = i % n;
+    f.views->Update(*f.state);
+    if (frame_it) f.views->FrameSample(*f.state, f.state->selected);
+  });
   f.views->ResetCamera();
 }
 void BM_GuiRenderSelectionChanged(benchmark::State& st) { SelectionFrames(st, false); }
@@ -220,20 +228,7 @@ void BM_GuiRenderNewResult(benchmark::State& st) {
   }();
   other->selected = f.state->selected;
   f.views->SetInteractive(true);
-  double update_ms = 0.0, draft_ms = 0.0;
-  int i = 0;
-  for (auto _ : st) {
-    const AppState& s = (i++ % 2 == 0) ? *other : *f.state;
-    const auto t0 = Clock::now();
-    f.views->Update(s);
-    update_ms += MsSince(t0);
-    const double draft = FramesUntilDraft(f);
-    if (draft < 0) return st.SkipWithError("no draft");
-    draft_ms += draft;
-  }
-  const double results = static_cast<double>(std::max<int64_t>(1, st.iterations()));
-  st.counters["update_ms"] = update_ms / results;
-  st.counters["draft_ms"] = draft_ms / results;
+  ChangeThenDraft(st, f, [&](int i) { f.views->Update(i % 2 == 0 ? *other : *f.state); });
   f.views->SetInteractive(false);
   f.views->Update(*f.state);
 }
