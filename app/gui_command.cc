@@ -375,7 +375,7 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
         continue;
       }
       long damaged = 0;  // Pixels redrawn and shown.
-      for (const IntBox& b : app.damage()) damaged += long{b.x1 - b.x0} * (b.y1 - b.y0);
+      for (const IntBox& b : app.damage()) damaged += b.area();
       if (shown && present) {
         for (const IntBox& b : app.damage()) present->Copy(b.x0, b.y0, b.x1, b.y1, fh);
       } else if (shown) {

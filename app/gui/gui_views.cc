@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <initializer_list>
 
 #include <vtkActor.h>
@@ -136,19 +137,19 @@ void GuiViews::SetLayout(const ViewLayout& layout) {
 }
 
 void GuiViews::PlaceViewports() {
-  const IntRect r = Rect3D();
+  const IntBox r = Rect3D();
   const float side = std::min({130.0f, layout_.view3d.w * 0.22f, layout_.view3d.h * 0.3f});
-  const float w3 = static_cast<float>(r.width), h3 = static_cast<float>(r.height);
+  const float w3 = static_cast<float>(r.width()), h3 = static_cast<float>(r.height());
   for (vtkRenderer* v : {view3d_.Get(), view3d_final_.Get()})
-    SetViewport(v, {0, 0, w3, h3}, r.width, r.height);
+    SetViewport(v, {0, 0, w3, h3}, r.width(), r.height());
   for (vtkRenderer* t : {triad_.Get(), triad_final_.Get()}) {
-    SetViewport(t, {4, h3 - side - 4, side, side}, r.width, r.height);
+    SetViewport(t, {4, h3 - side - 4, side, side}, r.width(), r.height());
   }
-  SetViewport(bar_final_, {0, 0, w3, h3}, r.width, r.height);
+  SetViewport(bar_final_, {0, 0, w3, h3}, r.width(), r.height());
   // Strips at least 90 pixels high: each render of a strip pays for all the scene's geometry,
   // so thinner ones would save little. The triad and the residual bar (renderers of their own,
   // over the view) are drawn with the last strip, over the strips done before it.
-  final_strips_ = std::clamp(r.height / 90, 1, kMaxFinalStrips);
+  final_strips_ = std::clamp(r.height() / 90, 1, kMaxFinalStrips);
   for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
     const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
     SetViewport(v->renderer, {0, 0, static_cast<float>(rect.w), static_cast<float>(rect.h)}, rect.w,
@@ -157,12 +158,13 @@ void GuiViews::PlaceViewports() {
   }
   // Each window keeps its size: resizing one window between a draft and a final image
   // reallocated its framebuffers, which cost the final image 25-45 ms in the window.
-  const int w = std::max(1, r.width / kDraftReduction), h = std::max(1, r.height / kDraftReduction);
+  const int w = std::max(1, r.width() / kDraftReduction),
+            h = std::max(1, r.height() / kDraftReduction);
   window3d_->SetSize(w, h);
   // Text is sized in points at the window's DPI (72 by default): keep its size on screen.
   window3d_->SetDPI(std::max(1, 72 / kDraftReduction));
   interactor_->UpdateSize(w, h);
-  window3d_final_->SetSize(std::max(1, r.width), std::max(1, r.height));
+  window3d_final_->SetSize(std::max(1, r.width()), std::max(1, r.height()));
   ++layout_version_;
 }
 
@@ -223,23 +225,23 @@ GuiViews::GlRect GuiViews::ToGl(const PixelRect& p, int window_height) {
   return r;
 }
 
-GuiViews::IntRect GuiViews::Rect3D() const {
+IntBox GuiViews::Rect3D() const {
   const PixelRect& p = layout_.view3d;
-  IntRect r;
-  r.left = Vtk(p.x);
-  r.top = Vtk(p.y);
-  r.width = std::max(0, Vtk(p.x + p.w) - r.left);
-  r.height = std::max(0, Vtk(p.y + p.h) - r.top);
+  IntBox r;
+  r.x0 = Vtk(p.x);
+  r.y0 = Vtk(p.y);
+  r.x1 = std::max(r.x0, Vtk(p.x + p.w));
+  r.y1 = std::max(r.y0, Vtk(p.y + p.h));
   return r;
 }
 
 void GuiViews::ToDisplay3D(float x, float y, int* dx, int* dy) const {
-  const IntRect r = Rect3D();
+  const IntBox r = Rect3D();
   const int* size = window3d_->GetSize();
-  const float sx = r.width > 0 ? static_cast<float>(size[0]) / r.width : 1.0f;
-  const float sy = r.height > 0 ? static_cast<float>(size[1]) / r.height : 1.0f;
-  *dx = static_cast<int>(std::floor((x - r.left) * sx));
-  *dy = size[1] - 1 - static_cast<int>(std::floor((y - r.top) * sy));
+  const float sx = r.width() > 0 ? static_cast<float>(size[0]) / r.width() : 1.0f;
+  const float sy = r.height() > 0 ? static_cast<float>(size[1]) / r.height() : 1.0f;
+  *dx = static_cast<int>(std::floor((x - r.x0) * sx));
+  *dy = size[1] - 1 - static_cast<int>(std::floor((y - r.y0) * sy));
 }
 
 ChartFrame GuiViews::FrameOf(const vtkChartXY* chart_const, const PixelRect& rect) const {
@@ -458,9 +460,9 @@ GuiViews::Drawn GuiViews::Current3D() const {
   d.content = scene_version_;
   d.camera_mtime = view3d_->GetActiveCamera()->GetMTime();
   // Not the renderer's MTime: Project() (hover, every frame) sets its world point.
-  const IntRect r = Rect3D();
-  d.width = r.width;
-  d.height = r.height;
+  const IntBox r = Rect3D();
+  d.width = r.width();
+  d.height = r.height();
   return d;
 }
 
@@ -482,8 +484,8 @@ bool GuiViews::BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect&
 }
 
 GuiViews::Render3D GuiViews::Needed3D(bool force, std::chrono::steady_clock::time_point now) const {
-  const IntRect r = Rect3D();
-  if (r.width < 2 || r.height < 2) return Render3D::kNone;
+  const IntBox r = Rect3D();
+  if (r.width() < 2 || r.height() < 2) return Render3D::kNone;
   if (force) return Render3D::kFinal;
   const Drawn current = Current3D();
   const bool changed = !part3d_.drawn || !(*part3d_.drawn == current);
@@ -585,13 +587,8 @@ bool GuiViews::ChartView::Stale(const ViewLayout& layout, unsigned long layout_v
   return !same || (!part.settled && !interacting);
 }
 
-namespace {
-
-// Runs `draw` once with no scissor (clip null) or once per box of `clip` with the scissor set
-// to it (GL's origin is the bottom left of a `height` pixels high framebuffer); restores the
-// scissor state.
-template <typename F>
-void ForEachClip(const std::vector<IntBox>* clip, int height, F draw) {
+void ForEachScissor(const std::vector<IntBox>* clip, int height,
+                    const std::function<void()>& draw) {
   const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
   GLint box[4];
   glGetIntegerv(GL_SCISSOR_BOX, box);
@@ -602,7 +599,7 @@ void ForEachClip(const std::vector<IntBox>* clip, int height, F draw) {
     glEnable(GL_SCISSOR_TEST);
     for (const IntBox& b : *clip) {
       if (b.empty()) continue;
-      glScissor(b.x0, height - b.y1, b.x1 - b.x0, b.y1 - b.y0);
+      glScissor(b.x0, height - b.y1, b.width(), b.height());
       draw();
     }
   }
@@ -614,12 +611,10 @@ void ForEachClip(const std::vector<IntBox>* clip, int height, F draw) {
   }
 }
 
-}  // namespace
-
 void GuiViews::ClearToBackground(const std::vector<IntBox>* clip, int height) {
   glClearColor(static_cast<float>(kPageBackground[0]), static_cast<float>(kPageBackground[1]),
                static_cast<float>(kPageBackground[2]), 1.0f);
-  ForEachClip(clip, height, [] { glClear(GL_COLOR_BUFFER_BIT); });
+  ForEachScissor(clip, height, [] { glClear(GL_COLOR_BUFFER_BIT); });
 }
 
 IntBox GuiViews::BoxOf(const GlRect& r) const {
@@ -697,9 +692,8 @@ bool GuiViews::RenderParts(bool force) {
   changed_.clear();
   const bool relaid = composed_layout_ != layout_version_;
   composed_layout_ = layout_version_;
-  const IntRect r = Rect3D();
-  if (relaid || shown3d_changed)
-    changed_.push_back({r.left, r.top, r.left + r.width, r.top + r.height});
+  const IntBox r = Rect3D();
+  if (relaid || shown3d_changed) changed_.push_back(r);
   for (int k = 0; k < 3; ++k) {
     if (relaid || rendered_chart[k]) {
       changed_.push_back(BoxOf(ToGl(layout_.*(views[k]->rect), layout_.height)));
@@ -722,17 +716,17 @@ void GuiViews::Compose(const std::vector<IntBox>* clip) const {
   // llvmpipe every copied pixel costs), then each view's last image, scaled to its rectangle
   // if it was drawn at another size.
   ClearToBackground(clip, layout_.height);
-  ForEachClip(clip, layout_.height, [this] {
+  ForEachScissor(clip, layout_.height, [this] {
     for (const ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
       const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
       if (!v->part.drawn || rect.w < 2 || rect.h < 2) continue;
       BlitImage(v->window, {0, 0, v->part.drawn->width, v->part.drawn->height}, rect);
     }
-    const IntRect r = Rect3D();
-    if (part3d_.drawn && r.width >= 2 && r.height >= 2) {
+    const IntBox r = Rect3D();
+    if (part3d_.drawn && r.width() >= 2 && r.height() >= 2) {
       BlitImage(final3d_ ? window3d_final_.Get() : window3d_.Get(),
                 {0, 0, image3d_width_, image3d_height_},
-                {r.left, layout_.height - r.top - r.height, r.width, r.height});
+                {r.x0, layout_.height - r.y0 - r.height(), r.width(), r.height()});
     }
   });
 }
@@ -864,12 +858,12 @@ bool GuiViews::Project(const Eigen::Vector3d& p, float* x, float* y) const {
   double d[3];
   view3d_->GetDisplayPoint(d);
   if (d[2] < 0 || d[2] > 1) return false;
-  const IntRect r = Rect3D();
+  const IntBox r = Rect3D();
   const int* size = window3d_->GetSize();
-  const double sx = static_cast<double>(r.width) / std::max(1, size[0]);
-  const double sy = static_cast<double>(r.height) / std::max(1, size[1]);
-  *x = static_cast<float>(r.left + d[0] * sx);
-  *y = static_cast<float>(r.top + r.height - d[1] * sy);
+  const double sx = static_cast<double>(r.width()) / std::max(1, size[0]);
+  const double sy = static_cast<double>(r.height()) / std::max(1, size[1]);
+  *x = static_cast<float>(r.x0 + d[0] * sx);
+  *y = static_cast<float>(r.y0 + r.height() - d[1] * sy);
   return true;
 }
 

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,6 +45,9 @@ struct PixelRect {
 struct IntBox {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   bool empty() const { return x1 <= x0 || y1 <= y0; }
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  long area() const { return empty() ? 0 : long{width()} * height(); }
   IntBox Intersect(const IntBox& o) const {
     return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
   }
@@ -51,6 +55,11 @@ struct IntBox {
     return x0 == o.x0 && y0 == o.y0 && x1 == o.x1 && y1 == o.y1;
   }
 };
+
+// Runs `draw` once with no scissor test (`clip` null), or once for each non-empty box of `clip`
+// with the scissor set to it, in the bound framebuffer `height` pixels high (GL's origin is its
+// bottom left). The scissor state is left as found.
+void ForEachScissor(const std::vector<IntBox>* clip, int height, const std::function<void()>& draw);
 
 struct ViewLayout {
   PixelRect view3d, profile, delta_d, ratio;
@@ -198,10 +207,7 @@ class GuiViews {
     }
   };
   // The 3D view's rectangle in whole window pixels, top-left origin.
-  struct IntRect {
-    int left = 0, top = 0, width = 0, height = 0;
-  };
-  IntRect Rect3D() const;
+  IntBox Rect3D() const;
   Drawn Current3D() const;
   // Window pixel (top-left origin) to the 3D render window's display coordinates.
   void ToDisplay3D(float x, float y, int* dx, int* dy) const;

@@ -119,12 +119,10 @@ IntBox BoxOf(const ImGuiDamage::Triangle& t, const ImDrawData& data, int fb_heig
   return drawn.Intersect(ScissorPixels(t.clip, data, fb_height));
 }
 
-long Area(const IntBox& b) { return b.empty() ? 0 : long{b.x1 - b.x0} * (b.y1 - b.y0); }
-
 // True when drawing `a` and `b` as one box costs no more than as two (see MergeNearbyBoxes):
 // two boxes draw the pixels they cover (once each, made disjoint) and pay one more pass.
 bool CheaperAsOne(const IntBox& a, const IntBox& b, long slack) {
-  return Area(Union(a, b)) <= Area(a) + Area(b) - Area(a.Intersect(b)) + slack;
+  return Union(a, b).area() <= a.area() + b.area() - a.Intersect(b).area() + slack;
 }
 
 // Collects boxes in drawing order, each grown while that is cheaper than starting a new one:
@@ -204,33 +202,30 @@ void ClearWindowBackgrounds(const std::vector<PixelRect>& rects, const Rgb& colo
   const int fb_width = FramebufferWidth(data);
   const int fb_height = FramebufferHeight(data);
   if (rects.empty() || fb_width <= 0 || fb_height <= 0) return;
-  GLint box[4];
-  GLfloat clear[4];
-  glGetIntegerv(GL_SCISSOR_BOX, box);
-  glGetFloatv(GL_COLOR_CLEAR_VALUE, clear);
-  const GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
-  glEnable(GL_SCISSOR_TEST);
-  glClearColor(static_cast<float>(color[0]), static_cast<float>(color[1]),
-               static_cast<float>(color[2]), 1.0f);
   // ImGui floors a window's position and size; pixel i (centre i + 0.5) is then inside
   // [a, b) when i >= a - 0.5 and i < b - 0.5 (with a framebuffer scale, a and b need not be
   // whole).
   auto first = [](float a) { return static_cast<int>(std::ceil(a - 0.5f)); };
-  const std::vector<IntBox> all = {{0, 0, fb_width, fb_height}};
+  const IntBox all = {0, 0, fb_width, fb_height};
+  std::vector<IntBox> boxes;
   for (const PixelRect& r : rects) {
     const float x = std::floor(r.x) - data.DisplayPos.x, y = std::floor(r.y) - data.DisplayPos.y;
     const float w = std::floor(r.w), h = std::floor(r.h);
-    const IntBox window = {first(x * sx), first(y * sy), first((x + w) * sx), first((y + h) * sy)};
-    for (const IntBox& c : clip != nullptr ? *clip : all) {
-      const IntBox b = window.Intersect(c).Intersect(all[0]);
-      if (b.empty()) continue;
-      glScissor(b.x0, fb_height - b.y1, b.x1 - b.x0, b.y1 - b.y0);  // GL: origin bottom left.
-      glClear(GL_COLOR_BUFFER_BIT);
+    const IntBox window =
+        IntBox{first(x * sx), first(y * sy), first((x + w) * sx), first((y + h) * sy)}.Intersect(
+            all);
+    if (clip == nullptr) {
+      boxes.push_back(window);
+    } else {
+      for (const IntBox& c : *clip) boxes.push_back(window.Intersect(c));
     }
   }
-  glScissor(box[0], box[1], box[2], box[3]);
+  GLfloat clear[4];
+  glGetFloatv(GL_COLOR_CLEAR_VALUE, clear);
+  glClearColor(static_cast<float>(color[0]), static_cast<float>(color[1]),
+               static_cast<float>(color[2]), 1.0f);
+  ForEachScissor(&boxes, fb_height, [] { glClear(GL_COLOR_BUFFER_BIT); });
   glClearColor(clear[0], clear[1], clear[2], clear[3]);
-  if (!scissor) glDisable(GL_SCISSOR_TEST);
 }
 
 std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {

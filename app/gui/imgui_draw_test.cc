@@ -131,7 +131,7 @@ TEST_F(ImGuiDrawTest, RetainedFramesEqualWholeFrames) {
   Frames(1, mx, my);
   ASSERT_EQ(app_->layout().values().at("hovered"), app_->state()->session().samples[5].id);
   long area = 0;
-  for (const IntBox& b : app_->damage()) area += long{b.x1 - b.x0} * (b.y1 - b.y0);
+  for (const IntBox& b : app_->damage()) area += b.area();
   EXPECT_LT(area, long{kWidth} * kHeight / 4) << "a tooltip redraws a small part";
   check("tooltip shown", 3);
   mx = my = -1e30f;
@@ -172,7 +172,7 @@ TEST_F(ImGuiDrawTest, RetainedOpenPanelRedrawsOnlyWhatChanged) {
   Frames(2);  // Whole (invalidated), then retained.
   Frames(1, mx, my);
   long area = 0;
-  for (const IntBox& b : app_->damage()) area += long{b.x1 - b.x0} * (b.y1 - b.y0);
+  for (const IntBox& b : app_->damage()) area += b.area();
   EXPECT_LT(area, long{kWidth} * kHeight / 4) << "a hover redraws a small part";
   EXPECT_EQ(Differ(Frames(1, mx, my), whole), 0u);
   // A session opened in the retained window: all of it is drawn anew.
@@ -261,7 +261,7 @@ bool Covers(const std::vector<IntBox>& boxes, const IntBox& b) {
 }
 long Area(const std::vector<IntBox>& boxes) {
   long a = 0;
-  for (const IntBox& b : boxes) a += long{b.x1 - b.x0} * (b.y1 - b.y0);
+  for (const IntBox& b : boxes) a += b.area();
   return a;
 }
 
