@@ -270,6 +270,8 @@ std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
 }
 
 bool ImGuiDamage::Triangle::operator==(const Triangle& o) const {
+  // Bit for bit: the same bits draw the same pixels; a -0 for a 0 only costs a redraw.
+  // NOLINTNEXTLINE(bugprone-suspicious-memory-comparison)
   return std::memcmp(v, o.v, sizeof v) == 0 && clip.x == o.clip.x && clip.y == o.clip.y &&
          clip.z == o.clip.z && clip.w == o.clip.w && texture == o.texture;
 }
@@ -277,6 +279,12 @@ bool ImGuiDamage::Triangle::operator==(const Triangle& o) const {
 void MergeNearbyBoxes(std::vector<IntBox>* boxes, long slack) {
   std::vector<IntBox>& b = *boxes;
   b.erase(std::remove_if(b.begin(), b.end(), [](const IntBox& x) { return x.empty(); }), b.end());
+  if (b.size() > kMaxDamageBoxes) {  // Scattered changes: not worth sorting out box by box.
+    IntBox all;
+    for (const IntBox& x : b) all = Union(all, x);
+    b.assign(1, all);
+    return;
+  }
   for (bool merged = true; merged;) {
     merged = false;
     for (size_t i = 0; i < b.size(); ++i) {
@@ -334,7 +342,8 @@ void RenderDrawLists(const ImDrawData& data, int first, int count, const std::ve
   // every pixel still sees the commands in their order. The lists' own commands are swapped
   // out for these while the backend draws.
   std::vector<ImDrawList*> lists;
-  std::vector<ImVector<ImDrawCmd>> cmds;  // ImVector copies on growth: no moves needed.
+  // Reserved: ImVector has no move constructor, and growing would copy every list.
+  std::vector<ImVector<ImDrawCmd>> cmds;
   cmds.reserve(static_cast<size_t>(count));
   for (int i = first; i < first + count; ++i) {
     ImDrawList* l = data.CmdLists[i];

@@ -3,6 +3,7 @@
 // changed since the last frame.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include <imgui.h>
@@ -69,7 +70,8 @@ constexpr long kDamageBoxSlack = 4000;
 
 // Replaces boxes that are cheaper to draw as one by their union, until none are: two boxes
 // become one when the union has at most `slack` pixels more than the two cover. Empty boxes are
-// dropped.
+// dropped; more than kMaxDamageBoxes become their union (merging is quadratic or worse).
+constexpr size_t kMaxDamageBoxes = 64;
 void MergeNearbyBoxes(std::vector<IntBox>* boxes, long slack = kDamageBoxSlack);
 
 // Replaces `boxes` by boxes that cover the same pixels and do not overlap, so that a frame drawn

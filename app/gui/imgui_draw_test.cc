@@ -292,7 +292,7 @@ TEST(ImGuiDamageTest, OnlyTheTrianglesThatChanged) {
   Fill(&list, {cells}, {all});
   boxes = damage.Update(Data(lists, 2));
   EXPECT_TRUE(Covers(boxes, {9, 49, 31, 61}) && Covers(boxes, {39, 49, 61, 61}));
-  EXPECT_LE(Area(boxes), 2 * 22 * 12 + kDamageBoxSlack);
+  EXPECT_LE(Area(boxes), long{2 * 22 * 12} + kDamageBoxSlack);
 
   // A cell added at the start: the others are drawn as before, after it.
   std::vector<Quad> more = cells;
@@ -330,6 +330,15 @@ TEST(ImGuiDamageTest, MergeNearbyBoxesKeepsFarBoxesApart) {
   MergeNearbyBoxes(&boxes, 50);
   ASSERT_EQ(boxes.size(), 2u);
   EXPECT_EQ(boxes[1], (IntBox{20, 20, 35, 35}));
+  // Too many scattered boxes: one, their union.
+  boxes.clear();
+  for (int i = 0; i <= static_cast<int>(kMaxDamageBoxes); ++i) {
+    boxes.push_back({100 * i, 7 * i, 100 * i + 2, 7 * i + 2});
+  }
+  MergeNearbyBoxes(&boxes, 0);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0], (IntBox{0, 0, 100 * static_cast<int>(kMaxDamageBoxes) + 2,
+                              7 * static_cast<int>(kMaxDamageBoxes) + 2}));
 }
 
 }  // namespace
