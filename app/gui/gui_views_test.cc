@@ -266,6 +266,22 @@ TEST_F(GuiViewsTest, NewResultReachesEveryViewOneViewAFrame) {
   }
 }
 
+// Zoomed in on a selection (as N frames it), the scene is behind the axes triad, which is drawn
+// with the last strip over strips done before it: the striped final image is still the whole
+// one.
+TEST_F(GuiViewsTest, StripsEqualTheWholeImageZoomedIn) {
+  state_->selected = state_->IndexOf("x10");
+  views_->Update(*state_);
+  views_->FrameSample(*state_, state_->selected);
+  FramesUntilSettled();
+  ASSERT_TRUE(views_->final_image());
+  const std::vector<unsigned char> striped = Pixels(Layout().view3d);
+  EXPECT_EQ(Frame(true), "delta_d+ratio+profile+final");
+  const std::vector<unsigned char> whole = Pixels(Layout().view3d);
+  EXPECT_LT(DifferAwayFromSeams(striped, whole), whole.size() / 3 / 2000);
+  EXPECT_LT(Differ(striped, whole), whole.size() / 3 / 100);
+}
+
 // A frame that rebuilds renders no view, but not two in a row: with a new result every frame
 // (a slider moved every frame) every other frame renders one, and each view is reached.
 TEST_F(GuiViewsTest, AResultEveryFrameStillReachesTheViews) {
