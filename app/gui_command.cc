@@ -374,8 +374,6 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
         if (o.frames > 0 && ++frames >= o.frames) break;
         continue;
       }
-      long damaged = 0;  // Pixels redrawn and shown.
-      for (const IntBox& b : app.damage()) damaged += b.area();
       if (shown && present) {
         for (const IntBox& b : app.damage()) present->Copy(b.x0, b.y0, b.x1, b.y1, fh);
       } else if (shown) {
@@ -395,6 +393,8 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
           // The frame, what VTK did, then the time of: the UI step (panels, GuiViews::Update),
           // VTK's calls, ImGui's draw calls, the swap (which waits for the GL work queued);
           // then the thousands of pixels redrawn and in how many boxes.
+          long damaged = 0;
+          for (const IntBox& b : app.damage()) damaged += b.area();
           std::fprintf(frame_log.get(), "%.2f %s %.2f %.2f %.2f %.2f %.0f %zu\n", ms,
                        app.state() ? app.views().last_work().c_str() : "none", span(t_ui, t_vtk),
                        span(t_vtk, t_imgui), span(t_imgui, t_swap), span(t_swap, now),

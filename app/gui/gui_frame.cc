@@ -509,11 +509,13 @@ void GuiApp::StatusBar(const PixelRect& rect) {
   ImGui::Text("F1 help · Ctrl+Z undo · Ctrl+Shift+Z redo · N/P next/previous");
   if (state_) {
     ImGui::SameLine();
-    const std::string frame = !options_.measured_frames ? "headless frame"
-                              : shown_frame_ms_ > 0.0   ? Format("frame %.1f ms", shown_frame_ms_)
-                                                        : "frame – ms";
-    ImGui::TextDisabled("  |  undo %zu  |  %s  |  solve %.1f ms", state_->undo_depth(),
-                        frame.c_str(), state_->last_solve_ms());
+    // No frame time until one was measured after the session's start (see ReportFrameTime).
+    const std::string frame = !options_.measured_frames ? "  |  headless frame"
+                              : shown_frame_ms_ > 0.0
+                                  ? Format("  |  frame %.1f ms", shown_frame_ms_)
+                                  : "";
+    ImGui::TextDisabled("  |  undo %zu%s  |  solve %.1f ms", state_->undo_depth(), frame.c_str(),
+                        state_->last_solve_ms());
   }
   if (!ctx_.status.empty()) {
     ImGui::SameLine();
