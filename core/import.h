@@ -30,8 +30,9 @@
 // 10000 degrees are errors. Every error is an InputError "FILE:LINE: what was expected".
 //
 // Profile files:
-//   .yaml .yml .xml .json: OpenCV FileStorage (.gz files are refused: decompress them first). A node (by default the only one, or
-//       the first of profile, scan_line, points, line, data) holding an Nx3 or Nx2 matrix
+//   .yaml .yml .xml .json: OpenCV FileStorage (.gz files are refused: decompress them
+//       first). A node (by default the only one, or the first of profile, scan_line, points,
+//       line, data) holding an Nx3 or Nx2 matrix
 //       (also N 3-channel elements), a sequence of [x, y, z] sequences or a flat sequence of
 //       x, y, z triples. .Nan is a "no return" point. Nesting deeper than max_nesting levels is
 //       refused before OpenCV parses the file (its parser recurses).
