@@ -726,7 +726,7 @@ void GuiViews::Compose(const std::vector<IntBox>* clip) const {
     if (part3d_.drawn && r.width() >= 2 && r.height() >= 2) {
       BlitImage(final3d_ ? window3d_final_.Get() : window3d_.Get(),
                 {0, 0, image3d_width_, image3d_height_},
-                {r.x0, layout_.height - r.y0 - r.height(), r.width(), r.height()});
+                {r.x0, layout_.height - r.y1, r.width(), r.height()});
     }
   });
 }

@@ -47,35 +47,6 @@ IntBox Union(const IntBox& a, const IntBox& b) {
   return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
 }
 
-// Every pixel list `l` draws: its commands' triangles' bounding boxes, within their scissors.
-IntBox BoxOf(const ImDrawList& l, const ImDrawData& data) {
-  const int fb_height = FramebufferHeight(data);
-  const IntBox display = {0, 0, FramebufferWidth(data), fb_height};
-  const ImVec2 off = data.DisplayPos, scale = data.FramebufferScale;
-  IntBox box;
-  for (const ImDrawCmd& c : l.CmdBuffer) {
-    if (c.UserCallback != nullptr) return display;  // Could draw anything.
-    if (c.ElemCount == 0) continue;
-    float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
-    for (unsigned k = 0; k < c.ElemCount; ++k) {
-      const ImVec2 p = l.VtxBuffer[static_cast<int>(l.IdxBuffer[static_cast<int>(c.IdxOffset + k)] +
-                                                    c.VtxOffset)]
-                           .pos;
-      x0 = std::min(x0, p.x);
-      y0 = std::min(y0, p.y);
-      x1 = std::max(x1, p.x);
-      y1 = std::max(y1, p.y);
-    }
-    // A pixel is drawn when its centre is inside a triangle: within one pixel of the box.
-    const IntBox drawn = {static_cast<int>(std::floor((x0 - off.x) * scale.x)) - 1,
-                          static_cast<int>(std::floor((y0 - off.y) * scale.y)) - 1,
-                          static_cast<int>(std::ceil((x1 - off.x) * scale.x)) + 1,
-                          static_cast<int>(std::ceil((y1 - off.y) * scale.y)) + 1};
-    box = Union(box, drawn.Intersect(ScissorPixels(c.ClipRect, data, fb_height)));
-  }
-  return box.Intersect(display);
-}
-
 static_assert(sizeof(ImDrawVert) == 2 * sizeof(ImVec2) + sizeof(ImU32),
               "ImDrawVert is compared byte by byte: it must have no padding");
 
@@ -251,7 +222,9 @@ std::vector<IntBox> ImGuiDamage::Update(const ImDrawData& data) {
     n.idx.assign(l.IdxBuffer.begin(), l.IdxBuffer.end());
     n.cmd.assign(l.CmdBuffer.begin(), l.CmdBuffer.end());
     n.callback = !Triangles(l, &n.triangles);
-    n.box = BoxOf(l, data);
+    // Every pixel the list draws; a callback could draw anything.
+    if (n.callback) n.box = {0, 0, w, h};
+    for (const Triangle& t : n.triangles) n.box = Union(n.box, BoxOf(t, data, h));
     if (n.callback || (old != nullptr && old->callback)) {
       everything = true;
     } else if (old != nullptr && old->id == &l) {
