@@ -2,7 +2,6 @@
 add_library(spherecal_app STATIC
   commands.cc
   import_command.cc
-  output_set.cc
   report_command.cc
   egl_context.cc
   offscreen_window.cc

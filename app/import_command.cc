@@ -46,7 +46,7 @@ void PrintPoses(const PoseFile& file, std::ostream& out) {
   out << "\n";
 }
 
-// Refuses an output folder that holds an input, or that is not a session folder (with --force).
+// Refuses an output folder that holds an input; then checks it may be written (StagedFolder).
 void CheckOutputFolder(const fs::path& folder, const std::vector<fs::path>& inputs, bool force) {
   std::error_code ec;
   const fs::path out = fs::weakly_canonical(fs::absolute(folder, ec), ec);
@@ -57,53 +57,29 @@ void CheckOutputFolder(const fs::path& folder, const std::vector<fs::path>& inpu
                        "; spherecal never modifies its inputs");
     }
   }
-  if (!fs::exists(folder, ec)) return;
-  if (!fs::is_directory(folder, ec)) {
-    throw InputError("--out: '" + folder.string() + "' exists and is not a folder");
-  }
-  if (!force) {
-    throw InputError("--out: '" + folder.string() + "' already exists; pass --force to replace it");
-  }
-  if (!fs::exists(folder / "session.json", ec) && !fs::is_empty(folder, ec)) {
-    throw InputError("--out: '" + folder.string() +
-                     "' is not a session folder (no session.json); not replacing it even with "
-                     "--force");
-  }
+  StagedFolder::Check(folder, force, "--out");
 }
 
-// Writes the session beside `folder`, validates it as `check` does and moves it into place. A
-// validation error names the session folder, not the staging one.
-Session WriteValidated(const Session& session, const fs::path& folder,
+// Writes the session into a staging folder beside `folder`, validates it as `check` does and
+// swaps it into place. A validation error names the session folder, not the staging one.
+Session WriteValidated(const Session& session, const fs::path& folder, bool force,
                        const SessionReadOptions& limits) {
-  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
-  std::mt19937 rng(std::random_device{}());
-  const fs::path staging =
-      parent / (".import-" + folder.filename().string() + "-" + std::to_string(getpid()) + "-" +
-                std::to_string(rng() % 1000000));
-  WriteSession(session, staging, false);
-  std::error_code ec;
+  StagedFolder staged(folder, force, "--out");
+  WriteSessionFiles(session, staged.staging());
   Session written;
   try {
-    written = ReadSession(staging, limits);
+    written = ReadSession(staged.staging(), limits);
   } catch (const InputError& e) {
-    fs::remove_all(staging, ec);
     std::string message = e.what();
-    const std::string from = staging.string(), to = folder.string();
+    const std::string from = staged.staging().string(), to = folder.string();
     for (size_t at = message.find(from); at != std::string::npos; at = message.find(from, at)) {
       message.replace(at, from.size(), to);
       at += to.size();
     }
     throw InputError(message + " (in the session being written; nothing was written)");
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
   }
-  if (fs::exists(folder, ec)) fs::remove_all(folder, ec);
-  fs::rename(staging, folder, ec);
-  if (ec) {
-    fs::remove_all(staging, ec);
-    throw InputError("--out: cannot move the session into '" + folder.string() + "'");
-  }
+  staged.Commit();
+  written.folder = folder;
   return written;
 }
 
@@ -325,7 +301,7 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
   if (session.samples.empty()) throw InputError(o.poses + ": no pose has a profile");
 
   CheckOutputFolder(folder, inputs, o.force);  // Again: it may have appeared meanwhile.
-  const Session written = WriteValidated(session, folder, o.limits);
+  const Session written = WriteValidated(session, folder, o.force, o.limits);
   PrintSummary(written, folder, out);
   return 0;
 }

@@ -376,7 +376,50 @@ TEST_F(ImportCommandTest, OutputFolderRules) {
   EXPECT_TRUE(fs::exists(poses));
   // No temporary folder is left beside the output.
   for (const auto& e : fs::directory_iterator(dir_)) {
-    EXPECT_NE(e.path().filename().string().rfind(".import-", 0), 0u) << e.path();
+    EXPECT_EQ(e.path().filename().string().rfind(".", 0), std::string::npos) << e.path();
+  }
+}
+
+// Issue 20 #1: `--out DIR/.` and `--out .` inside an existing session emptied the folder
+// (the staging folder was made inside the target and deleted with it).
+TEST_F(ImportCommandTest, ForceNeverEmptiesTheFolderItIsGiven) {
+  WriteProfiles("scan_", "csv");
+  const fs::path poses = Write("sphere.ls", FanucListing());
+  ImportCommandOptions o = Options(poses);
+  std::ostringstream out;
+  ASSERT_EQ(RunImportCommand(o, out), 0);
+  const fs::path session = o.out;
+  Write(fs::relative(session / "notes.txt", dir_).string(), "the operator's notes");
+  auto error = [&](const ImportCommandOptions& options) -> std::string {
+    try {
+      std::ostringstream ignored;
+      RunImportCommand(options, ignored);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  o.force = true;
+  o.out = (session / ".").string();
+  EXPECT_NE(error(o).find("notes.txt"), std::string::npos) << error(o);
+  EXPECT_TRUE(fs::exists(session / "notes.txt"));
+  EXPECT_TRUE(fs::exists(session / "session.json"));
+  const fs::path cwd = fs::current_path();
+  fs::current_path(session);
+  o.out = ".";
+  const std::string inside = error(o);
+  fs::remove(session / "notes.txt");
+  const std::string inside_pure = error(o);  // Not even a pure session, from inside it.
+  fs::current_path(cwd);
+  EXPECT_NE(inside.find("current folder"), std::string::npos) << inside;
+  EXPECT_NE(inside_pure.find("current folder"), std::string::npos) << inside_pure;
+  EXPECT_TRUE(fs::exists(session / "session.json"));
+  // A pure session given as DIR/. is replaced, staged beside it.
+  o.out = (session / ".").string();
+  EXPECT_EQ(error(o), "");
+  EXPECT_NO_THROW(ReadSession(session));
+  for (const auto& e : fs::directory_iterator(session.parent_path())) {
+    EXPECT_NE(e.path().filename().string().rfind(".", 0), 0u) << e.path();
   }
 }
 

@@ -19,6 +19,9 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
+#include "core/error.h"
+#include "core/file_output.h"
+
 namespace spherecal {
 namespace {
 
@@ -30,8 +33,6 @@ void OnMakeCurrent(vtkObject*, unsigned long, void* client_data, void*) {
 void OnIsCurrent(vtkObject*, unsigned long, void* client_data, void* call_data) {
   *static_cast<bool*>(call_data) = static_cast<EglContext*>(client_data)->IsCurrent();
 }
-
-std::string Errno(const std::string& what) { return what + ": " + std::strerror(errno); }
 
 }  // namespace
 
@@ -121,7 +122,7 @@ bool OffscreenWindow::Render() {
   return true;
 }
 
-bool OffscreenWindow::Screenshot(const std::string& png_path, std::string* error) {
+bool OffscreenWindow::RenderPng(std::string* png_bytes, std::string* error) {
   std::string scratch;
   if (error == nullptr) error = &scratch;
   if (!Render()) {
@@ -141,48 +142,29 @@ bool OffscreenWindow::Screenshot(const std::string& png_path, std::string* error
   writer->Write();
   vtkUnsignedCharArray* png = writer->GetResult();
   if (png == nullptr || png->GetNumberOfValues() == 0) {
-    *error = "PNG encoding failed for " + png_path;
+    *error = "PNG encoding failed";
     return false;
   }
+  png_bytes->assign(reinterpret_cast<const char*>(png->GetPointer(0)),
+                    static_cast<size_t>(png->GetNumberOfValues()));
+  return true;
+}
 
-  // Temporary file in the same directory, so the rename is atomic.
-  std::string tmp = png_path + ".tmp-XXXXXX";
-  const int fd = mkstemp(tmp.data());
-  if (fd < 0) {
-    *error = Errno("cannot create a temporary file beside " + png_path);
+bool OffscreenWindow::Screenshot(const std::string& png_path, std::string* error) {
+  std::string scratch;
+  if (error == nullptr) error = &scratch;
+  std::string png;
+  if (!RenderPng(&png, error)) {
+    *error += " for " + png_path;
     return false;
   }
-  const unsigned char* data = png->GetPointer(0);
-  size_t left = static_cast<size_t>(png->GetNumberOfValues());
-  bool ok = true;
-  while (left > 0) {
-    const ssize_t n = ::write(fd, data, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      *error = Errno("cannot write " + tmp);
-      ok = false;
-      break;
-    }
-    data += n;
-    left -= static_cast<size_t>(n);
+  try {
+    WriteFileAtomically(png_path, png);
+  } catch (const InputError& e) {
+    *error = e.what();
+    return false;
   }
-  // mkstemp makes the file 0600; give it the usual permissions of a new file.
-  const mode_t mask = umask(0);
-  umask(mask);
-  if (ok && fchmod(fd, 0666 & ~mask) != 0) {
-    *error = Errno("cannot chmod " + tmp);
-    ok = false;
-  }
-  if (::close(fd) != 0 && ok) {
-    *error = Errno("cannot write " + tmp);
-    ok = false;
-  }
-  if (ok && std::rename(tmp.c_str(), png_path.c_str()) != 0) {
-    *error = Errno("cannot rename " + tmp + " to " + png_path);
-    ok = false;
-  }
-  if (!ok) std::remove(tmp.c_str());
-  return ok;
+  return true;
 }
 
 }  // namespace spherecal

@@ -50,6 +50,9 @@ class OffscreenWindow {
   // temporary file beside png_path, then renames it over png_path: either the whole new image
   // is there or the old file is untouched. False and a one-line reason in *error on failure.
   bool Screenshot(const std::string& png_path, std::string* error);
+  // Renders and encodes the PNG into *png_bytes without writing a file (for an OutputSet that
+  // commits several images together). False and a one-line reason in *error on failure.
+  bool RenderPng(std::string* png_bytes, std::string* error);
 
  private:
   OffscreenWindow() = default;

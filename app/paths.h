@@ -1,6 +1,8 @@
 // Output path rules and flag parsing shared by the commands.
 #pragma once
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <array>
 #include <filesystem>
@@ -23,7 +25,22 @@ inline void CheckOutputPath(const std::filesystem::path& output,
   const fs::path folder = fs::weakly_canonical(session_folder, ec);
   const fs::path out = fs::weakly_canonical(fs::absolute(output, ec), ec);
   auto m = std::mismatch(folder.begin(), folder.end(), out.begin(), out.end());
-  if (m.first == folder.end()) {
+  // By path, and by device and inode of every folder above the output (a bind mount or a
+  // second name of the session folder is the session folder too).
+  bool inside = m.first == folder.end();
+  struct stat session_st {};
+  if (!inside && ::stat(folder.c_str(), &session_st) == 0) {
+    for (fs::path p = out.parent_path(); !p.empty(); p = p.parent_path()) {
+      struct stat st {};
+      if (::stat(p.c_str(), &st) == 0 && st.st_dev == session_st.st_dev &&
+          st.st_ino == session_st.st_ino) {
+        inside = true;
+        break;
+      }
+      if (p == p.root_path()) break;
+    }
+  }
+  if (inside) {
     throw InputError(flag + ": '" + output.string() +
                      "' is inside the session folder; spherecal never writes into its input");
   }

@@ -13,6 +13,7 @@
 #include "app/paths.h"
 #include "core/calibration.h"
 #include "core/error.h"
+#include "core/file_output.h"
 #include "core/result_read.h"
 #include "core/session_io.h"
 #include "views/report_page.h"
@@ -120,20 +121,30 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
   input.date = LocalDate();
   input.source = o.result.empty() ? "calibrated for this report"
                                   : "shown from " + fs::path(o.result).filename().string();
+  // Both images are rendered first and committed together: a failing gallery leaves the main
+  // PNG untouched too.
+  OutputSet outputs;
+  std::string png;
   {
     const ReportPage page = BuildReportPage(input, window->render_window());
-    if (!window->Screenshot(o.output, &error)) throw InputError("--output: " + error);
+    if (!window->RenderPng(&png, &error)) throw InputError("--output: " + error);
+    outputs.Add(o.output, std::move(png));
   }
-  out << "wrote " << o.output << " (" << size[0] << "x" << size[1] << ")\n";
+  int used = 0, gallery_cells = 0;
   if (o.outliers > 0) {
     ClearRenderers(window->render_window());
     const GalleryPage page = BuildGalleryPage(input, o.outliers, window->render_window());
-    if (!window->Screenshot(gallery, &error)) throw InputError("--outliers: " + error);
-    int used = 0;
+    if (!window->RenderPng(&png, &error)) throw InputError("--outliers: " + error);
+    outputs.Add(gallery, std::move(png));
     for (const GalleryCell& c : page.cells)
       used += result.samples[c.sample].status == SampleStatus::kUsed;
+    gallery_cells = static_cast<int>(page.cells.size());
+  }
+  outputs.Commit();
+  out << "wrote " << o.output << " (" << size[0] << "x" << size[1] << ")\n";
+  if (o.outliers > 0) {
     out << "wrote " << gallery << " (" << used << " used samples of largest ΔD, "
-        << page.cells.size() - used << " rejected)\n";
+        << gallery_cells - used << " rejected)\n";
   }
   return 0;
 }

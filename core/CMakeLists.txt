@@ -4,6 +4,7 @@ add_library(spherecal_core STATIC
   arc_fit.cc
   calibration.cc
   evaluation.cc
+  file_output.cc
   hand_eye.cc
   import_pairing.cc
   import_poses.cc
@@ -21,7 +22,7 @@ target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_co
   nlohmann_json::nlohmann_json)
 
 spherecal_test(spherecal_core_test
-  SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc pose_test.cc session_io_test.cc
+  SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc file_output_test.cc pose_test.cc session_io_test.cc
     simulator_test.cc import_test.cc
   LIBS spherecal_core)
 

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/file_output.h"
 
 namespace spherecal {
 namespace fs = std::filesystem;
@@ -629,44 +630,10 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   return s;
 }
 
-void WriteFileAtomically(const fs::path& path, const std::string& content) {
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(getpid()));
+void WriteSessionFiles(const Session& session, const fs::path& folder,
+                       const std::vector<std::pair<std::string, std::string>>& extra_files) {
+  std::error_code ec;
   {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot write (folder missing or not writable)");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(path.string() + ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path.string() + ": cannot rename the temporary file into place");
-  }
-}
-
-void WriteSession(const Session& session, const fs::path& folder, bool overwrite,
-                  const std::vector<std::pair<std::string, std::string>>& extra_files) {
-  std::error_code ec;
-  if (fs::exists(folder, ec) && !overwrite) {
-    throw InputError(folder.string() + ": already exists; choose another folder or overwrite it");
-  }
-  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
-  fs::create_directories(parent, ec);
-  std::mt19937 rng(std::random_device{}());
-  const fs::path tmp = parent / (".tmp-" + folder.filename().string() + "-" +
-                                 std::to_string(getpid()) + "-" + std::to_string(rng() % 100000));
-  fs::remove_all(tmp, ec);
-  if (!fs::create_directories(tmp, ec)) {
-    throw InputError(folder.string() + ": cannot create the output folder: " + ec.message());
-  }
-  try {
     const double scale = 1.0 / session.LengthToMm();
     json root = json::object();
     root["format"] = "spherecal-session/1";
@@ -694,21 +661,26 @@ void WriteSession(const Session& session, const fs::path& folder, bool overwrite
       for (const auto& p : sample.profile) {
         csv += FormatDouble(p[0] * scale) + "," + FormatDouble(p[1] * scale) + "\n";
       }
-      const fs::path profile = tmp / sample.profile_path;
+      const fs::path relative = fs::path(sample.profile_path).lexically_normal();
+      if (relative.empty() || relative.is_absolute() || *relative.begin() == "..") {
+        throw InputError(folder.string() + ": sample '" + sample.id + "': profile path '" +
+                         sample.profile_path + "' is not inside the session folder");
+      }
+      const fs::path profile = folder / relative;
       fs::create_directories(profile.parent_path(), ec);
       WriteFileAtomically(profile, csv);
     }
     root["samples"] = samples;
-    WriteFileAtomically(tmp / "session.json", root.dump(2) + "\n");
-    for (const auto& [name, content] : extra_files) WriteFileAtomically(tmp / name, content);
-    if (fs::exists(folder, ec)) fs::remove_all(folder, ec);
-    fs::rename(tmp, folder, ec);
-    if (ec)
-      throw InputError(folder.string() + ": cannot move the output into place: " + ec.message());
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
+    WriteFileAtomically(folder / "session.json", root.dump(2) + "\n");
+    for (const auto& [name, content] : extra_files) WriteFileAtomically(folder / name, content);
   }
+}
+
+void WriteSession(const Session& session, const fs::path& folder, bool overwrite,
+                  const std::vector<std::pair<std::string, std::string>>& extra_files) {
+  StagedFolder staged(folder, overwrite, "--out");
+  WriteSessionFiles(session, staged.staging(), extra_files);
+  staged.Commit();
 }
 
 }  // namespace spherecal

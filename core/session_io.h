@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/file_output.h"
+
 #include "core/pose.h"
 #include "core/session.h"
 
@@ -48,15 +50,18 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
                      Sample* sample);
 
 // Writes `session` as a session folder at `folder`: session.json plus one CSV per sample at its
-// profile_path, values in the session's units. Everything is written into a temporary sibling
-// folder first and renamed into place, so a failure leaves nothing behind. An existing `folder`
-// is an InputError unless `overwrite`. `extra_files` (name -> content) are written beside
-// session.json (the simulator's truth.json).
+// profile_path, values in the session's units. Everything is written into a staging folder
+// beside `folder` and swapped into place (StagedFolder), so a failure or a kill leaves the old
+// folder or the new one, never a mix. An existing `folder` is an InputError unless `overwrite`,
+// and even then unless it holds a spherecal session and nothing else (WhyNotASessionFolder).
+// `extra_files` (name -> content) are written beside session.json (the simulator's truth.json).
 void WriteSession(const Session& session, const std::filesystem::path& folder, bool overwrite,
                   const std::vector<std::pair<std::string, std::string>>& extra_files = {});
 
-// Writes `content` to `path` through a temporary file in the same folder and a rename.
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& content);
+// The files of WriteSession written into `folder`, an existing empty folder (a staging one).
+// A profile_path that leaves the folder is an InputError.
+void WriteSessionFiles(const Session& session, const std::filesystem::path& folder,
+                       const std::vector<std::pair<std::string, std::string>>& extra_files = {});
 
 // Reads a whole file; InputError naming it if it cannot be read or exceeds max_bytes (naming
 // `limit_flag`, e.g. "--max-profile-mib", as the way to raise the limit when given).

@@ -240,6 +240,52 @@ TEST_F(CliTest, SimulateRefusesToOverwriteWithoutForce) {
   EXPECT_NE(r.err.find("already exists"), std::string::npos);
 }
 
+// Issue 20 #1, #3: --force only ever replaces a session folder and nothing else; never the
+// current folder; devices are written, not replaced.
+TEST_F(CliTest, ForceNeverDeletesOtherFiles) {
+  const fs::path thesis = root_ / "thesis";
+  fs::create_directories(thesis);
+  std::ofstream(thesis / "thesis.tex") << "\\documentclass{article}";
+  Outcome r = Spherecal("simulate --out " + thesis.string() + " --force");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no session.json"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(thesis / "thesis.tex"));
+  r = Spherecal("simulate --out " + thesis.string() + "/. --force");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(fs::exists(thesis / "thesis.tex"));
+  // From inside the folder: `--out .` is refused, whatever it holds.
+  const std::string in_thesis = "cd " + thesis.string() + " && " + SPHERECAL_EXE;
+  EXPECT_NE(std::system((in_thesis + " simulate --out . --force 2>/dev/null").c_str()), 0);
+  EXPECT_TRUE(fs::exists(thesis / "thesis.tex"));
+  // A simulated session is replaced with --force, staged beside it.
+  const fs::path sim = root_ / "sim";
+  ASSERT_EQ(Spherecal("simulate --out " + sim.string() + " --seed 1").status, 0);
+  r = Spherecal("simulate --out " + sim.string() + "/. --seed 2 --force");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(Spherecal("check " + sim.string()).status, 0);
+  for (const auto& e : fs::directory_iterator(root_)) {
+    EXPECT_NE(e.path().filename().string().rfind(".", 0), 0u) << e.path();
+  }
+  fs::remove_all(sim);
+  fs::remove_all(thesis);
+}
+
+TEST_F(CliTest, DevicesAsOutputsAreWrittenNotReplaced) {
+  Outcome r = Spherecal("calibrate " + session_.string() + " -o /dev/null");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  r = Spherecal("calibrate " + session_.string() + " -o /dev/full");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  // /dev/stdout reaches the caller's stdout (here a file) as the result.
+  r = Spherecal("calibrate " + session_.string() + " -o /dev/stdout --samples-csv /dev/null");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("{", 0), 0u) << r.out;  // The JSON first, then the summary.
+  EXPECT_NE(r.out.find("\"hand_eye\""), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::is_regular_file(fs::symlink_status("/dev/stdout")));
+}
+
 TEST_F(CliTest, BundledSampleSessionChecksAndCalibrates) {
   const fs::path sample = fs::path(SPHERECAL_SOURCE_DIR) / "resources" / "sample-session";
   const Outcome check = Spherecal("check " + sample.string());

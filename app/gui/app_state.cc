@@ -1,6 +1,11 @@
 #include "app/gui/app_state.h"
 
+#include <fcntl.h>
+#include <stdio.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <system_error>
 
 #include "core/error.h"
@@ -150,10 +155,11 @@ ReviewLoad LoadReview(const Session& session, bool keep_aside) {
       for (int n = 1; n < 10000; ++n) {
         fs::path aside = path;
         aside += ".corrupt-" + std::to_string(n);
-        if (fs::exists(aside, ec)) continue;
-        fs::rename(path, aside, ec);
-        if (ec) {
-          load.message += "; could not move it aside: " + ec.message();
+        if (fs::exists(fs::symlink_status(aside, ec))) continue;
+        // Never over an existing name, even one that appeared since the check.
+        if (::renameat2(AT_FDCWD, path.c_str(), AT_FDCWD, aside.c_str(), RENAME_NOREPLACE) != 0) {
+          if (errno == EEXIST) continue;
+          load.message += "; could not move it aside: " + std::string(std::strerror(errno));
         } else {
           load.kept_aside = aside;
           load.message += "; the file was kept as " + aside.filename().string();
