@@ -238,7 +238,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   std::string sim_out, sim_convention = "kuka_xyzabc", sim_axes = "y,z";
   bool sim_force = false;
   CLI::App* simulate = app.add_subcommand("simulate", "Write a simulated session with truth.json");
-  simulate->add_option("--preset", sim.preset, "Cell preset")->capture_default_str();
+  simulate->add_option("--preset", sim.preset, "Cell preset: paper or near-centre")
+      ->capture_default_str();
   simulate->add_option("--out", sim_out, "Output session folder")->required();
   simulate->add_option("--seed", sim.seed, "Random seed")->capture_default_str();
   simulate->add_flag("--noise-free", sim.noise_free, "No noise at all");

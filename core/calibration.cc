@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/error.h"
+#include "core/signs.h"
 
 namespace spherecal {
 
@@ -79,302 +80,6 @@ struct Prepared {
   std::vector<bool> side_given;
   std::vector<std::string> groups;  // Effective group names.
 };
-
-// The best rigid fit of point pairs (a_k, b_k), min over R, t of sum ||R a_k + t - b_k||^2,
-// from running sums, so that changing one pair costs O(1): the optimum is
-// sum |a_k - a_mean|^2 + sum |b_k - b_mean|^2 - 2 lambda_max(K), K Davenport's matrix of the
-// centred correlation (see HornRotation).
-class RigidFitSums {
- public:
-  void Add(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double weight) {
-    sba_ += weight * b * a.transpose();
-    sa_ += weight * a;
-    sb_ += weight * b;
-    saa_ += weight * a.squaredNorm();
-    sbb_ += weight * b.squaredNorm();
-    n_ += weight;
-  }
-  double Cost() const {
-    if (n_ < 2) return 0.0;
-    const Eigen::Vector3d am = sa_ / n_, bm = sb_ / n_;
-    const Eigen::Matrix3d s = sba_ - n_ * bm * am.transpose();
-    return std::max(0.0, saa_ - n_ * am.squaredNorm() + sbb_ - n_ * bm.squaredNorm() -
-                             2.0 * DavenportMaxEigenvalue(s));
-  }
-
- private:
-  Eigen::Matrix3d sba_ = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d sa_ = Eigen::Vector3d::Zero(), sb_ = Eigen::Vector3d::Zero();
-  double saa_ = 0.0, sbb_ = 0.0, n_ = 0.0;
-};
-
-// Infers the signs of one translation group's samples up to one flip of the whole group, by
-// the rigidity of the motion: p_i - p_j = -R_s^T (T_i - T_j) (the pattern with the smallest
-// rigid-fit residual). Candidates are every split along the main direction of motion (a sweep
-// across the sphere changes sign once), then single flips while they lower the cost.
-std::vector<int> InferGroupSigns(const std::vector<const CenterObservation*>& members,
-                                 const std::vector<bool>& fixed, double radius) {
-  const size_t n = members.size();
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (auto* m : members) mean += m->base_from_flange.translation();
-  mean /= static_cast<double>(n);
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (auto* m : members) {
-    const Eigen::Vector3d d = m->base_from_flange.translation() - mean;
-    scatter += d * d.transpose();
-  }
-  const Eigen::Vector3d axis =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(2);
-  std::vector<size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<double> lambda(n);
-  for (size_t k = 0; k < n; ++k) {
-    lambda[k] = axis.dot(members[k]->base_from_flange.translation() - mean);
-  }
-  std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return lambda[x] < lambda[y]; });
-  // a_k(s) = p_k(+1) + (s - 1) h_k e_n: only the normal coordinate depends on the sign.
-  std::vector<Eigen::Vector3d> plus(n), b(n);
-  std::vector<double> h(n);
-  for (size_t k = 0; k < n; ++k) {
-    CenterObservation o = *members[k];
-    o.side = 1;
-    plus[k] = o.SensorCenter(radius);
-    h[k] = plus[k][o.normal_axis] - o.circle_center[o.normal_axis];
-    b[k] = -members[k]->base_from_flange.translation();
-  }
-  auto point = [&](size_t k, int sign) {
-    Eigen::Vector3d a = plus[k];
-    if (sign < 0) a[members[k]->normal_axis] -= 2.0 * h[k];
-    return a;
-  };
-  auto feasible = [&](size_t k, int sign) { return !fixed[k] || sign == members[k]->side; };
-
-  std::vector<int> best(n, 1);
-  double best_cost = INFINITY;
-  for (int first : {-1, 1}) {
-    // Split 0: every sample has sign -first; then move the samples across one by one.
-    std::vector<int> signs(n, -first);
-    RigidFitSums sums;
-    int infeasible = 0;
-    for (size_t k = 0; k < n; ++k) {
-      sums.Add(point(k, signs[k]), b[k], 1.0);
-      infeasible += !feasible(k, signs[k]);
-    }
-    for (size_t split = 0; split <= n; ++split) {
-      if (split > 0) {
-        const size_t k = order[split - 1];
-        infeasible -= !feasible(k, signs[k]);
-        sums.Add(point(k, signs[k]), b[k], -1.0);
-        signs[k] = first;
-        sums.Add(point(k, signs[k]), b[k], 1.0);
-        infeasible += !feasible(k, signs[k]);
-      }
-      if (infeasible > 0) continue;
-      const double cost = sums.Cost();
-      if (cost < best_cost) {
-        best_cost = cost;
-        best = signs;
-      }
-    }
-  }
-  if (!std::isfinite(best_cost)) {
-    // Fixed signs contradict every split: start from them.
-    for (size_t k = 0; k < n; ++k) best[k] = fixed[k] ? members[k]->side : 1;
-  }
-  RigidFitSums sums;
-  for (size_t k = 0; k < n; ++k) sums.Add(point(k, best[k]), b[k], 1.0);
-  best_cost = sums.Cost();
-  for (int sweep = 0; sweep < 3; ++sweep) {
-    bool improved = false;
-    for (size_t k = 0; k < n; ++k) {
-      if (fixed[k]) continue;
-      sums.Add(point(k, best[k]), b[k], -1.0);
-      sums.Add(point(k, -best[k]), b[k], 1.0);
-      const double cost = sums.Cost();
-      if (cost < best_cost * (1.0 - 1e-9)) {
-        best[k] = -best[k];
-        best_cost = cost;
-        improved = true;
-      } else {
-        sums.Add(point(k, -best[k]), b[k], -1.0);
-        sums.Add(point(k, best[k]), b[k], 1.0);
-      }
-    }
-    if (!improved) break;
-  }
-  return best;
-}
-
-// Sign of the normal component of the sphere centre predicted by a solution.
-int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {
-  const Eigen::Vector3d p = (o.base_from_flange * s.flange_from_sensor).inverse() * s.sphere_center;
-  return p[o.normal_axis] >= 0 ? 1 : -1;
-}
-
-// Rotation stage cost of a set of signs across groups (Horn residual of the paper's eq. 7).
-double RotationCost(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
-                    double radius, bool* mirrored) {
-  std::map<int, std::vector<size_t>> groups;
-  for (size_t i = 0; i < obs.size(); ++i) {
-    if (weights[i] > 0 && obs[i].group >= 0) groups[obs[i].group].push_back(i);
-  }
-  std::vector<Eigen::Vector3d> as, bs;
-  for (const auto& [g, members] : groups) {
-    if (members.size() < 2) continue;
-    const Eigen::Matrix3d rbar = obs[members[0]].base_from_flange.linear();
-    Eigen::Vector3d pm = Eigen::Vector3d::Zero(), bm = Eigen::Vector3d::Zero();
-    std::vector<Eigen::Vector3d> p, b;
-    for (size_t i : members) {
-      p.push_back(obs[i].SensorCenter(radius));
-      b.push_back(-rbar.transpose() * obs[i].base_from_flange.translation());
-      pm += p.back();
-      bm += b.back();
-    }
-    pm /= static_cast<double>(p.size());
-    bm /= static_cast<double>(p.size());
-    for (size_t k = 0; k < p.size(); ++k) {
-      as.push_back(p[k] - pm);
-      bs.push_back(b[k] - bm);
-    }
-  }
-  if (as.size() < 3) return 0.0;
-  const Eigen::Matrix3d r = HornRotation(as, bs, mirrored);
-  double cost = 0.0;
-  for (size_t k = 0; k < as.size(); ++k) cost += (r * as[k] - bs[k]).squaredNorm();
-  return cost;
-}
-
-// Chooses every sample's sign s (METHOD.md section 7) where session.json gives none.
-void InferSigns(Prepared* prep, double radius, std::vector<std::string>* warnings) {
-  std::vector<CenterObservation>& obs = prep->obs;
-  std::map<int, std::vector<size_t>> groups;
-  for (size_t i = 0; i < obs.size(); ++i) {
-    if (prep->weights[i] > 0 && obs[i].group >= 0) groups[obs[i].group].push_back(i);
-  }
-  // 1. Within each translation group, up to a flip of the whole group.
-  std::vector<int> flippable;  // Groups whose signs are all inferred.
-  for (const auto& [g, members] : groups) {
-    if (members.size() < 2) continue;
-    std::vector<const CenterObservation*> m;
-    std::vector<bool> fixed;
-    bool any_fixed = false;
-    for (size_t i : members) {
-      m.push_back(&obs[i]);
-      fixed.push_back(prep->side_given[i]);
-      any_fixed = any_fixed || prep->side_given[i];
-    }
-    const std::vector<int> signs = InferGroupSigns(m, fixed, radius);
-    for (size_t k = 0; k < members.size(); ++k) obs[members[k]].side = signs[k];
-    if (!any_fixed) flippable.push_back(g);
-  }
-  // 2. Across groups: the flips that make the rotation stage fit best (a wrong flip mirrors a
-  // group's motion, which no rotation can match).
-  if (!flippable.empty()) {
-    const size_t count = std::min<size_t>(flippable.size(), 12);
-    double best_cost = INFINITY;
-    unsigned best_mask = 0;
-    for (unsigned mask = 0; mask < (1u << count); ++mask) {
-      for (size_t k = 0; k < count; ++k) {
-        if (mask & (1u << k)) {
-          for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
-        }
-      }
-      bool mirrored = false;
-      const double cost = RotationCost(obs, prep->weights, radius, &mirrored);
-      if (!mirrored && cost < best_cost) {
-        best_cost = cost;
-        best_mask = mask;
-      }
-      for (size_t k = 0; k < count; ++k) {
-        if (mask & (1u << k)) {
-          for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
-        }
-      }
-    }
-    for (size_t k = 0; k < count; ++k) {
-      if (best_mask & (1u << k)) {
-        for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
-      }
-    }
-  }
-  bool mirrored = false;
-  RotationCost(obs, prep->weights, radius, &mirrored);
-  if (mirrored) {
-    throw CalibrationError(
-        "the sphere-centre signs give a mirrored frame (det R = -1): check the samples' side "
-        "fields in session.json and the order of profile_axes");
-  }
-  // 3. Lone samples (and everything, when there are no translation groups): from a preliminary
-  // solution, iterated until the signs settle.
-  std::vector<size_t> lone;
-  for (size_t i = 0; i < obs.size(); ++i) {
-    if (prep->side_given[i]) continue;
-    const bool in_group =
-        obs[i].group >= 0 && groups.count(obs[i].group) && groups[obs[i].group].size() >= 2;
-    if (!in_group) lone.push_back(i);
-  }
-  if (lone.empty()) return;
-  bool have_groups = false;
-  for (const auto& [g, members] : groups) have_groups = have_groups || members.size() >= 2;
-  if (have_groups) {
-    // The translation groups give a solution without the lone samples; it predicts their signs.
-    std::vector<double> group_weights = prep->weights;
-    for (size_t i : lone) group_weights[i] = 0.0;
-    try {
-      const HandEyeSolution s = SolvePaper(obs, group_weights, radius);
-      for (size_t i : lone) obs[i].side = PredictedSide(obs[i], s);
-    } catch (const CalibrationError&) {
-      have_groups = false;
-    }
-  }
-  if (!have_groups) {
-    // No groups: greedy sign flips that lower the closed form's residual (zero for consistent
-    // noise-free signs), from all + and from all -, keeping the better.
-    double best_cost = INFINITY;
-    std::vector<int> best_signs;
-    for (int start : {1, -1}) {
-      for (size_t i : lone) obs[i].side = start;
-      double cost = ClosedFormResidual(obs, prep->weights, radius);
-      for (int sweep = 0; sweep < 4 && lone.size() <= 400; ++sweep) {
-        bool improved = false;
-        for (size_t i : lone) {
-          obs[i].side = -obs[i].side;
-          const double trial = ClosedFormResidual(obs, prep->weights, radius);
-          if (trial < cost * (1.0 - 1e-9)) {
-            cost = trial;
-            improved = true;
-          } else {
-            obs[i].side = -obs[i].side;
-          }
-        }
-        if (!improved) break;
-      }
-      if (cost < best_cost) {
-        best_cost = cost;
-        best_signs.clear();
-        for (size_t i : lone) best_signs.push_back(obs[i].side);
-      }
-    }
-    for (size_t k = 0; k < lone.size(); ++k) obs[lone[k]].side = best_signs[k];
-  }
-  // Then let the closed form over everything settle the signs.
-  for (int iteration = 0; iteration < 5; ++iteration) {
-    HandEyeSolution s;
-    try {
-      s = SolveClosedForm(obs, prep->weights, radius);
-    } catch (const CalibrationError&) {
-      return;  // CheckMotion and the solver report the cause.
-    }
-    bool changed = false;
-    for (size_t i : lone) {
-      const int side = PredictedSide(obs[i], s);
-      changed = changed || side != obs[i].side;
-      obs[i].side = side;
-    }
-    if (!changed) return;
-  }
-  warnings->push_back("the signs of the lone samples did not settle in 5 iterations");
-}
 
 // Warnings an operator should act on: groups that disagree, samples far off the others.
 void AddConsistencyWarnings(CalibrationResult* result) {
@@ -535,9 +240,9 @@ std::string FirstNonFinite(const CalibrationResult& result) {
   return "";
 }
 
-HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOptions& options) {
-  const std::string& m = options.method;
-  if (m == "paper") return SolvePaper(prep.obs, prep.weights, radius);
+// The linear start of the refining solvers: the paper's method where translation groups
+// exist, the closed form otherwise.
+HandEyeSolution StartSolution(const Prepared& prep, double radius) {
   HandEyeSolution start;
   bool have_groups = false;
   {
@@ -553,6 +258,13 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   } catch (const CalibrationError&) {
     start = SolveClosedForm(prep.obs, prep.weights, radius);
   }
+  return start;
+}
+
+HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOptions& options) {
+  const std::string& m = options.method;
+  if (m == "paper") return SolvePaper(prep.obs, prep.weights, radius);
+  const HandEyeSolution start = StartSolution(prep, radius);
   if (m == "closed_form") return SolveClosedForm(prep.obs, prep.weights, radius);
   if (m == "joint") {
     PointFitOptions po;
@@ -576,6 +288,13 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
   if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
+}
+
+SideSearchOptions SearchOptions(const CalibrationOptions& options) {
+  SideSearchOptions search;
+  search.model.robot_sigma_mm = options.robot_accuracy_mm;
+  search.model.robot_sigma_deg = options.robot_accuracy_deg;
+  return search;
 }
 
 }  // namespace
@@ -793,6 +512,11 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     o.circle_covariance = cov;
     o.side = s.side.value_or(1);
     prep.side_given[i] = s.side.has_value();
+    if (auto it = options.side_overrides.find(s.id); it != options.side_overrides.end()) {
+      o.side = it->second;
+      prep.side_given[i] = true;
+      sr.side_from_operator = true;
+    }
     for (int idx : fit.inliers) o.points.push_back(session.SensorPoint(s.profile[idx]));
     if (options.operator_rejected.count(s.id)) {
       sr.status = SampleStatus::kOperator;
@@ -813,7 +537,13 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   try {
     ThrowIfCancelled(options);
     CheckMotion(prep, options.method, &result.warnings);
-    InferSigns(&prep, radius, &result.warnings);
+    InferInitialSides(&prep.obs, prep.weights, prep.side_given, radius, &result.warnings);
+    ThrowIfCancelled(options);
+    // The global side search before the first refining solve: a wrong pattern can keep it
+    // from converging at all.
+    const SideSearchResult first = SearchSides(prep.obs, prep.weights, prep.side_given, radius,
+                                               StartSolution(prep, radius), SearchOptions(options));
+    for (size_t i = 0; i < n; ++i) prep.obs[i].side = first.sides[i];
     ThrowIfCancelled(options);
     sol = Solve(prep, radius, options);
   } catch (const CalibrationError& e) {
@@ -825,25 +555,51 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
                                                         [](double w) { return w > 0; })) +
                            " samples; " + SuggestWindow(session, arcs, options));
   }
-  // Signs settle against the final solution: a sample whose inferred sign the solution
-  // contradicts (plane far enough from the centre to tell) is flipped and the solve repeated.
-  for (int round = 0; round < 2; ++round) {
-    bool flipped = false;
-    for (size_t i = 0; i < n; ++i) {
-      if (!(prep.weights[i] > 0) || prep.side_given[i]) continue;
-      const CenterObservation& o = prep.obs[i];
-      const double h =
-          std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
-      const double sigma_h =
-          o.circle_radius / std::max(h, 1e-3) * std::sqrt(o.circle_covariance(2, 2));
-      if (h > 3.0 * sigma_h + 0.05 && PredictedSide(o, sol) != o.side) {
-        prep.obs[i].side = -o.side;
-        flipped = true;
-      }
-    }
-    if (!flipped) break;
+  // Sides settle against the solution: a global search with the centre model, the solve
+  // repeated while it changes a side (signs.h).
+  const SideSearchOptions search = SearchOptions(options);
+  SideSearchResult sides;
+  for (int round = 0; round < 4; ++round) {
+    ThrowIfCancelled(options);
+    sides = SearchSides(prep.obs, prep.weights, prep.side_given, radius, sol, search);
+    if (sides.changed == 0) break;
+    for (size_t i = 0; i < n; ++i) prep.obs[i].side = sides.sides[i];
     ThrowIfCancelled(options);
     sol = Solve(prep, radius, options);
+  }
+  // Samples whose side the data cannot decide are left out rather than guessed, when the rest
+  // can still give a calibration.
+  std::vector<size_t> ambiguous;
+  for (size_t i = 0; i < n; ++i) {
+    if (sides.ambiguous.size() == n && sides.ambiguous[i]) ambiguous.push_back(i);
+  }
+  if (!ambiguous.empty() && !options.keep_ambiguous_sides) {
+    Prepared without = prep;
+    for (size_t i : ambiguous) without.weights[i] = 0.0;
+    try {
+      CheckMotion(without, options.method, nullptr);
+      ThrowIfCancelled(options);
+      const HandEyeSolution s = Solve(without, radius, options);
+      prep = without;
+      sol = s;
+      for (size_t i : ambiguous) {
+        SampleResult& sr = result.samples[i];
+        sr.status = SampleStatus::kSolveRejected;
+        sr.reason = Fmt("side ambiguous: both sides fit within the noise and the choice moves "
+                        "the hand-eye by %.1f sigma; set it with --side ",
+                        sides.flip_shift_sigma[i]) +
+                    sr.id + "=+ or " + sr.id + "=-";
+      }
+    } catch (const CalibrationError&) {
+      result.warnings.push_back(std::to_string(ambiguous.size()) +
+                                " samples have ambiguous sides but are needed for a solution");
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (sides.flip_shift_sigma.size() == n) {
+      result.samples[i].side_flip_shift_sigma = sides.flip_shift_sigma[i];
+    }
+    if (sides.ambiguous.size() == n) result.samples[i].side_ambiguous = sides.ambiguous[i];
   }
   result.solution = sol;
 

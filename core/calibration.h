@@ -4,6 +4,7 @@
 
 #include <array>
 #include <atomic>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -45,7 +46,14 @@ struct CalibrationOptions {
   // session.json names no groups, deg. Default 0.5 (real cells drift by up to 0.08 deg).
   double group_tolerance_deg = 0.5;
   std::set<std::string> operator_rejected;  // Sample ids rejected by the operator. Default none.
-  ArcFitOptions arc;                        // Arc fitting. Defaults of ArcFitOptions.
+  // Sides set by the operator (+1 / -1 by sample id); they override session.json's and are
+  // never changed by the search. Default none.
+  std::map<std::string, int> side_overrides;
+  // Samples whose side the data cannot decide (both sides fit, and the choice moves the
+  // hand-eye by more than its 1 sigma) are left out of the solve unless this is set.
+  // Default false.
+  bool keep_ambiguous_sides = false;
+  ArcFitOptions arc;  // Arc fitting. Defaults of ArcFitOptions.
   // When set, another thread may store true to stop CalibrateFromArcs early (between stages
   // and at every Ceres iteration); it then throws SolveCancelled. The flag must outlive the
   // call. Default none.
@@ -61,7 +69,9 @@ struct CalibrationOptions {
 // Throws InputError naming --window otherwise.
 std::optional<std::array<double, 2>> ParseWindowSpec(const std::string& text);
 
-enum class SampleStatus { kUsed, kOutsideWindow, kOperator, kFitFailed };
+// kSolveRejected: set aside by the solve itself (side ambiguous, or a centre far outside the
+// noise); the reason says which.
+enum class SampleStatus { kUsed, kOutsideWindow, kOperator, kFitFailed, kSolveRejected };
 
 // "used" or "rejected" (FORMAT.md's status field).
 std::string SampleStatusName(SampleStatus status);
@@ -73,8 +83,13 @@ struct SampleResult {
   std::string reason;  // Empty when used.
   ArcFit arc;
   double r_over_R = 0.0;
-  int side = 0;                // Sign s chosen (+1/-1), 0 if no arc.
-  bool side_inferred = false;  // True when spherecal chose it (no "side" in session.json).
+  int side = 0;                     // Sign s chosen (+1/-1), 0 if no arc.
+  bool side_inferred = false;       // True when spherecal chose it (no "side" in session.json).
+  bool side_from_operator = false;  // True when the operator set it (--side, review.json).
+  bool side_ambiguous = false;      // Both sides fit and the choice matters (see options).
+  // How far flipping this sample's side would move the hand-eye, in its 1 sigma (centre
+  // model, max over the six parameters); 0 when the side is fixed or the sample unused.
+  double side_flip_shift_sigma = 0.0;
   Eigen::Vector3d center_sensor = Eigen::Vector3d::Zero();  // p_i, sensor frame, mm.
   Eigen::Vector3d center_base = Eigen::Vector3d::Zero();    // x_i, base frame, mm.
   double delta_d = 0.0;  // Eq. 13 against the final solution's group mean, mm.

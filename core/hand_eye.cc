@@ -128,6 +128,10 @@ Eigen::Vector3d CenterObservation::SensorCenter(double sphere_radius) const {
   return SensorCenterT<double>(*this, sphere_radius);
 }
 
+Eigen::Matrix3d CenterObservation::SensorCenterCovariance(double sphere_radius) const {
+  return spherecal::SensorCenterCovariance(*this, sphere_radius);
+}
+
 namespace {
 
 // Davenport's symmetric 4x4 matrix K of S = sum b_k a_k^T: for a unit quaternion q,

@@ -30,6 +30,9 @@ struct CenterObservation {
   // Sphere centre in the sensor frame for a sphere of radius R (METHOD.md eq. 5):
   // circle centre + s * sqrt(max(R^2 - r^2, 0)) along the normal.
   Eigen::Vector3d SensorCenter(double sphere_radius) const;
+  // Covariance of SensorCenter from the arc fit's (u, v, r) covariance, mm^2 (bounded where
+  // r -> R, see hand_eye.cc).
+  Eigen::Matrix3d SensorCenterCovariance(double sphere_radius) const;
 };
 
 struct HandEyeSolution {

@@ -174,6 +174,8 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
         r.status = SampleStatus::kOperator;
       } else if (reason.rfind("r/R", 0) == 0) {
         r.status = SampleStatus::kOutsideWindow;
+      } else if (reason.rfind("side ambiguous", 0) == 0 || reason.rfind("outlier", 0) == 0) {
+        r.status = SampleStatus::kSolveRejected;
       } else {
         r.status = SampleStatus::kFitFailed;
       }

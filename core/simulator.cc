@@ -69,7 +69,15 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (preset != "paper") return fail("preset: '" + preset + "' is unknown; expected 'paper'");
+  if (preset != "paper" && preset != "near-centre") {
+    return fail("preset: '" + preset + "' is unknown; expected 'paper' or 'near-centre'");
+  }
+  if (!(std::abs(radius_error) <= 0.5 && std::abs(profile_scale_error) <= 0.5)) {
+    return fail("radius and profile scale errors: expected fractions in [-0.5, 0.5]");
+  }
+  if (!(bump_mm >= 0 && bump_mm <= 100 && bump_deg >= 0 && bump_deg <= 45)) {
+    return fail("bump: expected 0 to 100 mm and 0 to 45 deg");
+  }
   if (units != "mm" && units != "m") return fail("units: expected 'mm' or 'm'");
   if (profile_axes[0] == profile_axes[1] || profile_axes[0] < 0 || profile_axes[0] > 2 ||
       profile_axes[1] < 0 || profile_axes[1] > 2) {
@@ -145,7 +153,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
   SimulationTruth& truth = out.truth;
   session.name = "simulated paper cell (seed " + std::to_string(o.seed) + ")";
   session.units = o.units;
-  session.sphere_radius_mm = kPaperSphereRadius;
+  session.sphere_radius_mm = kPaperSphereRadius * (1.0 + o.radius_error);
   session.convention = o.convention;
   session.profile_axes = o.profile_axes;
 
@@ -191,6 +199,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
   // axes; each translated in a sweep that moves the laser plane across the sphere from edge to
   // edge along a direction with an in-plane component that differs per group, so that the
   // difference vectors of the three groups are not collinear in the flange frame.
+  const bool near_centre = o.preset == "near-centre";
   const char* names[] = {"x", "y", "z"};
   const Eigen::Matrix3d orientation[] = {
       nominal,
@@ -199,9 +208,12 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
   };
   const Eigen::Vector3d sweep[] = {{1.0, 0.25, 0.1}, {1.0, -0.2, 0.3}, {1.0, 0.1, -0.3}};
   const int steps = o.steps_per_group;
-  for (int g = 0; g < 3; ++g) {
+  int orientations = 0;
+  for (int g = 0; g < (near_centre ? 1 : 3); ++g, ++orientations) {
     for (int j = 0; j < steps; ++j) {
-      const double px = radius * (-0.95 + 1.9 * j / (steps - 1));
+      // near-centre: |x| <= 0.14 R keeps r/R >= 0.99.
+      const double reach = near_centre ? 0.14 : 0.95;
+      const double px = radius * reach * (-1.0 + 2.0 * j / (steps - 1));
       Planned p;
       char id[32];
       std::snprintf(id, sizeof(id), "%s%02d", names[g], j + 1);
@@ -213,7 +225,22 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
       plan.push_back(p);
     }
   }
-  for (int e = 0; e < o.extra_orientations; ++e) {
+  const int singles = near_centre ? 9 : 0;
+  for (int e = 0; e < singles; ++e, ++orientations) {
+    // A single pose at its own orientation, the plane 0.05-0.4 R from the centre, either side.
+    Planned p;
+    char id[32];
+    std::snprintf(id, sizeof(id), "p%02d", e + 1);
+    p.id = id;
+    p.group = id;
+    p.base_from_sensor_rot = nominal * Rot(random_unit(), 15.0 + 15.0 * uniform(rng));
+    const double offset = radius * (0.05 + 0.35 * uniform(rng)) * (uniform(rng) < 0.5 ? -1 : 1);
+    p.center_in_sensor = Eigen::Vector3d(offset, -10.0 + 20.0 * uniform(rng),
+                                         kStandoffMm - 20.0 + 40.0 * uniform(rng));
+    p.orientation = orientations;
+    plan.push_back(p);
+  }
+  for (int e = 0; e < o.extra_orientations; ++e, ++orientations) {
     Planned p;
     char id[32];
     std::snprintf(id, sizeof(id), "e%02d", e + 1);
@@ -223,14 +250,27 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     p.center_in_sensor =
         Eigen::Vector3d(radius * (-0.8 + 1.6 * uniform(rng)), -10.0 + 20.0 * uniform(rng),
                         kStandoffMm - 20.0 + 40.0 * uniform(rng));
-    p.orientation = 3 + e;
+    p.orientation = orientations;
     plan.push_back(p);
   }
-  std::vector<Eigen::Vector3d> orientation_offset(3 + o.extra_orientations);
+  std::vector<Eigen::Vector3d> orientation_offset(orientations);
   for (auto& v : orientation_offset) v = random_unit() * (0.5 * o.robot_error_mm * noise);
+  // The bumped hand-eye of the second half of the samples (drawn only when asked for, so that
+  // sessions without a bump keep their bytes).
+  Eigen::Isometry3d bump = Eigen::Isometry3d::Identity();
+  if (o.bump_mm > 0 || o.bump_deg > 0) {
+    const Eigen::Vector3d t = random_unit() * o.bump_mm;
+    const Eigen::Vector3d axis = random_unit();
+    bump.linear() = Rot(axis, o.bump_deg);
+    bump.translation() = t;
+  }
 
   const Eigen::Isometry3d sensor_from_flange = flange_from_sensor_canonical.inverse();
-  for (const Planned& p : plan) {
+  for (size_t k = 0; k < plan.size(); ++k) {
+    const Planned& p = plan[k];
+    // After the bump the sensor sits elsewhere on the flange than the program assumed.
+    const Eigen::Isometry3d actual_flange_from_sensor =
+        2 * k >= plan.size() ? flange_from_sensor_canonical * bump : flange_from_sensor_canonical;
     // Commanded pose: the sensor placed so that it sees the sphere centre at center_in_sensor.
     Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
     base_from_sensor.linear() = p.base_from_sensor_rot;
@@ -248,7 +288,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
       actual.linear() = actual.linear() *
                         Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
     }
-    const Eigen::Isometry3d actual_sensor = actual * flange_from_sensor_canonical;
+    const Eigen::Isometry3d actual_sensor = actual * actual_flange_from_sensor;
 
     Sample sample;
     sample.id = p.id;
@@ -276,6 +316,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
       }
       if (!keep || t < sensor.min_range_mm || t > sensor.max_range_mm) continue;
       Eigen::Vector2d uv(dir_sensor.y() * t, dir_sensor.z() * t);
+      uv *= 1.0 + o.profile_scale_error;
       const double nu = gauss(rng);
       const double nv = gauss(rng);
       uv += Eigen::Vector2d(nu, nv) * (o.sensor_noise_mm * noise);

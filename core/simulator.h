@@ -14,9 +14,14 @@
 namespace spherecal {
 
 struct SimulatorOptions {
-  std::string preset = "paper";  // Only "paper" (the paper's cell). Default "paper".
-  unsigned int seed = 1;         // Random seed; the same seed gives the same bytes. Default 1.
-  bool noise_free = false;       // Zero every noise term below. Default false.
+  // "paper" (the paper's cell: three orientations, each swept across the sphere) or
+  // "near-centre" (a real cell's program: one orientation swept within r/R >= 0.99 of the
+  // centre plus nine single poses at other orientations with the plane 0.05-0.4 R from the
+  // centre; with steps_per_group 6 and robot_error_mm 0.5 it is issue 15's FANUC cell).
+  // Default "paper".
+  std::string preset = "paper";
+  unsigned int seed = 1;    // Random seed; the same seed gives the same bytes. Default 1.
+  bool noise_free = false;  // Zero every noise term below. Default false.
   PoseConvention convention = PoseConvention::kKukaXyzabc;  // Of session.json. Default KUKA.
   std::string units = "mm";                                 // "mm" or "m". Default "mm".
   std::array<int, 2> profile_axes = {1, 2};  // Sensor axes of the profile columns. Default y,z.
@@ -31,6 +36,13 @@ struct SimulatorOptions {
   int extra_orientations = 0;     // Extra single samples at random orientations. Default 0.
   int steps_per_group = 10;       // Translation steps per orientation. Default 10 (paper).
   bool record_side = false;       // Write each sample's true side into session.json. Default false.
+  // Faults a real cell can have, for testing the verdict (0: none).
+  double radius_error = 0.0;  // session.json's radius is the true one times (1 + this). Default 0.
+  double profile_scale_error = 0.0;  // Profiles are scaled by (1 + this). Default 0.
+  // The sensor is bumped on the flange after the first half of the samples (in session order):
+  // by this translation in a random direction, mm, and this rotation about a random axis, deg.
+  double bump_mm = 0.0;   // Default 0.
+  double bump_deg = 0.0;  // Default 0.
 
   bool IsValid(std::string* error) const;
 };

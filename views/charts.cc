@@ -179,7 +179,8 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
   const int off_scale_before = c->off_scale;
   const std::map<SampleStatus, int> markers = {{SampleStatus::kOutsideWindow, vtkPlotPoints::CROSS},
                                                {SampleStatus::kOperator, vtkPlotPoints::DIAMOND},
-                                               {SampleStatus::kFitFailed, vtkPlotPoints::SQUARE}};
+                                               {SampleStatus::kFitFailed, vtkPlotPoints::SQUARE},
+                                               {SampleStatus::kSolveRejected, vtkPlotPoints::PLUS}};
   for (const auto& [status, marker] : markers) {
     std::vector<double> x, y;
     for (int i : c->axis.order) {

@@ -375,8 +375,8 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   add(Format("Samples: %zu, %d used, %zu rejected", result.samples.size(),
              counts[SampleStatus::kUsed], result.samples.size() - counts[SampleStatus::kUsed]),
       TextLine::kHeading);
-  for (SampleStatus st :
-       {SampleStatus::kOutsideWindow, SampleStatus::kOperator, SampleStatus::kFitFailed}) {
+  for (SampleStatus st : {SampleStatus::kOutsideWindow, SampleStatus::kOperator,
+                          SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
     if (counts[st] > 0)
       add_bullet(Format("%d %s", counts[st], StatusLabel(st).c_str()), StatusColor(st));
   }
@@ -484,8 +484,9 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
     for (const SampleResult& s : result.samples) ++counts[s.status];
     const double lx = triad_side + 2.0 * pad;
     double y = pad;
-    for (SampleStatus st : {SampleStatus::kFitFailed, SampleStatus::kOperator,
-                            SampleStatus::kOutsideWindow, SampleStatus::kUsed}) {
+    for (SampleStatus st :
+         {SampleStatus::kFitFailed, SampleStatus::kOperator, SampleStatus::kOutsideWindow,
+          SampleStatus::kSolveRejected, SampleStatus::kUsed}) {
       if (counts[st] == 0) continue;
       Text(page.view3d, "●", lx, y, FontFace::kSans, f, StatusColor(st));
       Text(page.view3d, Format("%s (%d)", StatusLabel(st).c_str(), counts[st]), lx + 1.3 * f, y,

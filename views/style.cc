@@ -54,6 +54,8 @@ Rgb StatusColor(SampleStatus status) {
       return okabe_ito::kReddishPurple;
     case SampleStatus::kFitFailed:
       return okabe_ito::kVermillion;
+    case SampleStatus::kSolveRejected:
+      return okabe_ito::kBlack;
   }
   return okabe_ito::kBlack;
 }
@@ -68,6 +70,8 @@ std::string StatusLabel(SampleStatus status) {
       return "operator-rejected";
     case SampleStatus::kFitFailed:
       return "arc fit failed";
+    case SampleStatus::kSolveRejected:
+      return "left out by the solve";
   }
   return "";
 }

@@ -406,8 +406,9 @@ void GuiApp::Overlays() {
       std::map<SampleStatus, int> counts;
       for (const SampleResult& s : r->samples) ++counts[s.status];
       float yy = y + 2 * (lh + 2) + 4;
-      for (SampleStatus st : {SampleStatus::kUsed, SampleStatus::kOutsideWindow,
-                              SampleStatus::kOperator, SampleStatus::kFitFailed}) {
+      for (SampleStatus st :
+           {SampleStatus::kUsed, SampleStatus::kOutsideWindow, SampleStatus::kOperator,
+            SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
         if (counts[st] == 0) continue;
         dl->AddCircleFilled(ImVec2(x + 5, yy + 0.5f * lh), 5, U32(StatusColor(st)));
         dl->AddText(ImVec2(x + 14, yy), U32(kTextColor),

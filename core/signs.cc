@@ -1,0 +1,682 @@
+#include "core/signs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include "core/error.h"
+
+namespace spherecal {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+// One sample's residual, Jacobian and inverse covariance at a solution (CentreModel).
+CentreModel::Term ModelTerm(const CenterObservation& o, double radius, const HandEyeSolution& s,
+                            const CentreModelOptions& options) {
+  CentreModel::Term t;
+  const Eigen::Matrix3d& rm = o.base_from_flange.linear();
+  const Eigen::Matrix3d& r0 = s.flange_from_sensor.linear();
+  const Eigen::Vector3d p = o.SensorCenter(radius);
+  const Eigen::Vector3d lever = r0 * p + s.flange_from_sensor.translation();
+  t.e = rm * lever + o.base_from_flange.translation() - s.sphere_center;
+  t.j.block<3, 3>(0, 0) = -rm * Skew(r0 * p);
+  t.j.block<3, 3>(0, 3) = rm;
+  t.j.block<3, 3>(0, 6) = -Eigen::Matrix3d::Identity();
+  const double sp = options.robot_sigma_mm;
+  const double sr = options.robot_sigma_deg / kRadToDeg;
+  const Eigen::Matrix3d c =
+      rm * r0 * o.SensorCenterCovariance(radius) * r0.transpose() * rm.transpose() +
+      Eigen::Matrix3d::Identity() * (sp * sp) +
+      sr * sr * rm * Skew(lever) * Skew(lever).transpose() * rm.transpose();
+  t.w = c.ldlt().solve(Eigen::Matrix3d::Identity());
+  return t;
+}
+
+double CauchyRho(double z, double k2) { return k2 * std::log1p(z / k2); }
+
+struct Evaluation {
+  double cost = 0.0;
+  Eigen::Matrix<double, 9, 9> h = Eigen::Matrix<double, 9, 9>::Zero();
+  Eigen::Matrix<double, 9, 1> g = Eigen::Matrix<double, 9, 1>::Zero();
+};
+
+Evaluation Evaluate(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
+                    double radius, const HandEyeSolution& s, const CentreModelOptions& options,
+                    CentreModel* fill) {
+  Evaluation ev;
+  const double k2 = options.cauchy_sigma * options.cauchy_sigma;
+  if (fill) {
+    fill->z.assign(obs.size(), 0.0);
+    fill->terms.assign(obs.size(), CentreModel::Term());
+  }
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (!(weights[i] > 0)) continue;
+    CentreModel::Term t = ModelTerm(obs[i], radius, s, options);
+    t.w *= weights[i];
+    const double z = t.e.dot(t.w * t.e);
+    ev.cost += CauchyRho(z, k2);
+    const double robust = 1.0 / (1.0 + z / k2);
+    t.w *= robust;
+    ev.h += t.j.transpose() * t.w * t.j;
+    ev.g += t.j.transpose() * t.w * t.e;
+    if (fill) {
+      fill->z[i] = z;
+      fill->terms[i] = t;
+    }
+  }
+  return ev;
+}
+
+HandEyeSolution Step(const HandEyeSolution& s, const Eigen::Matrix<double, 9, 1>& d) {
+  HandEyeSolution out = s;
+  out.flange_from_sensor.linear() = ExpSO3(d.head<3>()) * s.flange_from_sensor.linear();
+  out.flange_from_sensor.translation() += d.segment<3>(3);
+  out.sphere_center += d.tail<3>();
+  return out;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 6, 1> CentreModel::HandEyeSigma() const {
+  Eigen::Matrix<double, 6, 1> sigma;
+  sigma.setConstant(INFINITY);
+  const Eigen::Matrix<double, 9, 9> cov =
+      information.ldlt().solve(Eigen::Matrix<double, 9, 9>::Identity());
+  if (!cov.allFinite()) return sigma;
+  for (int k = 0; k < 6; ++k) {
+    sigma[k] = std::sqrt(std::max(cov(k, k), 0.0)) * (k < 3 ? kRadToDeg : 1.0);
+  }
+  return sigma;
+}
+
+CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
+                           const std::vector<double>& weights, double sphere_radius,
+                           const HandEyeSolution& start, const CentreModelOptions& options) {
+  CentreModel model;
+  HandEyeSolution s = start;
+  s.sphere_radius = sphere_radius;
+  s.covariance.resize(0, 0);
+  s.warnings.clear();
+  Evaluation ev = Evaluate(obs, weights, sphere_radius, s, options, nullptr);
+  for (int it = 0; it < options.iterations; ++it) {
+    const double reg = 1e-12 * std::max(ev.h.trace(), 1e-30);
+    const Eigen::Matrix<double, 9, 1> d =
+        -(ev.h + reg * Eigen::Matrix<double, 9, 9>::Identity()).ldlt().solve(ev.g);
+    if (!d.allFinite()) break;
+    // Halve the step until the cost does not rise (Cauchy makes the problem non-convex).
+    double scale = 1.0;
+    bool accepted = false;
+    for (int k = 0; k < 6; ++k, scale *= 0.5) {
+      const HandEyeSolution trial = Step(s, d * scale);
+      const Evaluation e = Evaluate(obs, weights, sphere_radius, trial, options, nullptr);
+      if (e.cost <= ev.cost) {
+        s = trial;
+        ev = e;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) break;
+    if (d.head<3>().norm() * scale < 1e-10 && d.tail<6>().norm() * scale < 1e-7) break;
+  }
+  ev = Evaluate(obs, weights, sphere_radius, s, options, &model);
+  model.solution = s;
+  model.cost = ev.cost;
+  model.information = ev.h;
+  model.ok = std::isfinite(ev.cost) && s.flange_from_sensor.matrix().allFinite();
+  return model;
+}
+
+double RobustRobotSigma(const CentreModel& model, const CentreModelOptions& options) {
+  std::vector<double> z;
+  for (size_t i = 0; i < model.z.size(); ++i) {
+    if (model.terms[i].w.squaredNorm() > 0) z.push_back(model.z[i]);
+  }
+  if (z.size() < 4) return options.robot_sigma_mm;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  // The median of chi^2 with 3 degrees of freedom is 2.366; residuals of a fit have fewer
+  // (9 unknowns over 3n values), so expect 2.366 (1 - 9 / 3n).
+  const double expected = 2.366 * std::max(0.2, 1.0 - 3.0 / static_cast<double>(z.size()));
+  const double factor = std::sqrt(std::max(1.0, z[z.size() / 2] / expected));
+  return options.robot_sigma_mm * std::min(factor, 1e3);
+}
+
+int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {
+  const Eigen::Vector3d p = (o.base_from_flange * s.flange_from_sensor).inverse() * s.sphere_center;
+  return p[o.normal_axis] >= 0 ? 1 : -1;
+}
+
+namespace {
+
+// The best rigid fit of point pairs (a_k, b_k), min over R, t of sum ||R a_k + t - b_k||^2,
+// from running sums, so that changing one pair costs O(1): the optimum is
+// sum |a_k - a_mean|^2 + sum |b_k - b_mean|^2 - 2 lambda_max(K), K Davenport's matrix of the
+// centred correlation (see HornRotation).
+class RigidFitSums {
+ public:
+  void Add(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double weight) {
+    sba_ += weight * b * a.transpose();
+    sa_ += weight * a;
+    sb_ += weight * b;
+    saa_ += weight * a.squaredNorm();
+    sbb_ += weight * b.squaredNorm();
+    n_ += weight;
+  }
+  double Cost() const {
+    if (n_ < 2) return 0.0;
+    const Eigen::Vector3d am = sa_ / n_, bm = sb_ / n_;
+    const Eigen::Matrix3d s = sba_ - n_ * bm * am.transpose();
+    return std::max(0.0, saa_ - n_ * am.squaredNorm() + sbb_ - n_ * bm.squaredNorm() -
+                             2.0 * DavenportMaxEigenvalue(s));
+  }
+
+ private:
+  Eigen::Matrix3d sba_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sa_ = Eigen::Vector3d::Zero(), sb_ = Eigen::Vector3d::Zero();
+  double saa_ = 0.0, sbb_ = 0.0, n_ = 0.0;
+};
+
+// Infers the signs of one translation group's samples up to one flip of the whole group, by
+// the rigidity of the motion: p_i - p_j = -R_s^T (T_i - T_j) (the pattern with the smallest
+// rigid-fit residual). Candidates are every split along the main direction of motion (a sweep
+// across the sphere changes sign once), then single flips while they lower the cost.
+std::vector<int> InferGroupSigns(const std::vector<const CenterObservation*>& members,
+                                 const std::vector<bool>& fixed, double radius) {
+  const size_t n = members.size();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (auto* m : members) mean += m->base_from_flange.translation();
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (auto* m : members) {
+    const Eigen::Vector3d d = m->base_from_flange.translation() - mean;
+    scatter += d * d.transpose();
+  }
+  const Eigen::Vector3d axis =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(2);
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<double> lambda(n);
+  for (size_t k = 0; k < n; ++k) {
+    lambda[k] = axis.dot(members[k]->base_from_flange.translation() - mean);
+  }
+  std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return lambda[x] < lambda[y]; });
+  // a_k(s) = p_k(+1) + (s - 1) h_k e_n: only the normal coordinate depends on the sign.
+  std::vector<Eigen::Vector3d> plus(n), b(n);
+  std::vector<double> h(n);
+  for (size_t k = 0; k < n; ++k) {
+    CenterObservation o = *members[k];
+    o.side = 1;
+    plus[k] = o.SensorCenter(radius);
+    h[k] = plus[k][o.normal_axis] - o.circle_center[o.normal_axis];
+    b[k] = -members[k]->base_from_flange.translation();
+  }
+  auto point = [&](size_t k, int sign) {
+    Eigen::Vector3d a = plus[k];
+    if (sign < 0) a[members[k]->normal_axis] -= 2.0 * h[k];
+    return a;
+  };
+  auto feasible = [&](size_t k, int sign) { return !fixed[k] || sign == members[k]->side; };
+
+  std::vector<int> best(n, 1);
+  double best_cost = INFINITY;
+  for (int first : {-1, 1}) {
+    // Split 0: every sample has sign -first; then move the samples across one by one.
+    std::vector<int> signs(n, -first);
+    RigidFitSums sums;
+    int infeasible = 0;
+    for (size_t k = 0; k < n; ++k) {
+      sums.Add(point(k, signs[k]), b[k], 1.0);
+      infeasible += !feasible(k, signs[k]);
+    }
+    for (size_t split = 0; split <= n; ++split) {
+      if (split > 0) {
+        const size_t k = order[split - 1];
+        infeasible -= !feasible(k, signs[k]);
+        sums.Add(point(k, signs[k]), b[k], -1.0);
+        signs[k] = first;
+        sums.Add(point(k, signs[k]), b[k], 1.0);
+        infeasible += !feasible(k, signs[k]);
+      }
+      if (infeasible > 0) continue;
+      const double cost = sums.Cost();
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = signs;
+      }
+    }
+  }
+  if (!std::isfinite(best_cost)) {
+    // Fixed signs contradict every split: start from them.
+    for (size_t k = 0; k < n; ++k) best[k] = fixed[k] ? members[k]->side : 1;
+  }
+  RigidFitSums sums;
+  for (size_t k = 0; k < n; ++k) sums.Add(point(k, best[k]), b[k], 1.0);
+  best_cost = sums.Cost();
+  for (int sweep = 0; sweep < 3; ++sweep) {
+    bool improved = false;
+    for (size_t k = 0; k < n; ++k) {
+      if (fixed[k]) continue;
+      sums.Add(point(k, best[k]), b[k], -1.0);
+      sums.Add(point(k, -best[k]), b[k], 1.0);
+      const double cost = sums.Cost();
+      if (cost < best_cost * (1.0 - 1e-9)) {
+        best[k] = -best[k];
+        best_cost = cost;
+        improved = true;
+      } else {
+        sums.Add(point(k, -best[k]), b[k], -1.0);
+        sums.Add(point(k, best[k]), b[k], 1.0);
+      }
+    }
+    if (!improved) break;
+  }
+  return best;
+}
+
+// Rotation stage cost of a set of signs across groups (Horn residual of the paper's eq. 7).
+double RotationCost(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
+                    double radius, bool* mirrored) {
+  std::map<int, std::vector<size_t>> groups;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (weights[i] > 0 && obs[i].group >= 0) groups[obs[i].group].push_back(i);
+  }
+  std::vector<Eigen::Vector3d> as, bs;
+  for (const auto& [g, members] : groups) {
+    if (members.size() < 2) continue;
+    const Eigen::Matrix3d rbar = obs[members[0]].base_from_flange.linear();
+    Eigen::Vector3d pm = Eigen::Vector3d::Zero(), bm = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> p, b;
+    for (size_t i : members) {
+      p.push_back(obs[i].SensorCenter(radius));
+      b.push_back(-rbar.transpose() * obs[i].base_from_flange.translation());
+      pm += p.back();
+      bm += b.back();
+    }
+    pm /= static_cast<double>(p.size());
+    bm /= static_cast<double>(p.size());
+    for (size_t k = 0; k < p.size(); ++k) {
+      as.push_back(p[k] - pm);
+      bs.push_back(b[k] - bm);
+    }
+  }
+  if (as.size() < 3) return 0.0;
+  const Eigen::Matrix3d r = HornRotation(as, bs, mirrored);
+  double cost = 0.0;
+  for (size_t k = 0; k < as.size(); ++k) cost += (r * as[k] - bs[k]).squaredNorm();
+  return cost;
+}
+
+}  // namespace
+
+void InferInitialSides(std::vector<CenterObservation>* observations,
+                       const std::vector<double>& weights, const std::vector<bool>& side_fixed,
+                       double radius, std::vector<std::string>* warnings) {
+  std::vector<CenterObservation>& obs = *observations;
+  std::map<int, std::vector<size_t>> groups;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (weights[i] > 0 && obs[i].group >= 0) groups[obs[i].group].push_back(i);
+  }
+  // 1. Within each translation group, up to a flip of the whole group.
+  std::vector<int> flippable;  // Groups whose signs are all inferred.
+  for (const auto& [g, members] : groups) {
+    if (members.size() < 2) continue;
+    std::vector<const CenterObservation*> m;
+    std::vector<bool> fixed;
+    bool any_fixed = false;
+    for (size_t i : members) {
+      m.push_back(&obs[i]);
+      fixed.push_back(side_fixed[i]);
+      any_fixed = any_fixed || side_fixed[i];
+    }
+    const std::vector<int> signs = InferGroupSigns(m, fixed, radius);
+    for (size_t k = 0; k < members.size(); ++k) obs[members[k]].side = signs[k];
+    if (!any_fixed) flippable.push_back(g);
+  }
+  // 2. Across groups: the flips that make the rotation stage fit best (a wrong flip mirrors a
+  // group's motion, which no rotation can match).
+  if (!flippable.empty()) {
+    const size_t count = std::min<size_t>(flippable.size(), 12);
+    double best_cost = INFINITY;
+    unsigned best_mask = 0;
+    for (unsigned mask = 0; mask < (1u << count); ++mask) {
+      for (size_t k = 0; k < count; ++k) {
+        if (mask & (1u << k)) {
+          for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
+        }
+      }
+      bool mirrored = false;
+      const double cost = RotationCost(obs, weights, radius, &mirrored);
+      if (!mirrored && cost < best_cost) {
+        best_cost = cost;
+        best_mask = mask;
+      }
+      for (size_t k = 0; k < count; ++k) {
+        if (mask & (1u << k)) {
+          for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
+        }
+      }
+    }
+    for (size_t k = 0; k < count; ++k) {
+      if (best_mask & (1u << k)) {
+        for (size_t i : groups[flippable[k]]) obs[i].side = -obs[i].side;
+      }
+    }
+  }
+  bool mirrored = false;
+  RotationCost(obs, weights, radius, &mirrored);
+  if (mirrored) {
+    throw CalibrationError(
+        "the sphere-centre signs give a mirrored frame (det R = -1): check the samples' side "
+        "fields in session.json and the order of profile_axes");
+  }
+  // 3. Lone samples (and everything, when there are no translation groups): from a preliminary
+  // solution, iterated until the signs settle.
+  std::vector<size_t> lone;
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (side_fixed[i]) continue;
+    const bool in_group =
+        obs[i].group >= 0 && groups.count(obs[i].group) && groups[obs[i].group].size() >= 2;
+    if (!in_group) lone.push_back(i);
+  }
+  if (lone.empty()) return;
+  bool have_groups = false;
+  for (const auto& [g, members] : groups) have_groups = have_groups || members.size() >= 2;
+  if (have_groups) {
+    // The translation groups give a solution without the lone samples; it predicts their signs.
+    std::vector<double> group_weights = weights;
+    for (size_t i : lone) group_weights[i] = 0.0;
+    try {
+      const HandEyeSolution s = SolvePaper(obs, group_weights, radius);
+      for (size_t i : lone) obs[i].side = PredictedSide(obs[i], s);
+    } catch (const CalibrationError&) {
+      have_groups = false;
+    }
+  }
+  if (!have_groups) {
+    // No groups: greedy sign flips that lower the closed form's residual (zero for consistent
+    // noise-free signs), from all + and from all -, keeping the better.
+    double best_cost = INFINITY;
+    std::vector<int> best_signs;
+    for (int start : {1, -1}) {
+      for (size_t i : lone) obs[i].side = start;
+      double cost = ClosedFormResidual(obs, weights, radius);
+      for (int sweep = 0; sweep < 4 && lone.size() <= 400; ++sweep) {
+        bool improved = false;
+        for (size_t i : lone) {
+          obs[i].side = -obs[i].side;
+          const double trial = ClosedFormResidual(obs, weights, radius);
+          if (trial < cost * (1.0 - 1e-9)) {
+            cost = trial;
+            improved = true;
+          } else {
+            obs[i].side = -obs[i].side;
+          }
+        }
+        if (!improved) break;
+      }
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_signs.clear();
+        for (size_t i : lone) best_signs.push_back(obs[i].side);
+      }
+    }
+    for (size_t k = 0; k < lone.size(); ++k) obs[lone[k]].side = best_signs[k];
+  }
+  // Then let the closed form over everything settle the signs.
+  for (int iteration = 0; iteration < 5; ++iteration) {
+    HandEyeSolution s;
+    try {
+      s = SolveClosedForm(obs, weights, radius);
+    } catch (const CalibrationError&) {
+      return;  // CheckMotion and the solver report the cause.
+    }
+    bool changed = false;
+    for (size_t i : lone) {
+      const int side = PredictedSide(obs[i], s);
+      changed = changed || side != obs[i].side;
+      obs[i].side = side;
+    }
+    if (!changed) return;
+  }
+  warnings->push_back("the signs of the lone samples did not settle in 5 iterations");
+}
+
+namespace {
+
+// A side pattern scored by a re-fit of the centre model: from `start` and, for patterns that
+// move many sides at once, also from the closed form of the pattern itself.
+CentreModel Refit(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
+                  double radius, const HandEyeSolution& start, bool also_closed_form,
+                  const CentreModelOptions& options) {
+  CentreModel best = FitCentreModel(obs, weights, radius, start, options);
+  if (also_closed_form) {
+    try {
+      const HandEyeSolution cf = SolveClosedForm(obs, weights, radius);
+      if (cf.flange_from_sensor.matrix().allFinite() && cf.sphere_center.allFinite()) {
+        CentreModel m = FitCentreModel(obs, weights, radius, cf, options);
+        if (m.ok && (!best.ok || m.cost < best.cost)) best = m;
+      }
+    } catch (const CalibrationError&) {
+    }
+  }
+  return best;
+}
+
+// Largest change of the six hand-eye parameters between two solutions, in `sigma`.
+double ShiftInSigma(const HandEyeSolution& a, const HandEyeSolution& b,
+                    const Eigen::Matrix<double, 6, 1>& sigma) {
+  const Eigen::AngleAxisd aa(b.flange_from_sensor.linear() *
+                             a.flange_from_sensor.linear().transpose());
+  const Eigen::Vector3d dr = aa.axis() * aa.angle() * kRadToDeg;
+  const Eigen::Vector3d dt =
+      b.flange_from_sensor.translation() - a.flange_from_sensor.translation();
+  double shift = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    shift = std::max(shift, std::abs(dr[k]) / std::max(sigma[k], 1e-9));
+    shift = std::max(shift, std::abs(dt[k]) / std::max(sigma[3 + k], 1e-9));
+  }
+  return shift;
+}
+
+struct Candidate {
+  std::vector<size_t> flips;  // Observations whose side this candidate flips.
+  bool whole = false;         // Many sides at once: also re-fit from its own closed form.
+  double quick = 0.0;         // Cost change at the fixed solution.
+};
+
+}  // namespace
+
+SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
+                             const std::vector<double>& weights,
+                             const std::vector<bool>& side_fixed, double radius,
+                             const HandEyeSolution& start, const SideSearchOptions& search) {
+  std::vector<CenterObservation> obs = observations;
+  SideSearchResult out;
+  const size_t n = obs.size();
+  std::vector<size_t> free;
+  for (size_t i = 0; i < n; ++i) {
+    if (weights[i] > 0 && !side_fixed[i]) free.push_back(i);
+  }
+  CentreModelOptions options = search.model;
+  CentreModel current = FitCentreModel(obs, weights, radius, start, options);
+  // The scale every pattern is scored at: what the start's residuals show, never below the
+  // prior (scored at the prior, 1 mm of robot error would make every pattern an outlier).
+  options.robot_sigma_mm = RobustRobotSigma(current, options);
+  options.robot_sigma_deg =
+      search.model.robot_sigma_deg * options.robot_sigma_mm / search.model.robot_sigma_mm;
+  current = FitCentreModel(obs, weights, radius, current.solution, options);
+  const double k2 = options.cauchy_sigma * options.cauchy_sigma;
+
+  auto flip = [&](const std::vector<size_t>& which) {
+    for (size_t i : which) obs[i].side = -obs[i].side;
+  };
+  // Cost change of flipping `which` with the solution held.
+  auto quick = [&](const std::vector<size_t>& which) {
+    double delta = 0.0;
+    for (size_t i : which) {
+      CenterObservation o = obs[i];
+      o.side = -o.side;
+      CentreModel::Term t = ModelTerm(o, radius, current.solution, options);
+      t.w *= weights[i];
+      delta += CauchyRho(t.e.dot(t.w * t.e), k2) - CauchyRho(current.z[i], k2);
+    }
+    return delta;
+  };
+
+  if (!free.empty() && current.ok) {
+    // Candidate moves: all free sides +, all -, each group's free sides flipped, each single.
+    std::map<int, std::vector<size_t>> groups;
+    for (size_t i : free) {
+      if (obs[i].group >= 0) groups[obs[i].group].push_back(i);
+    }
+    for (int move = 0; move < search.max_moves; ++move) {
+      std::vector<Candidate> candidates;
+      for (int sign : {1, -1}) {
+        Candidate c;
+        for (size_t i : free) {
+          if (obs[i].side != sign) c.flips.push_back(i);
+        }
+        c.whole = true;
+        if (!c.flips.empty()) candidates.push_back(c);
+      }
+      candidates.push_back({free, true, 0.0});  // Every free side flipped.
+      for (const auto& [g, members] : groups) {
+        if (members.size() >= 2) candidates.push_back({members, true, 0.0});
+      }
+      for (size_t i : free) candidates.push_back({{i}, false, 0.0});
+      for (Candidate& c : candidates) c.quick = quick(c.flips);
+      // Whole-pattern candidates are always re-fitted; the rest best first, up to the budget.
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const Candidate& a, const Candidate& b) {
+                         if (a.whole != b.whole) return a.whole;
+                         return a.quick < b.quick;
+                       });
+      double best_cost = current.cost;
+      int best = -1;
+      CentreModel best_model;
+      int refits = 0;
+      for (size_t k = 0; k < candidates.size(); ++k) {
+        const Candidate& c = candidates[k];
+        if (!c.whole && refits >= search.refits_per_round) {
+          // Scored at the fixed solution (large sessions: one sample barely moves it).
+          if (c.quick < -1e-9 * std::max(1.0, current.cost) && best < 0) {
+            flip(c.flips);
+            CentreModel m = FitCentreModel(obs, weights, radius, current.solution, options);
+            flip(c.flips);
+            if (m.ok && m.cost < best_cost) {
+              best_cost = m.cost;
+              best = static_cast<int>(k);
+              best_model = m;
+            }
+          }
+          continue;
+        }
+        ++refits;
+        flip(c.flips);
+        CentreModel m = Refit(obs, weights, radius, current.solution, c.whole, options);
+        flip(c.flips);
+        if (m.ok && m.cost < best_cost * (1.0 - 1e-9) - 1e-9) {
+          best_cost = m.cost;
+          best = static_cast<int>(k);
+          best_model = m;
+        }
+      }
+      if (best < 0) break;
+      flip(candidates[best].flips);
+      current = best_model;
+      // A better pattern shows the noise better: score on at the smaller scale it shows (a
+      // wrong start inflates the scale until every pattern fits).
+      const double sigma = RobustRobotSigma(current, search.model);
+      if (sigma < options.robot_sigma_mm * 0.95) {
+        options.robot_sigma_mm = sigma;
+        options.robot_sigma_deg =
+            search.model.robot_sigma_deg * sigma / search.model.robot_sigma_mm;
+        current = FitCentreModel(obs, weights, radius, current.solution, options);
+      }
+    }
+    // The samples the noise cannot decide: both sides fit. Search their patterns exhaustively.
+    std::vector<size_t> undecided;
+    for (size_t i : free) {
+      if (current.z[i] > search.both_fit_chi2) continue;
+      CenterObservation o = obs[i];
+      o.side = -o.side;
+      CentreModel::Term t = ModelTerm(o, radius, current.solution, options);
+      t.w *= weights[i];
+      if (t.e.dot(t.w * t.e) <= search.both_fit_chi2) undecided.push_back(i);
+    }
+    if (undecided.size() >= 2) {
+      // Keep those whose flip changes the cost most: they matter most.
+      std::sort(undecided.begin(), undecided.end(),
+                [&](size_t a, size_t b) { return quick({a}) > quick({b}); });
+      undecided.resize(std::min<size_t>(undecided.size(), search.max_exhaustive));
+      const std::vector<int> base_sides = [&] {
+        std::vector<int> v;
+        for (size_t i : undecided) v.push_back(obs[i].side);
+        return v;
+      }();
+      double best_cost = current.cost;
+      unsigned best_mask = 0;
+      CentreModel best_model = current;
+      for (unsigned mask = 1; mask < (1u << undecided.size()); ++mask) {
+        for (size_t k = 0; k < undecided.size(); ++k) {
+          obs[undecided[k]].side = (mask & (1u << k)) ? -base_sides[k] : base_sides[k];
+        }
+        CentreModel m = FitCentreModel(obs, weights, radius, current.solution, options);
+        if (m.ok && m.cost < best_cost * (1.0 - 1e-9) - 1e-9) {
+          best_cost = m.cost;
+          best_mask = mask;
+          best_model = m;
+        }
+      }
+      for (size_t k = 0; k < undecided.size(); ++k) {
+        obs[undecided[k]].side = (best_mask & (1u << k)) ? -base_sides[k] : base_sides[k];
+      }
+      current = best_model;
+    }
+  }
+
+  out.sides.resize(n);
+  out.ambiguous.assign(n, false);
+  out.flip_shift_sigma.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    out.sides[i] = obs[i].side;
+    out.changed += obs[i].side != observations[i].side;
+  }
+  // Ambiguity: both sides fit, and the choice moves the hand-eye by more than its sigma.
+  const Eigen::Matrix<double, 6, 1> sigma = current.HandEyeSigma();
+  for (size_t i : free) {
+    if (!current.ok) break;
+    obs[i].side = -obs[i].side;
+    const CentreModel m = FitCentreModel(obs, weights, radius, current.solution, options);
+    CentreModel::Term t = ModelTerm(obs[i], radius, m.solution, options);
+    obs[i].side = -obs[i].side;
+    if (!m.ok) continue;
+    t.w *= weights[i];
+    out.flip_shift_sigma[i] = ShiftInSigma(current.solution, m.solution, sigma);
+    const bool both_fit =
+        current.z[i] <= search.both_fit_chi2 && t.e.dot(t.w * t.e) <= search.both_fit_chi2;
+    out.ambiguous[i] = both_fit && out.flip_shift_sigma[i] > search.ambiguous_shift_sigma;
+  }
+  out.model = current;
+  return out;
+}
+
+}  // namespace spherecal

@@ -1,0 +1,105 @@
+// The sides s of the samples (METHOD.md section 2: on which side of the laser plane the sphere
+// centre lies) where neither session.json nor the operator gives them, and the robust centre
+// model the search scores them with. A wrong side moves a sample's sphere centre by 2h (h the
+// plane's distance from the centre); where h is small the data barely tell the two apart and a
+// local search settles on the wrong pattern (issue 15: a real cell, 7 mm off with exit 0). The
+// search here is global: whole-pattern, group and single flips scored by a re-fit, and an
+// exhaustive search over the samples the noise cannot decide.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/hand_eye.h"
+
+namespace spherecal {
+
+struct CentreModelOptions {
+  double robot_sigma_mm = 0.05;   // Robot position error per pose, mm. Default 0.05.
+  double robot_sigma_deg = 0.01;  // Robot orientation error per pose, deg. Default 0.01.
+  double cauchy_sigma = 3.0;      // Cauchy loss scale on the whitened residual, sigmas. Default 3.
+  int iterations = 10;            // Gauss-Newton iterations at most. Default 10.
+};
+
+// The centre model: every used sample's sphere centre in the base frame,
+//   x_i = R_m,i (Exp(w) R0 p_i(s_i) + T) + t_m,i,
+// is the one centre c up to its covariance C_i (the arc fit's, propagated, plus the robot's
+// position and orientation error acting on the lever arm). Fitted by iteratively re-weighted
+// Gauss-Newton on sum_i rho(z_i), z_i = (x_i - c)^T C_i^-1 (x_i - c), rho the Cauchy loss.
+// Parameters theta = [w (rad, about the flange axes), T (mm), c (mm)]; the radius is fixed.
+struct CentreModel {
+  bool ok = false;
+  HandEyeSolution solution;  // flange_from_sensor, sphere_center, sphere_radius.
+  double cost = INFINITY;    // sum_i rho(z_i) over the used samples.
+  std::vector<double> z;     // z_i per observation (0 when not used).
+  // The information matrix sum J_i^T W_i J_i at the solution (robust weights included).
+  Eigen::Matrix<double, 9, 9> information = Eigen::Matrix<double, 9, 9>::Zero();
+  // One sample's term at the solution: e_i (mm), J_i = d e_i / d theta, W_i (robust weight
+  // times C_i^-1).
+  struct Term {
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    Eigen::Matrix<double, 3, 9> j = Eigen::Matrix<double, 3, 9>::Zero();
+    Eigen::Matrix3d w = Eigen::Matrix3d::Zero();
+  };
+  std::vector<Term> terms;  // Per observation (zero for unused ones).
+  // 1 sigma of the six hand-eye parameters (rotation deg about the flange axes, translation
+  // mm) from the information matrix.
+  Eigen::Matrix<double, 6, 1> HandEyeSigma() const;
+};
+
+// Fits the centre model from `start` (its flange_from_sensor and sphere_center).
+CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
+                           const std::vector<double>& weights, double sphere_radius,
+                           const HandEyeSolution& start, const CentreModelOptions& options);
+
+// The robot's per-pose position sigma the residuals of `model` show, mm: the prior scaled
+// by the median whitened residual against its expectation, never below the prior.
+double RobustRobotSigma(const CentreModel& model, const CentreModelOptions& options);
+
+// Sign of the normal component of the sphere centre that `solution` predicts for `o`.
+int PredictedSide(const CenterObservation& o, const HandEyeSolution& solution);
+
+// First guess of every free side (side_fixed false) from the motion alone: within each
+// translation group by the rigidity of its motion, across groups by the rotation stage's fit,
+// lone samples from a preliminary solution. Throws CalibrationError when the sides given
+// mirror the frame. Adds a warning when the lone samples' sides do not settle.
+void InferInitialSides(std::vector<CenterObservation>* obs, const std::vector<double>& weights,
+                       const std::vector<bool>& side_fixed, double sphere_radius,
+                       std::vector<std::string>* warnings);
+
+struct SideSearchOptions {
+  CentreModelOptions model;  // The model the patterns are scored with. Defaults of it.
+  // Samples the noise cannot decide that are searched exhaustively (2^N re-fits). Default 10.
+  int max_exhaustive = 10;
+  // Candidates re-fitted per round (the others are scored at the fixed solution). Default 16.
+  int refits_per_round = 16;
+  int max_moves = 30;  // Improving moves at most. Default 30.
+  // A sample is "side ambiguous" when both of its sides fit within this whitened squared
+  // residual (chi^2 with 3 dof at 99%) and the choice moves the hand-eye by more than
+  // ambiguous_shift_sigma of its 1 sigma. Defaults 11.34 and 1.
+  double both_fit_chi2 = 11.34;
+  double ambiguous_shift_sigma = 1.0;
+};
+
+struct SideSearchResult {
+  std::vector<int> sides;       // Per observation; the fixed ones unchanged.
+  std::vector<bool> ambiguous;  // Per observation: side ambiguous (never a fixed one).
+  // Per observation: how far flipping the side moves the hand-eye, in its sigmas (max over the
+  // six parameters); 0 for fixed or unused samples.
+  std::vector<double> flip_shift_sigma;
+  int changed = 0;    // Sides that differ from the start.
+  CentreModel model;  // The centre model at the chosen sides.
+};
+
+// Searches the free sides of the used samples for the pattern with the lowest robust cost of
+// the centre model: every whole-pattern move (all +, all -, every side flipped), every group flip
+// and every single flip (best first, re-fitted), then every pattern of the samples both of whose
+// sides fit.
+SideSearchResult SearchSides(const std::vector<CenterObservation>& obs,
+                             const std::vector<double>& weights,
+                             const std::vector<bool>& side_fixed, double sphere_radius,
+                             const HandEyeSolution& start, const SideSearchOptions& options);
+
+}  // namespace spherecal

@@ -1,0 +1,130 @@
+// The global side search against the simulator's truth (issue 15).
+#include "core/signs.h"
+
+#include <gtest/gtest.h>
+
+#include "core/calibration.h"
+#include "core/simulator.h"
+
+namespace spherecal {
+namespace {
+
+double TranslationError(const CalibrationResult& r, const SimulationTruth& t) {
+  return (r.solution.flange_from_sensor.translation() - t.flange_from_sensor.translation()).norm();
+}
+
+SimulatedSession NearCentreCell(unsigned seed) {
+  SimulatorOptions o;
+  o.preset = "near-centre";
+  o.steps_per_group = 6;
+  o.robot_error_mm = 0.5;
+  o.seed = seed;
+  return Simulate(o);
+}
+
+// Issue 15's cell: one orientation swept within r/R >= 0.99 of the centre plus nine single
+// poses, 0.5 mm robot error. Before the global search, 1 seed in 3 was 7-228 mm off with exit 0.
+TEST(SignsTest, NearCentreCellIsAsGoodAsWithTheTrueSides) {
+  int worse = 0;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const SimulatedSession s = NearCentreCell(seed);
+    Session with_truth = s.session;
+    for (size_t i = 0; i < with_truth.samples.size(); ++i) {
+      with_truth.samples[i].side = s.truth.sides[i];
+    }
+    const CalibrationResult found = Calibrate(s.session, CalibrationOptions());
+    const CalibrationResult truth = Calibrate(with_truth, CalibrationOptions());
+    const double e_found = TranslationError(found, s.truth);
+    const double e_truth = TranslationError(truth, s.truth);
+    worse += e_found > 1.25 * e_truth + 0.01;
+    EXPECT_LE(e_found, 1.25 * e_truth + 0.01) << "seed " << seed;
+    // Every side the search decided is the true one, but where the plane passes within 0.06 R
+    // of the centre (r/R > 0.998): there the side moves the centre by less than the noise.
+    for (size_t i = 0; i < found.samples.size(); ++i) {
+      const SampleResult& r = found.samples[i];
+      if (r.status == SampleStatus::kUsed && r.r_over_R < 0.998) {
+        EXPECT_EQ(r.side, s.truth.sides[i]) << "seed " << seed << " sample " << r.id;
+      }
+    }
+  }
+  EXPECT_EQ(worse, 0);
+}
+
+// From every side flipped (a mirrored start) the search comes back to the truth.
+TEST(SignsTest, SearchRecoversFromEverySideFlipped) {
+  const SimulatedSession s = NearCentreCell(3);
+  CalibrationOptions options;
+  Session truth_sides = s.session;
+  for (size_t i = 0; i < truth_sides.samples.size(); ++i) {
+    truth_sides.samples[i].side = s.truth.sides[i];
+  }
+  const CalibrationResult truth = Calibrate(truth_sides, options);
+  std::vector<CenterObservation> obs;
+  std::vector<double> weights;
+  for (size_t i = 0; i < truth.samples.size(); ++i) {
+    const SampleResult& r = truth.samples[i];
+    CenterObservation o;
+    o.base_from_flange = s.session.samples[i].base_from_flange;
+    o.circle_center = s.session.SensorPoint(r.arc.center);
+    o.circle_radius = r.arc.radius;
+    o.normal_axis = s.session.NormalAxis();
+    o.circle_covariance = Eigen::Matrix3d::Identity() * 1e-4;
+    o.side = -s.truth.sides[i];
+    o.group = r.group == "x" ? 0 : -1;
+    obs.push_back(o);
+    weights.push_back(1.0);
+  }
+  SideSearchOptions search;
+  search.model.robot_sigma_mm = 0.5;
+  const std::vector<bool> fixed(obs.size(), false);
+  HandEyeSolution start = SolveClosedForm(obs, weights, s.session.sphere_radius_mm);
+  const SideSearchResult found =
+      SearchSides(obs, weights, fixed, s.session.sphere_radius_mm, start, search);
+  int wrong = 0;
+  for (size_t i = 0; i < obs.size(); ++i) wrong += found.sides[i] != s.truth.sides[i];
+  EXPECT_LE(wrong, 1);  // A plane at the very centre may go either way: it does not matter.
+  EXPECT_LT((found.model.solution.flange_from_sensor.translation() -
+             s.truth.flange_from_sensor.translation())
+                .norm(),
+            2.0 * TranslationError(truth, s.truth) + 0.5);
+}
+
+// Sides from session.json and from the operator are never changed, even when wrong; the
+// operator's override wins over session.json's.
+TEST(SignsTest, GivenSidesAreNeverChanged) {
+  const SimulatedSession s = NearCentreCell(5);
+  Session given = s.session;
+  given.samples[7].side = -s.truth.sides[7];
+  CalibrationOptions options;
+  options.side_overrides[given.samples[8].id] = -s.truth.sides[8];
+  CalibrationResult r;
+  try {
+    r = Calibrate(given, options);
+  } catch (const std::exception&) {
+    return;  // Refusing the contradiction is also honest.
+  }
+  EXPECT_EQ(r.samples[7].side, -s.truth.sides[7]);
+  EXPECT_FALSE(r.samples[7].side_inferred);
+  EXPECT_EQ(r.samples[8].side, -s.truth.sides[8]);
+  EXPECT_TRUE(r.samples[8].side_from_operator);
+}
+
+// The paper's cell keeps every side right (each group sweeps across the sphere).
+TEST(SignsTest, PaperCellSidesAreTheTrueOnes) {
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    o.extra_orientations = 4;
+    const SimulatedSession s = Simulate(o);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    for (size_t i = 0; i < r.samples.size(); ++i) {
+      if (r.samples[i].status != SampleStatus::kUsed) continue;
+      // A plane within 0.05 R of the centre can go either way without mattering.
+      if (r.samples[i].r_over_R > 0.998) continue;
+      EXPECT_EQ(r.samples[i].side, s.truth.sides[i]) << "seed " << seed << " " << r.samples[i].id;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace spherecal
