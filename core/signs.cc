@@ -58,9 +58,10 @@ struct Evaluation {
   Eigen::Matrix<double, 9, 1> g = Eigen::Matrix<double, 9, 1>::Zero();
 };
 
+// The cost, and unless `cost_only` the normal equations (and `fill`'s terms) at `s`.
 Evaluation Evaluate(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
                     double radius, const HandEyeSolution& s, const CentreModelOptions& options,
-                    CentreModel* fill) {
+                    CentreModel* fill, bool cost_only = false) {
   Evaluation ev;
   const double k2 = options.cauchy_sigma * options.cauchy_sigma;
   if (fill) {
@@ -73,6 +74,7 @@ Evaluation Evaluate(const std::vector<CenterObservation>& obs, const std::vector
     t.w *= weights[i];
     const double z = t.e.dot(t.w * t.e);
     ev.cost += CauchyRho(z, k2);
+    if (cost_only) continue;
     const double robust = 1.0 / (1.0 + z / k2);
     t.w *= robust;
     ev.h += t.j.transpose() * t.w * t.j;
@@ -126,10 +128,10 @@ CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
     bool accepted = false;
     for (int k = 0; k < 6; ++k, scale *= 0.5) {
       const HandEyeSolution trial = Step(s, d * scale);
-      const Evaluation e = Evaluate(obs, weights, sphere_radius, trial, options, nullptr);
+      const Evaluation e = Evaluate(obs, weights, sphere_radius, trial, options, nullptr, true);
       if (e.cost <= ev.cost) {
         s = trial;
-        ev = e;
+        ev = Evaluate(obs, weights, sphere_radius, s, options, nullptr);
         accepted = true;
         break;
       }
@@ -561,8 +563,20 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
       for (const auto& [g, members] : groups) {
         if (members.size() >= 2) candidates.push_back({members, true, 0.0});
       }
-      for (size_t i : free) candidates.push_back({{i}, false, 0.0});
-      for (Candidate& c : candidates) c.quick = quick(c.flips);
+      // Many samples: each barely moves the solution, so the single flips that lower the cost
+      // at the fixed solution are taken together, as one candidate.
+      const bool batch = free.size() > 60;
+      if (batch) {
+        Candidate c;
+        for (size_t i : free) {
+          if (quick({i}) < 0.0) c.flips.push_back(i);
+        }
+        c.whole = true;
+        if (!c.flips.empty()) candidates.push_back(c);
+      } else {
+        for (size_t i : free) candidates.push_back({{i}, false, 0.0});
+      }
+      for (Candidate& c : candidates) c.quick = c.whole ? 0.0 : quick(c.flips);
       // Whole-pattern candidates are always re-fitted; the rest best first, up to the budget.
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) {
@@ -575,25 +589,16 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
       int refits = 0;
       for (size_t k = 0; k < candidates.size(); ++k) {
         const Candidate& c = candidates[k];
-        if (!c.whole && refits >= search.refits_per_round) {
-          // Scored at the fixed solution (large sessions: one sample barely moves it).
-          if (c.quick < -1e-9 * std::max(1.0, current.cost) && best < 0) {
-            flip(c.flips);
-            CentreModel m = FitCentreModel(obs, weights, radius, current.solution, options);
-            flip(c.flips);
-            if (m.ok && m.cost < best_cost) {
-              best_cost = m.cost;
-              best = static_cast<int>(k);
-              best_model = m;
-            }
-          }
-          continue;
-        }
+        // Single flips beyond the budget, or that raise the cost even before the re-fit
+        // (a re-fit gains little where the sample is one of many), are not re-fitted.
+        if (!c.whole && refits >= search.refits_per_round) continue;
         ++refits;
         flip(c.flips);
         CentreModel m = Refit(obs, weights, radius, current.solution, c.whole, options);
         flip(c.flips);
-        if (m.ok && m.cost < best_cost * (1.0 - 1e-9) - 1e-9) {
+        // A move must gain at least half a unit of whitened squared residual: smaller gains
+        // are noise, and chasing them costs a re-fit each.
+        if (m.ok && m.cost < best_cost - std::max(0.5, 1e-6 * best_cost)) {
           best_cost = m.cost;
           best = static_cast<int>(k);
           best_model = m;
@@ -626,7 +631,13 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
       // Keep those whose flip changes the cost most: they matter most.
       std::sort(undecided.begin(), undecided.end(),
                 [&](size_t a, size_t b) { return quick({a}) > quick({b}); });
-      undecided.resize(std::min<size_t>(undecided.size(), search.max_exhaustive));
+      // 2^N re-fits of n samples each: N shrinks as the session grows (10 at 30 samples, 5 at
+      // 3000).
+      size_t limit = static_cast<size_t>(std::max(0, search.max_exhaustive));
+      while (limit > 1 && (static_cast<double>(1u << limit) * static_cast<double>(n)) > 1e5) {
+        --limit;
+      }
+      undecided.resize(std::min(undecided.size(), limit));
       const std::vector<int> base_sides = [&] {
         std::vector<int> v;
         for (size_t i : undecided) v.push_back(obs[i].side);
@@ -640,7 +651,7 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
           obs[undecided[k]].side = (mask & (1u << k)) ? -base_sides[k] : base_sides[k];
         }
         CentreModel m = FitCentreModel(obs, weights, radius, current.solution, options);
-        if (m.ok && m.cost < best_cost * (1.0 - 1e-9) - 1e-9) {
+        if (m.ok && m.cost < best_cost - std::max(0.5, 1e-6 * best_cost)) {
           best_cost = m.cost;
           best_mask = mask;
           best_model = m;
@@ -660,10 +671,41 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
     out.sides[i] = obs[i].side;
     out.changed += obs[i].side != observations[i].side;
   }
-  // Ambiguity: both sides fit, and the choice moves the hand-eye by more than its sigma.
+  // Ambiguity: both sides fit, and the choice moves the hand-eye by more than its sigma. The
+  // shift is first estimated by one Gauss-Newton step (d theta = -H^-1 J_i^T W_i d e_i), and
+  // re-fitted where that estimate is within a factor two of mattering.
   const Eigen::Matrix<double, 6, 1> sigma = current.HandEyeSigma();
+  const Eigen::Matrix<double, 9, 9> h_inverse =
+      current.information.ldlt().solve(Eigen::Matrix<double, 9, 9>::Identity());
+  int exact = 0;
   for (size_t i : free) {
-    if (!current.ok) break;
+    if (!current.ok || !h_inverse.allFinite()) break;
+    {
+      CenterObservation o = obs[i];
+      o.side = -o.side;
+      const CentreModel::Term t = ModelTerm(o, radius, current.solution, options);
+      const Eigen::Matrix<double, 9, 1> d = -h_inverse * current.terms[i].j.transpose() *
+                                            current.terms[i].w * (t.e - current.terms[i].e);
+      double shift = 0.0;
+      for (int k = 0; k < 6; ++k) {
+        shift =
+            std::max(shift, std::abs(d[k] * (k < 3 ? kRadToDeg : 1.0)) / std::max(sigma[k], 1e-9));
+      }
+      out.flip_shift_sigma[i] = shift;
+      if (shift < 0.5 * search.ambiguous_shift_sigma || current.z[i] > search.both_fit_chi2) {
+        continue;
+      }
+      if (++exact > 20) {
+        // Beyond 20 re-fits the one-step estimate stands.
+        CenterObservation f = obs[i];
+        f.side = -f.side;
+        CentreModel::Term tf = ModelTerm(f, radius, current.solution, options);
+        tf.w *= weights[i];
+        out.ambiguous[i] =
+            tf.e.dot(tf.w * tf.e) <= search.both_fit_chi2 && shift > search.ambiguous_shift_sigma;
+        continue;
+      }
+    }
     obs[i].side = -obs[i].side;
     const CentreModel m = FitCentreModel(obs, weights, radius, current.solution, options);
     CentreModel::Term t = ModelTerm(obs[i], radius, m.solution, options);
