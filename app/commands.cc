@@ -70,6 +70,25 @@ CalibrationOptions ReviewOptions(const std::string& path, const Session& session
   return o;
 }
 
+// --target MM,DEG: two non-negative numbers, not both 0.
+std::pair<double, double> ParseTarget(const std::string& text) {
+  const size_t comma = text.find(',');
+  try {
+    size_t a = 0, b = 0;
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    const double mm = std::stod(text.substr(0, comma), &a);
+    const double deg = std::stod(text.substr(comma + 1), &b);
+    if (a != comma || b != text.size() - comma - 1 || !(mm >= 0) || !(deg >= 0) ||
+        !std::isfinite(mm) || !std::isfinite(deg) || (mm == 0 && deg == 0)) {
+      throw std::invalid_argument("");
+    }
+    return {mm, deg};
+  } catch (const std::exception&) {
+    throw InputError("--target: '" + text +
+                     "' is not MM,DEG with two non-negative numbers, not both 0 (e.g. 0.5,0.1)");
+  }
+}
+
 std::pair<double, double> ParseAccuracy(const std::string& text) {
   const size_t comma = text.find(',');
   try {
@@ -299,6 +318,12 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->capture_default_str();
   std::string cal_reject, cal_review;
   calibrate->add_option("--reject", cal_reject, "Reject these sample ids: ID,ID,...");
+  std::string cal_sides, cal_target;
+  calibrate->add_option("--side", cal_sides,
+                        "Set samples' sides (never changed by the search): ID=+,ID=-,...");
+  calibrate->add_option("--target", cal_target,
+                        "1 sigma target MM,DEG: the verdict fails above it (default none: "
+                        "above 1 mm or 0.2 deg it warns)");
   CLI::Option* review_option = calibrate->add_option(
       "--review", cal_review,
       "Use the decisions of a review.json saved by `spherecal gui` (window, method, loss, "
@@ -386,6 +411,23 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         }
         cal.operator_rejected.insert(id);
       }
+      for (const std::string& item : SplitIds(cal_sides)) {
+        const size_t eq = item.rfind('=');
+        const std::string id = eq == std::string::npos ? item : item.substr(0, eq);
+        const std::string side = eq == std::string::npos ? "" : item.substr(eq + 1);
+        if (side != "+" && side != "-") {
+          throw InputError("--side: '" + item + "' is not ID=+ or ID=-");
+        }
+        if (std::none_of(session.samples.begin(), session.samples.end(),
+                         [&](const Sample& s) { return s.id == id; })) {
+          throw InputError("--side: no sample '" + id + "' in " + cal_session);
+        }
+        cal.side_overrides[id] = side == "+" ? 1 : -1;
+      }
+      if (!cal_target.empty()) {
+        std::tie(cal.verdict.target_mm, cal.verdict.target_deg) = ParseTarget(cal_target);
+        if (!cal.IsValid(&error)) throw InputError("--" + error);
+      }
       CheckOutputPath(cal_out, cal_session, "--output");
       if (!cal_yaml.empty()) CheckOutputPath(cal_yaml, cal_session, "--opencv-yaml");
       if (!cal_csv.empty()) CheckOutputPath(cal_csv, cal_session, "--samples-csv");
@@ -397,6 +439,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       out << result.BriefReport(session.convention, session.units);
       out << "wrote " << cal_out << (cal_yaml.empty() ? "" : ", " + cal_yaml)
           << (cal_csv.empty() ? "" : ", " + cal_csv) << "\n";
+      if (result.verdict.level == VerdictLevel::kFail) {
+        err << "spherecal: the verdict is FAIL: do not use this hand-eye; " << cal_out
+            << " says why\n";
+        return kExitVerdictFail;
+      }
       return kExitOk;
     }
     if (report->parsed()) {

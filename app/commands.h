@@ -11,6 +11,8 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitCalibrationImpossible = 3;
+// calibrate: a result was written but its verdict is "fail" (result.json says why).
+inline constexpr int kExitVerdictFail = 4;
 
 // Parses argv and runs the chosen subcommand, writing its human output to `out` and errors
 // (one line each) to `err`. Returns the process exit status.

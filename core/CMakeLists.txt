@@ -17,6 +17,7 @@ add_library(spherecal_core STATIC
   session.cc
   session_io.cc
   simulator.cc
+  verdict.cc
 )
 target_include_directories(spherecal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
@@ -24,7 +25,7 @@ target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_co
 
 spherecal_test(spherecal_core_test
   SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc file_output_test.cc pose_test.cc session_io_test.cc
-    signs_test.cc
+    signs_test.cc verdict_test.cc
     simulator_test.cc import_test.cc
   LIBS spherecal_core)
 

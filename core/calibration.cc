@@ -297,6 +297,187 @@ SideSearchOptions SearchOptions(const CalibrationOptions& options) {
   return search;
 }
 
+std::string SampleList(const std::vector<std::string>& ids, size_t shown = 3) {
+  std::string out;
+  for (size_t k = 0; k < ids.size() && k < shown; ++k) out += (k ? ", " : "") + ids[k];
+  if (ids.size() > shown) out += " and " + std::to_string(ids.size() - shown) + " more";
+  return out;
+}
+
+// The verdict and the diagnostics behind it (verdict.h), from the final sides and solution.
+void Assess(const Prepared& prep, double radius, const CalibrationOptions& options,
+            CalibrationResult* result) {
+  const VerdictOptions& vo = options.verdict;
+  Verdict& v = result->verdict;
+  const size_t n = prep.obs.size();
+  result->sigma_includes_robot = result->method == "eiv" && result->has_std;
+  // The centre model at the robot scale the residuals show.
+  CentreModelOptions mo;
+  mo.robot_sigma_mm = options.robot_accuracy_mm;
+  mo.robot_sigma_deg = options.robot_accuracy_deg;
+  CentreModel m = FitCentreModel(prep.obs, prep.weights, radius, result->solution, mo);
+  const double robot_sigma = RobustRobotSigma(m, mo);
+  mo.robot_sigma_deg *= robot_sigma / mo.robot_sigma_mm;
+  mo.robot_sigma_mm = robot_sigma;
+  m = FitCentreModel(prep.obs, prep.weights, radius, result->solution, mo);
+  result->robot_sigma_from_data_mm = robot_sigma;
+  // The sigma the influence is measured in: the result's where it has one.
+  Eigen::Matrix<double, 6, 1> sigma = m.HandEyeSigma();
+  if (result->has_std) {
+    for (int k = 0; k < 3; ++k) {
+      sigma[k] = std::max(sigma[k], result->std_rotation_deg[k]);
+      sigma[3 + k] = std::max(sigma[3 + k], result->std_translation_mm[k]);
+    }
+  }
+  // Leave-one-out, linearised: d theta_i = (H - J_i^T W_i J_i)^-1 J_i^T W_i e_i.
+  std::vector<std::pair<double, std::string>> influential;
+  int used = 0;
+  double chi2 = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!(prep.weights[i] > 0) || !m.ok) continue;
+    ++used;
+    chi2 += m.z[i];
+    const CentreModel::Term& t = m.terms[i];
+    const Eigen::Matrix<double, 9, 9> h = m.information - t.j.transpose() * t.w * t.j;
+    const Eigen::Matrix<double, 9, 1> d = h.ldlt().solve(t.j.transpose() * t.w * t.e);
+    double shift = 0.0;
+    for (int k = 0; k < 6 && d.allFinite(); ++k) {
+      const double value = std::abs(d[k]) * (k < 3 ? 180.0 / 3.14159265358979323846 : 1.0);
+      shift = std::max(shift, value / std::max(sigma[k], 1e-9));
+    }
+    if (!d.allFinite()) shift = INFINITY;
+    result->samples[i].influence_sigma = std::isfinite(shift) ? std::min(shift, 1e6) : 1e6;
+    if (shift > vo.influence_warn_sigma) influential.push_back({shift, result->samples[i].id});
+  }
+  result->chi2 = chi2;
+  result->chi2_dof = std::max(1, 3 * used - 9);
+  std::sort(influential.rbegin(), influential.rend());
+  std::vector<std::string> fail_ids, warn_ids;
+  for (const auto& [shift, id] : influential) {
+    (shift > vo.influence_fail_sigma ? fail_ids : warn_ids).push_back(id);
+  }
+  if (!fail_ids.empty()) {
+    v.Add(VerdictLevel::kFail,
+          "leaving out " + SampleList(fail_ids) +
+              Fmt(" moves the hand-eye by %.1f sigma: the result rests on ",
+                  influential.front().first) +
+              (fail_ids.size() == 1 ? "one sample" : "a few samples") +
+              "; re-measure it, reject it, or add poses at other orientations");
+  } else if (!warn_ids.empty()) {
+    v.Add(VerdictLevel::kWarn,
+          Fmt("leaving out one sample moves the hand-eye by up to %.1f sigma (",
+              influential.front().first) +
+              SampleList(warn_ids) + "): add poses at other orientations to steady it");
+  }
+  // The chi^2 test of the centres' scatter against the model at the robust scale: heavy
+  // tails (a few centres far off the rest) where the model says Gaussian.
+  const double chi2_limit = Chi2Quantile(result->chi2_dof, vo.chi2_level);
+  if (used > 4 && chi2 > chi2_limit) {
+    v.Add(VerdictLevel::kFail,
+          Fmt("the sphere centres scatter inconsistently with one sphere seen through one "
+              "hand-eye (chi^2 %.0f for %.0f dof, %.0f at the limit",
+              chi2, result->chi2_dof, chi2_limit) +
+              Fmt(" of %.1f%%): check the sides, the poses and the radius; review the samples "
+                  "with the largest dD",
+                  100.0 * vo.chi2_level));
+  }
+  // The robot's scale against what the operator stated.
+  if (robot_sigma > 3.0 * options.robot_accuracy_mm) {
+    v.Add(VerdictLevel::kWarn,
+          Fmt("the sphere centres scatter like a robot error of %.2f mm per pose, %.0fx the "
+              "stated robot accuracy of ",
+              robot_sigma, robot_sigma / options.robot_accuracy_mm) +
+              Fmt("%.3f mm: the 1 sigma has been scaled to it; if the robot is that accurate, "
+                  "check the poses, the sides and the radius",
+                  options.robot_accuracy_mm));
+  }
+  // The radius the data give, as a diagnostic even when R is certified.
+  if (result->method != "paper") {
+    try {
+      EivOptions eo;
+      eo.robot_position_sigma_mm = options.robot_accuracy_mm;
+      eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
+      eo.estimate_radius = true;
+      eo.cancel = options.cancel;
+      const HandEyeSolution r = SolveEiv(prep.obs, prep.weights, radius, result->solution, eo);
+      if (r.covariance.rows() >= 10 && std::isfinite(r.covariance(9, 9))) {
+        result->radius_from_data_mm = r.sphere_radius;
+        result->radius_from_data_sigma_mm = std::sqrt(std::max(0.0, r.covariance(9, 9)));
+      }
+    } catch (const CalibrationError&) {
+    }
+  }
+  if (result->radius_from_data_sigma_mm > 0) {
+    const double diff = result->radius_from_data_mm - radius;
+    const double z = std::abs(diff) / result->radius_from_data_sigma_mm;
+    const std::string what =
+        Fmt("the data give a sphere radius of %.3f +- %.3f mm where the certified one is ",
+            result->radius_from_data_mm, result->radius_from_data_sigma_mm) +
+        Fmt("%.3f mm (%.1f sigma): check sphere.radius in session.json and the profile scale "
+            "(units, sensor calibration)",
+            radius, z);
+    if (std::abs(diff) > vo.radius_floor_mm && z > vo.radius_fail_sigma) {
+      v.Add(VerdictLevel::kFail, what);
+    } else if (std::abs(diff) > vo.radius_floor_mm && z > vo.radius_warn_sigma) {
+      v.Add(VerdictLevel::kWarn, what);
+    }
+  }
+  // The 1 sigma against the operator's target, or against 1 mm / 0.2 deg.
+  if (result->has_std) {
+    const double st = result->std_translation_mm.maxCoeff();
+    const double sr = result->std_rotation_deg.maxCoeff();
+    const bool target = vo.target_mm > 0 || vo.target_deg > 0;
+    const double tmm = vo.target_mm > 0 ? vo.target_mm : 1.0;
+    const double tdeg = vo.target_deg > 0 ? vo.target_deg : 0.2;
+    if (st > 5.0 || sr > 1.0) {
+      v.Add(VerdictLevel::kFail,
+            Fmt("the 1 sigma is %.2f mm / %.2f deg: the data do not determine the hand-eye; "
+                "add samples at more orientations, with planes further from the centre",
+                st, sr));
+    } else if (st > tmm || sr > tdeg) {
+      v.Add(target ? VerdictLevel::kFail : VerdictLevel::kWarn,
+            Fmt("the 1 sigma is %.3f mm / %.3f deg, above the ", st, sr) +
+                (target ? Fmt("target of %.3f mm / %.3f deg", tmm, tdeg)
+                        : std::string("1 mm / 0.2 deg a tool frame needs")) +
+                ": add samples at more orientations, with planes further from the centre");
+    }
+  } else if (vo.target_mm > 0 || vo.target_deg > 0) {
+    v.Add(VerdictLevel::kFail, "the method " + result->method +
+                                   " reports no uncertainty, so the target cannot be checked; "
+                                   "use the default method eiv");
+  }
+  if (!result->sigma_includes_robot) {
+    v.Add(VerdictLevel::kWarn,
+          "the method " + result->method +
+              (result->has_std ? " gives a 1 sigma of the sensor noise only (not the robot's error)"
+                               : " reports no uncertainty") +
+              "; the default method eiv gives a calibrated one");
+  }
+  // Samples the solve left out, and sides it could not decide.
+  std::vector<std::string> ambiguous, kept_ambiguous;
+  for (size_t i = 0; i < n; ++i) {
+    const SampleResult& s = result->samples[i];
+    if (s.status == SampleStatus::kSolveRejected && s.side_ambiguous) ambiguous.push_back(s.id);
+    if (s.status == SampleStatus::kUsed && s.side_ambiguous &&
+        s.side_flip_shift_sigma > vo.influence_fail_sigma) {
+      kept_ambiguous.push_back(s.id);
+    }
+  }
+  if (!kept_ambiguous.empty()) {
+    v.Add(VerdictLevel::kFail,
+          "the side of " + SampleList(kept_ambiguous) +
+              " cannot be decided from the data and changes the result by more than 3 sigma: "
+              "set it with --side ID=+ or ID=-, or re-measure with the plane further from the "
+              "centre");
+  }
+  if (!ambiguous.empty()) {
+    v.Add(VerdictLevel::kWarn,
+          std::to_string(ambiguous.size()) + " sample" + (ambiguous.size() > 1 ? "s" : "") +
+              " left out because the side is ambiguous (" + SampleList(ambiguous) +
+              "): set the side with --side ID=+ or ID=- to use them");
+  }
+}
+
 }  // namespace
 
 bool CalibrationOptions::IsValid(std::string* error) const {
@@ -329,6 +510,7 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("max-iterations: expected 0 (the method's own) to 100000");
   if (method == "paper" && estimate_radius)
     return fail("estimate-radius: not available with the paper method");
+  if (!verdict.IsValid(error)) return false;
   return arc.IsValid(error);
 }
 
@@ -651,6 +833,8 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   if (!fault.empty()) {
     throw CalibrationError("a non-finite value appeared in " + fault + " (numerical fault)");
   }
+  ThrowIfCancelled(options);
+  Assess(prep, radius, options, &result);
   return result;
 }
 
@@ -663,6 +847,8 @@ CalibrationResult Calibrate(const Session& session, const CalibrationOptions& op
 std::string CalibrationResult::BriefReport(PoseConvention convention,
                                            const std::string& units) const {
   std::ostringstream out;
+  out << "verdict: " << verdict.Headline() << "\n";
+  for (size_t k = 1; k < verdict.reasons.size(); ++k) out << "  " << verdict.reasons[k] << "\n";
   const double to_mm = units == "m" ? 1000.0 : 1.0;
   const std::vector<double> values = ValuesFromPose(convention, solution.flange_from_sensor, to_mm);
   const std::vector<std::string> names = PoseValueNames(convention);

@@ -17,6 +17,7 @@
 #include "core/evaluation.h"
 #include "core/hand_eye.h"
 #include "core/session.h"
+#include "core/verdict.h"
 
 namespace spherecal {
 
@@ -53,7 +54,8 @@ struct CalibrationOptions {
   // hand-eye by more than its 1 sigma) are left out of the solve unless this is set.
   // Default false.
   bool keep_ambiguous_sides = false;
-  ArcFitOptions arc;  // Arc fitting. Defaults of ArcFitOptions.
+  ArcFitOptions arc;       // Arc fitting. Defaults of ArcFitOptions.
+  VerdictOptions verdict;  // The verdict's limits. Defaults of VerdictOptions.
   // When set, another thread may store true to stop CalibrateFromArcs early (between stages
   // and at every Ceres iteration); it then throws SolveCancelled. The flag must outlive the
   // call. Default none.
@@ -94,6 +96,9 @@ struct SampleResult {
   Eigen::Vector3d center_base = Eigen::Vector3d::Zero();    // x_i, base frame, mm.
   double delta_d = 0.0;  // Eq. 13 against the final solution's group mean, mm.
   double weight = 0.0;   // Relative weight in the solve (0 when not used).
+  // How far leaving this sample out moves the hand-eye, in its 1 sigma (max over the six
+  // parameters; linearised centre model); 0 when not used.
+  double influence_sigma = 0.0;
 };
 
 struct CalibrationResult {
@@ -112,6 +117,17 @@ struct CalibrationResult {
   std::vector<BetweenGroups> between_groups;
   std::vector<std::string> warnings;
   int used = 0;
+  Verdict verdict;  // Pass, warn or fail, with the reasons (verdict.h).
+  // Diagnostics behind the verdict. The radius the data give (an estimate even when R is not
+  // estimated) and its 1 sigma, mm (0: not computed); the robot's per-pose position sigma the
+  // centres show, mm; chi^2 of the centres against the model at that sigma, and its dof.
+  double radius_from_data_mm = 0.0;
+  double radius_from_data_sigma_mm = 0.0;
+  double robot_sigma_from_data_mm = 0.0;
+  double chi2 = 0.0;
+  double chi2_dof = 0.0;
+  // True when the method's sigma includes the robot's error (eiv); false: sensor noise only.
+  bool sigma_includes_robot = false;
 
   // True when the hand-eye is finite and was computed from enough samples.
   bool IsSolutionUsable() const;

@@ -90,6 +90,11 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
         {"center_base", arc ? Vec(r.center_base, s) : json(nullptr)},
         {"delta_d", arc ? Num(r.delta_d * s) : json(nullptr)},
         {"weight", Num(r.weight)},
+        {"influence_sigma",
+         r.status == SampleStatus::kUsed ? Num(r.influence_sigma) : json(nullptr)},
+        {"side_from_operator", r.side_from_operator},
+        {"side_ambiguous", r.side_ambiguous},
+        {"side_flip_shift_sigma", arc ? Num(r.side_flip_shift_sigma) : json(nullptr)},
     };
     samples.push_back(js);
   }
@@ -108,6 +113,8 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
   if (session_name.empty()) session_name = session.folder.parent_path().filename().string();
   json root = {
       {"format", "spherecal-result/1"},
+      {"verdict",
+       {{"level", VerdictLevelName(result.verdict.level)}, {"reasons", result.verdict.reasons}}},
       {"session", session_name},
       {"session_name", session.name},
       {"method", result.method},
@@ -127,6 +134,17 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
                                  ? Num(result.solution.condition_number)
                                  : json(nullptr)},
         {"robot_sigma_over_prior", Num(result.solution.variance_factor)}}},
+      {"diagnostics",
+       {{"radius_from_data", result.radius_from_data_sigma_mm > 0
+                                 ? Num(result.radius_from_data_mm * s)
+                                 : json(nullptr)},
+        {"radius_from_data_std", result.radius_from_data_sigma_mm > 0
+                                     ? Num(result.radius_from_data_sigma_mm * s)
+                                     : json(nullptr)},
+        {"robot_sigma_from_data", Num(result.robot_sigma_from_data_mm * s)},
+        {"chi2", Num(result.chi2)},
+        {"chi2_dof", Num(result.chi2_dof)},
+        {"sigma_includes_robot_error", result.sigma_includes_robot}}},
       {"used", result.used},
   };
   return root;
@@ -166,7 +184,8 @@ std::string ResultToSamplesCsv(const Session& session, const CalibrationResult& 
   out << "id,group,status,reason,points,arc_points,r_" << u
       << ",r_over_R,side,side_inferred,fit_rms_" << u << ",arc_span_deg,center_sensor_x_" << u
       << ",center_sensor_y_" << u << ",center_sensor_z_" << u << ",center_base_x_" << u
-      << ",center_base_y_" << u << ",center_base_z_" << u << ",delta_d_" << u << "\n";
+      << ",center_base_y_" << u << ",center_base_z_" << u << ",delta_d_" << u
+      << ",influence_sigma\n";
   auto num = [](double v) { return std::isfinite(v) ? FormatDouble(v) : std::string(); };
   for (const SampleResult& r : result.samples) {
     out << CsvField(r.id) << "," << CsvField(r.group) << "," << SampleStatusName(r.status) << ","
@@ -177,9 +196,10 @@ std::string ResultToSamplesCsv(const Session& session, const CalibrationResult& 
           << num(r.arc.span_deg);
       for (int k = 0; k < 3; ++k) out << "," << num(r.center_sensor[k] * s);
       for (int k = 0; k < 3; ++k) out << "," << num(r.center_base[k] * s);
-      out << "," << num(r.delta_d * s) << "\n";
+      out << "," << num(r.delta_d * s) << ","
+          << (r.status == SampleStatus::kUsed ? num(r.influence_sigma) : std::string()) << "\n";
     } else {
-      out << ",,,,,,,,,,,,\n";
+      out << ",,,,,,,,,,,,,\n";
     }
   }
   return out.str();

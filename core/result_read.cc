@@ -120,6 +120,27 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
   if (sphere.contains("radius_std") && sphere["radius_std"].is_number()) {
     result.std_radius_mm = in.Number(sphere["radius_std"], "sphere.radius_std") * to_mm;
   }
+  if (root.contains("verdict") && root["verdict"].is_object()) {
+    const json& v = root["verdict"];
+    const std::string level =
+        v.contains("level") && v["level"].is_string() ? v["level"].get<std::string>() : "";
+    if (level != "pass" && level != "warn" && level != "fail") {
+      in.Fail("verdict.level", "expected \"pass\", \"warn\" or \"fail\"");
+    }
+    result.verdict.level = level == "pass"   ? VerdictLevel::kPass
+                           : level == "warn" ? VerdictLevel::kWarn
+                                             : VerdictLevel::kFail;
+    if (v.contains("reasons") && v["reasons"].is_array()) {
+      for (const json& r : v["reasons"]) {
+        if (r.is_string()) result.verdict.reasons.push_back(r.get<std::string>());
+      }
+    }
+  } else {
+    result.verdict.level = VerdictLevel::kWarn;
+    result.verdict.reasons.push_back(
+        "warn: this result has no verdict (written before verdicts "
+        "existed); calibrate again for one");
+  }
   if (root.contains("warnings") && root["warnings"].is_array()) {
     for (const json& w : root["warnings"]) {
       if (w.is_string()) result.warnings.push_back(w.get<std::string>());

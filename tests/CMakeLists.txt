@@ -27,3 +27,7 @@ spherecal_test(spherecal_coverage_test SOURCES coverage_test.cc LIBS spherecal_c
 # The study behind the README's accuracy table: spherecal_accuracy_study [N] [methods...]
 add_executable(spherecal_accuracy_study accuracy_study.cc)
 target_link_libraries(spherecal_accuracy_study PRIVATE spherecal_core)
+
+# The study behind the README's verdict table: spherecal_verdict_study [SEEDS] [v]
+add_executable(spherecal_verdict_study verdict_study.cc)
+target_link_libraries(spherecal_verdict_study PRIVATE spherecal_core)

@@ -304,3 +304,41 @@ TEST_F(CliTest, BundledSampleSessionChecksAndCalibrates) {
 }
 
 }  // namespace
+
+namespace spherecal {
+namespace {
+
+// Issue 15: a verdict on every result; "fail" is exit 4 with the result still written.
+TEST_F(CliTest, FailVerdictExitsFourAndStillWritesTheResult) {
+  const fs::path sim = root_ / "radius-off";
+  ASSERT_EQ(Spherecal("simulate --out " + sim.string() + " --seed 3").status, 0);
+  nlohmann::json j;
+  std::ifstream(sim / "session.json") >> j;
+  j["sphere"]["radius"] = j["sphere"]["radius"].get<double>() * 1.03;
+  std::ofstream(sim / "session.json") << j.dump(2);
+  const fs::path out = root_ / "radius-off.json";
+  const Outcome r = Spherecal("calibrate " + sim.string() + " -o " + out.string());
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_EQ(r.out.rfind("verdict: FAIL", 0), 0u) << r.out;
+  ASSERT_TRUE(fs::exists(out));
+  nlohmann::json result;
+  std::ifstream(out) >> result;
+  EXPECT_EQ(result["verdict"]["level"], "fail");
+  EXPECT_NE(result["verdict"]["reasons"][0].get<std::string>().find("radius"), std::string::npos);
+  // A good session passes: exit 0, verdict first.
+  const Outcome good = Spherecal("calibrate " + session_.string() + " -o " + out.string());
+  EXPECT_EQ(good.status, 0) << good.err;
+  EXPECT_EQ(good.out.rfind("verdict: PASS", 0), 0u) << good.out;
+  // --side and --target are checked and named.
+  EXPECT_EQ(
+      Spherecal("calibrate " + session_.string() + " -o " + out.string() + " --side x01=?").status,
+      2);
+  const Outcome t = Spherecal("calibrate " + session_.string() + " -o " + out.string() +
+                              " --target 0.0001,0.00001");
+  EXPECT_EQ(t.status, 4);
+  EXPECT_NE(t.out.find("target"), std::string::npos) << t.out;
+  fs::remove_all(sim);
+}
+
+}  // namespace
+}  // namespace spherecal

@@ -31,7 +31,8 @@ bool Decisions::operator==(const Decisions& o) const {
   return window == o.window && method == o.method && estimate_radius == o.estimate_radius &&
          robot_accuracy_mm == o.robot_accuracy_mm && robot_accuracy_deg == o.robot_accuracy_deg &&
          robust_loss == o.robust_loss && robust_scale_sigma == o.robust_scale_sigma &&
-         rejected == o.rejected;
+         rejected == o.rejected && sides == o.sides && target_mm == o.target_mm &&
+         target_deg == o.target_deg;
 }
 
 CalibrationOptions Decisions::ToOptions() const {
@@ -44,6 +45,9 @@ CalibrationOptions Decisions::ToOptions() const {
   o.robust_loss = robust_loss;
   o.robust_scale_sigma = robust_scale_sigma;
   o.operator_rejected = rejected;
+  o.side_overrides = sides;
+  o.verdict.target_mm = target_mm;
+  o.verdict.target_deg = target_deg;
   return o;
 }
 
@@ -61,6 +65,11 @@ nlohmann::json DecisionsToJson(const Decisions& d) {
       d.robust_scale_sigma > 0 ? nlohmann::json(d.robust_scale_sigma) : nlohmann::json(nullptr);
   j["rejected"] = nlohmann::json::array();
   for (const std::string& id : d.rejected) j["rejected"].push_back(id);
+  j["sides"] = nlohmann::json::object();
+  for (const auto& [id, side] : d.sides) j["sides"][id] = side > 0 ? "+" : "-";
+  j["target"] = d.target_mm > 0 || d.target_deg > 0
+                    ? nlohmann::json{{"mm", d.target_mm}, {"deg", d.target_deg}}
+                    : nlohmann::json(nullptr);
   return j;
 }
 
@@ -115,6 +124,29 @@ Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
         dropped->push_back(s);
       }
     }
+  }
+  // Version-1 files written before sides and targets existed have neither: both optional.
+  if (j.contains("sides") && !j["sides"].is_null()) {
+    const auto& m = j["sides"];
+    if (!m.is_object()) throw InputError("review.json: sides: expected {\"ID\": \"+\" or \"-\"}");
+    for (const auto& [id, v] : m.items()) {
+      if (!v.is_string() || (v.get<std::string>() != "+" && v.get<std::string>() != "-")) {
+        throw InputError("review.json: sides: " + id + ": expected \"+\" or \"-\"");
+      }
+      bool known = false;
+      for (const Sample& x : session.samples) known = known || x.id == id;
+      if (known) {
+        d.sides[id] = v.get<std::string>() == "+" ? 1 : -1;
+      } else if (dropped != nullptr) {
+        dropped->push_back(id);
+      }
+    }
+  }
+  if (j.contains("target") && !j["target"].is_null()) {
+    const auto& t = j["target"];
+    if (!t.is_object()) throw InputError("review.json: target: expected {mm, deg} or null");
+    d.target_mm = Number(t.value("mm", nlohmann::json()), "target.mm");
+    d.target_deg = Number(t.value("deg", nlohmann::json()), "target.deg");
   }
   // A well-formed file is restored even if its options do not go together (e.g. estimate the
   // radius with the paper method): the Solve panel shows why, the operator changes it.

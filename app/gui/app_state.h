@@ -8,6 +8,7 @@
 #include <array>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -30,9 +31,12 @@ struct Decisions {
   bool estimate_radius = false;
   double robot_accuracy_mm = 0.05;
   double robot_accuracy_deg = 0.01;
-  std::string robust_loss;          // As calibrate --robust-loss; empty: the method's own.
-  double robust_scale_sigma = 0.0;  // As calibrate --robust-scale; 0: the method's own.
-  std::set<std::string> rejected;   // Sample ids rejected by the operator.
+  std::string robust_loss;           // As calibrate --robust-loss; empty: the method's own.
+  double robust_scale_sigma = 0.0;   // As calibrate --robust-scale; 0: the method's own.
+  std::set<std::string> rejected;    // Sample ids rejected by the operator.
+  std::map<std::string, int> sides;  // Sides set by the operator (+1 / -1 by id); review.json.
+  double target_mm = 0.0;            // 1 sigma target, mm (0: none); as calibrate --target.
+  double target_deg = 0.0;           // 1 sigma target, deg (0: none).
 
   bool operator==(const Decisions& o) const;
   bool operator!=(const Decisions& o) const { return !(*this == o); }
