@@ -589,8 +589,7 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
       int refits = 0;
       for (size_t k = 0; k < candidates.size(); ++k) {
         const Candidate& c = candidates[k];
-        // Single flips beyond the budget, or that raise the cost even before the re-fit
-        // (a re-fit gains little where the sample is one of many), are not re-fitted.
+        // Single flips beyond the budget (the worst at the fixed solution) are not re-fitted.
         if (!c.whole && refits >= search.refits_per_round) continue;
         ++refits;
         flip(c.flips);
@@ -633,7 +632,7 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
                 [&](size_t a, size_t b) { return quick({a}) > quick({b}); });
       // 2^N re-fits of n samples each: N shrinks as the session grows (10 at 30 samples, 5 at
       // 3000).
-      size_t limit = static_cast<size_t>(std::max(0, search.max_exhaustive));
+      size_t limit = static_cast<size_t>(std::clamp(search.max_exhaustive, 0, 20));
       while (limit > 1 && (static_cast<double>(1u << limit) * static_cast<double>(n)) > 1e5) {
         --limit;
       }
