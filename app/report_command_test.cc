@@ -258,6 +258,24 @@ TEST_F(ReportCommandTest, ChartSeriesAreDrawnInTheirColours) {
   EXPECT_EQ(CountColor(r.image, r.page->delta_d_view, shade, 3), 0);
 }
 
+// Issue 15: the verdict is the header's coloured word, and the panel's first heading.
+TEST_F(ReportCommandTest, VerdictIsShownInItsColour) {
+  CalibrationResult result = testing_util::TruthResult(*sim_, std::nullopt, {});
+  result.verdict = Verdict();
+  Rendered pass = Render(sim_->session, result, 1280, 720, *dir_ / "out" / "pass.png");
+  ASSERT_NE(pass.page, nullptr);
+  const Rgb green = VerdictColor(VerdictLevel::kPass), red = VerdictColor(VerdictLevel::kFail);
+  EXPECT_GT(CountColor(pass.image, pass.page->title_bar, green, 30), 150);
+  EXPECT_EQ(CountColor(pass.image, pass.page->title_bar, red, 30), 0);
+  EXPECT_GT(CountColor(pass.image, pass.page->text_panel, green, 30), 80);
+  result.verdict.Add(VerdictLevel::kFail, "the data give a sphere radius of 35.8 mm");
+  Rendered fail = Render(sim_->session, result, 1280, 720, *dir_ / "out" / "fail.png");
+  ASSERT_NE(fail.page, nullptr);
+  EXPECT_GT(CountColor(fail.image, fail.page->title_bar, red, 30), 150);
+  EXPECT_EQ(CountColor(fail.image, fail.page->title_bar, green, 30), 0);
+  EXPECT_GT(CountColor(fail.image, fail.page->text_panel, red, 30), 200);
+}
+
 TEST_F(ReportCommandTest, RejectedAndFailedSamplesRender) {
   ReportCommandOptions o = Options("failed", "failed.png");
   o.size = "960x540";

@@ -862,15 +862,16 @@ std::string CalibrationResult::BriefReport(PoseConvention convention,
     out << line;
     if (has_std && k < 3 && convention != PoseConvention::kMatrix) {
       char s[64];
-      std::snprintf(s, sizeof(s), "  +- %.4f %s (1 sigma)", std_translation_mm[k] / to_mm,
-                    units.c_str());
+      std::snprintf(s, sizeof(s), "  +- %.4f %s (1 sigma%s)", std_translation_mm[k] / to_mm,
+                    units.c_str(), sigma_includes_robot ? "" : ", sensor noise only");
       out << s;
     }
     out << "\n";
   }
   if (has_std) {
-    out << Fmt("  rotation std about flange x y z: %.4f %.4f %.4f deg (1 sigma)\n",
-               std_rotation_deg[0], std_rotation_deg[1], std_rotation_deg[2]);
+    out << Fmt("  rotation std about flange x y z: %.4f %.4f %.4f deg (1 sigma",
+               std_rotation_deg[0], std_rotation_deg[1], std_rotation_deg[2])
+        << (sigma_includes_robot ? ")\n" : ", sensor noise only)\n");
   } else {
     out << "  (this method reports no uncertainty; the default method eiv does)\n";
   }

@@ -141,6 +141,21 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
         "warn: this result has no verdict (written before verdicts "
         "existed); calibrate again for one");
   }
+  result.sigma_includes_robot = result.method == "eiv" && result.has_std;
+  if (root.contains("diagnostics") && root["diagnostics"].is_object()) {
+    const json& d = root["diagnostics"];
+    auto number = [&](const char* key, double scale) {
+      return d.contains(key) && d[key].is_number() ? d[key].get<double>() * scale : 0.0;
+    };
+    result.radius_from_data_mm = number("radius_from_data", to_mm);
+    result.radius_from_data_sigma_mm = number("radius_from_data_std", to_mm);
+    result.robot_sigma_from_data_mm = number("robot_sigma_from_data", to_mm);
+    result.chi2 = number("chi2", 1.0);
+    result.chi2_dof = number("chi2_dof", 1.0);
+    if (d.contains("sigma_includes_robot_error") && d["sigma_includes_robot_error"].is_boolean()) {
+      result.sigma_includes_robot = d["sigma_includes_robot_error"].get<bool>();
+    }
+  }
   if (root.contains("warnings") && root["warnings"].is_array()) {
     for (const json& w : root["warnings"]) {
       if (w.is_string()) result.warnings.push_back(w.get<std::string>());
@@ -207,6 +222,18 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
       }
       if (js->contains("side_inferred") && (*js)["side_inferred"].is_boolean()) {
         r.side_inferred = (*js)["side_inferred"].get<bool>();
+      }
+      if (js->contains("side_from_operator") && (*js)["side_from_operator"].is_boolean()) {
+        r.side_from_operator = (*js)["side_from_operator"].get<bool>();
+      }
+      if (js->contains("side_ambiguous") && (*js)["side_ambiguous"].is_boolean()) {
+        r.side_ambiguous = (*js)["side_ambiguous"].get<bool>();
+      }
+      if (js->contains("influence_sigma") && (*js)["influence_sigma"].is_number()) {
+        r.influence_sigma = (*js)["influence_sigma"].get<double>();
+      }
+      if (js->contains("side_flip_shift_sigma") && (*js)["side_flip_shift_sigma"].is_number()) {
+        r.side_flip_shift_sigma = (*js)["side_flip_shift_sigma"].get<double>();
       }
     } else {
       r.status = SampleStatus::kOperator;

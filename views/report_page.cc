@@ -189,9 +189,15 @@ void BuildTitleBar(vtkRenderer* r, const Box& b, const ReportInput& in, const st
   std::string name = s.name.empty() ? s.folder.filename().string() : s.name;
   if (name.empty()) name = "unnamed session";
   const double date_w = TextWidth(in.date, FontFace::kSansBold, big);
-  const std::string title =
-      FitText(what + " — " + name, b.w - 3 * pad - date_w, FontFace::kSansBold, big, false);
+  // The verdict, coloured, between the title and the date.
+  std::string verdict = "● " + VerdictLevelName(res.verdict.level);
+  for (char& ch : verdict) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  const double verdict_w = TextWidth(verdict, FontFace::kSansBold, big);
+  const std::string title = FitText(what + " — " + name, b.w - 4 * pad - date_w - verdict_w,
+                                    FontFace::kSansBold, big, false);
   Text(r, title, pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, false, true);
+  Text(r, verdict, b.w - 2 * pad - date_w, b.h - 0.55 * big, FontFace::kSansBold, big,
+       VerdictColor(res.verdict.level), true, true);
   Text(r, in.date, b.w - pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, true, true);
   const std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
   const std::string window =
@@ -235,6 +241,33 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   const Eigen::Isometry3d& he = result.solution.flange_from_sensor;
   const bool std_ok = result.has_std;
 
+  // The verdict first: whether to use this hand-eye at all.
+  {
+    const Verdict& v = result.verdict;
+    std::string level = VerdictLevelName(v.level);
+    for (char& ch : level) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    add("Verdict: " + level +
+            (v.level == VerdictLevel::kFail   ? " — do not use this hand-eye"
+             : v.level == VerdictLevel::kWarn ? " — read the reasons before using it"
+                                              : ""),
+        TextLine::kHeading, VerdictColor(v.level));
+    if (v.reasons.empty()) {
+      add("influence, χ², radius and 1σ checks passed", TextLine::kNote, kMutedTextColor);
+    }
+    const size_t shown = std::min<size_t>(v.reasons.size(), 3);
+    for (size_t k = 0; k < shown; ++k) {
+      const auto lines = Wrap("• " + v.reasons[k], wrap);
+      for (size_t l = 0; l < lines.size() && l < 3; ++l) {
+        add(l == 2 && lines.size() > 3 ? lines[l] + " …" : lines[l], TextLine::kBody,
+            k == 0 ? VerdictColor(v.level) : kTextColor);
+      }
+    }
+    if (v.reasons.size() > shown) {
+      add(Format("… %zu more reasons in result.json", v.reasons.size() - shown), TextLine::kNote,
+          kMutedTextColor);
+    }
+    gap();
+  }
   add("Hand-eye: flange ← sensor", TextLine::kHeading);
   add("M_T_S maps sensor to flange coordinates (" + u + ")", TextLine::kNote, kMutedTextColor);
   for (int i = 0; i < 4; ++i) {
@@ -247,7 +280,11 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
     add(row, TextLine::kMono);
   }
   const char* axes[] = {"x", "y", "z"};
-  add("translation (" + u + ")" + (std_ok ? ", ± 1σ uncertainty" : ""), TextLine::kBody);
+  add("translation (" + u + ")" +
+          (!std_ok                       ? ""
+           : result.sigma_includes_robot ? ", ± 1σ uncertainty"
+                                         : ", ± 1σ of the sensor noise only"),
+      TextLine::kBody);
   for (int k = 0; k < 3; ++k) {
     std::string line = Format("  %s %12s", axes[k], Num(he.translation()[k] / to_mm, ld).c_str());
     if (std_ok) line += Format("  ± %s", Num(result.std_translation_mm[k] / to_mm, ld).c_str());

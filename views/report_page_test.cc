@@ -28,7 +28,13 @@ TEST(ReportPageTest, TextCallsSpreadConsistencyAndStdUncertainty) {
   result.std_translation_mm = Eigen::Vector3d(0.1, 0.2, 0.3);
   result.std_rotation_deg = Eigen::Vector3d(0.01, 0.02, 0.03);
   result.warnings.push_back("a warning for the technician");
+  // A sigma of the sensor noise only (joint, closed_form) is labelled so (issue 15 item 5).
+  result.sigma_includes_robot = false;
+  EXPECT_TRUE(HasLine(ReportTextLines(sim.session, result), "1σ of the sensor noise only"));
+  result.sigma_includes_robot = true;  // eiv's includes the robot's error.
   const std::vector<TextLine> lines = ReportTextLines(sim.session, result);
+  EXPECT_TRUE(HasLine(lines, "Verdict: PASS"));
+  EXPECT_FALSE(HasLine(lines, "sensor noise only"));
   EXPECT_TRUE(HasLine(lines, "Consistency (paper eq. 12–13), not accuracy"));
   EXPECT_FALSE(HasLine(lines, "ccuracy:")) << "never labelled as accuracy";
   EXPECT_TRUE(HasLine(lines, "± 1σ uncertainty"));

@@ -44,6 +44,18 @@ const FontFiles& Fonts() {
 
 }  // namespace
 
+Rgb VerdictColor(VerdictLevel level) {
+  switch (level) {
+    case VerdictLevel::kPass:
+      return okabe_ito::kBluishGreen;
+    case VerdictLevel::kWarn:
+      return okabe_ito::kOrange;
+    case VerdictLevel::kFail:
+      return okabe_ito::kVermillion;
+  }
+  return okabe_ito::kVermillion;
+}
+
 Rgb StatusColor(SampleStatus status) {
   switch (status) {
     case SampleStatus::kUsed:

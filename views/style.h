@@ -38,6 +38,9 @@ inline constexpr Rgb kGridColor = {0.85, 0.86, 0.88};
 
 // Colour of a sample status: used blue, outside the r/R window orange, rejected by the operator
 // reddish purple, arc fit failed vermillion.
+// Colour of a verdict: pass bluish green, warn orange, fail vermillion (Okabe-Ito).
+Rgb VerdictColor(VerdictLevel level);
+
 Rgb StatusColor(SampleStatus status);
 
 // Short label of a status for legends: "used", "outside r/R window", "operator-rejected",

@@ -147,6 +147,34 @@ TEST_F(GuiScreenshotTest, RendersACompleteFrameWithoutDisplay) {
   EXPECT_FALSE(fs::exists(dir_ / "session" / "review.json")) << "a screenshot decides nothing";
 }
 
+// Issue 15: the verdict is a band in its colour above the Solve panel's options; a failed
+// result does not look like a good one.
+TEST_F(GuiScreenshotTest, VerdictBannerIsInTheVerdictsColour) {
+  SimulatorOptions sim;
+  sim.seed = 3;
+  sim.radius_error = 0.03;  // A certified radius 3% off: the verdict fails.
+  WriteSession(Simulate(sim).session, dir_ / "radius-off", false);
+  for (const auto& [session, level] :
+       {std::pair<std::string, VerdictLevel>{"session", VerdictLevel::kPass},
+        {"radius-off", VerdictLevel::kFail}}) {
+    const fs::path png = dir_ / (session + ".png"), layout = dir_ / (session + ".json");
+    std::string text;
+    ASSERT_EQ(RunSpherecal({"spherecal", "gui", (dir_ / session).string(), "--screenshot",
+                            png.string(), "--size", "1280x800", "--layout-json", layout.string()},
+                           &text),
+              0)
+        << text;
+    std::ifstream in(layout);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["values"]["solve.verdict"], VerdictLevelName(level)) << session;
+    ASSERT_TRUE(j["widgets"].contains("solve.verdict")) << session;
+    const auto c = ToBytes(VerdictColor(level));
+    const Image img = ReadPng(png);
+    EXPECT_GT(Stats(img, j["widgets"]["solve.verdict"], {c[0], c[1], c[2]}).fraction_of_color, 0.5)
+        << session;
+  }
+}
+
 // Frames after the first reuse VTK's last image (a blit) when nothing in the views changed; the
 // picture must be the one a fresh render gives, pixel for pixel.
 TEST_F(GuiScreenshotTest, CachedViewImageEqualsAFreshRender) {

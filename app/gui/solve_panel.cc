@@ -6,6 +6,11 @@
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
 #include "core/pose.h"
+#include "views/style.h"
+
+#include <algorithm>
+#include <map>
+#include <vector>
 
 namespace spherecal {
 
@@ -23,11 +28,52 @@ void Warning(const std::string& text) {
   ImGui::TextWrapped("%s", text.c_str());
   ImGui::PopStyleColor();
 }
+
+// The verdict as a band in its colour across the panel: the level and the first reason; the
+// others in a tooltip (issue 15: a failed result must not look like a good one).
+void VerdictBanner(const Verdict& v, PanelContext& ctx) {
+  std::string level = VerdictLevelName(v.level);
+  for (char& ch : level) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  std::string text = level;
+  if (v.level == VerdictLevel::kFail) text += ": do not use this hand-eye";
+  if (!v.reasons.empty()) text += "\n" + v.reasons.front().substr(6);
+  if (v.reasons.size() > 1) text += " (+" + std::to_string(v.reasons.size() - 1) + " more)";
+  const float pad = 4.0f;
+  const ImVec2 p = ImGui::GetCursorScreenPos();
+  const float w = ImGui::GetContentRegionAvail().x;
+  const ImVec2 size = ImGui::CalcTextSize(text.c_str(), nullptr, false, w - 2 * pad);
+  ImGui::GetWindowDrawList()->AddRectFilled(
+      p, ImVec2(p.x + w, p.y + size.y + 2 * pad),
+      ImGui::ColorConvertFloat4ToU32(ToImColor(VerdictColor(v.level))), 3.0f);
+  ImGui::SetCursorScreenPos(ImVec2(p.x + pad, p.y + pad));
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + w - 2 * pad);
+  ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 1, 1, 1));
+  ImGui::TextUnformatted(text.c_str());
+  ImGui::PopStyleColor();
+  ImGui::PopTextWrapPos();
+  ImGui::SetCursorScreenPos(ImVec2(p.x, p.y + size.y + 2 * pad));
+  ImGui::Dummy(ImVec2(w, 2.0f));
+  if (ImGui::IsItemHovered() ||
+      ImGui::IsMouseHoveringRect(p, ImVec2(p.x + w, p.y + size.y + 2 * pad))) {
+    if (v.reasons.size() > 1) {
+      ImGui::BeginTooltip();
+      ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
+      for (const std::string& r : v.reasons) ImGui::BulletText("%s", r.c_str());
+      ImGui::PopTextWrapPos();
+      ImGui::EndTooltip();
+    }
+  }
+  ctx.layout->Rect("solve.verdict", {p.x, p.y, w, size.y + 2 * pad});
+  ctx.layout->Value("solve.verdict", VerdictLevelName(v.level));
+}
 }  // namespace
 
 void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   BeginPanel("Solve", rect);
   ctx.layout->Window("panel.solve");
+  if (state.result() != nullptr && state.solve_error().empty()) {
+    VerdictBanner(state.result()->verdict, ctx);
+  }
   Decisions d = state.decisions();
   int method = 0;
   for (int i = 0; i < 4; ++i) method = d.method == kMethods[i] ? i : method;
@@ -156,16 +202,32 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   ImGui::Separator();
   ImGui::Text("sphere R %.4f mm, %d used", r->solution.sphere_radius, r->used);
   ImGui::TextUnformatted("consistency (paper eq. 12-13, not accuracy):");
+  // Summaries, not lists: translation groups, single-pose samples counted, the 3 worst pairs.
+  std::map<std::string, bool> is_group;
+  int singles = 0;
   for (const GroupStats& g : r->groups) {
+    is_group[g.name] = g.used > 1;
     if (g.used > 1) {
       ImGui::BulletText("group %s: %d used, σ %.4f mm", g.name.c_str(), g.used, g.sigma);
     } else {
-      ImGui::BulletText("group %s: %d used", g.name.c_str(), g.used);
+      ++singles;
     }
   }
-  for (const BetweenGroups& b : r->between_groups) {
-    ImGui::BulletText("ΔD %s–%s: %.4f mm", b.a.c_str(), b.b.c_str(), b.delta_d);
+  if (singles > 0) {
+    ImGui::BulletText("%d single-pose sample%s (no σ)", singles, singles > 1 ? "s" : "");
   }
+  std::vector<const BetweenGroups*> pairs;
+  for (const BetweenGroups& b : r->between_groups) {
+    if (is_group[b.a] && is_group[b.b]) pairs.push_back(&b);
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const BetweenGroups* a, const BetweenGroups* b) {
+    return a->delta_d > b->delta_d;
+  });
+  for (size_t k = 0; k < pairs.size() && k < 3; ++k) {
+    ImGui::BulletText("ΔD %s–%s: %.4f mm", pairs[k]->a.c_str(), pairs[k]->b.c_str(),
+                      pairs[k]->delta_d);
+  }
+  if (pairs.size() > 3) ImGui::TextDisabled("… %zu more group pairs, smaller", pairs.size() - 3);
   for (const std::string& w : r->warnings) Warning("⚠ " + w);
 
   ImGui::End();
