@@ -131,6 +131,7 @@ struct LimitFlags {
   std::string points = "1000000";
   std::string samples = "100000";
   std::string nesting = "64";
+  std::string total_points = "10000000";
 };
 
 void AddLimitOptions(CLI::App* app, LimitFlags* f) {
@@ -145,6 +146,10 @@ void AddLimitOptions(CLI::App* app, LimitFlags* f) {
       ->type_name("N")
       ->capture_default_str();
   app->add_option("--max-samples", f->samples, "Read limit: most samples in a session or import")
+      ->type_name("N")
+      ->capture_default_str();
+  app->add_option("--max-total-points", f->total_points,
+                  "Read limit: most points of all profiles of a session together")
       ->type_name("N")
       ->capture_default_str();
   app->add_option("--max-nesting,--max-json-depth", f->nesting,
@@ -191,6 +196,8 @@ SessionReadOptions ParseLimits(const LimitFlags& f) {
       static_cast<std::size_t>(ParseCount("--max-samples", f.samples, 100000000, defaults.samples));
   o.max_json_depth =
       static_cast<int>(ParseCount("--max-nesting", f.nesting, 10000, defaults.nesting));
+  o.max_total_points = static_cast<std::size_t>(
+      ParseCount("--max-total-points", f.total_points, 10000000000ULL, defaults.total_points));
   return o;
 }
 
@@ -290,6 +297,24 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->capture_default_str();
   simulate->add_flag("--record-side", sim.record_side,
                      "Write each sample's side into session.json");
+  simulate
+      ->add_option("--steps-per-group", sim.steps_per_group, "Translation steps per orientation")
+      ->capture_default_str();
+  // Faults, to see what the verdict says of them.
+  simulate
+      ->add_option("--radius-error", sim.radius_error,
+                   "Fault: session.json's radius is the true one times (1 + this)")
+      ->capture_default_str();
+  simulate
+      ->add_option("--profile-scale-error", sim.profile_scale_error,
+                   "Fault: profiles scaled by (1 + this)")
+      ->capture_default_str();
+  simulate
+      ->add_option("--bump-mm", sim.bump_mm,
+                   "Fault: sensor moved on the flange after half the samples, mm")
+      ->capture_default_str();
+  simulate->add_option("--bump-deg", sim.bump_deg, "Fault: ... and rotated, deg")
+      ->capture_default_str();
   simulate->add_flag("--force", sim_force, "Replace an existing output folder");
 
   // calibrate

@@ -82,13 +82,31 @@ struct Prepared {
 };
 
 // Warnings an operator should act on: groups that disagree, samples far off the others.
+// Warnings of one kind are merged into one, with the worst examples (issue 15: 45 lines of
+// group pairs buried what mattered).
 void AddConsistencyWarnings(CalibrationResult* result) {
+  std::vector<const BetweenGroups*> disagree;
+  std::map<std::string, int> members;
+  for (const GroupStats& g : result->groups) members[g.name] = g.used;
   for (const BetweenGroups& b : result->between_groups) {
-    if (b.delta_d > 2.0) {
-      result->warnings.push_back("groups " + b.a + " and " + b.b +
-                                 Fmt(" disagree by %.2f mm", b.delta_d) +
-                                 ": check the group assignment, the sides and the poses");
+    // Only translation groups: a single-pose sample is judged by its own dD below.
+    if (b.delta_d > 2.0 && members[b.a] > 1 && members[b.b] > 1) disagree.push_back(&b);
+  }
+  std::sort(disagree.begin(), disagree.end(),
+            [](const BetweenGroups* a, const BetweenGroups* b) { return a->delta_d > b->delta_d; });
+  if (disagree.size() == 1) {
+    result->warnings.push_back("groups " + disagree[0]->a + " and " + disagree[0]->b +
+                               Fmt(" disagree by %.2f mm", disagree[0]->delta_d) +
+                               ": check the group assignment, the sides and the poses");
+  } else if (!disagree.empty()) {
+    std::string worst;
+    for (size_t k = 0; k < disagree.size() && k < 3; ++k) {
+      worst += (k ? ", " : "") + disagree[k]->a + "-" + disagree[k]->b +
+               Fmt(" %.2f mm", disagree[k]->delta_d);
     }
+    result->warnings.push_back(std::to_string(disagree.size()) +
+                               " pairs of groups disagree by more than 2 mm (worst: " + worst +
+                               "): check the group assignment, the sides and the poses");
   }
   std::vector<double> dd;
   for (const SampleResult& s : result->samples) {
@@ -97,12 +115,26 @@ void AddConsistencyWarnings(CalibrationResult* result) {
   if (dd.size() < 4) return;
   std::nth_element(dd.begin(), dd.begin() + dd.size() / 2, dd.end());
   const double median = std::max(dd[dd.size() / 2], 1e-3);
+  std::vector<const SampleResult*> far;
   for (const SampleResult& s : result->samples) {
     if (s.status == SampleStatus::kUsed && s.delta_d > 5.0 * median && s.delta_d > 0.2) {
-      result->warnings.push_back(
-          "sample " + s.id +
-          Fmt(": dD %.3f mm is %.0fx the median; review it", s.delta_d, s.delta_d / median));
+      far.push_back(&s);
     }
+  }
+  std::sort(far.begin(), far.end(),
+            [](const SampleResult* a, const SampleResult* b) { return a->delta_d > b->delta_d; });
+  if (far.size() == 1) {
+    result->warnings.push_back("sample " + far[0]->id +
+                               Fmt(": dD %.3f mm is %.0fx the median; review it", far[0]->delta_d,
+                                   far[0]->delta_d / median));
+  } else if (!far.empty()) {
+    std::string worst;
+    for (size_t k = 0; k < far.size() && k < 3; ++k) {
+      worst += (k ? ", " : "") + far[k]->id + Fmt(" %.3f mm", far[k]->delta_d);
+    }
+    result->warnings.push_back(std::to_string(far.size()) +
+                               Fmt(" samples have a dD above 5x the median (%.3f mm): ", median) +
+                               worst + (far.size() > 3 ? ", ...; review them" : "; review them"));
   }
 }
 
@@ -373,13 +405,22 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   // tails (a few centres far off the rest) where the model says Gaussian.
   const double chi2_limit = Chi2Quantile(result->chi2_dof, vo.chi2_level);
   if (used > 4 && chi2 > chi2_limit) {
+    // Name the samples that contribute most.
+    std::vector<std::pair<double, std::string>> share;
+    for (size_t i = 0; i < n; ++i) {
+      if (prep.weights[i] > 0 && m.ok) share.push_back({m.z[i], result->samples[i].id});
+    }
+    std::sort(share.rbegin(), share.rend());
+    std::string worst;
+    for (size_t k = 0; k < share.size() && k < 3; ++k) {
+      worst += (k ? ", " : "") + share[k].second + Fmt(" %.0f", share[k].first);
+    }
     v.Add(VerdictLevel::kFail,
           Fmt("the sphere centres scatter inconsistently with one sphere seen through one "
               "hand-eye (chi^2 %.0f for %.0f dof, %.0f at the limit",
               chi2, result->chi2_dof, chi2_limit) +
-              Fmt(" of %.1f%%): check the sides, the poses and the radius; review the samples "
-                  "with the largest dD",
-                  100.0 * vo.chi2_level));
+              Fmt(" of %.1f%%; largest: ", 100.0 * vo.chi2_level) + worst +
+              "): check those samples' sides, poses and profiles, and the radius");
   }
   // The robot's scale against what the operator stated.
   if (robot_sigma > 3.0 * options.robot_accuracy_mm) {
@@ -469,6 +510,18 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
               " cannot be decided from the data and changes the result by more than 3 sigma: "
               "set it with --side ID=+ or ID=-, or re-measure with the plane further from the "
               "centre");
+  }
+  std::vector<std::string> outliers;
+  for (const SampleResult& s : result->samples) {
+    if (s.status == SampleStatus::kSolveRejected && s.reason.rfind("outlier", 0) == 0) {
+      outliers.push_back(s.id);
+    }
+  }
+  if (!outliers.empty()) {
+    v.Add(VerdictLevel::kWarn,
+          std::to_string(outliers.size()) + " sample" + (outliers.size() > 1 ? "s" : "") +
+              " set aside as outliers, far outside the noise of the others (" +
+              SampleList(outliers) + "): re-measure them or check their poses and profiles");
   }
   if (!ambiguous.empty()) {
     v.Add(VerdictLevel::kWarn,
@@ -783,6 +836,55 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     }
     if (sides.ambiguous.size() == n) result.samples[i].side_ambiguous = sides.ambiguous[i];
   }
+  // A sample whose centre lies far outside the noise of the others (a shifted profile, a pose
+  // of another program) is set aside and named rather than allowed to bend the result: whitened
+  // squared residual of the centre model above the chi^2_3 quantile at 1 - 0.001 / n and above
+  // 100 (10 sigma: a weak cell's single poses reach 5 sigma from the robot error alone),
+  // at most a fifth of the used samples, the worst first, re-solved after each.
+  if (options.method != "paper") {
+    for (int round = 0; round < 100; ++round) {  // Ends at a fifth of the samples.
+      ThrowIfCancelled(options);
+      CentreModelOptions mo;
+      mo.robot_sigma_mm = options.robot_accuracy_mm;
+      mo.robot_sigma_deg = options.robot_accuracy_deg;
+      CentreModel m = FitCentreModel(prep.obs, prep.weights, radius, sol, mo);
+      const double scale = RobustRobotSigma(m, mo);
+      mo.robot_sigma_deg *= scale / mo.robot_sigma_mm;
+      mo.robot_sigma_mm = scale;
+      m = FitCentreModel(prep.obs, prep.weights, radius, sol, mo);
+      if (!m.ok) break;
+      int used_now = 0, rejected_before = 0;
+      for (size_t i = 0; i < n; ++i) {
+        used_now += prep.weights[i] > 0;
+        rejected_before += result.samples[i].reason.rfind("outlier", 0) == 0;
+      }
+      const double limit = std::max(100.0, Chi2Quantile(3, 1.0 - 0.001 / std::max(1, used_now)));
+      int worst = -1;
+      for (size_t i = 0; i < n; ++i) {
+        if (prep.weights[i] > 0 && m.z[i] > limit && (worst < 0 || m.z[i] > m.z[worst])) {
+          worst = static_cast<int>(i);
+        }
+      }
+      if (worst < 0 || 5 * (rejected_before + 1) > used_now) break;
+      Prepared without = prep;
+      without.weights[worst] = 0.0;
+      try {
+        CheckMotion(without, options.method, nullptr);
+        ThrowIfCancelled(options);
+        const HandEyeSolution s2 = Solve(without, radius, options);
+        prep = without;
+        sol = s2;
+        SampleResult& sr = result.samples[worst];
+        sr.status = SampleStatus::kSolveRejected;
+        sr.reason =
+            Fmt("outlier: its sphere centre is %.0f sigma from the solution (the robust "
+                "solve set it aside); re-measure it or check its pose and profile",
+                std::sqrt(m.z[worst]));
+      } catch (const CalibrationError&) {
+        break;
+      }
+    }
+  }
   result.solution = sol;
 
   // Evaluation against the final solution, for every sample with an arc.
@@ -882,9 +984,21 @@ std::string CalibrationResult::BriefReport(PoseConvention convention,
   for (const auto& s : samples) rejected += s.status != SampleStatus::kUsed;
   out << "samples: " << used << " used, " << rejected << " rejected\n";
   out << "consistency (paper eq. 12-13; not accuracy):\n";
+  // Translation groups listed, single-pose samples counted, the 3 worst pairs of groups.
+  std::map<std::string, bool> is_group;
+  int singles = 0;
   for (const auto& g : groups) {
-    out << "  group " << g.name << ": " << g.used << " used"
-        << (g.used > 1 ? Fmt(", sigma %.4f mm", g.sigma) : std::string()) << "\n";
+    is_group[g.name] = g.used > 1;
+    if (g.used > 1) {
+      out << "  group " << g.name << ": " << g.used << " used" << Fmt(", sigma %.4f mm", g.sigma)
+          << "\n";
+    } else {
+      ++singles;
+    }
+  }
+  if (singles > 0) {
+    out << "  " << singles << " single-pose sample" << (singles > 1 ? "s" : "")
+        << " (no group sigma)\n";
   }
   double max_dd = 0.0, sum_dd = 0.0;
   int count = 0;
@@ -895,8 +1009,17 @@ std::string CalibrationResult::BriefReport(PoseConvention convention,
     ++count;
   }
   if (count > 0) out << Fmt("  dD per sample: mean %.4f mm, max %.4f mm\n", sum_dd / count, max_dd);
-  for (const auto& b : between_groups)
-    out << "  dD " << b.a << "-" << b.b << Fmt(": %.4f mm\n", b.delta_d);
+  std::vector<const BetweenGroups*> pairs;
+  for (const auto& b : between_groups) {
+    if (is_group[b.a] && is_group[b.b]) pairs.push_back(&b);
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const BetweenGroups* a, const BetweenGroups* b) {
+    return a->delta_d > b->delta_d;
+  });
+  for (size_t k = 0; k < pairs.size() && k < 3; ++k) {
+    out << "  dD " << pairs[k]->a << "-" << pairs[k]->b << Fmt(": %.4f mm\n", pairs[k]->delta_d);
+  }
+  if (pairs.size() > 3) out << "  ... " << pairs.size() - 3 << " more pairs of groups, smaller\n";
   for (const auto& s : samples) {
     if (s.status != SampleStatus::kUsed) out << "rejected " << s.id << ": " << s.reason << "\n";
   }

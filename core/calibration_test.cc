@@ -316,6 +316,21 @@ TEST(CalibrationTest, InconsistentSampleIsFlaggedForReview) {
   // A pose typed wrong by 3 mm.
   s.session.samples[5].base_from_flange.translation().x() += 3.0;
   const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  // Far outside the noise (0.05 mm): the robust solve sets it aside, and the verdict names it.
+  EXPECT_EQ(r.samples[5].status, SampleStatus::kSolveRejected);
+  EXPECT_EQ(r.samples[5].reason.rfind("outlier", 0), 0u) << r.samples[5].reason;
+  bool named = false;
+  for (const auto& w : r.verdict.reasons) named = named || w.find("x06") != std::string::npos;
+  EXPECT_TRUE(named);
+  EXPECT_NE(r.verdict.level, VerdictLevel::kPass);
+}
+
+// A pose error of 0.6 mm is no outlier: it stays in and is flagged by its dD.
+TEST(CalibrationTest, ModeratelyInconsistentSampleIsFlaggedForReview) {
+  SimulatedSession s = Simulate(SimulatorOptions());
+  s.session.samples[5].base_from_flange.translation().x() += 0.6;
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  EXPECT_EQ(r.samples[5].status, SampleStatus::kUsed);
   bool flagged = false;
   for (const auto& w : r.warnings) flagged = flagged || w.find("sample x06: dD") == 0;
   EXPECT_TRUE(flagged);

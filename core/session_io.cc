@@ -1,5 +1,7 @@
 #include "core/session_io.h"
 
+#include <sys/stat.h>
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,6 +9,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -575,6 +578,8 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
                           std::to_string(options.max_samples) + " (raise it with --max-samples)");
   }
   std::set<std::string> ids;
+  std::map<std::pair<std::uint64_t, std::uint64_t>, std::string> profile_owner;
+  std::size_t total_points = 0;
   const size_t count = static_cast<size_t>(PoseValueCount(s.convention));
   for (size_t i = 0; i < samples.size(); ++i) {
     const std::string at = "samples[" + std::to_string(i) + "]";
@@ -621,10 +626,32 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
       sample.config = r.String(*it, at + ".config");
     }
     const fs::path profile = ResolveProfilePath(folder, sample.profile_path, r, at + ".profile");
+    {
+      // One file, one measurement: the same file under two names or links is caught by its
+      // device and inode.
+      struct stat st {};
+      if (::stat(profile.c_str(), &st) == 0) {
+        const auto key = std::make_pair(static_cast<std::uint64_t>(st.st_dev),
+                                        static_cast<std::uint64_t>(st.st_ino));
+        const auto [it, inserted] = profile_owner.emplace(key, sample.id);
+        if (!inserted) {
+          r.Fail(at + ".profile", "'" + Excerpt(sample.profile_path) +
+                                      "' is already the profile of sample '" + Excerpt(it->second) +
+                                      "'; every sample needs its own measured profile");
+        }
+      }
+    }
     const std::string profile_text =
         ReadFileLimited(profile, options.max_profile_bytes, "--max-profile-mib");
     ParseProfileCsv(profile_text, profile.string(), s.profile_axes, s.LengthToMm(),
                     options.max_points_per_profile, &sample);
+    total_points += sample.profile.size();
+    if (total_points > options.max_total_points) {
+      r.Fail(at + ".profile", "the profiles up to this one hold " + std::to_string(total_points) +
+                                  " points, more than the limit of " +
+                                  std::to_string(options.max_total_points) +
+                                  " for a session (raise it with --max-total-points)");
+    }
     s.samples.push_back(std::move(sample));
   }
   return s;

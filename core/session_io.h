@@ -22,10 +22,13 @@ struct SessionReadOptions {
   int max_json_depth = 64;                            // Default 64 nesting levels.
   std::size_t max_samples = 100000;                   // Default 100000 samples.
   std::size_t max_points_per_profile = 1000000;       // Default 10^6 points.
+  // Points of all profiles together (memory: ~100 bytes a point through the calibration).
+  std::size_t max_total_points = 10000000;  // Default 10^7 points (--max-total-points).
 };
 
 // Reads `folder`/session.json and every profile it names. Throws InputError with one line
-// "FILE: FIELD-or-LINE: what was expected" on any problem: also for duplicated JSON keys, text
+// "FILE: FIELD-or-LINE: what was expected" on any problem: also for two samples naming one
+// profile file (by any path or link: one measurement counted twice), duplicated JSON keys, text
 // that is not UTF-8, a profile without any point, and poses out of range (CheckPoseRange). The
 // folder is only read.
 Session ReadSession(const std::filesystem::path& folder,

@@ -238,6 +238,37 @@ TEST_F(SessionIoTest, PointLimitIsEnforced) {
   EXPECT_THROW(ReadSession(dir_, options), InputError);
 }
 
+// Issue 20 #9: two samples pointing at one profile file (by name, by another path, or by a
+// link) count one measurement twice: an error naming both samples.
+TEST_F(SessionIoTest, OneProfileForTwoSamplesIsRefused) {
+  root_["samples"][1]["profile"] = "profiles/a.csv";
+  std::string m = ReadError();
+  EXPECT_NE(m.find("samples[1].profile"), std::string::npos) << m;
+  EXPECT_NE(m.find("already the profile of sample 'a'"), std::string::npos) << m;
+  root_["samples"][1]["profile"] = "profiles/./a.csv";
+  EXPECT_NE(ReadError().find("already the profile of sample 'a'"), std::string::npos);
+  fs::create_symlink("a.csv", dir_ / "profiles" / "alias.csv");
+  root_["samples"][1]["profile"] = "profiles/alias.csv";
+  EXPECT_NE(ReadError().find("already the profile of sample 'a'"), std::string::npos);
+  root_["samples"][1]["profile"] = "profiles/b.csv";
+  EXPECT_EQ(ReadError(), "");
+}
+
+TEST_F(SessionIoTest, TotalPointLimitIsEnforcedAndNamed) {
+  Save();
+  SessionReadOptions options;
+  options.max_total_points = 2;  // a.csv has 2 points (two are "no return"), b.csv 1.
+  try {
+    ReadSession(dir_, options);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--max-total-points"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("samples[1].profile"), std::string::npos) << e.what();
+  }
+  options.max_total_points = 3;
+  EXPECT_NO_THROW(ReadSession(dir_, options));
+}
+
 TEST_F(SessionIoTest, OwnSessionsReadBackUnchanged) {
   Save();
   const Session s = ReadSession(dir_);

@@ -49,23 +49,44 @@ TEST(VerdictTest, RadiusOffByThreePercentFails) {
   }
 }
 
-TEST(VerdictTest, ProfileScaleErrorAndWrongSidesDoNotPass) {
+double TranslationError(const CalibrationResult& r, const SimulationTruth& t) {
+  return (r.solution.flange_from_sensor.translation() - t.flange_from_sensor.translation()).norm();
+}
+
+TEST(VerdictTest, ProfileScaleErrorFails) {
   for (unsigned seed = 1; seed <= 8; ++seed) {
     SimulatorOptions o;
     o.seed = seed;
     o.profile_scale_error = 0.005;
     EXPECT_EQ(LevelOf(o), VerdictLevel::kFail) << "scale, seed " << seed;
+  }
+}
+
+// Wrong sides written in session.json (never changed by the search), and a profile shifted by
+// 50 mm (issue 20 #9: 177 deg and 82 mm off with exit 0 before): the robust solve sets those
+// samples aside and names them, the result stays as good as without them, the verdict warns.
+TEST(VerdictTest, GrossOutliersAreSetAsideNamedAndNeverPass) {
+  for (unsigned seed = 1; seed <= 6; ++seed) {
     SimulatorOptions w;
     w.seed = seed;
     w.extra_orientations = 6;
     w.record_side = true;
     SimulatedSession s = Simulate(w);
-    for (int k = 0; k < 3; ++k) {
-      auto& sample = s.session.samples[5 + 7 * k];
-      sample.side = -*sample.side;
+    const CalibrationResult clean = Calibrate(s.session, CalibrationOptions());
+    // Planes at r/R 0.82-0.92: a wrong side there moves the centre by 27-40 mm.
+    std::vector<size_t> bad = {2, 13, 22};
+    for (size_t i : bad) s.session.samples[i].side = -*s.session.samples[i].side;
+    for (auto& p : s.session.samples[26].profile) p += Eigen::Vector2d(50.0, 0.0);
+    bad.push_back(26);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    EXPECT_NE(r.verdict.level, VerdictLevel::kPass) << "seed " << seed;
+    for (size_t i : bad) {
+      EXPECT_EQ(r.samples[i].status, SampleStatus::kSolveRejected)
+          << "seed " << seed << " " << r.samples[i].id;
+      EXPECT_EQ(r.samples[i].reason.rfind("outlier", 0), 0u) << r.samples[i].reason;
     }
-    EXPECT_EQ(Calibrate(s.session, CalibrationOptions()).verdict.level, VerdictLevel::kFail)
-        << "sides, seed " << seed;
+    EXPECT_LT(TranslationError(r, s.truth), 1.25 * TranslationError(clean, s.truth) + 0.05)
+        << "seed " << seed;
   }
 }
 
