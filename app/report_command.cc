@@ -71,6 +71,8 @@ std::string LocalDate() {
 void AddReportOptions(CLI::App* report, ReportCommandOptions* o) {
   report->add_option("SESSION", o->session, "Session folder")->required();
   report->add_option("--result", o->result, "result.json to show (default: calibrate first)");
+  report->add_flag("--force", o->force,
+                   "Show a --result whose sample ids match the session's only in part");
   report->add_option("-o,--output", o->output, "PNG to write")->required();
   report->add_option("--size", o->size, "Page size WxH")->capture_default_str();
   report
@@ -112,7 +114,8 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
 
   // The same code path and defaults as `calibrate`, or the file's calibration.
   const CalibrationResult result =
-      o.result.empty() ? Calibrate(session, cal) : ReadResult(o.result, session);
+      o.result.empty() ? Calibrate(session, cal)
+                       : ReadResult(o.result, session, ArcFitOptions(), o.read, o.force);
   auto window = OffscreenWindow::Create(size[0], size[1], &error);
   if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
   ReportInput input;

@@ -24,6 +24,8 @@ struct ReportCommandOptions {
   std::string method = "eiv";      // As `calibrate --method`. Default eiv.
   std::string window = "none";     // As `calibrate --window`. Default none.
   SessionReadOptions read;         // Read limits (the --max-* flags). Defaults of the struct.
+  // Show a --result whose sample ids match the session's only in part. Default false.
+  bool force = false;
 };
 
 // The local date and time as the report prints it ("2026-12-13 17:18").

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include <vtkCamera.h>
 #include <vtkImageData.h>
@@ -421,6 +422,52 @@ TEST_F(ReportCommandTest, BadResultJsonIsAnInputError) {
       "sphere": {"center": [0,0,0], "radius": 10},
       "samples": [{"id": "nope", "status": "used"}]})");
   EXPECT_THROW(ResultFromJson(no_match, session), InputError);
+}
+
+// Issue 20 #5, #7, #8: absurd values, numbers beyond a double, duplicate keys and another
+// session's result are exit 2 naming the file, never a hang or an internal error; --force shows
+// a partial match.
+TEST_F(ReportCommandTest, HostileResultJsonIsRefusedAndNamed) {
+  const Session session = ReadSession(*dir_ / "s1");
+  const nlohmann::json good = ResultToJson(session, Calibrate(session, CalibrationOptions()));
+  auto run = [&](const std::string& name, const std::string& text, bool force = false) {
+    const fs::path path = *dir_ / "out" / name;
+    std::ofstream(path) << text;
+    ReportCommandOptions o = Options("s1", name + ".png");
+    o.result = path.string();
+    o.force = force;
+    std::ostringstream out;
+    try {
+      return std::make_pair(RunReportCommand(o, out), std::string());
+    } catch (const InputError& e) {
+      return std::make_pair(2, std::string(e.what()));
+    }
+  };
+  nlohmann::json far = good;
+  far["hand_eye"]["matrix"][0][3] = 1e250;
+  auto [rc, message] = run("far.json", far.dump());
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(message.find("far.json: hand_eye.matrix: translation out of range"), std::string::npos)
+      << message;
+  std::string huge = good.dump();
+  huge.insert(huge.find('{') + 1, "\"x\": 1e400, ");
+  std::tie(rc, message) = run("huge.json", huge);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(message.find("number 1e400 is out of range"), std::string::npos) << message;
+  std::string twice = good.dump();
+  twice.insert(twice.find('{') + 1, "\"format\": \"spherecal-result/1\", ");
+  std::tie(rc, message) = run("twice.json", twice);
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(message.find("given twice"), std::string::npos) << message;
+  nlohmann::json other = good;
+  other["samples"].erase(other["samples"].begin() + 1, other["samples"].end());
+  std::tie(rc, message) = run("other.json", other.dump());
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(message.find("1 of 30 sample ids match"), std::string::npos) << message;
+  EXPECT_NE(message.find("--force"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(*dir_ / "out" / "other.json.png"));
+  std::tie(rc, message) = run("other.json", other.dump(), true);
+  EXPECT_EQ(rc, 0) << message;
 }
 
 TEST_F(ReportCommandTest, InputErrors) {

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/evaluation.h"
 #include "core/hand_eye.h"
+#include "core/import_text.h"
 #include "core/session_io.h"
 
 namespace spherecal {
@@ -45,7 +46,8 @@ class Reader {
 }  // namespace
 
 CalibrationResult ResultFromJson(const json& root, const Session& session,
-                                 const std::string& display_name, const ArcFitOptions& arc) {
+                                 const std::string& display_name, const ArcFitOptions& arc,
+                                 bool accept_partial) {
   const Reader in(display_name);
   if (!root.is_object()) in.Fail("(root)", "expected a JSON object");
   const json& format = in.Child(root, "format", "format");
@@ -97,6 +99,13 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
   HandEyeSolution& sol = result.solution;
   sol.flange_from_sensor.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
   sol.flange_from_sensor.translation() = mat.topRightCorner<3, 1>() * to_mm;
+  // Absurd values are refused here, before they reach a chart (issue 20 #5: a translation of
+  // 1e200 made VTK's tick computation loop): a tool frame and a sphere within 10 km, 1 sigma
+  // within 10 km and 360 deg, the radius within 0 and 10 m.
+  constexpr double kFar = 1e7;  // mm
+  if (!(sol.flange_from_sensor.translation().cwiseAbs().maxCoeff() <= kFar)) {
+    in.Fail("hand_eye.matrix", "translation out of range (more than 10 km)");
+  }
   if (he.contains("std") && !he["std"].is_null()) {
     result.has_std = true;
     result.std_translation_mm =
@@ -108,12 +117,22 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
                 "hand_eye.std.rotation_deg");
   }
 
+  if (result.has_std && !(result.std_translation_mm.cwiseAbs().maxCoeff() <= kFar &&
+                          result.std_rotation_deg.cwiseAbs().maxCoeff() <= 360.0)) {
+    in.Fail("hand_eye.std", "out of range (more than 10 km or 360 deg)");
+  }
+
   // Sphere.
   const json& sphere = in.Child(root, "sphere", "sphere");
   sol.sphere_center = in.Vec3(in.Child(sphere, "center", "sphere.center"), "sphere.center") * to_mm;
   sol.sphere_radius =
       in.Number(in.Child(sphere, "radius", "sphere.radius"), "sphere.radius") * to_mm;
-  if (!(sol.sphere_radius > 0)) in.Fail("sphere.radius", "expected a positive number");
+  if (!(sol.sphere_radius > 0 && sol.sphere_radius <= 1e4)) {
+    in.Fail("sphere.radius", "expected a positive number up to 10 m");
+  }
+  if (!(sol.sphere_center.cwiseAbs().maxCoeff() <= kFar)) {
+    in.Fail("sphere.center", "out of range (more than 10 km)");
+  }
   if (sphere.contains("std") && sphere["std"].is_array()) {
     result.std_center_mm = in.Vec3(sphere["std"], "sphere.std") * to_mm;
   }
@@ -276,6 +295,30 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
   if (matched == 0 && n > 0) {
     throw InputError(display_name + ": samples: no sample id matches the session's");
   }
+  // Another session's result (issue 20 #7): every id must match both ways, unless the caller
+  // accepts a partial match (report --force).
+  if (!accept_partial && (static_cast<size_t>(matched) != n || by_id.size() != n)) {
+    std::string example;
+    for (const Sample& smp : session.samples) {
+      if (!by_id.count(smp.id)) {
+        example = "; '" + import_text::Excerpt(smp.id) + "' is not in it";
+        break;
+      }
+    }
+    if (example.empty()) {
+      for (const auto& [id, js] : by_id) {
+        bool known = false;
+        for (const Sample& smp : session.samples) known = known || smp.id == id;
+        if (!known) {
+          example = "; it has '" + import_text::Excerpt(id) + "', which the session has not";
+          break;
+        }
+      }
+    }
+    throw InputError(display_name + ": samples: " + std::to_string(matched) + " of " +
+                     std::to_string(n) + " sample ids match the session's" + example +
+                     " (the result of another session?); pass --force to show it anyway");
+  }
   result.groups = ComputeGroupStats(centers, groups, used);
   const std::vector<double> dd = ComputeDeltaD(centers, groups, result.groups);
   for (size_t i = 0; i < n; ++i) result.samples[i].delta_d = result.samples[i].arc.ok ? dd[i] : 0.0;
@@ -284,15 +327,11 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
 }
 
 CalibrationResult ReadResult(const std::filesystem::path& path, const Session& session,
-                             const ArcFitOptions& arc) {
-  const std::string text = ReadFileLimited(path, 256u << 20);
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  return ResultFromJson(root, session, path.string(), arc);
+                             const ArcFitOptions& arc, const SessionReadOptions& limits,
+                             bool accept_partial) {
+  // The same limits and checks as session.json (issue 20 #8: 1e400 was an internal error, a
+  // 200 MB file ran out of memory).
+  return ResultFromJson(ReadJsonFile(path, limits), session, path.string(), arc, accept_partial);
 }
 
 }  // namespace spherecal

@@ -10,6 +10,7 @@
 #include "core/arc_fit.h"
 #include "core/calibration.h"
 #include "core/session.h"
+#include "core/session_io.h"
 
 namespace spherecal {
 
@@ -20,13 +21,17 @@ namespace spherecal {
 // hand-eye, exactly as CalibrateFromArcs evaluates them. A sample the file marks used whose arc
 // no longer fits becomes "arc fit failed" with a warning; a session sample missing from the file
 // is rejected as "not in result.json" with a warning. Throws InputError naming `display_name`
-// and the field on a malformed file, a wrong format, or when no sample id matches the session.
+// and the field on a malformed file, a wrong format, or when the sample ids do not match the
+// session's both ways (unless `accept_partial`: then when none matches).
 CalibrationResult ResultFromJson(const nlohmann::json& root, const Session& session,
                                  const std::string& display_name = "result.json",
-                                 const ArcFitOptions& arc = ArcFitOptions());
+                                 const ArcFitOptions& arc = ArcFitOptions(),
+                                 bool accept_partial = false);
 
-// Reads and parses `path` (at most 256 MiB), then ResultFromJson.
+// Reads and parses `path` with session.json's limits (ReadJsonFile), then ResultFromJson.
 CalibrationResult ReadResult(const std::filesystem::path& path, const Session& session,
-                             const ArcFitOptions& arc = ArcFitOptions());
+                             const ArcFitOptions& arc = ArcFitOptions(),
+                             const SessionReadOptions& limits = SessionReadOptions(),
+                             bool accept_partial = false);
 
 }  // namespace spherecal

@@ -472,8 +472,7 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
   }
 }
 
-Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
-  const fs::path json_path = folder / "session.json";
+nlohmann::json ReadJsonFile(const fs::path& json_path, const SessionReadOptions& options) {
   const std::string file = json_path.string();
   const std::string text =
       ReadFileLimited(json_path, options.max_session_json_bytes, "--max-file-mib");
@@ -518,6 +517,14 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
       r.Fail(finder.duplicate(), "given twice; each key may appear once in an object");
     }
   }
+  return root;
+}
+
+Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
+  const fs::path json_path = folder / "session.json";
+  const std::string file = json_path.string();
+  const JsonReader r(file);
+  const json root = ReadJsonFile(json_path, options);
   if (!root.is_object()) r.Fail("(top level)", "expected a JSON object");
 
   Session s;

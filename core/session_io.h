@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <filesystem>
+
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,12 @@ struct SessionReadOptions {
 // folder is only read.
 Session ReadSession(const std::filesystem::path& folder,
                     const SessionReadOptions& options = SessionReadOptions());
+
+// Reads a JSON file with session.json's limits and checks (size, nesting, UTF-8, duplicate
+// keys, numbers out of a double's range): InputError "FILE:LINE: ..." on any of them. Used for
+// session.json and result.json.
+nlohmann::json ReadJsonFile(const std::filesystem::path& path,
+                            const SessionReadOptions& options = SessionReadOptions());
 
 // Refuses text that is not UTF-8: UTF-16/32 (by their byte order marks), binary data (a NUL
 // byte) and invalid UTF-8 sequences. Throws InputError "NAME:LINE: ..." naming the line and
