@@ -771,25 +771,6 @@ const std::vector<CsvLayout>& CsvLayouts() {
   return layouts;
 }
 
-// "X [mm]" -> ("x", "mm"); "rz_rad" -> ("rz", "rad"); "A" -> ("a", "").
-std::pair<std::string, std::string> CsvColumnName(const std::string& field) {
-  std::string name = Lower(Trim(field)), unit;
-  if (!name.empty() && (name.back() == ']' || name.back() == ')')) {
-    const size_t open = name.find_last_of(name.back() == ']' ? '[' : '(');
-    if (open != std::string::npos) {
-      unit = std::string(Trim(name.substr(open + 1, name.size() - open - 2)));
-      name = std::string(Trim(name.substr(0, open)));
-    }
-  } else if (const size_t u = name.find_last_of('_'); u != std::string::npos) {
-    const std::string suffix = name.substr(u + 1);
-    if (suffix == "mm" || suffix == "m" || suffix == "deg" || suffix == "rad") {
-      unit = suffix;
-      name = name.substr(0, u);
-    }
-  }
-  return {name, unit};
-}
-
 void ParseCsv(const SourceText& src, const PoseImportOptions& options, PoseFile* file,
               PoseCollector* out) {
   int first = 1;
@@ -809,7 +790,7 @@ void ParseCsv(const SourceText& src, const PoseImportOptions& options, PoseFile*
     std::map<std::string, int> index;
     std::map<std::string, std::string> units;
     for (size_t k = 0; k < head.size(); ++k) {
-      const auto [name, unit] = CsvColumnName(head[k]);
+      const auto [name, unit] = import_text::CsvColumnName(head[k]);
       if (!index.emplace(name, static_cast<int>(k)).second) {
         src.Fail(first, "column '" + Excerpt(head[k]) + "' appears twice");
       }

@@ -741,8 +741,32 @@ ImportedProfile ReadCsv(const fs::path& path, const ProfileReadOptions& o) {
     double v;
     header = header || !(import_text::ParseCsvNumber(f, sep, &v) || import_text::IsNoReturn(f));
   }
+  double length_to_mm = o.length_to_mm;
+  std::string header_units;
   if (header) {
     std::array<int, 3> axes = {-1, -1, -1};
+    // Units in the header ("y [m]", "z_mm") are honoured; columns that disagree, or a unit on
+    // some columns only, are refused (issue 20 #10: metres were read as millimetres).
+    int with_unit = 0;
+    for (int k = 0; k < p.columns; ++k) {
+      const auto [column, unit] = import_text::CsvColumnName(head[k]);
+      if (unit.empty()) continue;
+      if (unit != "mm" && unit != "m") {
+        src.Fail(first, "header column '" + Excerpt(head[k]) + "': unit '" + Excerpt(unit) +
+                            "' is not mm or m");
+      }
+      if (!header_units.empty() && unit != header_units) {
+        src.Fail(first, "the header's units disagree (" + header_units + " and " + unit +
+                            "); give every column the same unit");
+      }
+      header_units = unit;
+      ++with_unit;
+    }
+    if (with_unit > 0 && with_unit < p.columns) {
+      src.Fail(first, "the header gives a unit (" + header_units +
+                          ") for some columns only; give every column its unit, or none");
+    }
+    if (!header_units.empty()) length_to_mm = header_units == "m" ? 1000.0 : 1.0;
     for (int k = 0; k < p.columns; ++k) {
       const std::string name = Lower(import_text::Trim(head[k]));
       const std::string base = name.substr(0, name.find_first_of(" [(_"));
@@ -776,10 +800,11 @@ ImportedProfile ReadCsv(const fs::path& path, const ProfileReadOptions& o) {
                         Excerpt(fields[k]) + "'");
       }
     }
-    AddRow(v, o.length_to_mm, o.max_points, &p, src.Where(l));
+    AddRow(v, length_to_mm, o.max_points, &p, src.Where(l));
   }
   RequirePoints(p, src.name());
-  p.format = "CSV, " + std::to_string(p.columns) + " columns" + (header ? "" : ", no header");
+  p.format = "CSV, " + std::to_string(p.columns) + " columns" + (header ? "" : ", no header") +
+             (header_units.empty() ? "" : ", " + header_units + " from the header");
   return p;
 }
 

@@ -525,6 +525,34 @@ TEST(ImportProfilesTest, CompressedProfilesAreRefused) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 20 #10: units in a profile CSV header are honoured; mixed ones are refused.
+TEST(ImportProfilesTest, CsvHeaderUnitsAreHonouredAndMixedOnesRefused) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("spherecal_units_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  };
+  const ImportedProfile m = ReadProfileFile(write("m.csv", "y [m],z [m]\n0.01,0.25\n-0.02,0.26\n"));
+  ASSERT_EQ(m.rows.size(), 2u);
+  EXPECT_DOUBLE_EQ(m.rows[0][0], 10.0);
+  EXPECT_DOUBLE_EQ(m.rows[0][1], 250.0);
+  EXPECT_NE(m.format.find("m from the header"), std::string::npos) << m.format;
+  const ImportedProfile mm = ReadProfileFile(write("mm.csv", "y_mm,z_mm\n10,250\n"));
+  EXPECT_DOUBLE_EQ(mm.rows[0][1], 250.0);
+  const std::string mixed =
+      ErrorOf([&] { ReadProfileFile(write("mixed.csv", "y [m],z [mm]\n1,2\n")); });
+  EXPECT_NE(mixed.find("mixed.csv:1: the header's units disagree (m and mm)"), std::string::npos)
+      << mixed;
+  const std::string some = ErrorOf([&] { ReadProfileFile(write("some.csv", "y [m],z\n1,2\n")); });
+  EXPECT_NE(some.find("for some columns only"), std::string::npos) << some;
+  const std::string feet =
+      ErrorOf([&] { ReadProfileFile(write("ft.csv", "y [ft],z [ft]\n1,2\n")); });
+  EXPECT_NE(feet.find("unit 'ft' is not mm or m"), std::string::npos) << feet;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ImportProfilesTest, CsvTwoAndThreeColumns) {
   const ImportedProfile two = ReadProfileFile(Fixture("profile_2col.csv"));
   EXPECT_EQ(two.columns, 2);

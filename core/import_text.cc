@@ -321,5 +321,23 @@ bool IsCsvCommentOrBlank(std::string_view line) {
   return t.empty() || t[0] == '#' || t.substr(0, 2) == "//";
 }
 
+std::pair<std::string, std::string> CsvColumnName(const std::string& field) {
+  std::string name = Lower(Trim(field)), unit;
+  if (!name.empty() && (name.back() == ']' || name.back() == ')')) {
+    const size_t open = name.find_last_of(name.back() == ']' ? '[' : '(');
+    if (open != std::string::npos) {
+      unit = std::string(Trim(name.substr(open + 1, name.size() - open - 2)));
+      name = std::string(Trim(name.substr(0, open)));
+    }
+  } else if (const size_t u = name.find_last_of('_'); u != std::string::npos) {
+    const std::string suffix = name.substr(u + 1);
+    if (suffix == "mm" || suffix == "m" || suffix == "deg" || suffix == "rad") {
+      unit = suffix;
+      name = name.substr(0, u);
+    }
+  }
+  return {name, unit};
+}
+
 }  // namespace import_text
 }  // namespace spherecal

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace spherecal {
@@ -118,6 +119,10 @@ bool IsNoReturn(std::string_view field);
 
 // True for a blank line or a comment line of a CSV ('#' or "//" first).
 bool IsCsvCommentOrBlank(std::string_view line);
+
+// A CSV header field as (name, unit), lower case: "X [mm]" -> ("x", "mm"), "y (m)" -> ("y",
+// "m"), "rz_rad" -> ("rz", "rad"), "A" -> ("a", "").
+std::pair<std::string, std::string> CsvColumnName(const std::string& field);
 
 }  // namespace import_text
 }  // namespace spherecal
