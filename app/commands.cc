@@ -45,12 +45,9 @@ std::vector<std::string> SplitIds(const std::string& text) {
 // error: the file belongs to another session.
 CalibrationOptions ReviewOptions(const std::string& path, const Session& session,
                                  const CalibrationOptions& base) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileLimited(path, 1u << 20));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  SessionReadOptions limits;
+  limits.max_session_json_bytes = 1u << 20;
+  const nlohmann::json j = ReadJsonFile(path, limits);  // session.json's checks.
   std::vector<std::string> dropped;
   Decisions d;
   try {

@@ -164,7 +164,7 @@ void CheckGrossInconsistency(const CalibrationResult& result, double radius) {
 
 // Weak-motion checks before solving: names the motion to add.
 void CheckMotion(const Prepared& prep, const std::string& method,
-                 std::vector<std::string>* warnings) {
+                 std::vector<std::string>* warnings, const std::string& why_unused = "") {
   std::vector<Eigen::Matrix3d> orientations;
   int used = 0;
   for (size_t i = 0; i < prep.obs.size(); ++i) {
@@ -178,7 +178,8 @@ void CheckMotion(const Prepared& prep, const std::string& method,
   if (used < 4) {
     throw CalibrationError("only " + std::to_string(used) +
                            " usable samples; at least 4 are needed (10 or more per orientation "
-                           "recommended)");
+                           "recommended)" +
+                           (why_unused.empty() ? std::string() : "; " + why_unused));
   }
   if (orientations.size() < 2) {
     throw CalibrationError(
@@ -320,6 +321,41 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
   if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
+}
+
+// Why samples are not used, counted per reason with the first example: "28 arc fits failed
+// (x01: ...), 2 outside the r/R window"; and a hint when every arc is far smaller than R.
+std::string WhyUnused(const CalibrationResult& result, double radius) {
+  std::map<SampleStatus, std::pair<int, std::string>> count;
+  int small = 0, arcs = 0;
+  for (const SampleResult& s : result.samples) {
+    if (s.arc.ok) {
+      ++arcs;
+      small += s.arc.radius < 0.05 * radius;
+    }
+    if (s.status == SampleStatus::kUsed) continue;
+    auto& [n, first] = count[s.status];
+    if (n++ == 0) first = s.id + ": " + s.reason;
+  }
+  std::string out;
+  const std::pair<SampleStatus, const char*> names[] = {
+      {SampleStatus::kFitFailed, "arc fits failed"},
+      {SampleStatus::kOutsideWindow, "outside the r/R window"},
+      {SampleStatus::kOperator, "rejected by the operator"},
+      {SampleStatus::kSolveRejected, "left out by the solve"}};
+  for (const auto& [status, name] : names) {
+    const auto it = count.find(status);
+    if (it == count.end()) continue;
+    out += (out.empty() ? "" : ", ") + std::to_string(it->second.first) + " " + name + " (" +
+           it->second.second.substr(0, 120) + ")";
+  }
+  if (arcs > 0 && small == arcs) {
+    out += (out.empty() ? "" : "; ") +
+           Fmt("every arc is below 5%% of the radius %.3f mm: check the units of the profiles "
+               "(metres read as millimetres?) and sphere.radius",
+               radius);
+  }
+  return out;
 }
 
 SideSearchOptions SearchOptions(const CalibrationOptions& options) {
@@ -771,7 +807,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   HandEyeSolution sol;
   try {
     ThrowIfCancelled(options);
-    CheckMotion(prep, options.method, &result.warnings);
+    CheckMotion(prep, options.method, &result.warnings, WhyUnused(result, radius));
     InferInitialSides(&prep.obs, prep.weights, prep.side_given, radius, &result.warnings);
     ThrowIfCancelled(options);
     // The global side search before the first refining solve: a wrong pattern can keep it

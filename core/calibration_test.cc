@@ -492,3 +492,28 @@ TEST(CalibrationTest, NanMidWayNeverReachesTheResult) {
 
 }  // namespace
 }  // namespace spherecal
+
+namespace spherecal {
+namespace {
+
+// Issue 20 #11: "only 0 usable samples" says why, with counts per reason and an example.
+TEST(CalibrationMessagesTest, TooFewSamplesSaysWhy) {
+  SimulatedSession s = Simulate(SimulatorOptions());
+  for (size_t i = 0; i < s.session.samples.size(); ++i) {
+    if (i % 10 != 0) s.session.samples[i].profile.resize(3);
+  }
+  CalibrationOptions options;
+  options.operator_rejected = {"x01"};
+  try {
+    Calibrate(s.session, options);
+    ADD_FAILURE() << "no error";
+  } catch (const CalibrationError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("only 2 usable samples"), std::string::npos) << m;
+    EXPECT_NE(m.find("27 arc fits failed (x02: "), std::string::npos) << m;
+    EXPECT_NE(m.find("1 rejected by the operator (x01: operator)"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace spherecal

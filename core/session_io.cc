@@ -595,12 +595,28 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
     Sample sample;
     sample.id = r.String(r.Require(js, "id", at + ".id"), at + ".id");
     if (sample.id.empty()) r.Fail(at + ".id", "expected a non-empty id");
+    // Ids reach terminals, CSV and file names: a control character (a newline forging an "OK"
+    // line, a terminal escape, NUL) is refused.
+    auto control = [](const std::string& t) {
+      return std::find_if(t.begin(), t.end(), [](char c) {
+               return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+             }) != t.end();
+    };
+    if (control(sample.id)) {
+      r.Fail(at + ".id", "'" + Excerpt(sample.id) +
+                             "' contains a control character (newline, tab, escape, NUL); "
+                             "expected printable text");
+    }
     if (!ids.insert(sample.id).second) {
       r.Fail(at + ".id",
              "'" + Excerpt(sample.id) + "' is used by an earlier sample; ids must be unique");
     }
     if (auto it = js.find("group"); it != js.end() && !it->is_null()) {
       sample.group = r.String(*it, at + ".group");
+      if (control(sample.group)) {
+        r.Fail(at + ".group", "'" + Excerpt(sample.group) +
+                                  "' contains a control character; expected printable text");
+      }
     }
     const json& pose = r.Require(js, "pose", at + ".pose");
     if (!pose.is_array())

@@ -254,6 +254,19 @@ TEST_F(SessionIoTest, OneProfileForTwoSamplesIsRefused) {
   EXPECT_EQ(ReadError(), "");
 }
 
+// Issue 20 #11: ids and groups with control characters would forge terminal lines.
+TEST_F(SessionIoTest, ControlCharactersInIdsAreRefused) {
+  root_["samples"][0]["id"] = "a\nOK: all good";
+  EXPECT_NE(ReadError().find("samples[0].id: "), std::string::npos);
+  root_["samples"][0]["id"] = std::string("a\x1b[2J");
+  EXPECT_NE(ReadError().find("contains a control character"), std::string::npos);
+  root_["samples"][0]["id"] = "a";
+  root_["samples"][0]["group"] = std::string("x\0y", 3);
+  EXPECT_NE(ReadError().find("samples[0].group: "), std::string::npos);
+  root_["samples"][0]["group"] = "x y é";
+  EXPECT_EQ(ReadError(), "");
+}
+
 TEST_F(SessionIoTest, TotalPointLimitIsEnforcedAndNamed) {
   Save();
   SessionReadOptions options;

@@ -164,13 +164,10 @@ ReviewLoad LoadReview(const Session& session, bool keep_aside) {
     return load;
   }
   try {
-    const std::string text = ReadFileLimited(path, kMaxReviewBytes);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError("review.json: not valid JSON (" + std::string(e.what()) + ")");
-    }
+    // session.json's checks: UTF-8, nesting, duplicate keys, numbers in range, the line named.
+    SessionReadOptions limits;
+    limits.max_session_json_bytes = kMaxReviewBytes;
+    const nlohmann::json j = ReadJsonFile(path, limits);
     std::vector<std::string> dropped;
     load.decisions = DecisionsFromJson(j, session, &dropped);
     load.found = true;

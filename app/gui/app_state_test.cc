@@ -136,7 +136,11 @@ TEST_F(AppStateTest, CorruptReviewJsonIsKeptAsideNotOverwritten) {
   std::ofstream(session_ / "review.json.corrupt-1") << "older";
   auto state = AppState::Open(session_, true);
   EXPECT_FALSE(state->review().found);
-  EXPECT_NE(state->review().message.find("not valid JSON"), std::string::npos);
+  // The file and line named, without the JSON library's internal exception ids.
+  EXPECT_NE(state->review().message.find("review.json:1: invalid JSON"), std::string::npos)
+      << state->review().message;
+  EXPECT_EQ(state->review().message.find("json.exception"), std::string::npos)
+      << state->review().message;
   EXPECT_EQ(state->review().kept_aside, session_ / "review.json.corrupt-2");
   EXPECT_EQ(ReadText(session_ / "review.json.corrupt-2"),
             "{\"format\": \"spherecal-review/1\", \"rejec");
