@@ -27,6 +27,9 @@ namespace {
 constexpr int kMinWidth = 640;
 constexpr int kMinHeight = 360;
 constexpr int kMaxSide = 8192;
+// At most 4096 x 4096 pixels in all: the page's renderers and Mesa's buffers take ~70 bytes a
+// pixel (4096 x 4096: 1.1 GB peak; 8192 x 8192 was 3.9 GB), within 2 GB at the limit.
+constexpr long kMaxPixels = 4096L * 4096L;
 
 void ClearRenderers(vtkRenderWindow* window) {
   vtkRendererCollection* renderers = window->GetRenderers();
@@ -50,6 +53,11 @@ std::array<int, 2> ParseReportSize(const std::string& text) {
     throw InputError("--size: '" + text + "': expected " + std::to_string(kMinWidth) + "x" +
                      std::to_string(kMinHeight) + " to " + std::to_string(kMaxSide) + "x" +
                      std::to_string(kMaxSide) + " pixels");
+  }
+  if (static_cast<long>(w) * h > kMaxPixels) {
+    throw InputError("--size: '" + text + "' is " +
+                     std::to_string(static_cast<long>(w) * h / 1000000) +
+                     " megapixels; at most 16.7 (4096x4096) are rendered (memory)");
   }
   return {w, h};
 }

@@ -34,7 +34,8 @@ std::string LocalDate();
 // Registers the report subcommand's options on `report`.
 void AddReportOptions(CLI::App* report, ReportCommandOptions* options);
 
-// Parses --size "WxH" (640x360 to 8192x8192 pixels); InputError otherwise.
+// Parses --size "WxH" (640x360 to 8192 a side, at most 4096x4096 pixels in all); InputError
+// otherwise.
 std::array<int, 2> ParseReportSize(const std::string& text);
 
 // The gallery written beside `output`: report.png -> report-outliers.png.

@@ -474,6 +474,10 @@ TEST_F(ReportCommandTest, InputErrors) {
   EXPECT_EQ(ParseReportSize("1920x1080"), (std::array<int, 2>{1920, 1080}));
   EXPECT_EQ(ParseReportSize("640X8192"), (std::array<int, 2>{640, 8192}));
   EXPECT_EQ(ParseReportSize("8192x360"), (std::array<int, 2>{8192, 360}));
+  EXPECT_EQ(ParseReportSize("4096x4096"), (std::array<int, 2>{4096, 4096}));
+  // Issue 20 #8: 8192x8192 took 3.9 GB.
+  EXPECT_THROW(ParseReportSize("8192x8192"), InputError);
+  EXPECT_THROW(ParseReportSize("4097x4096"), InputError);
   for (const char* bad :
        {"", "1920", "x1080", "1920x", "1920x1080x3", "-1920x1080", "1920x-5", "19.5x1080",
         "abcxdef", "100x100", "639x360", "640x359", "9000x1000", " 1920x1080"}) {
