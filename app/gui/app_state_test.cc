@@ -2,6 +2,7 @@
 // decision and restored on reopening, a corrupt review.json kept aside, a window change
 // recomputing the result (and prints how fast; the target is <= 16 ms for 30 samples).
 #include "app/gui/app_state.h"
+#include "app/gui/panels.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -156,6 +157,31 @@ TEST_F(AppStateTest, CorruptReviewJsonIsKeptAsideNotOverwritten) {
   auto readonly = AppState::Open(session_, false);
   EXPECT_TRUE(readonly->review().kept_aside.empty());
   EXPECT_EQ(ReadText(ReviewPath(session_)), "garbage");
+}
+
+// Issue 15 #2: the operator's side of a sample is a decision: it reaches the solve, review.json
+// and undo.
+TEST_F(AppStateTest, OperatorSideIsAnUndoableDecision) {
+  auto state = AppState::Open(session_, true);
+  state->WaitForSolve();
+  ASSERT_NE(state->result(), nullptr);
+  const int found = state->result()->samples[0].side;
+  EXPECT_FALSE(state->result()->samples[0].side_from_operator);
+  SetSide(*state, 0, -found);
+  state->WaitForSolve();
+  ASSERT_NE(state->result(), nullptr);
+  EXPECT_EQ(state->result()->samples[0].side, -found);
+  EXPECT_TRUE(state->result()->samples[0].side_from_operator);
+  // Saved: a reopened window restores it.
+  {
+    auto again = AppState::Open(session_, true);
+    EXPECT_EQ(again->decisions().sides.at(state->session().samples[0].id), -found);
+  }
+  ASSERT_TRUE(state->Undo());
+  state->WaitForSolve();
+  ASSERT_NE(state->result(), nullptr);
+  EXPECT_EQ(state->result()->samples[0].side, found);
+  EXPECT_TRUE(state->decisions().sides.empty());
 }
 
 TEST_F(AppStateTest, ReadOnlyNeverWrites) {

@@ -43,6 +43,42 @@ void SetRejected(AppState& state, int index, bool rejected) {
   state.Commit(d);
 }
 
+void SetSide(AppState& state, int index, int side) {
+  if (index < 0 || index >= static_cast<int>(state.session().samples.size())) return;
+  Decisions d = state.decisions();
+  const std::string& id = state.session().samples[index].id;
+  if (side == 0) {
+    d.sides.erase(id);
+  } else {
+    d.sides[id] = side > 0 ? 1 : -1;
+  }
+  state.Commit(d);
+}
+
+bool SideCombo(AppState& state, int index, const SampleResult* r) {
+  const std::string& id = state.session().samples[index].id;
+  const auto it = state.decisions().sides.find(id);
+  const int set = it == state.decisions().sides.end() ? 0 : it->second;
+  const bool recorded = state.session().samples[index].side.has_value();
+  // What the search (or session.json) chose, shown with "auto".
+  std::string automatic = recorded ? "file" : "auto";
+  if (r != nullptr && r->arc.ok && set == 0) automatic += r->side > 0 ? " (+)" : " (−)";
+  if (r != nullptr && r->side_ambiguous && set == 0) automatic += " ?";
+  const char* items[] = {automatic.c_str(), "+", "−"};
+  int current = set == 0 ? 0 : set > 0 ? 1 : 2;
+  ImGui::SetNextItemWidth(ImGui::CalcTextSize("auto (+) ?").x + ImGui::GetFrameHeight() + 8);
+  if (ImGui::Combo("##side", &current, items, 3)) {
+    SetSide(state, index, current == 0 ? 0 : current == 1 ? 1 : -1);
+    return true;
+  }
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip(
+        "side of the sphere centre: auto lets the search decide (\"?\": the data cannot), + or − "
+        "sets it (never changed by the search; undo with Ctrl+Z)");
+  }
+  return false;
+}
+
 std::vector<int> ReviewOrder(const AppState& state, int order) {
   const CalibrationResult* r = state.last_good();
   std::vector<int> idx(state.session().samples.size());

@@ -51,6 +51,12 @@ bool BeginPanel(const char* title, const PixelRect& rect);
 void StatusDot(const Rgb& color);
 // Toggles the operator rejection of sample `index` as one decision.
 void SetRejected(AppState& state, int index, bool rejected);
+// Sets (+1 / -1) or clears (0: the search decides) the operator's side of sample `index` as one
+// decision (undoable).
+void SetSide(AppState& state, int index, int side);
+// A small combo "auto (+)" / "+" / "−" for sample `index` whose result is `r` (may be null);
+// returns true when the operator changed it.
+bool SideCombo(AppState& state, int index, const SampleResult* r);
 // The sample order of the Review panel (session indices).
 std::vector<int> ReviewOrder(const AppState& state, int order);
 // Moves the selection to the next (+1) / previous (-1) sample in ReviewOrder.

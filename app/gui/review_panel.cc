@@ -46,6 +46,11 @@ void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
   if (ImGui::Checkbox("use this sample", &use)) SetRejected(state, i, !use);
   ctx.layout->Item("review.use");
   ImGui::SameLine();
+  ImGui::TextUnformatted("side");
+  ImGui::SameLine();
+  SideCombo(state, i, &s);
+  ctx.layout->Item("review.side");
+  ImGui::SameLine();
   if (ImGui::Button("frame in 3D")) ctx.frame_selection = true;
   ctx.layout->Item("review.frame");
   ImGui::End();

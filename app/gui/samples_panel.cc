@@ -10,7 +10,19 @@
 namespace spherecal {
 
 namespace {
-enum Column { kId, kUse, kGroup, kRatio, kDeltaD, kRms, kStatus, kReason, kColumns };
+enum Column {
+  kId,
+  kUse,
+  kGroup,
+  kRatio,
+  kDeltaD,
+  kRms,
+  kSide,
+  kInfluence,
+  kStatus,
+  kReason,
+  kColumns
+};
 }
 
 void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
@@ -39,6 +51,9 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   ImGui::TableSetupColumn("r/R", 0, 0, kRatio);
   ImGui::TableSetupColumn("ΔD mm", ImGuiTableColumnFlags_PreferSortDescending, 0, kDeltaD);
   ImGui::TableSetupColumn("RMS mm", ImGuiTableColumnFlags_PreferSortDescending, 0, kRms);
+  ImGui::TableSetupColumn("side", ImGuiTableColumnFlags_NoSort, 0, kSide);
+  // How far leaving the sample out moves the hand-eye, in its 1 sigma (the verdict's check).
+  ImGui::TableSetupColumn("influence σ", ImGuiTableColumnFlags_PreferSortDescending, 0, kInfluence);
   // Widths for the widest entries: the status and reason of a sample that is not yet rejected
   // when the table first lays itself out would otherwise be cut later.
   ImGui::TableSetupColumn("status", ImGuiTableColumnFlags_WidthFixed,
@@ -64,6 +79,8 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
           return s.arc.ok ? s.delta_d : -1;
         case kRms:
           return s.arc.ok ? s.arc.rms : -1;
+        case kInfluence:
+          return s.status == SampleStatus::kUsed ? s.influence_sigma : -1;
         case kStatus:
           return static_cast<double>(s.status);
         default:
@@ -116,6 +133,16 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     if (s.arc.ok) ImGui::Text("%.4f", s.delta_d);
     ImGui::TableNextColumn();
     if (s.arc.ok) ImGui::Text("%.4f", s.arc.rms);
+    ImGui::TableNextColumn();
+    SideCombo(state, i, &s);
+    ctx.layout->Item("samples.side." + sample.id);
+    ImGui::TableNextColumn();
+    if (s.status == SampleStatus::kUsed) {
+      const bool high = s.influence_sigma > 2.0;  // The verdict warns above 2 sigma.
+      if (high) ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
+      ImGui::Text("%.1f", s.influence_sigma);
+      if (high) ImGui::PopStyleColor();
+    }
     ImGui::TableNextColumn();
     StatusDot(StatusColor(s.status));
     ImGui::TextUnformatted(s.status == SampleStatus::kUsed ? "used" : "rejected");
