@@ -33,7 +33,9 @@ std::string Verdict::Headline() const {
   std::string name = VerdictLevelName(level);
   std::transform(name.begin(), name.end(), name.begin(), ::toupper);
   if (reasons.empty()) return name;
-  std::string first = reasons.front().substr(6);
+  std::string first = reasons.front();
+  // Reasons carry a "fail: " or "warn: " prefix (Add); one read from a file may not.
+  if (first.rfind("fail: ", 0) == 0 || first.rfind("warn: ", 0) == 0) first = first.substr(6);
   std::string out = name + ": " + first;
   if (reasons.size() > 1) out += " (+" + std::to_string(reasons.size() - 1) + " more)";
   return out;

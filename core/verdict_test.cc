@@ -20,6 +20,20 @@ TEST(VerdictTest, Chi2QuantileMatchesTables) {
   EXPECT_NEAR(Chi2Quantile(10, 0.95), 18.307, 0.2);
 }
 
+TEST(VerdictTest, HeadlineNamesTheLevelAndTheFirstReason) {
+  Verdict v;
+  EXPECT_EQ(v.Headline(), "PASS");
+  v.Add(VerdictLevel::kWarn, "a mild one");
+  v.Add(VerdictLevel::kFail, "the worst");
+  EXPECT_EQ(v.level, VerdictLevel::kFail);
+  EXPECT_EQ(v.reasons.front(), "fail: the worst");
+  EXPECT_EQ(v.Headline(), "FAIL: the worst (+1 more)");
+  Verdict read;  // As read from a result.json: reasons without a prefix, even short ones.
+  read.level = VerdictLevel::kWarn;
+  read.reasons = {"x"};
+  EXPECT_EQ(read.Headline(), "WARN: x");
+}
+
 TEST(VerdictTest, GoodCellsPassInNineOfTenSeeds) {
   for (int extra : {0, 6}) {
     int passed = 0;

@@ -36,7 +36,11 @@ void VerdictBanner(const Verdict& v, PanelContext& ctx) {
   for (char& ch : level) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
   std::string text = level;
   if (v.level == VerdictLevel::kFail) text += ": do not use this hand-eye";
-  if (!v.reasons.empty()) text += "\n" + v.reasons.front().substr(6);
+  if (!v.reasons.empty()) {
+    const std::string& first = v.reasons.front();
+    const bool prefixed = first.rfind("fail: ", 0) == 0 || first.rfind("warn: ", 0) == 0;
+    text += "\n" + (prefixed ? first.substr(6) : first);
+  }
   if (v.reasons.size() > 1) text += " (+" + std::to_string(v.reasons.size() - 1) + " more)";
   const float pad = 4.0f;
   const ImVec2 p = ImGui::GetCursorScreenPos();
