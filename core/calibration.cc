@@ -427,8 +427,10 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   if (!fail_ids.empty()) {
     v.Add(VerdictLevel::kFail,
           "leaving out " + SampleList(fail_ids) +
-              Fmt(" moves the hand-eye by %.1f sigma: the result rests on ",
-                  influential.front().first) +
+              (influential.front().first >= 1e6
+                   ? std::string(" leaves the hand-eye undetermined: the result rests on ")
+                   : Fmt(" moves the hand-eye by %.1f sigma: the result rests on ",
+                         influential.front().first)) +
               (fail_ids.size() == 1 ? "one sample" : "a few samples") +
               "; re-measure it, reject it, or add poses at other orientations");
   } else if (!warn_ids.empty()) {
