@@ -67,40 +67,27 @@ CalibrationOptions ReviewOptions(const std::string& path, const Session& session
   return o;
 }
 
-// --target MM,DEG: two non-negative numbers, not both 0.
-std::pair<double, double> ParseTarget(const std::string& text) {
+// "MM,DEG" of --robot-accuracy (both positive) or --target (both >= 0, not both 0); InputError
+// naming `flag` with `example` otherwise.
+std::pair<double, double> ParseMmDeg(const std::string& flag, const std::string& text,
+                                     bool zero_allowed, const std::string& example) {
   const size_t comma = text.find(',');
   try {
     size_t a = 0, b = 0;
     if (comma == std::string::npos) throw std::invalid_argument("");
     const double mm = std::stod(text.substr(0, comma), &a);
     const double deg = std::stod(text.substr(comma + 1), &b);
-    if (a != comma || b != text.size() - comma - 1 || !(mm >= 0) || !(deg >= 0) ||
-        !std::isfinite(mm) || !std::isfinite(deg) || (mm == 0 && deg == 0)) {
+    const bool in_range =
+        zero_allowed ? mm >= 0 && deg >= 0 && (mm > 0 || deg > 0) : mm > 0 && deg > 0;
+    if (a != comma || b != text.size() - comma - 1 || !in_range || !std::isfinite(mm) ||
+        !std::isfinite(deg)) {
       throw std::invalid_argument("");
     }
     return {mm, deg};
   } catch (const std::exception&) {
-    throw InputError("--target: '" + text +
-                     "' is not MM,DEG with two non-negative numbers, not both 0 (e.g. 0.5,0.1)");
-  }
-}
-
-std::pair<double, double> ParseAccuracy(const std::string& text) {
-  const size_t comma = text.find(',');
-  try {
-    size_t a = 0, b = 0;
-    if (comma == std::string::npos) throw std::invalid_argument("");
-    const double mm = std::stod(text.substr(0, comma), &a);
-    const double deg = std::stod(text.substr(comma + 1), &b);
-    if (a != comma || b != text.size() - comma - 1 || !(mm > 0) || !(deg > 0) ||
-        !std::isfinite(mm) || !std::isfinite(deg)) {
-      throw std::invalid_argument("");
-    }
-    return {mm, deg};
-  } catch (const std::exception&) {
-    throw InputError("--robot-accuracy: '" + text +
-                     "' is not MM,DEG with two positive numbers (e.g. 0.05,0.01)");
+    throw InputError(flag + ": '" + text + "' is not MM,DEG with two " +
+                     (zero_allowed ? "non-negative numbers, not both 0" : "positive numbers") +
+                     " (e.g. " + example + ")");
   }
 }
 
@@ -414,7 +401,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
     if (calibrate->parsed()) {
       cal.window = ParseWindowSpec(cal_window);
       if (!cal_accuracy.empty()) {
-        std::tie(cal.robot_accuracy_mm, cal.robot_accuracy_deg) = ParseAccuracy(cal_accuracy);
+        std::tie(cal.robot_accuracy_mm, cal.robot_accuracy_deg) =
+            ParseMmDeg("--robot-accuracy", cal_accuracy, false, "0.05,0.01");
       }
       std::string error;
       if (!cal.IsValid(&error)) throw InputError("--" + error);
@@ -447,7 +435,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         cal.side_overrides[id] = side == "+" ? 1 : -1;
       }
       if (!cal_target.empty()) {
-        std::tie(cal.verdict.target_mm, cal.verdict.target_deg) = ParseTarget(cal_target);
+        std::tie(cal.verdict.target_mm, cal.verdict.target_deg) =
+            ParseMmDeg("--target", cal_target, true, "0.5,0.1");
         if (!cal.IsValid(&error)) throw InputError("--" + error);
       }
       CheckOutputPath(cal_out, cal_session, "--output");

@@ -380,14 +380,10 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   const size_t n = prep.obs.size();
   result->sigma_includes_robot = result->method == "eiv" && result->has_std;
   // The centre model at the robot scale the residuals show.
-  CentreModelOptions mo;
-  mo.robot_sigma_mm = options.robot_accuracy_mm;
-  mo.robot_sigma_deg = options.robot_accuracy_deg;
-  CentreModel m = FitCentreModel(prep.obs, prep.weights, radius, result->solution, mo);
-  const double robot_sigma = RobustRobotSigma(m, mo);
-  mo.robot_sigma_deg *= robot_sigma / mo.robot_sigma_mm;
-  mo.robot_sigma_mm = robot_sigma;
-  m = FitCentreModel(prep.obs, prep.weights, radius, result->solution, mo);
+  CentreModelOptions mo = SearchOptions(options).model;
+  const CentreModel m =
+      FitCentreModelAtDataScale(prep.obs, prep.weights, radius, result->solution, &mo);
+  const double robot_sigma = mo.robot_sigma_mm;
   result->robot_sigma_from_data_mm = robot_sigma;
   // The sigma the influence is measured in: the result's where it has one.
   Eigen::Matrix<double, 6, 1> sigma = m.HandEyeSigma();
@@ -882,14 +878,8 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   if (options.method != "paper") {
     for (int round = 0; round < 100; ++round) {  // Ends at a fifth of the samples.
       ThrowIfCancelled(options);
-      CentreModelOptions mo;
-      mo.robot_sigma_mm = options.robot_accuracy_mm;
-      mo.robot_sigma_deg = options.robot_accuracy_deg;
-      CentreModel m = FitCentreModel(prep.obs, prep.weights, radius, sol, mo);
-      const double scale = RobustRobotSigma(m, mo);
-      mo.robot_sigma_deg *= scale / mo.robot_sigma_mm;
-      mo.robot_sigma_mm = scale;
-      m = FitCentreModel(prep.obs, prep.weights, radius, sol, mo);
+      CentreModelOptions mo = SearchOptions(options).model;
+      const CentreModel m = FitCentreModelAtDataScale(prep.obs, prep.weights, radius, sol, &mo);
       if (!m.ok) break;
       int used_now = 0, rejected_before = 0;
       for (size_t i = 0; i < n; ++i) {

@@ -73,18 +73,6 @@ void ThrowUnlessConverged(const ceres::Solver::Summary& summary, const std::stri
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
-
-Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
 // Nearest rotation to a 3x3 matrix (SVD, det forced to +1).
 Eigen::Matrix3d ProjectToSO3(const Eigen::Matrix3d& m) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -123,6 +111,18 @@ Eigen::Matrix3d SensorCenterCovariance(const CenterObservation& o, double radius
 }
 
 }  // namespace
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
 
 Eigen::Vector3d CenterObservation::SensorCenter(double sphere_radius) const {
   return SensorCenterT<double>(*this, sphere_radius);

@@ -35,6 +35,11 @@ struct CenterObservation {
   Eigen::Matrix3d SensorCenterCovariance(double sphere_radius) const;
 };
 
+// The cross-product matrix [v]x (Skew(v) * u = v x u).
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v);
+// The rotation of rotation vector w (angle |w| about w / |w|).
+Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w);
+
 struct HandEyeSolution {
   Eigen::Isometry3d flange_from_sensor = Eigen::Isometry3d::Identity();
   Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  // Base frame, mm.

@@ -16,18 +16,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
-
-Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
 // One sample's residual, Jacobian and inverse covariance at a solution (CentreModel).
 CentreModel::Term ModelTerm(const CenterObservation& o, double radius, const HandEyeSolution& s,
                             const CentreModelOptions& options) {
@@ -159,6 +147,16 @@ double RobustRobotSigma(const CentreModel& model, const CentreModelOptions& opti
   const double expected = 2.366 * std::max(0.2, 1.0 - 3.0 / static_cast<double>(z.size()));
   const double factor = std::sqrt(std::max(1.0, z[z.size() / 2] / expected));
   return options.robot_sigma_mm * std::min(factor, 1e3);
+}
+
+CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
+                                      const std::vector<double>& weights, double sphere_radius,
+                                      const HandEyeSolution& start, CentreModelOptions* options) {
+  const CentreModel at_prior = FitCentreModel(obs, weights, sphere_radius, start, *options);
+  const double sigma = RobustRobotSigma(at_prior, *options);
+  options->robot_sigma_deg *= sigma / options->robot_sigma_mm;
+  options->robot_sigma_mm = sigma;
+  return FitCentreModel(obs, weights, sphere_radius, at_prior.solution, *options);
 }
 
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {
@@ -517,14 +515,10 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
   for (size_t i = 0; i < n; ++i) {
     if (weights[i] > 0 && !side_fixed[i]) free.push_back(i);
   }
-  CentreModelOptions options = search.model;
-  CentreModel current = FitCentreModel(obs, weights, radius, start, options);
   // The scale every pattern is scored at: what the start's residuals show, never below the
   // prior (scored at the prior, 1 mm of robot error would make every pattern an outlier).
-  options.robot_sigma_mm = RobustRobotSigma(current, options);
-  options.robot_sigma_deg =
-      search.model.robot_sigma_deg * options.robot_sigma_mm / search.model.robot_sigma_mm;
-  current = FitCentreModel(obs, weights, radius, current.solution, options);
+  CentreModelOptions options = search.model;
+  CentreModel current = FitCentreModelAtDataScale(obs, weights, radius, start, &options);
   const double k2 = options.cauchy_sigma * options.cauchy_sigma;
 
   auto flip = [&](const std::vector<size_t>& which) {

@@ -58,6 +58,12 @@ CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
 // by the median whitened residual against its expectation, never below the prior.
 double RobustRobotSigma(const CentreModel& model, const CentreModelOptions& options);
 
+// FitCentreModel at `options`' prior, then again at the robot scale its residuals show
+// (RobustRobotSigma, the orientation sigma scaled alike); `options` is set to that scale.
+CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
+                                      const std::vector<double>& weights, double sphere_radius,
+                                      const HandEyeSolution& start, CentreModelOptions* options);
+
 // Sign of the normal component of the sphere centre that `solution` predicts for `o`.
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& solution);
 
