@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <map>
 #include <random>
+#include <set>
 
 #include <CLI/CLI.hpp>
 
 #include "core/calibration.h"
 #include "core/error.h"
 #include "core/import.h"
+#include "core/import_text.h"
 #include "core/session_io.h"
 
 namespace spherecal {
@@ -281,13 +283,24 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
   session.sphere_radius_mm = o.radius_mm;
   session.convention = poses.convention;
   session.profile_axes = axes;
-  std::map<std::string, int> used_ids;
+  // Ids keep the letters, digits and "_-." of the pose names; names that become one id ("P 1"
+  // and "P1", or "P1" twice from two programs' listings) get "-2", "-3", ... until unique, so
+  // that no two samples share an id or a profile file.
+  std::set<std::string> taken;
   for (const auto& [i, k] : pairing.pairs) {
     const ImportedPose& pose = ordered[i];
     Sample sample;
-    std::string id = SampleIdFromName(pose.name);
-    if (id.empty()) id = "pose" + std::to_string(i + 1);
-    if (const int n = used_ids[id]++; n > 0) id += "-" + std::to_string(n + 1);
+    const std::string base = [&] {
+      const std::string cleaned = SampleIdFromName(pose.name);
+      return cleaned.empty() ? "pose" + std::to_string(i + 1) : cleaned;
+    }();
+    std::string id = base;
+    for (int n = 2; taken.count(id) > 0; ++n) id = base + "-" + std::to_string(n);
+    taken.insert(id);
+    if (id != base) {
+      out << "note: pose '" << import_text::Excerpt(pose.name) << "' is sample " << id << " ("
+          << base << " is taken)\n";
+    }
     sample.id = id;
     sample.pose_values = pose.values;
     sample.base_from_flange = pose.transform;

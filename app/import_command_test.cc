@@ -7,6 +7,7 @@
 
 #include <fstream>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -276,6 +277,42 @@ TEST_F(ImportCommandTest, RoundTripCsvTableWithGlob) {
   ImportCommandOptions o = Options(Write("poses.csv", QuaternionCsv()));
   o.profiles = {(dir_ / "scans" / "scan_*.csv").string()};
   ExpectRoundTrip(o, "csv");
+}
+
+// Issue 20 #11: names that collide once cleaned up ("P 1" and "P1") named a staging file that was
+// never written; a third pose named like the first's renamed id ("P1-2") collided again.
+TEST_F(ImportCommandTest, PoseNamesCollidingAfterCleanUpGetDistinctIds) {
+  WriteProfiles("scan_", "csv");
+  std::string csv = QuaternionCsv();
+  const auto rename_row = [&](size_t row, const std::string& name) {
+    size_t at = 0;
+    for (size_t r = 0; r <= row; ++r) at = csv.find('\n', at) + 1;  // Row 0 follows the header.
+    csv.replace(at, csv.find(';', at) - at, name);
+  };
+  rename_row(0, "\"P 1\"");
+  rename_row(1, "P1");
+  rename_row(2, "P1-2");
+  ImportCommandOptions o = Options(Write("poses.csv", csv));
+  std::ostringstream out;
+  ASSERT_EQ(RunImportCommand(o, out), 0) << out.str();
+  const Session s = ReadSession(o.out);
+  ASSERT_EQ(s.samples.size(), Count());
+  EXPECT_EQ(s.samples[0].id, "P1");
+  EXPECT_EQ(s.samples[1].id, "P1-2");
+  EXPECT_EQ(s.samples[2].id, "P1-2-2");
+  std::set<std::string> ids, files;
+  for (const Sample& sample : s.samples) {
+    ids.insert(sample.id);
+    files.insert(sample.profile_path);
+  }
+  EXPECT_EQ(ids.size(), Count());
+  EXPECT_EQ(files.size(), Count());
+  EXPECT_NE(out.str().find("note: pose 'P1' is sample P1-2 (P1 is taken)"), std::string::npos)
+      << out.str();
+  // The profiles went to the right samples: pose i keeps profile i.
+  for (size_t i = 0; i < Count(); ++i) {
+    EXPECT_EQ(s.samples[i].profile.size(), Cell().session.samples[i].profile.size()) << i;
+  }
 }
 
 TEST_F(ImportCommandTest, ListPrintsBothOrdersAndWritesNothing) {

@@ -275,8 +275,7 @@ std::string FirstNonFinite(const CalibrationResult& result) {
 
 // The linear start of the refining solvers: the paper's method where translation groups
 // exist, the closed form otherwise.
-HandEyeSolution StartSolution(const Prepared& prep, double radius) {
-  HandEyeSolution start;
+HandEyeSolution LinearStart(const Prepared& prep, double radius) {
   bool have_groups = false;
   {
     std::map<int, int> counts;
@@ -286,10 +285,63 @@ HandEyeSolution StartSolution(const Prepared& prep, double radius) {
     }
   }
   try {
-    start = have_groups ? SolvePaper(prep.obs, prep.weights, radius)
-                        : SolveClosedForm(prep.obs, prep.weights, radius);
+    if (have_groups) return SolvePaper(prep.obs, prep.weights, radius);
   } catch (const CalibrationError&) {
-    start = SolveClosedForm(prep.obs, prep.weights, radius);
+  }
+  return SolveClosedForm(prep.obs, prep.weights, radius);
+}
+
+// The start, robust to gross outliers: least squares has no breakdown point, and three corrupt
+// profiles of 30 (centres 200 mm off) turned the start, then the side search and the solve,
+// into "the data do not show one sphere" (issue 20 #11). Samples whose centre under the start
+// lies beyond max(5x the median distance, 2 mm) from its sphere centre are left out of the
+// start, the worst first, at most a fifth, and only while the rest still determine a start.
+// The samples' weights in the solve are not changed: the robust solve and the outlier check
+// judge them from a start that is right.
+HandEyeSolution StartSolution(const Prepared& prep, double radius,
+                              std::vector<size_t>* left_out_samples = nullptr) {
+  HandEyeSolution start = LinearStart(prep, radius);
+  int used = 0;
+  for (double w : prep.weights) used += w > 0;
+  Prepared trimmed = prep;
+  int left_out = 0;
+  for (int round = 0; round < 4; ++round) {
+    std::vector<std::pair<double, size_t>> d;
+    for (size_t i = 0; i < prep.obs.size(); ++i) {
+      if (!(trimmed.weights[i] > 0)) continue;
+      const CenterObservation& o = prep.obs[i];
+      d.emplace_back((o.base_from_flange * (start.flange_from_sensor * o.SensorCenter(radius)) -
+                      start.sphere_center)
+                         .norm(),
+                     i);
+    }
+    if (d.size() < 5) break;
+    std::vector<std::pair<double, size_t>> sorted = d;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double limit = std::max(5.0 * sorted[sorted.size() / 2].first, 2.0);
+    std::sort(d.rbegin(), d.rend());
+    Prepared next = trimmed;
+    int dropped = 0;
+    for (const auto& [distance, i] : d) {
+      if (distance <= limit || 5 * (left_out + dropped + 1) > used) break;
+      next.weights[i] = 0.0;
+      ++dropped;
+    }
+    if (dropped == 0) break;
+    try {
+      CheckMotion(next, "eiv", nullptr);
+      start = LinearStart(next, radius);
+    } catch (const CalibrationError&) {
+      break;
+    }
+    trimmed = next;
+    left_out += dropped;
+  }
+  if (left_out_samples) {
+    left_out_samples->clear();
+    for (size_t i = 0; i < prep.obs.size(); ++i) {
+      if (prep.weights[i] > 0 && !(trimmed.weights[i] > 0)) left_out_samples->push_back(i);
+    }
   }
   return start;
 }
@@ -356,6 +408,73 @@ std::string WhyUnused(const CalibrationResult& result, double radius) {
                radius);
   }
   return out;
+}
+
+// Two outliers whose profiles fit each other's poses: the profile files were swapped (or the
+// pairing of poses and profiles is off there). Each is told which sample its profile fits, as
+// "the sphere centre is N sigma off" alone sends the operator to re-measure good data. A
+// profile "fits" a pose when the centre it gives there is within 4x the RMS centre distance of
+// the used samples (at least 0.1 mm) of the solution's sphere centre, the side as predicted.
+void NameSwappedProfiles(const Prepared& prep, const HandEyeSolution& sol,
+                         CalibrationResult* result) {
+  const size_t n = prep.obs.size();
+  const auto distance = [&](size_t pose, size_t profile) {
+    CenterObservation o = prep.obs[profile];
+    o.base_from_flange = prep.obs[pose].base_from_flange;
+    o.side = PredictedSide(o, sol);
+    return (o.base_from_flange * (sol.flange_from_sensor * o.SensorCenter(sol.sphere_radius)) -
+            sol.sphere_center)
+        .norm();
+  };
+  std::vector<size_t> outliers;
+  double sum = 0.0;
+  int used = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (prep.weights[i] > 0) {
+      const double d = distance(i, i);
+      sum += d * d;
+      ++used;
+    } else if (result->samples[i].reason.rfind("outlier", 0) == 0) {
+      outliers.push_back(i);
+    }
+  }
+  if (used == 0 || outliers.size() < 2) return;
+  const double fits = std::max(0.1, 4.0 * std::sqrt(sum / used));
+  std::vector<bool> named(n, false);
+  for (size_t a = 0; a < outliers.size(); ++a) {
+    for (size_t b = a + 1; b < outliers.size(); ++b) {
+      const size_t i = outliers[a], j = outliers[b];
+      if (named[i] || named[j] || distance(i, j) > fits || distance(j, i) > fits) continue;
+      named[i] = named[j] = true;
+      SampleResult& si = result->samples[i];
+      SampleResult& sj = result->samples[j];
+      result->warnings.push_back("the profiles of samples " + si.id + " and " + sj.id +
+                                 " look swapped: each fits the other's pose; check the pairing "
+                                 "of poses and profile files");
+      si.reason += "; its profile fits the pose of " + sj.id + " (swapped files?)";
+      sj.reason += "; its profile fits the pose of " + si.id + " (swapped files?)";
+    }
+  }
+}
+
+// The median arc-fit RMS of the samples with an arc, mm (0 if none).
+double MedianArcRms(const CalibrationResult& result) {
+  std::vector<double> rms;
+  for (const SampleResult& s : result.samples) {
+    if (s.arc.ok) rms.push_back(s.arc.rms);
+  }
+  if (rms.empty()) return 0.0;
+  std::nth_element(rms.begin(), rms.begin() + rms.size() / 2, rms.end());
+  return rms[rms.size() / 2];
+}
+
+// For an outlier's reason: its arc fit, when it is far worse than the session's (an arc found
+// in random points or in another object's profile: 16 of 300 points at 5x the noise).
+std::string PoorArcNote(const ArcFit& arc, double median_rms) {
+  if (!arc.ok || !(median_rms > 0) || arc.rms < 3.0 * median_rms) return "";
+  return Fmt("; its arc fit is poor (RMS %.3f mm against the session's median %.3f mm, %.0f of ",
+             arc.rms, median_rms, arc.arc_points) +
+         std::to_string(arc.points) + " points on the arc): a corrupt or foreign profile?";
 }
 
 SideSearchOptions SearchOptions(const CalibrationOptions& options) {
@@ -803,15 +922,23 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   }
 
   HandEyeSolution sol;
+  std::vector<size_t> suspects;  // Left out of the start (StartSolution).
   try {
     ThrowIfCancelled(options);
     CheckMotion(prep, options.method, &result.warnings, WhyUnused(result, radius));
     InferInitialSides(&prep.obs, prep.weights, prep.side_given, radius, &result.warnings);
     ThrowIfCancelled(options);
+    // Samples far off under a robust start (corrupt profiles, a pose of another program) stay
+    // out of the side search and the solve until the outlier check below judges them against
+    // the solution: one such centre 200 mm off can keep the solve from converging.
+    const HandEyeSolution start = StartSolution(prep, radius, &suspects);
+    if (options.method != "paper") {
+      for (size_t i : suspects) prep.weights[i] = 0.0;
+    }
     // The global side search before the first refining solve: a wrong pattern can keep it
     // from converging at all.
-    const SideSearchResult first = SearchSides(prep.obs, prep.weights, prep.side_given, radius,
-                                               StartSolution(prep, radius), SearchOptions(options));
+    const SideSearchResult first =
+        SearchSides(prep.obs, prep.weights, prep.side_given, radius, start, SearchOptions(options));
     for (size_t i = 0; i < n; ++i) prep.obs[i].side = first.sides[i];
     ThrowIfCancelled(options);
     sol = Solve(prep, radius, options);
@@ -876,6 +1003,56 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   // 100 (10 sigma: a weak cell's single poses reach 5 sigma from the robot error alone),
   // at most a fifth of the used samples, the worst first, re-solved after each.
   if (options.method != "paper") {
+    const double median_rms = MedianArcRms(result);
+    const auto outlier_reason = [&](size_t i, double z) {
+      return Fmt("outlier: its sphere centre is %.0f sigma from the solution (the robust "
+                 "solve set it aside); re-measure it or check its pose and profile",
+                 std::sqrt(z)) +
+             PoorArcNote(result.samples[i].arc, median_rms);
+    };
+    const auto outlier_limit = [](const std::vector<double>& weights) {
+      const int used = static_cast<int>(
+          std::count_if(weights.begin(), weights.end(), [](double w) { return w > 0; }));
+      return std::max(100.0, Chi2Quantile(3, 1.0 - 0.001 / std::max(1, used)));
+    };
+    // The samples left out of the start come back if they fit the solution, with the side it
+    // predicts; the others are outliers.
+    if (!suspects.empty()) {
+      ThrowIfCancelled(options);
+      Prepared with = prep;
+      for (size_t i : suspects) {
+        with.weights[i] = 1.0;
+        if (!with.side_given[i]) with.obs[i].side = PredictedSide(with.obs[i], sol);
+      }
+      CentreModelOptions mo = SearchOptions(options).model;
+      const CentreModel m = FitCentreModelAtDataScale(with.obs, with.weights, radius, sol, &mo);
+      const double limit = outlier_limit(with.weights);
+      bool readmitted = false;
+      for (size_t i : suspects) {
+        if (m.ok && m.z[i] <= limit) {
+          prep.weights[i] = 1.0;
+          prep.obs[i].side = with.obs[i].side;
+          readmitted = true;
+        } else {
+          SampleResult& sr = result.samples[i];
+          sr.status = SampleStatus::kSolveRejected;
+          sr.reason = outlier_reason(i, m.ok ? m.z[i] : INFINITY);
+        }
+      }
+      if (readmitted) {
+        try {
+          ThrowIfCancelled(options);
+          sol = Solve(prep, radius, options);
+        } catch (const CalibrationError&) {
+          for (size_t i : suspects) {
+            if (result.samples[i].status == SampleStatus::kSolveRejected) continue;
+            prep.weights[i] = 0.0;
+            result.samples[i].status = SampleStatus::kSolveRejected;
+            result.samples[i].reason = outlier_reason(i, m.z[i]);
+          }
+        }
+      }
+    }
     for (int round = 0; round < 100; ++round) {  // Ends at a fifth of the samples.
       ThrowIfCancelled(options);
       CentreModelOptions mo = SearchOptions(options).model;
@@ -886,7 +1063,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
         used_now += prep.weights[i] > 0;
         rejected_before += result.samples[i].reason.rfind("outlier", 0) == 0;
       }
-      const double limit = std::max(100.0, Chi2Quantile(3, 1.0 - 0.001 / std::max(1, used_now)));
+      const double limit = outlier_limit(prep.weights);
       int worst = -1;
       for (size_t i = 0; i < n; ++i) {
         if (prep.weights[i] > 0 && m.z[i] > limit && (worst < 0 || m.z[i] > m.z[worst])) {
@@ -904,15 +1081,13 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
         sol = s2;
         SampleResult& sr = result.samples[worst];
         sr.status = SampleStatus::kSolveRejected;
-        sr.reason =
-            Fmt("outlier: its sphere centre is %.0f sigma from the solution (the robust "
-                "solve set it aside); re-measure it or check its pose and profile",
-                std::sqrt(m.z[worst]));
+        sr.reason = outlier_reason(static_cast<size_t>(worst), m.z[worst]);
       } catch (const CalibrationError&) {
         break;
       }
     }
   }
+  NameSwappedProfiles(prep, sol, &result);
   result.solution = sol;
 
   // Evaluation against the final solution, for every sample with an arc.

@@ -396,12 +396,12 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
   bool have_header = false;
   if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;  // UTF-8 byte order mark.
   while (pos < text.size()) {
-    size_t end = text.find('\n', pos);
+    // Lines end with LF, CR LF or a lone CR (old Mac editors and some sensor tools).
+    size_t end = text.find_first_of("\r\n", pos);
     if (end == std::string::npos) end = text.size();
     std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
+    pos = end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1);
     ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     const std::string trimmed = Trim(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     if (line.find('\0') != std::string::npos) {

@@ -213,6 +213,22 @@ TEST_F(SessionIoTest, ProfileErrorsNameTheLine) {
   }
 }
 
+// Issue 20 #11: a file with CR-only line ends (old Mac editors) was one comment line, "empty".
+TEST_F(SessionIoTest, LineEndsLfCrLfAndLoneCrAreAllLineEnds) {
+  for (const std::string eol : {"\n", "\r\n", "\r"}) {
+    WriteProfile("a.csv", "# written by a sensor tool" + eol + "y,z" + eol + "1,2" + eol + "3,4" +
+                              eol + eol + "5,6");
+    Save();
+    const Session s = ReadSession(dir_);
+    ASSERT_EQ(s.samples[0].profile.size(), 3u) << "line end " << (eol == "\r" ? "CR" : eol);
+    EXPECT_DOUBLE_EQ(s.samples[0].profile[2].x(), 5.0);
+    EXPECT_DOUBLE_EQ(s.samples[0].profile[2].y(), 6.0);
+  }
+  // Lines are still counted: the bad value is on line 4 whatever ends the lines.
+  WriteProfile("a.csv", "# c\ry,z\r1,2\rx,3\r");
+  EXPECT_NE(ReadError().find("a.csv:4: column y"), std::string::npos) << ReadError();
+}
+
 TEST_F(SessionIoTest, ByteOrderMarkIsAccepted) {
   WriteProfile("a.csv", "\xEF\xBB\xBFy,z\n1,2\n");
   Save();

@@ -1,6 +1,9 @@
 // The verdict against the simulator's truth (issue 15): good cells pass, faulty ones do not.
 #include "core/verdict.h"
 
+#include <algorithm>
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "core/calibration.h"
@@ -101,6 +104,103 @@ TEST(VerdictTest, GrossOutliersAreSetAsideNamedAndNeverPass) {
     }
     EXPECT_LT(TranslationError(r, s.truth), 1.25 * TranslationError(clean, s.truth) + 0.05)
         << "seed " << seed;
+  }
+}
+
+// Issue 20 #9: two profile files swapped gave 30 mm / 7.3 deg with exit 0. Both are set aside
+// and each is told whose pose its profile fits.
+TEST(VerdictTest, SwappedProfilesAreSetAsideAndNamedAsSwapped) {
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    SimulatorOptions w;
+    w.seed = seed;
+    w.extra_orientations = 6;
+    w.record_side = true;
+    const SimulatedSession s = Simulate(w);
+    const CalibrationResult clean = Calibrate(s.session, CalibrationOptions());
+    const size_t n = s.session.samples.size();
+    // Another orientation (centimetres apart), and the next pose of the same sweep (5 mm).
+    for (const auto& [a, b] : std::vector<std::pair<size_t, size_t>>{{3, n - 2}, {3, 4}}) {
+      Session session = s.session;
+      auto& samples = session.samples;
+      std::swap(samples[a].profile, samples[b].profile);
+      std::swap(samples[a].side, samples[b].side);  // As the files carry them.
+      const CalibrationResult r = Calibrate(session, CalibrationOptions());
+      const std::string at =
+          "seed " + std::to_string(seed) + " " + samples[a].id + "/" + samples[b].id;
+      EXPECT_NE(r.verdict.level, VerdictLevel::kPass) << at;
+      for (size_t i : {a, b}) {
+        EXPECT_EQ(r.samples[i].status, SampleStatus::kSolveRejected) << at;
+        EXPECT_NE(r.samples[i].reason.find("(swapped files?)"), std::string::npos)
+            << at << ": " << r.samples[i].reason;
+      }
+      EXPECT_NE(r.samples[a].reason.find("fits the pose of " + samples[b].id), std::string::npos)
+          << at;
+      bool warned = false;
+      for (const std::string& line : r.warnings) {
+        warned = warned || line.find("the profiles of samples " + samples[a].id + " and " +
+                                     samples[b].id + " look swapped") != std::string::npos;
+      }
+      EXPECT_TRUE(warned) << at;
+      EXPECT_LT(TranslationError(r, s.truth), 1.25 * TranslationError(clean, s.truth) + 0.05) << at;
+    }
+  }
+}
+
+// Issue 20 #11: three profiles of 30 replaced by random points (each still gives an "arc" of
+// 12-16 points) made the least-squares start, then the side search and the solve, fail with
+// "the data do not show one sphere; check the radius and the convention". They are named, as
+// corrupt, and the rest calibrates as without them.
+TEST(VerdictTest, CorruptProfilesAreNamedNotBlamedOnTheRadius) {
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    SimulatorOptions w;
+    w.seed = seed;
+    const SimulatedSession s = Simulate(w);
+    Session session = s.session;
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> u(-30.0, 30.0);
+    const std::vector<size_t> corrupt = {2, 11, 20};
+    for (size_t i : corrupt) {
+      session.samples[i].profile.clear();
+      for (int k = 0; k < 300; ++k) session.samples[i].profile.emplace_back(u(random), u(random));
+    }
+    Session without = s.session;
+    without.samples.clear();
+    for (size_t i = 0; i < s.session.samples.size(); ++i) {
+      if (std::find(corrupt.begin(), corrupt.end(), i) == corrupt.end()) {
+        without.samples.push_back(s.session.samples[i]);
+      }
+    }
+    const CalibrationResult clean = Calibrate(without, CalibrationOptions());
+    CalibrationResult r;
+    ASSERT_NO_THROW(r = Calibrate(session, CalibrationOptions())) << "seed " << seed;
+    for (size_t i : corrupt) {
+      const SampleResult& sr = r.samples[i];
+      EXPECT_NE(sr.status, SampleStatus::kUsed) << "seed " << seed << " " << sr.id;
+      if (sr.status == SampleStatus::kSolveRejected) {
+        EXPECT_NE(sr.reason.find("corrupt or foreign profile?"), std::string::npos) << sr.reason;
+      }
+    }
+    EXPECT_NE(r.verdict.level, VerdictLevel::kPass) << "seed " << seed;
+    EXPECT_LT(TranslationError(r, s.truth), 1.25 * TranslationError(clean, s.truth) + 0.05)
+        << "seed " << seed;
+  }
+}
+
+// Two outliers that are not swapped are not called swapped.
+TEST(VerdictTest, UnrelatedOutliersAreNotCalledSwapped) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SimulatorOptions w;
+    w.seed = seed;
+    w.extra_orientations = 6;
+    w.record_side = true;
+    SimulatedSession s = Simulate(w);
+    for (auto& p : s.session.samples[5].profile) p += Eigen::Vector2d(40.0, 0.0);
+    for (auto& p : s.session.samples[25].profile) p += Eigen::Vector2d(0.0, 30.0);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    for (size_t i : {5, 25}) {
+      EXPECT_EQ(r.samples[i].status, SampleStatus::kSolveRejected) << "seed " << seed;
+      EXPECT_EQ(r.samples[i].reason.find("swapped"), std::string::npos) << r.samples[i].reason;
+    }
   }
 }
 
