@@ -1064,26 +1064,50 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
         rejected_before += result.samples[i].reason.rfind("outlier", 0) == 0;
       }
       const double limit = outlier_limit(prep.weights);
-      int worst = -1;
+      // Every sample beyond the limit at once (the model is robust: one outlier barely moves
+      // another's residual), the worst first, within the cap: one re-solve per round, not per
+      // outlier (10^5 samples).
+      std::vector<size_t> over;
       for (size_t i = 0; i < n; ++i) {
-        if (prep.weights[i] > 0 && m.z[i] > limit && (worst < 0 || m.z[i] > m.z[worst])) {
-          worst = static_cast<int>(i);
-        }
+        if (prep.weights[i] > 0 && m.z[i] > limit) over.push_back(i);
       }
-      if (worst < 0 || 5 * (rejected_before + 1) > used_now) break;
+      std::sort(over.begin(), over.end(), [&](size_t a, size_t b) { return m.z[a] > m.z[b]; });
+      size_t take = 0;
+      while (take < over.size() && 5 * (rejected_before + static_cast<int>(take) + 1) <=
+                                       used_now - static_cast<int>(take)) {
+        ++take;
+      }
+      if (take == 0) break;
+      over.resize(take);
       Prepared without = prep;
-      without.weights[worst] = 0.0;
+      for (size_t i : over) without.weights[i] = 0.0;
       try {
         CheckMotion(without, options.method, nullptr);
         ThrowIfCancelled(options);
         const HandEyeSolution s2 = Solve(without, radius, options);
         prep = without;
         sol = s2;
-        SampleResult& sr = result.samples[worst];
-        sr.status = SampleStatus::kSolveRejected;
-        sr.reason = outlier_reason(static_cast<size_t>(worst), m.z[worst]);
+        for (size_t i : over) {
+          SampleResult& sr = result.samples[i];
+          sr.status = SampleStatus::kSolveRejected;
+          sr.reason = outlier_reason(i, m.z[i]);
+        }
       } catch (const CalibrationError&) {
-        break;
+        if (over.size() == 1) break;
+        // Without all of them the rest do not determine a solution: the worst alone, next round.
+        Prepared one = prep;
+        one.weights[over.front()] = 0.0;
+        try {
+          CheckMotion(one, options.method, nullptr);
+          const HandEyeSolution s3 = Solve(one, radius, options);
+          prep = one;
+          sol = s3;
+          SampleResult& sr = result.samples[over.front()];
+          sr.status = SampleStatus::kSolveRejected;
+          sr.reason = outlier_reason(over.front(), m.z[over.front()]);
+        } catch (const CalibrationError&) {
+          break;
+        }
       }
     }
   }

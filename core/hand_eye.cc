@@ -7,6 +7,7 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
@@ -445,6 +446,70 @@ bool CeresCovariance(ceres::Problem* problem, double* w, double* tt, double* c, 
   return out->allFinite();
 }
 
+// The same covariance for the errors-in-variables problem with many robot-error blocks, by
+// the Schur complement over them. Every residual involves theta = [w, T_t, c, (R)] and at most
+// one 12-parameter block e_g, so H = J^T J is block-arrow and
+//   cov(theta) = (H_tt - sum_g H_tg H_gg^-1 H_gt)^+,
+// in O(n); Ceres' DENSE_SVD takes the SVD of the whole dense Jacobian (10^4 samples: 9 min,
+// 1.9 GB) and its sparse QR took a minute. H_gg is regular: each block has its prior.
+// Eigenvalues below 1e-14 of the largest are dropped, as DENSE_SVD drops them.
+bool SchurCovariance(ceres::Problem* problem, double* w, double* tt, double* c, double* radius,
+                     bool with_radius, const std::vector<double*>& group_blocks,
+                     Eigen::MatrixXd* out) {
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = {w, tt, c};
+  if (with_radius) evaluate.parameter_blocks.push_back(radius);
+  const int p = with_radius ? 10 : 9;
+  for (double* g : group_blocks) evaluate.parameter_blocks.push_back(g);
+  ceres::CRSMatrix j;
+  if (!problem->Evaluate(evaluate, nullptr, nullptr, nullptr, &j)) return false;
+  const size_t groups = group_blocks.size();
+  Eigen::MatrixXd htt = Eigen::MatrixXd::Zero(p, p);
+  std::vector<Eigen::Matrix<double, 12, 12>> hgg(groups, Eigen::Matrix<double, 12, 12>::Zero());
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 12>> htg(
+      groups, Eigen::Matrix<double, Eigen::Dynamic, 12>::Zero(p, 12));
+  Eigen::VectorXd theta_row(p);
+  Eigen::Matrix<double, 12, 1> group_row;
+  for (int r = 0; r < j.num_rows; ++r) {
+    theta_row.setZero();
+    group_row.setZero();
+    long group = -1;
+    for (int k = j.rows[r]; k < j.rows[r + 1]; ++k) {
+      const int col = j.cols[k];
+      if (col < p) {
+        theta_row[col] = j.values[k];
+      } else {
+        const long g = (col - p) / 12;
+        if (group >= 0 && g != group) return false;  // Not block-arrow: not this problem.
+        group = g;
+        group_row[(col - p) % 12] = j.values[k];
+      }
+    }
+    htt.noalias() += theta_row * theta_row.transpose();
+    if (group >= 0) {
+      hgg[group].noalias() += group_row * group_row.transpose();
+      htg[group].noalias() += theta_row * group_row.transpose();
+    }
+  }
+  Eigen::MatrixXd schur = htt;
+  for (size_t g = 0; g < groups; ++g) {
+    const Eigen::LDLT<Eigen::Matrix<double, 12, 12>> ldlt(hgg[g]);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+    schur.noalias() -= htg[g] * ldlt.solve(htg[g].transpose());
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (schur + schur.transpose()));
+  if (eigen.info() != Eigen::Success) return false;
+  const Eigen::VectorXd& lambda = eigen.eigenvalues();
+  const double largest = lambda.maxCoeff();
+  if (!(largest > 0)) return false;
+  Eigen::VectorXd inverse = Eigen::VectorXd::Zero(p);
+  for (int k = 0; k < p; ++k) {
+    if (lambda[k] > 1e-14 * largest) inverse[k] = 1.0 / lambda[k];
+  }
+  *out = eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
+  return out->allFinite();
+}
+
 void ApplyRotationCorrection(double* w, Eigen::Matrix3d* r0) {
   *r0 = ExpSO3(Eigen::Vector3d(w[0], w[1], w[2])) * *r0;
   w[0] = w[1] = w[2] = 0.0;
@@ -556,8 +621,15 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
   }
   sol.variance_factor = sigma_pos / options.robot_position_sigma_mm;
   Eigen::MatrixXd cov;
-  const bool have_cov = CeresCovariance(problem.get(), w, tt.data(), c.data(), &radius,
-                                        options.estimate_radius, &cov);
+  // Dense SVD for the usual few orientations; the Schur complement for many (it is exact when
+  // the problem has full rank, as it has when the solve converged).
+  std::vector<double*> group_blocks;
+  for (auto& [key, block] : group_error) group_blocks.push_back(block.data());
+  const bool have_cov = problem->NumParameters() <= options.dense_covariance_max_parameters
+                            ? CeresCovariance(problem.get(), w, tt.data(), c.data(), &radius,
+                                              options.estimate_radius, &cov)
+                            : SchurCovariance(problem.get(), w, tt.data(), c.data(), &radius,
+                                              options.estimate_radius, group_blocks, &cov);
   ApplyRotationCorrection(w, &r0);
   sol.flange_from_sensor.linear() = r0;
   sol.flange_from_sensor.translation() = tt;

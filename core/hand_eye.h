@@ -108,6 +108,10 @@ struct EivOptions {
   double offset_prior_factor = 2.0;    // Default 2.
   double gradient_prior_factor = 2.0;  // Default 2.
   double gradient_length_mm = 100.0;   // Default 100 mm.
+  // The covariance comes from Ceres' dense SVD up to this many parameters (9 or 10 plus 12 per
+  // orientation), beyond from the Schur complement over the robot-error blocks (equal at full
+  // rank; the SVD of 10^4 samples took 9 minutes). Default 400.
+  int dense_covariance_max_parameters = 400;
   // When set, another thread may store true to stop the solve at the next Ceres iteration;
   // SolveEiv then throws SolveCancelled. Default none.
   const std::atomic<bool>* cancel = nullptr;

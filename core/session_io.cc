@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
@@ -374,8 +376,16 @@ std::string ReadFileLimited(const fs::path& path, std::uintmax_t max_bytes,
                      FormatByteLimit(max_bytes) +
                      (limit_flag.empty() ? std::string() : " (raise it with " + limit_flag + ")"));
   }
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open for reading");
+  if (!in) {
+    const int error = errno;
+    throw InputError(path.string() + ": cannot be read (" +
+                     (error == EACCES ? std::string("permission denied")
+                      : error != 0    ? std::string(std::strerror(error))
+                                      : std::string("cannot open it")) +
+                     ")");
+  }
   std::string text(static_cast<size_t>(size), '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
   if (in.gcount() != static_cast<std::streamsize>(size)) {

@@ -500,6 +500,7 @@ struct Candidate {
   std::vector<size_t> flips;  // Observations whose side this candidate flips.
   bool whole = false;         // Many sides at once: also re-fit from its own closed form.
   double quick = 0.0;         // Cost change at the fixed solution.
+  bool always = false;        // Re-fitted whatever the budget (the whole-pattern moves).
 };
 
 }  // namespace
@@ -518,7 +519,44 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
   // The scale every pattern is scored at: what the start's residuals show, never below the
   // prior (scored at the prior, 1 mm of robot error would make every pattern an outlier).
   CentreModelOptions options = search.model;
-  CentreModel current = FitCentreModelAtDataScale(obs, weights, radius, start, &options);
+  // Many free samples: the search runs on an even subsample of the used ones (every k-th), and
+  // every other free side is the one its solution predicts better; the scoring and the
+  // ambiguity test below then see all. Each re-fit of the search costs a pass over every
+  // sample: 10^4 samples took 24 s of search, 10^5 would take minutes.
+  const bool subsampled =
+      search.max_search_samples > 0 && free.size() > static_cast<size_t>(search.max_search_samples);
+  HandEyeSolution scored_from = start;
+  if (subsampled) {
+    const size_t stride = (free.size() + search.max_search_samples - 1) / search.max_search_samples;
+    std::vector<double> sub_weights(n, 0.0);
+    size_t k = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (weights[i] > 0 && k++ % stride == 0) sub_weights[i] = weights[i];
+    }
+    SideSearchOptions inner = search;
+    inner.max_search_samples = 0;
+    const SideSearchResult sub = SearchSides(obs, sub_weights, side_fixed, radius, start, inner);
+    if (sub.model.ok) {
+      scored_from = sub.model.solution;
+      CentreModelOptions scale = search.model;
+      scale.robot_sigma_mm = std::max(scale.robot_sigma_mm, RobustRobotSigma(sub.model, scale));
+      for (size_t i : free) {
+        if (sub_weights[i] > 0) {
+          obs[i].side = sub.sides[i];
+          continue;
+        }
+        double z[2];
+        for (int side : {1, -1}) {
+          CenterObservation o = obs[i];
+          o.side = side;
+          const CentreModel::Term t = ModelTerm(o, radius, scored_from, scale);
+          z[side > 0 ? 0 : 1] = t.e.dot(t.w * t.e);
+        }
+        obs[i].side = z[0] <= z[1] ? 1 : -1;
+      }
+    }
+  }
+  CentreModel current = FitCentreModelAtDataScale(obs, weights, radius, scored_from, &options);
   const double k2 = options.cauchy_sigma * options.cauchy_sigma;
 
   auto flip = [&](const std::vector<size_t>& which) {
@@ -537,7 +575,7 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
     return delta;
   };
 
-  if (!free.empty() && current.ok) {
+  if (!free.empty() && current.ok && !subsampled) {
     // Candidate moves: all free sides +, all -, each group's free sides flipped, each single.
     std::map<int, std::vector<size_t>> groups;
     for (size_t i : free) {
@@ -550,13 +588,23 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
         for (size_t i : free) {
           if (obs[i].side != sign) c.flips.push_back(i);
         }
-        c.whole = true;
+        c.whole = c.always = true;
         if (!c.flips.empty()) candidates.push_back(c);
       }
-      candidates.push_back({free, true, 0.0});  // Every free side flipped.
+      candidates.push_back({free, true, 0.0, true});  // Every free side flipped.
+      // Group flips: all re-fitted up to max_group_refits groups; beyond, the best at the
+      // fixed solution (10^5 samples in 150 groups: 150 re-fits of 10^5 samples a move).
+      std::vector<Candidate> group_moves;
       for (const auto& [g, members] : groups) {
-        if (members.size() >= 2) candidates.push_back({members, true, 0.0});
+        if (members.size() >= 2) group_moves.push_back({members, true, quick(members), false});
       }
+      if (group_moves.size() > static_cast<size_t>(std::max(0, search.max_group_refits))) {
+        std::stable_sort(group_moves.begin(), group_moves.end(),
+                         [](const Candidate& a, const Candidate& b) { return a.quick < b.quick; });
+        group_moves.resize(static_cast<size_t>(std::max(0, search.max_group_refits)));
+      }
+      for (Candidate& c : group_moves) c.always = true;
+      candidates.insert(candidates.end(), group_moves.begin(), group_moves.end());
       // Many samples: each barely moves the solution, so the single flips that lower the cost
       // at the fixed solution are taken together, as one candidate.
       const bool batch = free.size() > 60;
@@ -565,16 +613,16 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
         for (size_t i : free) {
           if (quick({i}) < 0.0) c.flips.push_back(i);
         }
-        c.whole = true;
+        c.whole = c.always = true;
         if (!c.flips.empty()) candidates.push_back(c);
       } else {
         for (size_t i : free) candidates.push_back({{i}, false, 0.0});
       }
-      for (Candidate& c : candidates) c.quick = c.whole ? 0.0 : quick(c.flips);
+      for (Candidate& c : candidates) c.quick = c.always ? 0.0 : quick(c.flips);
       // Whole-pattern candidates are always re-fitted; the rest best first, up to the budget.
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) {
-                         if (a.whole != b.whole) return a.whole;
+                         if (a.always != b.always) return a.always;
                          return a.quick < b.quick;
                        });
       double best_cost = current.cost;
@@ -584,7 +632,7 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
       for (size_t k = 0; k < candidates.size(); ++k) {
         const Candidate& c = candidates[k];
         // Single flips beyond the budget (the worst at the fixed solution) are not re-fitted.
-        if (!c.whole && refits >= search.refits_per_round) continue;
+        if (!c.always && refits >= search.refits_per_round) continue;
         ++refits;
         flip(c.flips);
         CentreModel m = Refit(obs, weights, radius, current.solution, c.whole, options);

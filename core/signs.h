@@ -82,6 +82,12 @@ struct SideSearchOptions {
   // Candidates re-fitted per round (the others are scored at the fixed solution). Default 16.
   int refits_per_round = 16;
   int max_moves = 30;  // Improving moves at most. Default 30.
+  // Group flips re-fitted per round; with more groups, those best at the fixed solution.
+  // Default 24.
+  int max_group_refits = 24;
+  // More free samples than this: the search runs on an even subsample of this size and the
+  // other sides follow its solution (0: never). Default 2000.
+  int max_search_samples = 2000;
   // A sample is "side ambiguous" when both of its sides fit within this whitened squared
   // residual (chi^2 with 3 dof at 99%) and the choice moves the hand-eye by more than
   // ambiguous_shift_sigma of its 1 sigma. Defaults 11.34 and 1.

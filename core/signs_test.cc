@@ -1,6 +1,9 @@
 // The global side search against the simulator's truth (issue 15).
 #include "core/signs.h"
 
+#include <map>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "core/calibration.h"
@@ -89,6 +92,45 @@ TEST(SignsTest, SearchRecoversFromEverySideFlipped) {
             2.0 * TranslationError(truth, s.truth) + 0.5);
 }
 
+// Large sessions search on a subsample and give the others the side its solution predicts:
+// forced here on a small cell (12 of 36 samples searched), from every side flipped, the sides
+// are the true ones but where the plane passes the centre.
+TEST(SignsTest, SubsampledSearchFindsTheTrueSides) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    so.extra_orientations = 6;
+    const SimulatedSession s = Simulate(so);
+    const CalibrationResult truth = Calibrate(s.session, CalibrationOptions());
+    std::vector<CenterObservation> obs;
+    std::vector<double> weights;
+    for (size_t i = 0; i < truth.samples.size(); ++i) {
+      const SampleResult& r = truth.samples[i];
+      CenterObservation o;
+      o.base_from_flange = s.session.samples[i].base_from_flange;
+      o.circle_center = s.session.SensorPoint(r.arc.center);
+      o.circle_radius = r.arc.radius;
+      o.normal_axis = s.session.NormalAxis();
+      o.circle_covariance = Eigen::Matrix3d::Identity() * 1e-4;
+      o.side = -s.truth.sides[i];
+      o.group = r.group.empty() ? -1 : r.group[0] - 'x';
+      obs.push_back(o);
+      weights.push_back(1.0);
+    }
+    SideSearchOptions search;
+    search.max_search_samples = 12;
+    const std::vector<bool> fixed(obs.size(), false);
+    const HandEyeSolution start = SolveClosedForm(obs, weights, s.session.sphere_radius_mm);
+    const SideSearchResult found =
+        SearchSides(obs, weights, fixed, s.session.sphere_radius_mm, start, search);
+    for (size_t i = 0; i < obs.size(); ++i) {
+      if (truth.samples[i].r_over_R < 0.998) {
+        EXPECT_EQ(found.sides[i], s.truth.sides[i]) << "seed " << seed << " sample " << i;
+      }
+    }
+  }
+}
+
 // Sides from session.json and from the operator are never changed, even when wrong; the
 // operator's override wins over session.json's.
 TEST(SignsTest, GivenSidesAreNeverChanged) {
@@ -123,6 +165,61 @@ TEST(SignsTest, PaperCellSidesAreTheTrueOnes) {
       if (r.samples[i].r_over_R > 0.998) continue;
       EXPECT_EQ(r.samples[i].side, s.truth.sides[i]) << "seed " << seed << " " << r.samples[i].id;
     }
+  }
+}
+
+}  // namespace
+}  // namespace spherecal
+
+namespace spherecal {
+namespace {
+
+// The Schur-complement covariance of the errors-in-variables solve (many orientations) equals
+// Ceres' dense SVD one (few), on a cell of 3 translation groups and 40 single poses (45 robot
+// blocks: 549 parameters), with and without the radius estimated.
+TEST(EivCovarianceTest, SchurComplementEqualsDenseSvd) {
+  SimulatorOptions o;
+  o.seed = 11;
+  o.extra_orientations = 40;
+  const SimulatedSession s = Simulate(o);
+  Session sides = s.session;
+  for (size_t i = 0; i < sides.samples.size(); ++i) sides.samples[i].side = s.truth.sides[i];
+  const CalibrationResult r = Calibrate(sides, CalibrationOptions());
+  std::vector<CenterObservation> obs;
+  std::vector<double> weights;
+  std::map<std::string, int> groups;
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const SampleResult& sr = r.samples[i];
+    if (!sr.arc.ok) continue;
+    CenterObservation ob;
+    ob.base_from_flange = s.session.samples[i].base_from_flange;
+    ob.circle_center = s.session.SensorPoint(sr.arc.center);
+    ob.circle_radius = sr.arc.radius;
+    ob.normal_axis = s.session.NormalAxis();
+    ob.circle_covariance = Eigen::Matrix3d::Identity() * 4e-4;
+    ob.side = s.truth.sides[i];
+    const std::string& g = s.session.samples[i].group;
+    ob.group = g.empty() ? -1 : groups.emplace(g, static_cast<int>(groups.size())).first->second;
+    obs.push_back(ob);
+    weights.push_back(1.0);
+  }
+  ASSERT_GT(obs.size(), 60u);
+  for (bool radius : {false, true}) {
+    EivOptions dense, schur;
+    dense.estimate_radius = schur.estimate_radius = radius;
+    dense.dense_covariance_max_parameters = 1000000;
+    schur.dense_covariance_max_parameters = 0;
+    const double r0 = s.session.sphere_radius_mm;
+    const HandEyeSolution a = SolveEiv(obs, weights, r0, r.solution, dense);
+    const HandEyeSolution b = SolveEiv(obs, weights, r0, r.solution, schur);
+    ASSERT_EQ(a.covariance.rows(), radius ? 10 : 9);
+    ASSERT_EQ(b.covariance.rows(), a.covariance.rows());
+    const double scale = a.covariance.diagonal().cwiseAbs().maxCoeff();
+    EXPECT_LT((a.covariance - b.covariance).cwiseAbs().maxCoeff(), 1e-6 * scale)
+        << "radius " << radius << "\n"
+        << a.covariance << "\n\n"
+        << b.covariance;
+    EXPECT_GT(b.covariance.diagonal().minCoeff(), 0.0);
   }
 }
 

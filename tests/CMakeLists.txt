@@ -12,6 +12,15 @@ if(TARGET spherecal_corpus_test)
   add_dependencies(spherecal_corpus_test spherecal)
 endif()
 
+# The same corpus as user nobody when the tests run as root (root ignores permissions: the
+# unreadable-input and read-only-folder cases only bind a user; issue 20). Skipped (77) when
+# nobody cannot reach the build folder.
+if(TARGET spherecal_corpus_test)
+  add_test(NAME CorpusAsUser
+    COMMAND ${PROJECT_SOURCE_DIR}/scripts/as-user.sh $<TARGET_FILE:spherecal_corpus_test>)
+  set_tests_properties(CorpusAsUser PROPERTIES SKIP_RETURN_CODE 77 LABELS long)
+endif()
+
 # No NaN or Inf in any output of any test session; numerical faults are exit 3 (issue #7).
 spherecal_test(spherecal_output_scan_test SOURCES output_scan_test.cc
   LIBS nlohmann_json::nlohmann_json)

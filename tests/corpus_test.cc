@@ -203,6 +203,9 @@ struct Generated {
   std::function<void(const fs::path& scratch)> make;
   std::string args;  // Empty: the base's.
   std::string expect;
+  // Permissions that only bind a user other than root (an unreadable file, a folder that cannot
+  // be written): skipped as root; the CorpusAsUser test runs this binary as user nobody.
+  bool as_user = false;
 };
 
 void WriteText(const fs::path& p, const std::string& text) {
@@ -243,11 +246,49 @@ std::string ManySamples(size_t n) {
   return s + "]}\n";
 }
 
+// The bundled sample session (one that calibrates) as the case's session/.
+void UseSampleSession(const fs::path& scratch) {
+  fs::remove_all(scratch / "session");
+  CopyTree(fs::path(SPHERECAL_SOURCE_DIR) / "resources" / "sample-session", scratch / "session");
+}
+
 std::vector<Generated> GeneratedCases() {
   const std::string import_args =
       "import --poses {input}/poses.dat --profiles {input}/profiles --radius 34.75 --out "
       "{out}/session";
+  const auto mode = [](const fs::path& p, fs::perms perms) {
+    fs::permissions(p, perms, fs::perm_options::replace);
+  };
+  const std::string calibrate_args = "calibrate {session} -o {out}/r.json";
   return {
+      {"user_session_json_unreadable", "session",
+       [=](const fs::path& s) { mode(s / "session/session.json", fs::perms::none); },
+       calibrate_args, "session.json: cannot be read (permission denied)", true},
+      {"user_session_profile_unreadable", "session",
+       [=](const fs::path& s) { mode(s / "session/profiles/x02.csv", fs::perms::none); },
+       calibrate_args, "x02.csv: cannot be read (permission denied)", true},
+      {"user_calibrate_output_folder_read_only", "session",
+       [=](const fs::path& s) {
+         UseSampleSession(s);
+         mode(s / "out", fs::perms::owner_read | fs::perms::owner_exec);
+       },
+       calibrate_args, "out/r.json: cannot create a temporary file in", true},
+      {"user_report_output_folder_read_only", "session",
+       [=](const fs::path& s) {
+         UseSampleSession(s);
+         mode(s / "out", fs::perms::owner_read | fs::perms::owner_exec);
+       },
+       "report {session} -o {out}/report.png", "out/report.png: cannot create a temporary file in",
+       true},
+      {"user_import_poses_unreadable", "kuka-csv",
+       [=](const fs::path& s) { mode(s / "input/poses.dat", fs::perms::none); }, import_args,
+       "poses.dat: cannot be read (permission denied)", true},
+      {"user_import_profile_unreadable", "kuka-csv",
+       [=](const fs::path& s) { mode(s / "input/profiles/p3.csv", fs::perms::none); }, import_args,
+       "p3.csv: cannot be read (permission denied)", true},
+      {"user_import_output_folder_read_only", "kuka-csv",
+       [=](const fs::path& s) { mode(s / "out", fs::perms::owner_read | fs::perms::owner_exec); },
+       import_args, "out/session': cannot create a staging folder in", true},
       {"session_json_2gb", "session",
        [](const fs::path& s) { MakeSparse(s / "session/session.json"); }, "",
        "session.json: 2147483648 bytes exceeds the limit of 64 MiB (raise it with --max-file-mib)"},
@@ -333,11 +374,19 @@ class GeneratedCase : public ::testing::TestWithParam<size_t> {};
 
 TEST_P(GeneratedCase, Exit2OneLineNoOutputInputUnchanged) {
   const Generated c = GeneratedCases()[GetParam()];
+  if (c.as_user && ::geteuid() == 0) {
+    GTEST_SKIP() << "root ignores permissions; the CorpusAsUser test runs this as user nobody";
+  }
   const fs::path scratch = MakeScratch(c.name);
   CopyInputs(kValid / c.base, scratch);
   c.make(scratch);
   ExpectRefused(scratch, c.args.empty() ? Trimmed(Slurp(kValid / c.base / "args")) : c.args,
                 c.expect);
+  if (c.as_user) {  // Readable and writable again, to be removed.
+    for (const auto& e : fs::recursive_directory_iterator(scratch)) {
+      if (!e.is_symlink()) fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add);
+    }
+  }
   fs::remove_all(scratch);
 }
 
