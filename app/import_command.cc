@@ -32,11 +32,18 @@ std::string Values(const ImportedPose& pose) {
   return s;
 }
 
+// "line 12", or "prog.dat:12" for a KUKA program's position declared in its .dat.
+std::string Where(const ImportedPose& p) {
+  return (p.file.empty() ? std::string("line ") : fs::path(p.file).filename().string() + ":") +
+         std::to_string(p.line);
+}
+
 void PrintPoses(const PoseFile& file, std::ostream& out) {
   out << "declaration order (" << file.declared.size() << "):\n";
   for (const ImportedPose& p : file.declared) {
-    out << "  " << p.name << "  line " << p.line << "  " << Values(p)
-        << (p.config.empty() ? "" : "  config '" + p.config + "'")
+    out << "  " << p.name << "  "
+        << (p.file.empty() ? std::string("line ") : fs::path(p.file).filename().string() + ":")
+        << p.line << "  " << Values(p) << (p.config.empty() ? "" : "  config '" + p.config + "'")
         << (p.frame.empty() ? "" : "  frame '" + p.frame + "'") << "\n";
   }
   if (!file.motion_order) {
@@ -258,7 +265,7 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
                                     " order of the poses, natural order of the file names")
       << "):\n";
   for (const auto& [i, k] : pairing.pairs) {
-    out << "  " << ordered[i].name << " (line " << ordered[i].line << ") <- " << files[k].string()
+    out << "  " << ordered[i].name << " (" << Where(ordered[i]) << ") <- " << files[k].string()
         << " (" << profiles[k].rows.size() << " points"
         << (profiles[k].skipped_points
                 ? ", " + std::to_string(profiles[k].skipped_points) + " no return"
@@ -266,7 +273,7 @@ int RunImportCommand(const ImportCommandOptions& o, std::ostream& out) {
         << ")\n";
   }
   for (size_t i : pairing.unpaired_poses) {
-    out << "  " << ordered[i].name << " (line " << ordered[i].line << "): no profile, not used\n";
+    out << "  " << ordered[i].name << " (" << Where(ordered[i]) << "): no profile, not used\n";
   }
   for (const std::string& w : pairing.warnings) out << "warning: " << w << "\n";
   if (o.list) {

@@ -2,18 +2,47 @@
 // profiles from the sensor's software, and pairing them into a session (FORMAT.md).
 //
 // Pose files (the format is chosen by extension, else recognised from the content):
-//   .ls            FANUC TP listing: /POS section P[n]{ GP1: UF, UT, CONFIG, X Y Z mm, W P R deg },
-//                  ordered by the /MN motion lines (J/L/C/A P[n] ...). -> fanuc_xyzwpr, mm.
+//   .ls            FANUC TP listing: /POS section P[n]{ GP1: UF, UT, CONFIG (KONFIG), X Y Z mm,
+//                  W P R deg, E1.. }, ordered by the /MN motion lines (J/L/C/A P[n] ...). Register
+//                  comments ([n:any text]) may hold any character. Moves to PR[] are skipped, and
+//                  Skip moves and offsets (Offset, Tool_Offset, WKZ_Offset) warned, naming the
+//                  line; extended axes E1.. that vary or are not zero are warned with their
+//                  range. Joint representation (J1..) is refused. -> fanuc_xyzwpr, mm.
 //   .dat           KUKA data list: [DECL] E6POS|POS|FRAME|E3POS name={X,Y,Z,A,B,C,...} (any field
-//                  order, S/T kept as config, E1.. ignored), arrays name[i]={...}; declaration
-//                  order. FDAT F<name> gives the tool/base of X<name>. -> kuka_xyzabc, mm.
+//                  order, S/T kept as config, E1..E6 not), arrays name[i]={...} or
+//                  name[i,j]={...}; declaration order (a warning says so). FDAT F<name> gives the
+//                  tool/base of X<name>. Skipped with a warning: joint targets (E6AXIS, AXIS),
+//                  all-zero placeholders, the tool/base/load tables of $config.dat (TOOL_DATA[],
+//                  BASE_DATA[], LOAD_DATA[], ...). -> kuka_xyzabc, mm.
+//   .src           KUKA program: its .dat beside it (same stem, extension .dat in any case)
+//                  holds the positions; ordered by the program's PTP/LIN/CIRC (also SPTP, SLIN,
+//                  SCIRC, SPL) statements, in file order, inside the editor's ;FOLD inline forms
+//                  too (the ;FOLD line itself is a comment). CIRC aux, end: both. Targets: a
+//                  name of the .dat (array elements too) or an inline {X .., Y .., Z .., A .., B
+//                  .., C ..}. Axis-space targets (HOME, XHOME, E6AXIS/AXIS names, {A1 ..}),
+//                  system variables ($AXIS_ACT, $POS_ACT), relative motions (*_REL) and
+//                  expressions are skipped with a warning; a name that is neither in the .dat nor
+//                  inline is an error. -> kuka_xyzabc, mm.
 //   .mod .modx .prg .sys
 //                  ABB RAPID: CONST|PERS|VAR robtarget name[{n}] := [[x,y,z],[q1..q4],[cf..],
-//                  [ext..]]; (statements may span lines), ordered by MoveL/MoveJ/MoveC/Trigg*
-//                  instructions, which may also carry inline targets. -> xyz_quat_wxyz, mm.
+//                  [eax_a..]]; (statements may span lines), ordered by the instructions that take
+//                  robtargets: MoveL/MoveJ/MoveC and their DO/AO/GO/Sync forms, Trigg*, Arc*,
+//                  Search* (the ToPoint; the SearchPoint is an output), Spot*, Disp*, Paint*,
+//                  Cap*, ContactL (C forms: circle point then end point), and any other
+//                  instruction whose first or second argument is a declared robtarget or an inline
+//                  [[x,y,z],[q..],[cf..],[ext..]]. Inline targets are named *line<N> (then
+//                  *line<N>b, ... on the same line). A robtarget named elsewhere (an expression,
+//                  a later argument), assigned at run time, or without a value is warned, naming
+//                  the instruction and line. -> xyz_quat_wxyz, mm.
 //   .script .urscript .txt (with p[...])
 //                  Universal Robots: p[x, y, z, rx, ry, rz] literals, named by `name = p[...]`,
-//                  ordered by movej/movel/movep/movec calls. -> xyz_rotvec, m.
+//                  ordered by movej/movel/movep/movec calls. A p[...] computed at run time
+//                  (p[frame[0], ...]), inside a call, a function's default argument or all zero
+//                  (a placeholder) is skipped with a warning naming the line. -> xyz_rotvec, m.
+// Programs: positions that no motion uses are left out with a warning naming them. Extended
+// axes (FANUC E1.., KUKA E1..E6, ABB eax_a.. other than 9E9) that vary or are not zero over the
+// listed poses are warned with their range: the poses are of the arm only. A program's unit is
+// the controller's: "they look like metres" (all translations below 5 mm) is said of tables only.
 //   .csv (.txt)    A table, separated by , ; tab or spaces (with ; a decimal comma is accepted),
 //                  with a header naming the columns (case-insensitive, any order, a unit such as
 //                  "x [mm]" or "rz (deg)" allowed):
@@ -83,7 +112,10 @@ struct ImportedPose {
   // The frames the pose is expressed in, where the file says: FANUC "UF 0, UT 1", KUKA
   // "BASE_NO 0, TOOL_NO 1" (from FDAT), ABB "wobj0, tool0" (from the motion). Empty if unknown.
   std::string frame;
-  int line = 0;                                                 // 1-based line of the declaration.
+  int line = 0;  // 1-based line of the declaration.
+  // The file of `line` when it is not PoseFile::path: a KUKA program's positions are declared
+  // in the .dat beside its .src. Empty otherwise.
+  std::string file;
   Eigen::Isometry3d transform = Eigen::Isometry3d::Identity();  // The pose, translation in mm.
 };
 
@@ -107,14 +139,24 @@ struct PoseFile {
 // Reads a pose file (format by extension, else by content). Throws InputError naming the file
 // and line on an unknown format, an unreadable number, a missing field, a pose that cannot be
 // converted (e.g. a non-unit quaternion), poses in different frames, units that contradict the
-// file, or assumed units that look wrong (translations all below 5 "mm" or above 50 "m").
+// file, or assumed units that look wrong (translations all below 5 "mm" or above 50 "m" in a
+// table). For a KUKA .src it also reads the .dat beside it (same stem, extension .dat in any
+// case); two such files are an error.
 PoseFile ParsePoseFile(const std::filesystem::path& path,
                        const PoseImportOptions& options = PoseImportOptions());
 
+// A file read together with a pose file: the .dat of a KUKA .src.
+struct CompanionText {
+  std::string text;
+  std::string display_name;  // Used in messages.
+};
+
 // The same from text; `display_name` (whose extension chooses the format as for a path) is
-// used in messages.
+// used in messages. `companion`: for a KUKA .src, its .dat (without one, only inline targets can
+// be read); ignored for other formats.
 PoseFile ParsePoseText(const std::string& text, const std::string& display_name,
-                       const PoseImportOptions& options = PoseImportOptions());
+                       const PoseImportOptions& options = PoseImportOptions(),
+                       const std::optional<CompanionText>& companion = std::nullopt);
 
 // ---------------------------------------------------------------------------------------------
 // Profiles

@@ -103,7 +103,8 @@ Pairing PairPosesWithProfiles(const std::vector<ImportedPose>& poses, const std:
   }
   std::map<int, size_t> pose_of;
   for (size_t i = 0; i < poses.size(); ++i) {
-    const std::string where = pose_file + ":" + std::to_string(poses[i].line);
+    const std::string where =
+        (poses[i].file.empty() ? pose_file : poses[i].file) + ":" + std::to_string(poses[i].line);
     if (!poses[i].number)
       throw InputError(where + ": " + poses[i].name + " has no number to pair by");
     auto [it, added] = pose_of.emplace(*poses[i].number, i);

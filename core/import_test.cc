@@ -230,6 +230,15 @@ TEST(ImportPosesTest, FanucListing) {
   EXPECT_EQ(Names(f.Ordered()), (std::vector<std::string>{"P[2]", "P[1]", "P[3]"}));
   EXPECT_TRUE(AnyContains(f.warnings, "fanuc_sphere.ls:28: P[1] is moved to again"));
   EXPECT_TRUE(AnyContains(f.warnings, "not of the flange"));  // UT 1.
+  // Issue 16: the move to PR[5], the unused P[4] and P[2]'s E1 are said.
+  const std::string path = Fixture("fanuc_sphere.ls").string();
+  EXPECT_TRUE(AnyContains(f.warnings, path + ":30: a move to the position register PR[5], which is "
+                                             "set at run time, not in this listing; skipped"));
+  EXPECT_TRUE(AnyContains(f.warnings, path + ": 1 of 4 declared positions are not used by any "
+                                             "motion and are left out: P[4]"));
+  EXPECT_TRUE(AnyContains(f.warnings, path + ":38: P[2] carries an extended axis E1 of 250 mm; the "
+                                             "poses are of the arm only unless the rail is "
+                                             "integrated into the world frame"));
 }
 
 const char* kFanucHead = "/PROG T\n/MN\n   1:L P[1] 100mm/sec FINE ;\n/POS\n";
@@ -257,6 +266,13 @@ TEST(ImportPosesTest, FanucErrorsNameFileAndLine) {
                                    "J1 = 10 deg, J2 = 0 deg"),
                          "t.ls"),
                "t.ls:8: P[1] is in joint representation (J1)");
+  // Without the robot's kinematics joints give no pose: the message says how to convert.
+  EXPECT_PRED2(Contains,
+               PoseError(FanucWith("X = 1180.2 mm,\tY = 0 mm,\tZ = 700 mm,\n\tW = 180 deg,\tP = 0 "
+                                   "deg,\tR = 0 deg",
+                                   "J1 = 10 deg, J2 = 0 deg"),
+                         "t.ls"),
+               "convert the program to Cartesian representation on the controller");
   EXPECT_EQ(PoseError(FanucWith("L P[1]", "L P[7]"), "t.ls"),
             "t.ls:3: P[7] is moved to but not declared in this file");
   EXPECT_EQ(PoseError(FanucWith("/END", std::string(kFanucPosition) + "/END"), "t.ls"),
@@ -304,6 +320,13 @@ TEST(ImportPosesTest, KukaDataList) {
   ExpectVectorNear(f.declared[5].transform.linear().col(0), {kHalfSqrt2, kHalfSqrt2, 0}, 1e-12);
   ExpectVectorNear(f.declared[5].transform.translation(), {4.5, 5.5, 6.5}, 1e-12);
   EXPECT_TRUE(AnyContains(f.warnings, "kuka_sphere.dat:20: XHOME is an E6AXIS"));
+  // Issue 16: a lone .dat says its order is not the motion order; FDAT's TOOL_NO 1 is a tool.
+  EXPECT_TRUE(AnyContains(f.warnings,
+                          "kuka_sphere.dat: the poses are listed in declaration order, which need "
+                          "not be the order the robot visited them; give the program's .src"));
+  EXPECT_TRUE(AnyContains(f.warnings,
+                          "kuka_sphere.dat: the poses are of the tool in 'BASE_NO 0, TOOL_NO 1', "
+                          "not of the flange"));
 }
 
 TEST(ImportPosesTest, KukaErrors) {
@@ -342,6 +365,9 @@ TEST(ImportPosesTest, AbbRapidModule) {
   EXPECT_TRUE(AnyContains(f.warnings, "abb_sphere.mod:24: MoveL moves to an expression"));
   EXPECT_TRUE(AnyContains(f.warnings, "abb_sphere.mod:27: pApproach is moved to again"));
   EXPECT_FALSE(AnyContains(f.warnings, "not of the flange"));
+  EXPECT_TRUE(AnyContains(f.warnings,
+                          "abb_sphere.mod: 2 of 6 declared positions are not used by any motion "
+                          "and are left out: row{1}, row{2}"));
 }
 
 TEST(ImportPosesTest, AbbRapidErrors) {
@@ -857,6 +883,492 @@ TEST_F(ImportFilesTest, YamlOneDocumentOnly) {
   const ImportedProfile ok = ReadProfileFile(
       Write("ok.yaml", "%YAML:1.0\r\n---\r\npoints: [ 0, 1, 2 ]\r\n...\r\n# end\r\n"));
   EXPECT_EQ(ok.rows.size(), 1u);
+}
+
+// ------------------------------------------------------------------ issue 16: robot programs
+
+// A program text, one string a line: line N is lines[N - 1].
+std::string Program(const std::vector<std::string>& lines) {
+  std::string text;
+  for (const std::string& l : lines) text += l + "\n";
+  return text;
+}
+
+// A RAPID robtarget at x, y, z with the identity orientation.
+std::string Robtarget(const std::string& xyz) {
+  return "[[" + xyz + "],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]]";
+}
+
+std::vector<double> Xs(const std::vector<ImportedPose>& poses) {
+  std::vector<double> xs;
+  for (const ImportedPose& p : poses) xs.push_back(p.values.at(0));
+  return xs;
+}
+
+// Issue 16 #1: a MoveC's two inline targets got the same name ("*line81 is declared twice").
+TEST(ImportPosesTest, AbbMoveCWithTwoInlineTargets) {
+  const PoseFile f =
+      ParsePoseText(Program({"MODULE M", "  CONST robtarget p1:=" + Robtarget("600,0,500") + ";",
+                             "  PROC main()", "    MoveJ p1, v100, fine, tool0;",
+                             "    MoveC " + Robtarget("610,10,500") + ", " +
+                                 Robtarget("620,0,500") + ", v100, fine, tool0;",
+                             "    MoveC " + Robtarget("630,10,500") + ",",
+                             "          " + Robtarget("640,0,500") + ", v100, z10, tool0;",
+                             "  ENDPROC", "ENDMODULE"}),
+                    "t.mod");
+  EXPECT_EQ(Names(f.declared),
+            (std::vector<std::string>{"p1", "*line5", "*line5b", "*line6", "*line7"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{2, 5, 5, 6, 7}));
+  EXPECT_EQ(Names(f.Ordered()), Names(f.declared));
+  EXPECT_EQ(Xs(f.Ordered()), (std::vector<double>{600, 610, 620, 630, 640}));
+  EXPECT_EQ(f.declared[2].frame, "tool0, wobj0");
+  EXPECT_TRUE(f.warnings.empty()) << f.warnings[0];
+}
+
+// Issue 16 #2: arc welding and the other instructions that take a robtarget were not read.
+TEST(ImportPosesTest, AbbEveryInstructionThatTakesARobtarget) {
+  std::vector<std::string> lines = {"%%%", "  VERSION:1", "  LANGUAGE:ENGLISH", "%%%",
+                                    "MODULE Weld"};
+  int x = 600;
+  for (const char* name : {"pA", "pB", "pC", "pD", "pE", "pF", "pG", "pH", "pI", "pJ"}) {
+    lines.push_back("  CONST robtarget " + std::string(name) +
+                    ":=" + Robtarget(std::to_string(x) + ",0,500") + ";");  // Lines 6 to 15.
+    x += 10;
+  }
+  for (const std::string& l : std::vector<std::string>{
+           "  PERS robtarget sp:=" + Robtarget("1,2,3") + ";",  // 16: SearchL's output.
+           "  VAR robtarget pTmp;",
+           "  PROC main()",
+           "    ArcLStart pA, v100, seam1, weld1, fine, tool0;",  // 19
+           "    ArcL pB, v100, seam1, weld1\\Weave:=weave1, z1, tool0;",
+           "    ArcC pC, pD, v100, seam1, weld1, z1, tool0;",
+           "    ArcLEnd pE, v100, seam1, weld1, fine, tool0;",
+           "    MoveLDO pF, v100, fine, tool0, do1, 1;",
+           "    TriggL pG, v100, gunon, fine, tool0;",
+           "    SearchL \\Stop, di1, sp, pH, v100, tool0;",  // 25
+           "    IF di1 = 1 MoveLSync pI, v100, z10, tool0, \"proc1\";",
+           "    MyWeldMove pJ, v100;",
+           "    pTmp := Offs(pA, 0, 0, 10);",  // 28
+           "    MyWeldMove pTmp, v100;",
+           "    ArcL Offs(pB, 0, 0, 5), v100, seam1, weld1, z1, tool0;",
+           "    MyProbe 5, 7, pA;",
+           "    PDispOn \\ExeP:=pB, pC, tool0;",  // 32
+           "    IF reg1 > 2 THEN",
+           "      MoveJ pA, v100, fine, tool0;",
+           "    ENDIF",
+           "  ENDPROC",
+           "ENDMODULE"}) {
+    lines.push_back(l);
+  }
+  const PoseFile f = ParsePoseText(Program(lines), "t.mod");
+  EXPECT_EQ(f.declared.size(), 11u);
+  EXPECT_EQ(Names(f.Ordered()),
+            (std::vector<std::string>{"pA", "pB", "pC", "pD", "pE", "pF", "pG", "pH", "pI", "pJ"}));
+  EXPECT_EQ(f.declared[0].frame, "tool0, wobj0");  // ArcLStart: the last argument is the tool.
+  EXPECT_EQ(f.warnings,
+            (std::vector<std::string>{
+                "t.mod:25: SearchL is a search: the robot stops where the signal changes (stored "
+                "in sp), not necessarily at pH, which is listed",
+                "t.mod:28: pTmp is assigned here: moves to it after this need not go to its "
+                "declared value",
+                "t.mod:30: ArcL moves to an expression 'Offs(pB,0,0,5)', not to a declared "
+                "robtarget; skipped",
+                "t.mod:31: MyProbe names the robtarget pA in 'pA', which is not read as a target; "
+                "skipped",
+                "t.mod:32: PDispOn sets a program displacement: the moves after it do not go to "
+                "their robtargets' declared values",
+                "t.mod:29: pTmp is moved to but is a robtarget without a value in this file (a "
+                "parameter, or set at run time) (t.mod:17); skipped",
+                "t.mod:34: pA is moved to again (first at line 19); it is listed once",
+                "t.mod: 1 of 11 declared positions are not used by any motion and are left out: "
+                "sp"}));
+}
+
+// Issue 16 #3: a computed p[...] in a variable stopped the import; default arguments and zero
+// placeholders were listed.
+TEST(ImportPosesTest, UniversalRobotsComputedDefaultAndZeroPosesAreSkipped) {
+  const PoseFile f = ParsePoseText(
+      Program({"def prog():", "  def approach(pose = p[0, 0, 0, 0, 0, 0], speed = 0.1):",
+               "    movel(pose, a=1.2, v=speed)", "  end", "  frame = get_actual_tcp_pose()",
+               "  p_tcp = p[frame[0], frame[1], 0.3, 0, 3.14159, 0]",
+               "  p_up = p[0.1 * 4, -0.2, 0.3, 0, 3.14159, 0]", "  zero_p = p[0, 0, 0, 0, 0, 0]",
+               "  Waypoint_1_p = p[0.4, -0.2, 0.3, 0, 3.14159, 0]",
+               "  movel(Waypoint_1_p, a=1.2, v=0.25)", "  movel(p_tcp, a=1.2, v=0.25)",
+               "  movel(zero_p, a=1.2, v=0.25)", "  movel(p[0, 0, 0, 0, 0, 0], a=1.2, v=0.25)",
+               "end"}),
+      "t.script");
+  EXPECT_EQ(Names(f.declared), std::vector<std::string>{"Waypoint_1_p"});
+  EXPECT_EQ(Names(f.Ordered()), std::vector<std::string>{"Waypoint_1_p"});
+  EXPECT_EQ(
+      f.warnings,
+      (std::vector<std::string>{
+          "t.script:2: p[...] as a default argument of def approach(...) is not a robot "
+          "pose; ignored",
+          "t.script:6: p_tcp = p[...] is computed at run time "
+          "('p[frame[0],frame[1],0.3,0,3.14159,0]'), not a literal pose; skipped",
+          "t.script:7: p_up = p[...] is computed at run time ('p[0.1*4,-0.2,0.3,0,3.14159,0]'), "
+          "not a literal pose; skipped",
+          "t.script:8: zero_p = p[...] is all zero, a placeholder, not a pose; skipped",
+          "t.script:13: p[...] is all zero, a placeholder, not a pose; skipped",
+          "t.script:3: pose is moved to but not declared in this file; skipped",
+          "t.script:11: p_tcp is moved to but is computed at run time (t.script:6); skipped",
+          "t.script:12: zero_p is moved to but is an all-zero placeholder (t.script:8); "
+          "skipped"}));
+  // Metres that look like millimetres are still said of a script (no robot reaches 50 m).
+  EXPECT_EQ(ParsePoseText("p[400, -200, 300, 0, 3.14, 0]\n", "t.txt").warnings,
+            std::vector<std::string>{"t.txt: translations are at most 400 m: they look like "
+                                     "millimetres"});
+  // A malformed literal is still an error, not a computed one.
+  EXPECT_EQ(PoseError("x = p[nan, 0, 0, 0, 0, 0]\n", "t.script"),
+            "t.script:1: x: expected a number, got 'nan'");
+  EXPECT_EQ(PoseError("x = p[0.1, 0.2\ny = 1\n", "t.script"),
+            "t.script:2: x: expected ']', got 'y'");
+}
+
+// A FANUC position, with `extra` fields after R (",\n\tE1 = ... mm"): 6 lines, or more.
+std::string FanucPosition(int n, const std::string& x, const std::string& extra = "",
+                          const std::string& config_key = "CONFIG") {
+  return "P[" + std::to_string(n) + "]{\n   GP1:\n\tUF : 0, UT : 0,\t\t" + config_key +
+         " : 'N U T, 0, 0, 0',\n\tX = " + x +
+         " mm,\tY = 0 mm,\tZ = 700 mm,\n\tW = 180 deg,\tP = 0 deg,\tR = 0 deg" + extra + "\n};\n";
+}
+
+// Issue 16 #4: an integrated rail (E1) was ignored without a word.
+TEST(ImportPosesTest, FanucExtendedAxisIsWarnedWithItsRange) {
+  const std::string head =
+      "/PROG RAIL\n/MN\n   1:L P[1] 100mm/sec FINE ;\n   2:L P[2] 100mm/sec FINE ;\n"
+      "   3:L P[3] 100mm/sec FINE ;\n/POS\n";  // P[1] at line 7.
+  const PoseFile f = ParsePoseText(head + FanucPosition(1, "1000", ",\n\tE1 = 172.000 mm") +
+                                       FanucPosition(2, "1010", ",\n\tE1 = 9039.000 mm") +
+                                       FanucPosition(3, "1020", ",\n\tE1 = 4000 mm") + "/END\n",
+                                   "rail.ls");
+  EXPECT_EQ(f.declared.size(), 3u);
+  EXPECT_EQ(f.warnings, std::vector<std::string>{
+                            "rail.ls:7: P[1] to P[3] carry an extended axis E1 from 172 to 9039 "
+                            "mm; the poses are of the arm only unless the rail is integrated into "
+                            "the world frame"});
+  // An axis at zero throughout says nothing.
+  const PoseFile zero = ParsePoseText(head + FanucPosition(1, "1000", ",\n\tE1 = 0 mm") +
+                                          FanucPosition(2, "1010", ",\n\tE1 = 0 mm") +
+                                          FanucPosition(3, "1020", ",\n\tE1 = 0.000 mm") + "/END\n",
+                                      "rail.ls");
+  EXPECT_TRUE(zero.warnings.empty()) << zero.warnings[0];
+}
+
+// Issue 16 #4, the same for KUKA's E1..E6 and ABB's eax_a..eax_f (9E9: not in use).
+TEST(ImportPosesTest, KukaAndAbbExtendedAxesAreWarned) {
+  const PoseFile kuka = ParsePoseText(
+      "DECL E6POS XP1={X 1000,Y 0,Z 600,A 0,B 90,C 0,E1 172.0,E2 0.0}\n"
+      "DECL E6POS XP2={X 1010,Y 0,Z 600,A 0,B 90,C 0,E1 9039.0,E2 0.0}\n",
+      "t.dat");
+  EXPECT_TRUE(AnyContains(kuka.warnings,
+                          "t.dat:1: XP1 to XP2 carry an extended axis E1 from 172 to 9039; the "
+                          "poses are of the arm only unless the extended axis is integrated into "
+                          "the world frame"));
+  EXPECT_FALSE(AnyContains(kuka.warnings, "axis E2"));
+  const PoseFile abb = ParsePoseText(
+      "CONST robtarget p1:=[[600,0,500],[1,0,0,0],[0,0,0,0],[1500,9E9,9E9,9E9,9E9,9E9]];\n"
+      "CONST robtarget p2:=[[610,0,500],[1,0,0,0],[0,0,0,0],[2500,9E9,9E9,9E9,9E9,9E9]];\n",
+      "t.mod");
+  EXPECT_EQ(abb.warnings, std::vector<std::string>{
+                              "t.mod:1: p1 to p2 carry an extended axis eax_a from 1500 to 2500; "
+                              "the poses are of the arm only unless the extended axis is "
+                              "integrated into the world frame"});
+}
+
+// Issue 16 #5: moves to PR[] (and Skip moves) were dropped silently; an all-zero P[] said "they
+// look like metres" of a listing whose unit is mm.
+TEST(ImportPosesTest, FanucRegisterAndSkipMovesAreWarned) {
+  const PoseFile f = ParsePoseText(
+      "/PROG PR\n/MN\n"
+      "   1:J PR[5:HOME] 100% FINE ;\n"
+      "   2:L P[1] 100mm/sec FINE Skip,LBL[10],PR[7]=LPOS ;\n"
+      "   3:L PR[R[2]] 100mm/sec FINE ;\n"
+      "/POS\n"
+      "P[1]{\n   GP1:\n\tUF : 0, UT : 0,\t\tCONFIG : 'N U T, 0, 0, 0',\n"
+      "\tX = 0 mm,\tY = 0 mm,\tZ = 0 mm,\n\tW = 0 deg,\tP = 0 deg,\tR = 0 deg\n};\n"
+      "/END\n",
+      "t.ls");
+  ASSERT_EQ(f.declared.size(), 1u);
+  EXPECT_EQ(f.declared[0].values, (std::vector<double>{0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(f.warnings,
+            (std::vector<std::string>{
+                "t.ls:3: a move to the position register PR[5], which is set at run time, not in "
+                "this listing; skipped",
+                "t.ls:4: a Skip (search) move: the robot stops where the skip condition is met "
+                "(recorded in PR[7]), not necessarily at P[1], which is listed",
+                "t.ls:5: a move to the position register PR[R[2]], which is set at run time, not "
+                "in this listing; skipped"}));
+}
+
+// Issue 16 #6: an inch mark in a register comment gave "unterminated string".
+TEST(ImportPosesTest, FanucRegisterCommentsMayHoldAnyCharacter) {
+  EXPECT_EQ(PoseError("/PROG EDGE\n/MN\n   1:L PR[100:2\" EDGE SEARCH 1] 100mm/sec FINE ;\n"
+                      "/POS\n/END\n",
+                      "t.ls"),
+            "t.ls: no poses found in this FANUC TP listing");
+  std::string position = FanucPosition(1, "1180");
+  position.replace(0, 4, "P[1:2\" 'edge]");
+  const PoseFile f = ParsePoseText(
+      "/PROG EDGE\n/MN\n   1:L P[1:2\" 'edge] 100mm/sec FINE ;\n/POS\n" + position + "/END\n",
+      "t.ls");
+  EXPECT_EQ(Names(f.Ordered()), std::vector<std::string>{"P[1]"});
+  EXPECT_EQ(f.declared[0].line, 5);
+}
+
+// Issue 16 #7: $config.dat's tool and base tables were listed as poses, zero placeholders
+// accepted, and KUKA files got no "poses are of the tool" warning.
+TEST(ImportPosesTest, KukaTablesAndPlaceholdersAreNotPoses) {
+  const PoseFile f = ParsePoseText(
+      Program(
+          {"DEFDAT $CONFIG", "DECL FRAME TOOL_DATA[16]",
+           "TOOL_DATA[1]={X 0.0,Y 0.0,Z 0.0,A 0.0,B 0.0,C 0.0}",
+           "TOOL_DATA[2]={X 12.5,Y 0.0,Z 180.0,A 0.0,B 0.0,C 0.0}", "DECL FRAME BASE_DATA[32]",
+           "BASE_DATA[1]={X 1000.0,Y 0.0,Z 0.0,A 0.0,B 0.0,C 0.0}", "DECL LOAD LOAD_DATA[16]",
+           "LOAD_DATA[1]={M -1.0,CM {X 0.0,Y 0.0,Z 0.0,A 0.0,B 0.0,C 0.0},J {X 0.0,Y 0.0,Z 0.0}}",
+           "DECL E6POS XP1={X 1180.2,Y -10.5,Z 700.3,A 12.0,B -3.5,C 178.2,S 6,T 27}",
+           "DECL E6POS XP2={X 0.0,Y 0.0,Z 0.0,A 0.0,B 0.0,C 0.0,S 0,T 0}",
+           "DECL POS XP3={X 0,Y 0,Z 0,A 0,B 0,C 0}", "DECL FRAME F4={X 0,Y 0,Z 0,A 0,B 0,C 0}",
+           "DECL E6POS XP5={X 1200,Y 20,Z 650,A -90,B 0.25,C -0.5}", "ENDDAT"}),
+      "c.dat");
+  EXPECT_EQ(Names(f.declared), (std::vector<std::string>{"XP1", "XP5"}));
+  EXPECT_EQ(f.warnings,
+            (std::vector<std::string>{
+                "c.dat:2: TOOL_DATA[] (2 entries), BASE_DATA[] (1 entry), LOAD_DATA[] (1 entry) "
+                "are the controller's tool/base/load data, not poses; skipped",
+                "c.dat:10: 3 all-zero positions are placeholders, not poses; skipped: XP2, XP3, F4",
+                "c.dat: the poses are listed in declaration order, which need not be the order "
+                "the robot visited them; give the program's .src (with this .dat beside it) to "
+                "follow its motions",
+                "c.dat: the poses are of the tool (TCP) they were taught with, which the file "
+                "does not name (no FDAT), not of the flange unless that was TOOL_NO 0: the result "
+                "is that tool's pose of the sensor (zero the tool or re-record with the flange "
+                "tool if you need flange_from_sensor)"}));
+  // FDAT with TOOL_NO 0 (the flange): no tool warning; TOOL_NO 2: the FANUC/ABB wording.
+  const std::string dat =
+      "DECL E6POS XP1={X 1180.2,Y -10.5,Z 700.3,A 12.0,B -3.5,C 178.2}\n"
+      "DECL FDAT FP1={TOOL_NO 0,BASE_NO 0,IPO_FRAME #BASE}\n";
+  EXPECT_FALSE(AnyContains(ParsePoseText(dat, "t.dat").warnings, "the poses are of the tool"));
+  std::string tool2 = dat;
+  tool2.replace(tool2.find("TOOL_NO 0"), 9, "TOOL_NO 2");
+  EXPECT_EQ(ParsePoseText(tool2, "t.dat").warnings,
+            std::vector<std::string>{
+                "t.dat: the poses are of the tool in 'BASE_NO 0, TOOL_NO 2', not of the flange: "
+                "the result is that tool's pose of the sensor (zero the tool or re-record with "
+                "the flange tool if you need flange_from_sensor)"});
+  EXPECT_EQ(
+      PoseError("DECL FRAME TOOL_DATA[16]\nTOOL_DATA[1]={X 0,Y 0,Z 0,A 0,B 0,C 0}\n", "t.dat"),
+      "t.dat: no poses found in this KUKA data list");
+}
+
+// Issue 16 #8: two-dimensional arrays were refused ("expected ']', got ','").
+TEST(ImportPosesTest, KukaTwoDimensionalArrays) {
+  const PoseFile f =
+      ParsePoseText(Program({"DEFDAT BLOCK", "DECL GLOBAL FRAME gfBlockBaseStart[3,3]",
+                             "gfBlockBaseStart[1,1]={X 100,Y 0,Z 500,A 0,B 0,C 0}",
+                             "gfBlockBaseStart[1, 2]={X 200,Y 0,Z 500,A 0,B 0,C 0}",
+                             "gfBlockBaseStart[3,3]={X 300,Y 0,Z 500,A 0,B 0,C 0}", "ENDDAT"}),
+                    "block.dat");
+  EXPECT_EQ(Names(f.declared),
+            (std::vector<std::string>{"gfBlockBaseStart[1,1]", "gfBlockBaseStart[1,2]",
+                                      "gfBlockBaseStart[3,3]"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{3, 4, 5}));
+  EXPECT_EQ(Xs(f.declared), (std::vector<double>{100, 200, 300}));
+}
+
+// Issue 16 #9: a German listing's KONFIG and WKZ_Offset.
+TEST(ImportPosesTest, FanucGermanListing) {
+  const PoseFile f = ParsePoseText(
+      "/PROG DE\n/MN\n   1:L P[1] 100mm/sec FINE WKZ_Offset,PR[2] ;\n"
+      "/POS\n" +
+          FanucPosition(1, "1180.2", "", "KONFIG") + "/END\n",
+      "t.ls");
+  ASSERT_EQ(f.declared.size(), 1u);
+  EXPECT_EQ(f.declared[0].config, "N U T, 0, 0, 0");
+  EXPECT_EQ(f.warnings,
+            std::vector<std::string>{"t.ls:3: this motion has an offset (WKZ_Offset): the robot "
+                                     "was not at the recorded position"});
+}
+
+// Issue 16 #10: positions that no motion uses were left out without a word.
+TEST(ImportPosesTest, UnusedPositionsAreNamed) {
+  std::string text = "/PROG ONE\n/MN\n   1:L P[5] 100mm/sec FINE ;\n/POS\n";
+  for (int n = 1; n <= 12; ++n) text += FanucPosition(n, std::to_string(1000 + n));
+  const PoseFile f = ParsePoseText(text + "/END\n", "t.ls");
+  EXPECT_EQ(Names(f.Ordered()), std::vector<std::string>{"P[5]"});
+  EXPECT_EQ(f.warnings,
+            std::vector<std::string>{
+                "t.ls: 11 of 12 declared positions are not used by any motion and are left out: "
+                "P[1], P[2], P[3], P[4], P[6], P[7], P[8], P[9], P[10], P[11] and 1 more"});
+}
+
+const char* kKukaProgramData =
+    "DEFDAT PROG\n"                                         // 1
+    "DECL E6POS XP0={X 1000,Y 0,Z 600,A 0,B 90,C 0}\n"      // 2
+    "DECL E6POS XP1={X 1010,Y 0,Z 600,A 0,B 90,C 0,S 6}\n"  // 3
+    "DECL E6POS XP2={X 1020,Y 0,Z 600,A 0,B 90,C 0}\n"      // 4
+    "DECL E6POS XP3={X 1030,Y 0,Z 600,A 0,B 90,C 0}\n"      // 5
+    "DECL E6POS XP4={X 1040,Y 0,Z 600,A 0,B 90,C 0}\n"      // 6
+    "DECL POS P5={X 1050,Y 0,Z 600,A 0,B 90,C 0}\n"         // 7
+    "DECL FRAME G[2,2]\n"                                   // 8
+    "G[1,2]={X 1060,Y 0,Z 600,A 0,B 90,C 0}\n"              // 9
+    "ENDDAT\n";
+
+// Issue 16, KUKA: the motion order comes from the .src (the .dat's order is not the robot's).
+TEST(ImportPosesTest, KukaProgramGivesTheMotionOrder) {
+  const std::string program = Program(
+      {"DEF prog( )",
+       ";FOLD PTP P1 Vel=100 % PDAT1 Tool[1] Base[0];%{PE}%R 8.3.31,%MKUKATPBASIS,%CMOVE,%VPTP,%P "
+       "1:PTP, 2:P1, 3:, 5:100, 7:PDAT1",
+       "$BWDSTART=FALSE", "PDAT_ACT=PPDAT1", "FDAT_ACT=FP1", "BAS(#PTP_PARAMS,100)",
+       "PTP XP1",  // 7
+       ";ENDFOLD", "LIN XP2 C_DIS", "CIRC XP3, XP4", "LIN G[1,2]", "PTP XP0", "LIN P5", "END"});
+  const PoseFile f = ParsePoseText(program, "prog.src", PoseImportOptions(),
+                                   CompanionText{kKukaProgramData, "prog.dat"});
+  EXPECT_EQ(f.format, "KUKA program");
+  EXPECT_EQ(f.convention, PoseConvention::kKukaXyzabc);
+  EXPECT_EQ(Names(f.declared),
+            (std::vector<std::string>{"XP0", "XP1", "XP2", "XP3", "XP4", "P5", "G[1,2]"}));
+  EXPECT_EQ(Lines(f.declared), (std::vector<int>{2, 3, 4, 5, 6, 7, 9}));
+  EXPECT_EQ(f.declared[1].file, "prog.dat");
+  EXPECT_EQ(f.declared[1].config, "S 6");
+  ASSERT_TRUE(f.motion_order.has_value());
+  EXPECT_EQ(*f.motion_order, (std::vector<size_t>{1, 2, 3, 4, 6, 0, 5}));
+  EXPECT_EQ(Names(f.Ordered()),
+            (std::vector<std::string>{"XP1", "XP2", "XP3", "XP4", "G[1,2]", "XP0", "P5"}));
+  EXPECT_FALSE(AnyContains(f.warnings, "moved to again"));  // The ;FOLD line is a comment.
+  EXPECT_FALSE(AnyContains(f.warnings, "declaration order"));
+  // A target neither in the .dat nor inline is an error naming the line and the target.
+  EXPECT_EQ(ErrorOf([&] {
+              ParsePoseText("DEF prog( )\nLIN XP9 C_DIS\nEND\n", "prog.src", PoseImportOptions(),
+                            CompanionText{kKukaProgramData, "prog.dat"});
+            }),
+            "prog.src:2: LIN XP9: XP9 is not declared in prog.dat (nor inline)");
+  EXPECT_EQ(PoseError("DEF prog( )\nPTP XP1\nEND\n", "prog.src"),
+            "prog.src:2: PTP XP1: XP1 is not inline and no .dat was read with this program "
+            "(expected prog.dat beside it)");
+  // The .dat's errors name the .dat.
+  EXPECT_EQ(ErrorOf([&] {
+              ParsePoseText("PTP XP1\n", "prog.src", PoseImportOptions(),
+                            CompanionText{"DECL E6POS XP1={X 1,Y 2,Z 3,A 0,B 0}\n", "prog.dat"});
+            }),
+            "prog.dat:1: XP1: missing C (a E6POS needs numbers X, Y, Z, A, B, C)");
+  const std::string two_tools =
+      "DECL E6POS XP1={X 1010,Y 0,Z 600,A 0,B 90,C 0}\n"
+      "DECL FDAT FP1={TOOL_NO 1,BASE_NO 0,IPO_FRAME #BASE}\n"
+      "DECL E6POS XP2={X 1020,Y 0,Z 600,A 0,B 90,C 0}\n"
+      "DECL FDAT FP2={TOOL_NO 2,BASE_NO 0,IPO_FRAME #BASE}\n";
+  EXPECT_EQ(ErrorOf([&] {
+              ParsePoseText("PTP XP1\nPTP XP2\n", "prog.src", PoseImportOptions(),
+                            CompanionText{two_tools, "prog.dat"});
+            }),
+            "prog.dat:3: XP2 is in 'BASE_NO 0, TOOL_NO 2' but XP1 (line 1) is in 'BASE_NO 0, "
+            "TOOL_NO 1'; all poses must share one user/base frame and one tool");
+}
+
+// Issue 16, KUKA: inline targets, axis-space targets, system variables, relative motions,
+// expressions and CA, each said with its line.
+TEST(ImportPosesTest, KukaProgramTargetsThatAreNotPoses) {
+  const PoseFile f =
+      ParsePoseText(Program({"DEF prog( )",
+                             "PTP HOME",                                                // 2
+                             "PTP {X 1100.5, Y 10, Z 600, A 0, B 90, C 0, S 2, T 10}",  // 3
+                             "LIN {X 1100, Y 20, Z 600, A 0, B 90, C 0} C_DIS",         // 4
+                             "PTP {A1 0, A2 -90, A3 90, A4 0, A5 0, A6 0}",             // 5
+                             "PTP {X 1200}",                                            // 6
+                             "PTP $POS_ACT",                                            // 7
+                             "LIN_REL {Z 10}",                                          // 8
+                             "LIN XP1:{X 10}",                                          // 9
+                             "LIN XP0 WITH $VEL.CP = 0.2",                              // 10
+                             "CIRC XP2, XP3, CA 90",                                    // 11
+                             "SLIN XP4",                                                // 12
+                             "END"}),
+                    "prog.src", PoseImportOptions(), CompanionText{kKukaProgramData, "prog.dat"});
+  EXPECT_EQ(Names(f.Ordered()),
+            (std::vector<std::string>{"*line3", "*line4", "XP0", "XP2", "XP4"}));
+  EXPECT_EQ(f.Ordered()[0].values, (std::vector<double>{1100.5, 10, 600, 0, 90, 0}));
+  EXPECT_EQ(f.Ordered()[0].config, "S 2, T 10");
+  EXPECT_EQ(f.Ordered()[0].file, "");  // Declared in the .src.
+  const std::vector<std::string> expected = {
+      "prog.src:2: PTP HOME: the home position, an axis-space target (joint angles), not a "
+      "Cartesian pose; skipped",
+      "prog.src:5: PTP to {A1 ...}: an axis-space target (joint angles), not a Cartesian pose; "
+      "skipped",
+      "prog.src:6: PTP to '{X1200}': without all of X, Y, Z, A, B, C the rest is the current "
+      "position's, not known here; skipped",
+      "prog.src:7: PTP to the system variable $POS_ACT, which is set at run time (an axis-space "
+      "or current position), not a pose of this program; skipped",
+      "prog.src:8: LIN_REL is a relative motion, not to a pose; skipped",
+      "prog.src:9: LIN to the expression 'XP1:{X10}', not to a declared position; skipped",
+      "prog.src:11: CIRC with CA (a circular angle) ends where the angle says, not at 'XP3'; the "
+      "end point is skipped",
+      "prog.src: 4 of 9 declared positions are not used by any motion and are left out: XP1, XP3, "
+      "P5, G[1,2]",
+      "prog.src: the poses are of the tool (TCP) they were taught with, which the file does not "
+      "name (no FDAT), not of the flange unless that was TOOL_NO 0: the result is that tool's pose "
+      "of the sensor (zero the tool or re-record with the flange tool if you need "
+      "flange_from_sensor)"};
+  EXPECT_EQ(f.warnings, expected);
+}
+
+// Issue 16, KUKA: ParsePoseFile reads the .dat beside a .src (a fixture pair in the editor's
+// inline forms, CRLF).
+TEST(ImportPosesTest, KukaProgramFileWithItsDataList) {
+  const PoseFile f = ParsePoseFile(Fixture("kuka_sphere.src"));
+  const std::string src = Fixture("kuka_sphere.src").string();
+  const std::string dat = Fixture("kuka_sphere.dat").string();
+  EXPECT_EQ(f.format, "KUKA program");
+  EXPECT_EQ(Names(f.Ordered()),
+            (std::vector<std::string>{"xp2", "XP1", "P_TABLE", "XPTS[2]", "F_SPHERE", "*line34"}));
+  EXPECT_EQ(f.declared[0].file, dat);
+  EXPECT_EQ(f.declared[0].frame, "BASE_NO 0, TOOL_NO 1");  // FDAT FP1.
+  EXPECT_EQ(f.warnings,
+            (std::vector<std::string>{
+                dat + ":20: XHOME is an E6AXIS (joint angles), not a Cartesian pose; skipped",
+                src + ":35: PTP to {A1 ...}: an axis-space target (joint angles), not a "
+                      "Cartesian pose; skipped",
+                src + ":36: PTP to the system variable $AXIS_ACT, which is set at run time (an "
+                      "axis-space or current position), not a pose of this program; skipped",
+                src + ":37: LIN_REL is a relative motion, not to a pose; skipped",
+                src +
+                    ":15: XHOME is moved to but is an E6AXIS (joint angles), not a Cartesian "
+                    "pose (" +
+                    dat + ":20); skipped",
+                src + ":38: xp2 is moved to again (first at line 23); it is listed once",
+                src +
+                    ":39: XHOME is moved to but is an E6AXIS (joint angles), not a Cartesian "
+                    "pose (" +
+                    dat + ":20); skipped",
+                src + ": 1 of 7 declared positions are not used by any motion and are left out: "
+                      "XPTS[1]",
+                src + ": the poses are of the tool in 'BASE_NO 0, TOOL_NO 1', not of the flange: "
+                      "the result is that tool's pose of the sensor (zero the tool or re-record "
+                      "with the flange tool if you need flange_from_sensor)"}));
+}
+
+TEST_F(ImportFilesTest, KukaProgramFindsItsDataListInAnyCase) {
+  const fs::path src = Write("cal.src", "DEF cal( )\nLIN XP2\nPTP XP1\nEND\n");
+  Write("cal.DAT",
+        "DECL E6POS XP1={X 1010,Y 0,Z 600,A 0,B 90,C 0}\n"
+        "DECL E6POS XP2={X 1020,Y 0,Z 600,A 0,B 90,C 0}\n");
+  Write("other.dat", "DECL E6POS XP1={X 1,Y 0,Z 600,A 0,B 90,C 0}\n");
+  const PoseFile f = ParsePoseFile(src);
+  EXPECT_EQ(Names(f.Ordered()), (std::vector<std::string>{"XP2", "XP1"}));
+  EXPECT_EQ(f.declared[0].file, (dir_ / "cal.DAT").string());
+  // No .dat beside it: only inline targets can be read.
+  const fs::path alone = Write("alone.src", "PTP {X 1100, Y 10, Z 600, A 0, B 90, C 0}\nLIN XP1\n");
+  EXPECT_EQ(ErrorOf([&] { ParsePoseFile(alone); }),
+            alone.string() +
+                ":2: LIN XP1: XP1 is not inline and no .dat was read with this program (expected "
+                "alone.dat beside it)");
+  // Two candidates: refused rather than guessed (on a case-sensitive file system).
+  Write("cal.dat", "DECL E6POS XP1={X 1,Y 0,Z 600,A 0,B 90,C 0}\n");
+  if (fs::exists(dir_ / "cal.dat") && fs::exists(dir_ / "cal.DAT") &&
+      !fs::equivalent(dir_ / "cal.dat", dir_ / "cal.DAT")) {
+    EXPECT_EQ(ErrorOf([&] { ParsePoseFile(src); }),
+              src.string() + ": both " + (dir_ / "cal.DAT").string() + " and " +
+                  (dir_ / "cal.dat").string() + " are beside it; keep the program's one .dat");
+  }
 }
 
 }  // namespace
