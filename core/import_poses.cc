@@ -918,10 +918,19 @@ void ParseKukaProgram(const SourceText& src, const SourceText* dat, PoseCollecto
   rules.single_quotes = true;
   static const std::set<std::string> motions = {"PTP",  "LIN",   "CIRC", "SPTP",
                                                 "SLIN", "SCIRC", "SPL"};
+  std::vector<std::pair<int, std::string>> routines;  // DEF lines: (line, name).
   for (int l = 1; l <= src.LineCount(); ++l) {
     const std::vector<Token> tokens =
         import_text::Tokenize(src, src.LineStart(l), src.LineEnd(l), rules);
     if (tokens[0].kind != TokenKind::kIdent) continue;
+    {
+      const size_t at = tokens[0].Is("GLOBAL") ? 1 : 0;
+      if (at + 1 < tokens.size() && (tokens[at].Is("DEF") || tokens[at].Is("DEFFCT"))) {
+        // DEFFCT has a return type before its name.
+        const size_t name = tokens[at].Is("DEFFCT") ? at + 2 : at + 1;
+        routines.emplace_back(l, name < tokens.size() ? tokens[name].text : std::string("?"));
+      }
+    }
     const std::string motion = Upper(tokens[0].text);
     const bool relative = motion.size() > 4 && motion.compare(motion.size() - 4, 4, "_REL") == 0 &&
                           motions.count(motion.substr(0, motion.size() - 4));
@@ -951,6 +960,21 @@ void ParseKukaProgram(const SourceText& src, const SourceText* dat, PoseCollecto
       }
       KukaTarget(src, tokens, args[k], l, motion, dat, out);
     }
+  }
+  if (routines.size() > 1) {
+    // Local subroutines: their motions are read where they are written, not where they are
+    // called; the two agree only if the main routine calls them once each, in file order.
+    std::string names;
+    for (size_t k = 1; k < routines.size() && k <= 5; ++k) {
+      names += (k > 1 ? ", " : "") + routines[k].second + " (line " +
+               std::to_string(routines[k].first) + ")";
+    }
+    if (routines.size() > 6) names += " and " + std::to_string(routines.size() - 6) + " more";
+    out->Warn(routines[0].first,
+              std::to_string(routines.size() - 1) + " local subroutine" +
+                  (routines.size() > 2 ? "s" : "") + " after " + routines[0].second + ": " + names +
+                  "; their motions are listed in file order, which is the robot's order only if "
+                  "they are called once each, in that order: check the pairing");
   }
   out->Finish(/*undeclared_fails=*/true);
   ApplyKukaFrames(frames, out);

@@ -1215,6 +1215,23 @@ const char* kKukaProgramData =
     "ENDDAT\n";
 
 // Issue 16, KUKA: the motion order comes from the .src (the .dat's order is not the robot's).
+// Local subroutines are read in file order, which is not always the call order: said.
+TEST(ImportPosesTest, KukaProgramWithLocalSubroutinesIsWarned) {
+  const std::string program =
+      Program({"DEF prog( )", "second( )", "first( )", "END", "", "DEF first( )", "PTP XP1", "END",
+               "", "GLOBAL DEF second( )", "LIN XP2", "END"});
+  const PoseFile f = ParsePoseText(program, "prog.src", PoseImportOptions(),
+                                   CompanionText{kKukaProgramData, "prog.dat"});
+  EXPECT_TRUE(AnyContains(f.warnings,
+                          "prog.src:1: 2 local subroutines after prog: first (line 6), second "
+                          "(line 10); their motions are listed in file order"))
+      << ::testing::PrintToString(f.warnings);
+  const PoseFile one =
+      ParsePoseText(Program({"DEF prog( )", "PTP XP1", "END"}), "prog.src", PoseImportOptions(),
+                    CompanionText{kKukaProgramData, "prog.dat"});
+  EXPECT_FALSE(AnyContains(one.warnings, "subroutine"));
+}
+
 TEST(ImportPosesTest, KukaProgramGivesTheMotionOrder) {
   const std::string program = Program(
       {"DEF prog( )",
