@@ -438,7 +438,8 @@ void NameSwappedProfiles(const Prepared& prep, const HandEyeSolution& sol,
       outliers.push_back(i);
     }
   }
-  if (used == 0 || outliers.size() < 2) return;
+  // Pairs are compared: beyond 200 outliers the data have a bigger problem than a swap.
+  if (used == 0 || outliers.size() < 2 || outliers.size() > 200) return;
   const double fits = std::max(0.1, 4.0 * std::sqrt(sum / used));
   std::vector<bool> named(n, false);
   for (size_t a = 0; a < outliers.size(); ++a) {
@@ -951,6 +952,64 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
                                                         [](double w) { return w > 0; })) +
                            " samples; " + SuggestWindow(session, arcs, options));
   }
+  const double median_rms = MedianArcRms(result);
+  const auto outlier_reason = [&](size_t i, double z) {
+    return Fmt("outlier: its sphere centre is %.0f sigma from the solution (the robust "
+               "solve set it aside); re-measure it or check its pose and profile",
+               std::sqrt(z)) +
+           PoorArcNote(result.samples[i].arc, median_rms);
+  };
+  const auto outlier_limit = [](const std::vector<double>& weights) {
+    const int used = static_cast<int>(
+        std::count_if(weights.begin(), weights.end(), [](double w) { return w > 0; }));
+    return std::max(100.0, Chi2Quantile(3, 1.0 - 0.001 / std::max(1, used)));
+  };
+  // The samples left out of the start come back if they fit the solution, with the side it
+  // predicts (the side search below then settles it, and judges its ambiguity); the others are
+  // outliers.
+  if (!suspects.empty() && options.method != "paper") {
+    ThrowIfCancelled(options);
+    Prepared with = prep;
+    for (size_t i : suspects) {
+      with.weights[i] = 1.0;
+      if (!with.side_given[i]) with.obs[i].side = PredictedSide(with.obs[i], sol);
+    }
+    CentreModelOptions mo = SearchOptions(options).model;
+    const CentreModel m = FitCentreModelAtDataScale(with.obs, with.weights, radius, sol, &mo);
+    const double limit = outlier_limit(with.weights);
+    bool readmitted = false;
+    for (size_t i : suspects) {
+      if (m.ok && m.z[i] <= limit) {
+        prep.weights[i] = 1.0;
+        prep.obs[i].side = with.obs[i].side;
+        readmitted = true;
+      } else {
+        SampleResult& sr = result.samples[i];
+        sr.status = SampleStatus::kSolveRejected;
+        sr.reason = m.ok ? outlier_reason(i, m.z[i])
+                         : "outlier: far from the others under a robust start, and the centre "
+                           "model could not judge it; re-measure it or check its pose and "
+                           "profile" +
+                               PoorArcNote(sr.arc, median_rms);
+      }
+    }
+    if (readmitted) {
+      try {
+        ThrowIfCancelled(options);
+        sol = Solve(prep, radius, options);
+      } catch (const CalibrationError&) {
+        for (size_t i : suspects) {
+          if (result.samples[i].status == SampleStatus::kSolveRejected) continue;
+          prep.weights[i] = 0.0;
+          result.samples[i].status = SampleStatus::kSolveRejected;
+          result.samples[i].reason =
+              "outlier: far from the others under a robust start, and the solve failed with "
+              "it" +
+              PoorArcNote(result.samples[i].arc, median_rms);
+        }
+      }
+    }
+  }
   // Sides settle against the solution: a global search with the centre model, the solve
   // repeated while it changes a side (signs.h).
   const SideSearchOptions search = SearchOptions(options);
@@ -1003,56 +1062,6 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   // 100 (10 sigma: a weak cell's single poses reach 5 sigma from the robot error alone),
   // at most a fifth of the used samples, the worst first, re-solved after each.
   if (options.method != "paper") {
-    const double median_rms = MedianArcRms(result);
-    const auto outlier_reason = [&](size_t i, double z) {
-      return Fmt("outlier: its sphere centre is %.0f sigma from the solution (the robust "
-                 "solve set it aside); re-measure it or check its pose and profile",
-                 std::sqrt(z)) +
-             PoorArcNote(result.samples[i].arc, median_rms);
-    };
-    const auto outlier_limit = [](const std::vector<double>& weights) {
-      const int used = static_cast<int>(
-          std::count_if(weights.begin(), weights.end(), [](double w) { return w > 0; }));
-      return std::max(100.0, Chi2Quantile(3, 1.0 - 0.001 / std::max(1, used)));
-    };
-    // The samples left out of the start come back if they fit the solution, with the side it
-    // predicts; the others are outliers.
-    if (!suspects.empty()) {
-      ThrowIfCancelled(options);
-      Prepared with = prep;
-      for (size_t i : suspects) {
-        with.weights[i] = 1.0;
-        if (!with.side_given[i]) with.obs[i].side = PredictedSide(with.obs[i], sol);
-      }
-      CentreModelOptions mo = SearchOptions(options).model;
-      const CentreModel m = FitCentreModelAtDataScale(with.obs, with.weights, radius, sol, &mo);
-      const double limit = outlier_limit(with.weights);
-      bool readmitted = false;
-      for (size_t i : suspects) {
-        if (m.ok && m.z[i] <= limit) {
-          prep.weights[i] = 1.0;
-          prep.obs[i].side = with.obs[i].side;
-          readmitted = true;
-        } else {
-          SampleResult& sr = result.samples[i];
-          sr.status = SampleStatus::kSolveRejected;
-          sr.reason = outlier_reason(i, m.ok ? m.z[i] : INFINITY);
-        }
-      }
-      if (readmitted) {
-        try {
-          ThrowIfCancelled(options);
-          sol = Solve(prep, radius, options);
-        } catch (const CalibrationError&) {
-          for (size_t i : suspects) {
-            if (result.samples[i].status == SampleStatus::kSolveRejected) continue;
-            prep.weights[i] = 0.0;
-            result.samples[i].status = SampleStatus::kSolveRejected;
-            result.samples[i].reason = outlier_reason(i, m.z[i]);
-          }
-        }
-      }
-    }
     for (int round = 0; round < 100; ++round) {  // Ends at a fifth of the samples.
       ThrowIfCancelled(options);
       CentreModelOptions mo = SearchOptions(options).model;

@@ -528,10 +528,13 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
   HandEyeSolution scored_from = start;
   if (subsampled) {
     const size_t stride = (free.size() + search.max_search_samples - 1) / search.max_search_samples;
+    // Every stride-th free sample, and every stride-th of those with a fixed side.
     std::vector<double> sub_weights(n, 0.0);
-    size_t k = 0;
+    size_t k_free = 0, k_fixed = 0;
     for (size_t i = 0; i < n; ++i) {
-      if (weights[i] > 0 && k++ % stride == 0) sub_weights[i] = weights[i];
+      if (!(weights[i] > 0)) continue;
+      size_t& k = side_fixed[i] ? k_fixed : k_free;
+      if (k++ % stride == 0) sub_weights[i] = weights[i];
     }
     SideSearchOptions inner = search;
     inner.max_search_samples = 0;
