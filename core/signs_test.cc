@@ -25,6 +25,33 @@ SimulatedSession NearCentreCell(unsigned seed) {
   return Simulate(o);
 }
 
+// Every sample's centre observation from its arc in `r`, with a fixed arc covariance
+// (variance_mm2 on u, v and r), the side `side_sign` times the truth's, and groups numbered by
+// their names in `r` (-1 for none); weights 1, 0 where the arc fit failed.
+std::vector<CenterObservation> ObservationsOf(const SimulatedSession& s, const CalibrationResult& r,
+                                              int side_sign, double variance_mm2,
+                                              std::vector<double>* weights) {
+  std::vector<CenterObservation> obs;
+  std::map<std::string, int> groups;
+  weights->clear();
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const SampleResult& sr = r.samples[i];
+    CenterObservation o;
+    o.base_from_flange = s.session.samples[i].base_from_flange;
+    o.circle_center = s.session.SensorPoint(sr.arc.center);
+    o.circle_radius = sr.arc.radius;
+    o.normal_axis = s.session.NormalAxis();
+    o.circle_covariance = Eigen::Matrix3d::Identity() * variance_mm2;
+    o.side = side_sign * s.truth.sides[i];
+    o.group = sr.group.empty()
+                  ? -1
+                  : groups.emplace(sr.group, static_cast<int>(groups.size())).first->second;
+    obs.push_back(o);
+    weights->push_back(sr.arc.ok ? 1.0 : 0.0);
+  }
+  return obs;
+}
+
 // Issue 15's cell: one orientation swept within r/R >= 0.99 of the centre plus nine single
 // poses, 0.5 mm robot error. Before the global search, 1 seed in 3 was 7-228 mm off with exit 0.
 TEST(SignsTest, NearCentreCellIsAsGoodAsWithTheTrueSides) {
@@ -62,21 +89,8 @@ TEST(SignsTest, SearchRecoversFromEverySideFlipped) {
     truth_sides.samples[i].side = s.truth.sides[i];
   }
   const CalibrationResult truth = Calibrate(truth_sides, options);
-  std::vector<CenterObservation> obs;
   std::vector<double> weights;
-  for (size_t i = 0; i < truth.samples.size(); ++i) {
-    const SampleResult& r = truth.samples[i];
-    CenterObservation o;
-    o.base_from_flange = s.session.samples[i].base_from_flange;
-    o.circle_center = s.session.SensorPoint(r.arc.center);
-    o.circle_radius = r.arc.radius;
-    o.normal_axis = s.session.NormalAxis();
-    o.circle_covariance = Eigen::Matrix3d::Identity() * 1e-4;
-    o.side = -s.truth.sides[i];
-    o.group = r.group == "x" ? 0 : -1;
-    obs.push_back(o);
-    weights.push_back(1.0);
-  }
+  const std::vector<CenterObservation> obs = ObservationsOf(s, truth, -1, 1e-4, &weights);
   SideSearchOptions search;
   search.model.robot_sigma_mm = 0.5;
   const std::vector<bool> fixed(obs.size(), false);
@@ -102,21 +116,8 @@ TEST(SignsTest, SubsampledSearchFindsTheTrueSides) {
     so.extra_orientations = 6;
     const SimulatedSession s = Simulate(so);
     const CalibrationResult truth = Calibrate(s.session, CalibrationOptions());
-    std::vector<CenterObservation> obs;
     std::vector<double> weights;
-    for (size_t i = 0; i < truth.samples.size(); ++i) {
-      const SampleResult& r = truth.samples[i];
-      CenterObservation o;
-      o.base_from_flange = s.session.samples[i].base_from_flange;
-      o.circle_center = s.session.SensorPoint(r.arc.center);
-      o.circle_radius = r.arc.radius;
-      o.normal_axis = s.session.NormalAxis();
-      o.circle_covariance = Eigen::Matrix3d::Identity() * 1e-4;
-      o.side = -s.truth.sides[i];
-      o.group = r.group.empty() ? -1 : r.group[0] - 'x';
-      obs.push_back(o);
-      weights.push_back(1.0);
-    }
+    const std::vector<CenterObservation> obs = ObservationsOf(s, truth, -1, 1e-4, &weights);
     SideSearchOptions search;
     search.max_search_samples = 12;
     const std::vector<bool> fixed(obs.size(), false);
@@ -168,12 +169,6 @@ TEST(SignsTest, PaperCellSidesAreTheTrueOnes) {
   }
 }
 
-}  // namespace
-}  // namespace spherecal
-
-namespace spherecal {
-namespace {
-
 // The Schur-complement covariance of the errors-in-variables solve (many orientations) equals
 // Ceres' dense SVD one (few), on a cell of 3 translation groups and 40 single poses (45 robot
 // blocks: 549 parameters), with and without the radius estimated.
@@ -185,24 +180,8 @@ TEST(EivCovarianceTest, SchurComplementEqualsDenseSvd) {
   Session sides = s.session;
   for (size_t i = 0; i < sides.samples.size(); ++i) sides.samples[i].side = s.truth.sides[i];
   const CalibrationResult r = Calibrate(sides, CalibrationOptions());
-  std::vector<CenterObservation> obs;
   std::vector<double> weights;
-  std::map<std::string, int> groups;
-  for (size_t i = 0; i < r.samples.size(); ++i) {
-    const SampleResult& sr = r.samples[i];
-    if (!sr.arc.ok) continue;
-    CenterObservation ob;
-    ob.base_from_flange = s.session.samples[i].base_from_flange;
-    ob.circle_center = s.session.SensorPoint(sr.arc.center);
-    ob.circle_radius = sr.arc.radius;
-    ob.normal_axis = s.session.NormalAxis();
-    ob.circle_covariance = Eigen::Matrix3d::Identity() * 4e-4;
-    ob.side = s.truth.sides[i];
-    const std::string& g = s.session.samples[i].group;
-    ob.group = g.empty() ? -1 : groups.emplace(g, static_cast<int>(groups.size())).first->second;
-    obs.push_back(ob);
-    weights.push_back(1.0);
-  }
+  const std::vector<CenterObservation> obs = ObservationsOf(s, r, 1, 4e-4, &weights);
   ASSERT_GT(obs.size(), 60u);
   for (bool radius : {false, true}) {
     EivOptions dense, schur;
