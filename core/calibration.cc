@@ -303,12 +303,14 @@ HandEyeSolution StartSolution(const Prepared& prep, double radius,
   HandEyeSolution start = LinearStart(prep, radius);
   int used = 0;
   for (double w : prep.weights) used += w > 0;
-  Prepared trimmed = prep;
+  // The start's weights; the observations are copied (with their arc points) only when a
+  // round leaves some out, which a session without gross outliers never does.
+  std::vector<double> weights = prep.weights;
   int left_out = 0;
   for (int round = 0; round < 4; ++round) {
     std::vector<std::pair<double, size_t>> d;
     for (size_t i = 0; i < prep.obs.size(); ++i) {
-      if (!(trimmed.weights[i] > 0)) continue;
+      if (!(weights[i] > 0)) continue;
       const CenterObservation& o = prep.obs[i];
       d.emplace_back((o.base_from_flange * (start.flange_from_sensor * o.SensorCenter(radius)) -
                       start.sphere_center)
@@ -320,27 +322,29 @@ HandEyeSolution StartSolution(const Prepared& prep, double radius,
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double limit = std::max(5.0 * sorted[sorted.size() / 2].first, 2.0);
     std::sort(d.rbegin(), d.rend());
-    Prepared next = trimmed;
+    std::vector<double> next = weights;
     int dropped = 0;
     for (const auto& [distance, i] : d) {
       if (distance <= limit || 5 * (left_out + dropped + 1) > used) break;
-      next.weights[i] = 0.0;
+      next[i] = 0.0;
       ++dropped;
     }
     if (dropped == 0) break;
     try {
-      CheckMotion(next, "eiv", nullptr);
-      start = LinearStart(next, radius);
+      Prepared trimmed = prep;
+      trimmed.weights = next;
+      CheckMotion(trimmed, "eiv", nullptr);
+      start = LinearStart(trimmed, radius);
     } catch (const CalibrationError&) {
       break;
     }
-    trimmed = next;
+    weights = std::move(next);
     left_out += dropped;
   }
   if (left_out_samples) {
     left_out_samples->clear();
     for (size_t i = 0; i < prep.obs.size(); ++i) {
-      if (prep.weights[i] > 0 && !(trimmed.weights[i] > 0)) left_out_samples->push_back(i);
+      if (prep.weights[i] > 0 && !(weights[i] > 0)) left_out_samples->push_back(i);
     }
   }
   return start;

@@ -82,13 +82,18 @@ TEST(VerdictTest, ProfileScaleErrorFails) {
 // Wrong sides written in session.json (never changed by the search), and a profile shifted by
 // 50 mm (issue 20 #9: 177 deg and 82 mm off with exit 0 before): the robust solve sets those
 // samples aside and names them, the result stays as good as without them, the verdict warns.
+// The paper cell with 6 single poses at other orientations, its sides written in session.json.
+SimulatedSession CellWithSides(unsigned seed) {
+  SimulatorOptions w;
+  w.seed = seed;
+  w.extra_orientations = 6;
+  w.record_side = true;
+  return Simulate(w);
+}
+
 TEST(VerdictTest, GrossOutliersAreSetAsideNamedAndNeverPass) {
   for (unsigned seed = 1; seed <= 6; ++seed) {
-    SimulatorOptions w;
-    w.seed = seed;
-    w.extra_orientations = 6;
-    w.record_side = true;
-    SimulatedSession s = Simulate(w);
+    SimulatedSession s = CellWithSides(seed);
     const CalibrationResult clean = Calibrate(s.session, CalibrationOptions());
     // Planes at r/R 0.82-0.92: a wrong side there moves the centre by 27-40 mm.
     std::vector<size_t> bad = {2, 13, 22};
@@ -111,11 +116,7 @@ TEST(VerdictTest, GrossOutliersAreSetAsideNamedAndNeverPass) {
 // and each is told whose pose its profile fits.
 TEST(VerdictTest, SwappedProfilesAreSetAsideAndNamedAsSwapped) {
   for (unsigned seed = 1; seed <= 6; ++seed) {
-    SimulatorOptions w;
-    w.seed = seed;
-    w.extra_orientations = 6;
-    w.record_side = true;
-    const SimulatedSession s = Simulate(w);
+    const SimulatedSession s = CellWithSides(seed);
     const CalibrationResult clean = Calibrate(s.session, CalibrationOptions());
     const size_t n = s.session.samples.size();
     // Another orientation (centimetres apart), and the next pose of the same sweep (5 mm).
@@ -189,11 +190,7 @@ TEST(VerdictTest, CorruptProfilesAreNamedNotBlamedOnTheRadius) {
 // Two outliers that are not swapped are not called swapped.
 TEST(VerdictTest, UnrelatedOutliersAreNotCalledSwapped) {
   for (unsigned seed = 1; seed <= 4; ++seed) {
-    SimulatorOptions w;
-    w.seed = seed;
-    w.extra_orientations = 6;
-    w.record_side = true;
-    SimulatedSession s = Simulate(w);
+    SimulatedSession s = CellWithSides(seed);
     for (auto& p : s.session.samples[5].profile) p += Eigen::Vector2d(40.0, 0.0);
     for (auto& p : s.session.samples[25].profile) p += Eigen::Vector2d(0.0, 30.0);
     const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
