@@ -486,6 +486,7 @@ SideSearchOptions SearchOptions(const CalibrationOptions& options) {
   SideSearchOptions search;
   search.model.robot_sigma_mm = options.robot_accuracy_mm;
   search.model.robot_sigma_deg = options.robot_accuracy_deg;
+  search.model.cancel = options.cancel;
   return search;
 }
 
@@ -579,6 +580,40 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
               chi2, result->chi2_dof, chi2_limit) +
               Fmt(" of %.1f%%; largest: ", 100.0 * vo.chi2_level) + worst +
               "): check those samples' sides, poses and profiles, and the radius");
+  }
+  // Do the earlier and the later samples of the session agree (a sensor bumped, a sphere
+  // knocked part-way through the measuring program)? With a free offset per orientation the
+  // test holds whatever the robot's error per orientation; with the robot's error at one
+  // orientation shared at the data's scale it is stronger where that model holds. Either fails
+  // at the chi^2 level; the first warns at 95%, the second at 99%.
+  const SplitTest free_split = TestSplits(m, prep.obs, prep.weights, INFINITY, vo.chi2_level);
+  const SplitTest shared_split = TestSplits(m, prep.obs, prep.weights, robot_sigma, vo.chi2_level);
+  const SplitTest* split = nullptr;
+  VerdictLevel split_level = VerdictLevel::kWarn;
+  auto above = [](const SplitTest& t, double level) { return t.ok && t.chi2 > t.LimitAt(level); };
+  if (above(free_split, vo.chi2_level) || above(shared_split, vo.chi2_level)) {
+    split = above(free_split, vo.chi2_level) ? &free_split : &shared_split;
+    split_level = VerdictLevel::kFail;
+  } else if (above(free_split, 0.95) || above(shared_split, 0.99)) {
+    split = above(free_split, 0.95) ? &free_split : &shared_split;
+  }
+  if (split) {
+    size_t before = split->first_later;
+    while (before > 0 && !(prep.weights[--before] > 0)) {
+    }
+    const double deg = 180.0 / 3.14159265358979323846;
+    v.Add(split_level,
+          "the samples from " + result->samples[split->first_later].id + " on and those up to " +
+              result->samples[before].id +
+              Fmt(" do not fit one hand-eye and one sphere (chi^2 %.0f for %.0f dof, ", split->chi2,
+                  split->dof) +
+              Fmt("%.0f at the limit of %.1f%% over ", split->limit, 100.0 * vo.chi2_level) +
+              std::to_string(split->splits) +
+              Fmt(" splits; the later part differs by %.2f mm / %.3f deg in the hand-eye, ",
+                  split->delta.segment<3>(3).norm(), split->delta.head<3>().norm() * deg) +
+              Fmt("%.2f mm in the sphere centre): was the sensor or the sphere moved during the "
+                  "session? calibrate each part alone, or re-measure",
+                  split->delta.tail<3>().norm()));
   }
   // The robot's scale against what the operator stated.
   if (robot_sigma > 3.0 * options.robot_accuracy_mm) {

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "core/error.h"
+#include "core/verdict.h"
 
 namespace spherecal {
 namespace {
@@ -107,6 +108,7 @@ CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
   s.warnings.clear();
   Evaluation ev = Evaluate(obs, weights, sphere_radius, s, options, nullptr);
   for (int it = 0; it < options.iterations; ++it) {
+    if (options.cancel != nullptr && options.cancel->load()) throw SolveCancelled();
     const double reg = 1e-12 * std::max(ev.h.trace(), 1e-30);
     const Eigen::Matrix<double, 9, 1> d =
         -(ev.h + reg * Eigen::Matrix<double, 9, 9>::Identity()).ldlt().solve(ev.g);
@@ -157,6 +159,161 @@ CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
   options->robot_sigma_deg *= sigma / options->robot_sigma_mm;
   options->robot_sigma_mm = sigma;
   return FitCentreModel(obs, weights, sphere_radius, at_prior.solution, *options);
+}
+
+double SplitTest::LimitAt(double level) const {
+  return Chi2Quantile(std::max(dof, 1), 1.0 - (1.0 - level) / std::max(splits, 1));
+}
+
+SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservation>& obs,
+                     const std::vector<double>& weights, double shared_sigma_mm, double level,
+                     int max_splits) {
+  using M9 = Eigen::Matrix<double, 9, 9>;
+  using V9 = Eigen::Matrix<double, 9, 1>;
+  using M39 = Eigen::Matrix<double, 3, 9>;
+  SplitTest out;
+  if (!model.ok || max_splits < 1 || !(shared_sigma_mm > 0)) return out;
+  const bool free_offsets = std::isinf(shared_sigma_mm);
+  std::vector<size_t> used;
+  for (size_t i = 0; i < model.terms.size() && i < weights.size() && i < obs.size(); ++i) {
+    if (weights[i] > 0 && model.terms[i].w.squaredNorm() > 0) used.push_back(i);
+  }
+  const size_t n = used.size();
+  const size_t min_side = std::max<size_t>(4, n / 10);
+  if (n < 2 * min_side) return out;
+  // The splits scanned: k = the position (among the used) of the first later sample.
+  std::vector<size_t> at;
+  const size_t span = n - 2 * min_side + 1;
+  const size_t count = std::min<size_t>(span, static_cast<size_t>(max_splits));
+  for (size_t j = 0; j < count; ++j) {
+    const size_t k = min_side + (count > 1 ? j * (span - 1) / (count - 1) : span / 2);
+    if (at.empty() || at.back() != k) at.push_back(k);
+  }
+  // The groups (one flange orientation each) and their sums of W_i J_i, W_i e_i, W_i.
+  struct Group {
+    M39 wj = M39::Zero();
+    Eigen::Vector3d we = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d m_inv = Eigen::Matrix3d::Zero();  // (sigma^-2 I + sum W_i)^-1, then.
+    size_t first = SIZE_MAX, last = 0;                // Positions among the used.
+    std::vector<size_t> members;                      // Positions among the used.
+  };
+  std::map<int, size_t> index;
+  std::vector<Group> groups;
+  std::vector<int> group_of(n, -1);
+  const Eigen::Matrix3d shared =
+      Eigen::Matrix3d::Identity() * (free_offsets ? 0.0 : shared_sigma_mm * shared_sigma_mm);
+  const Eigen::Matrix3d shared_inv =
+      Eigen::Matrix3d::Identity() *
+      (free_offsets ? 0.0 : 1.0 / (shared_sigma_mm * shared_sigma_mm));
+  // A sample alone at its orientation carries its shared error alone: W' = (W^-1 + s^2 I)^-1
+  // (nothing when the offsets are free).
+  std::vector<Eigen::Matrix3d> w(n);
+  for (size_t k = 0; k < n; ++k) {
+    const CentreModel::Term& t = model.terms[used[k]];
+    w[k] = t.w;
+    if (obs[used[k]].group < 0) {
+      w[k] = free_offsets ? Eigen::Matrix3d::Zero().eval() : (t.w.inverse() + shared).inverse();
+      continue;
+    }
+    auto [it, added] = index.emplace(obs[used[k]].group, groups.size());
+    if (added) groups.emplace_back();
+    Group& g = groups[it->second];
+    group_of[k] = static_cast<int>(it->second);
+    g.wj += t.w * t.j;
+    g.we += t.w * t.e;
+    g.m_inv += t.w;
+    g.first = std::min(g.first, k);
+    g.last = k;
+    g.members.push_back(k);
+  }
+  M9 h = M9::Zero();
+  V9 g_theta = V9::Zero();
+  for (Group& g : groups) {
+    g.m_inv = (g.m_inv + shared_inv).inverse().eval();
+    h -= g.wj.transpose() * g.m_inv * g.wj;
+    g_theta -= g.wj.transpose() * g.m_inv * g.we;
+  }
+  // Backward pass: the later part's sums at each split scanned.
+  std::vector<M9> a(at.size()), b(at.size());
+  std::vector<V9> gs(at.size());
+  M9 ad = M9::Zero(), full = M9::Zero();
+  V9 gd = V9::Zero(), full_g = V9::Zero();
+  size_t next = at.size();
+  for (size_t k = n; k-- > 0;) {
+    const CentreModel::Term& t = model.terms[used[k]];
+    const Eigen::Matrix<double, 9, 3> jw = t.j.transpose() * w[k];
+    ad += jw * t.j;
+    gd += jw * t.e;
+    if (group_of[k] >= 0 && groups[group_of[k]].first == k) {
+      const Group& g = groups[group_of[k]];
+      full += g.wj.transpose() * g.m_inv * g.wj;
+      full_g += g.wj.transpose() * g.m_inv * g.we;
+    }
+    if (next > 0 && at[next - 1] == k) {
+      --next;
+      a[next] = ad - full;
+      b[next] = ad - full;
+      gs[next] = gd - full_g;
+      // Groups the split cuts: only their later members move with the later part.
+      for (const Group& g : groups) {
+        if (!(g.first < k && k <= g.last)) continue;
+        M39 later = M39::Zero();
+        for (size_t p : g.members) {
+          if (p >= k) later += model.terms[used[p]].w * model.terms[used[p]].j;
+        }
+        a[next] -= later.transpose() * g.m_inv * later;
+        b[next] -= later.transpose() * g.m_inv * g.wj;
+        gs[next] -= later.transpose() * g.m_inv * g.we;
+      }
+    }
+  }
+  h += ad;
+  g_theta += gd;
+  // Rotations (rad) and lengths (mm) differ in scale: work on the normalised problem.
+  V9 d = h.diagonal();
+  if (!(d.minCoeff() > 0) || !d.allFinite()) return out;
+  d = d.cwiseSqrt().cwiseInverse();
+  const M9 hn = d.asDiagonal() * h * d.asDiagonal();
+  const Eigen::LDLT<M9> hn_ldlt(hn);
+  if (hn_ldlt.info() != Eigen::Success) return out;
+  const V9 gtn = d.asDiagonal() * g_theta;
+  out.splits = static_cast<int>(at.size());
+  double best = -1.0;
+  for (size_t s = 0; s < at.size(); ++s) {
+    const M9 an = d.asDiagonal() * a[s] * d.asDiagonal();
+    const M9 bn = d.asDiagonal() * b[s] * d.asDiagonal();
+    M9 vn = an - bn * hn_ldlt.solve(bn.transpose());
+    vn = 0.5 * (vn + vn.transpose()).eval();
+    const Eigen::SelfAdjointEigenSolver<M9> eig(vn);
+    if (eig.info() != Eigen::Success) continue;
+    const double top = eig.eigenvalues().maxCoeff();
+    if (!(top > 0)) continue;
+    // The efficient score: the part of the later samples' gradient theta cannot absorb.
+    const V9 gn = d.asDiagonal() * gs[s] - bn * hn_ldlt.solve(gtn);
+    double chi2 = 0.0;
+    int rank = 0;
+    V9 delta_n = V9::Zero();
+    for (int e = 0; e < 9; ++e) {
+      const double lambda = eig.eigenvalues()[e];
+      if (!(lambda > 1e-3 * top)) continue;
+      const double u = eig.eigenvectors().col(e).dot(gn);
+      chi2 += u * u / lambda;
+      delta_n -= eig.eigenvectors().col(e) * (u / lambda);
+      ++rank;
+    }
+    SplitTest candidate = out;
+    candidate.first_later = used[at[s]];
+    candidate.chi2 = chi2;
+    candidate.dof = rank;
+    candidate.delta = d.asDiagonal() * delta_n;
+    candidate.limit = candidate.LimitAt(level);
+    candidate.ok = true;
+    if (chi2 / candidate.limit > best) {
+      best = chi2 / candidate.limit;
+      out = candidate;
+    }
+  }
+  return out;
 }
 
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {

@@ -7,6 +7,7 @@
 // exhaustive search over the samples the noise cannot decide.
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct CentreModelOptions {
   double robot_sigma_deg = 0.01;  // Robot orientation error per pose, deg. Default 0.01.
   double cauchy_sigma = 3.0;      // Cauchy loss scale on the whitened residual, sigmas. Default 3.
   int iterations = 10;            // Gauss-Newton iterations at most. Default 10.
+  // Polled at every iteration (so within the side search too): when it reads true the fit
+  // throws SolveCancelled. Must outlive the call. Default none.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // The centre model: every used sample's sphere centre in the base frame,
@@ -63,6 +67,41 @@ double RobustRobotSigma(const CentreModel& model, const CentreModelOptions& opti
 CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
                                       const std::vector<double>& weights, double sphere_radius,
                                       const HandEyeSolution& start, CentreModelOptions* options);
+
+// The split test of a centre model: do the used samples before and from some point of the
+// session order agree on one hand-eye and one sphere? A sensor bumped on the flange, or a sphere
+// knocked, part-way through the measuring program moves the parameters of the later samples.
+// Real robots err alike at poses of one flange orientation, which the centre model does not
+// model, so the test adds an error shared by each group (obs.group), sigma `shared_sigma_mm`
+// per axis: W_g = (C_g + s^2 1 1^T)^-1 over the group's stacked centres (Woodbury), a sample
+// alone at its orientation W' = (C_i + s^2 I)^-1. With s = infinity every group has a free
+// offset (the test then holds whatever the robot's error per orientation, and the samples alone
+// at their orientation carry nothing). For every split k scanned, Rao's score test
+// of theta + delta for the samples from k on, at the model's theta:
+//   g = d/d delta of the cost, H, A, B the information of theta, delta and across,
+//   chi2_k = g'^T V^+ g',  g' = g - B H^-1 g_theta,  V = A - B H^-1 B^T
+//   (chi^2 with rank V degrees of freedom when nothing moved),
+//   delta = -V^+ g'  (the later part's parameters minus the earlier part's, linearised),
+// V^+ the pseudo-inverse over the directions both parts determine. The splits scanned leave
+// at least a tenth of the used samples (and 4) on each side, at most `max_splits` of them
+// evenly spaced; the limit is Bonferroni-corrected over them.
+struct SplitTest {
+  bool ok = false;         // False when too few samples or no model.
+  size_t first_later = 0;  // Index of the first observation of the later part.
+  double chi2 = 0.0;       // The statistic at the split with the largest chi2 / limit.
+  int dof = 0;             // Its degrees of freedom (9 unless a part lacks orientations).
+  double limit = 0.0;      // chi^2 quantile at the level asked, over the splits scanned.
+  int splits = 0;          // Splits scanned.
+  // Later minus earlier: hand-eye rotation (rad, about the flange axes), translation (mm),
+  // sphere centre (mm).
+  Eigen::Matrix<double, 9, 1> delta = Eigen::Matrix<double, 9, 1>::Zero();
+  // The limit at `level` for this split's dof and the splits scanned.
+  double LimitAt(double level) const;
+};
+
+SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservation>& obs,
+                     const std::vector<double>& weights, double shared_sigma_mm, double level,
+                     int max_splits = 64);
 
 // Sign of the normal component of the sphere centre that `solution` predicts for `o`.
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& solution);

@@ -1,12 +1,14 @@
 // The global side search against the simulator's truth (issue 15).
 #include "core/signs.h"
 
+#include <atomic>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
 
 #include "core/calibration.h"
+#include "core/error.h"
 #include "core/simulator.h"
 
 namespace spherecal {
@@ -130,6 +132,27 @@ TEST(SignsTest, SubsampledSearchFindsTheTrueSides) {
       }
     }
   }
+}
+
+// The window's Cancel reaches the side search (2 s at 3000 samples): a raised flag stops it
+// with SolveCancelled, a lowered one lets it run.
+TEST(SignsTest, SearchSidesPollsTheCancelFlag) {
+  SimulatorOptions so;
+  so.seed = 3;
+  so.extra_orientations = 6;
+  const SimulatedSession s = Simulate(so);
+  const CalibrationResult truth = Calibrate(s.session, CalibrationOptions());
+  std::vector<double> weights;
+  const std::vector<CenterObservation> obs = ObservationsOf(s, truth, -1, 1e-4, &weights);
+  const std::vector<bool> fixed(obs.size(), false);
+  const HandEyeSolution start = SolveClosedForm(obs, weights, s.session.sphere_radius_mm);
+  std::atomic<bool> cancel{true};
+  SideSearchOptions search;
+  search.model.cancel = &cancel;
+  EXPECT_THROW(SearchSides(obs, weights, fixed, s.session.sphere_radius_mm, start, search),
+               SolveCancelled);
+  cancel = false;
+  EXPECT_NO_THROW(SearchSides(obs, weights, fixed, s.session.sphere_radius_mm, start, search));
 }
 
 // Sides from session.json and from the operator are never changed, even when wrong; the

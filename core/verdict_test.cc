@@ -79,6 +79,52 @@ TEST(VerdictTest, ProfileScaleErrorFails) {
   }
 }
 
+// A sensor bumped on the flange (1 mm, 0.2 deg) after half the samples: 3 of 20 seeds passed
+// before the split test. Now none of these passes, and where the split test speaks it names
+// the first bumped sample the solve used.
+TEST(VerdictTest, SensorBumpedHalfWayDoesNotPassAndTheSplitIsNamed) {
+  int named = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    SimulatorOptions o;
+    o.seed = 300 + seed;
+    o.bump_mm = 1.0;
+    o.bump_deg = 0.2;
+    const SimulatedSession s = Simulate(o);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    EXPECT_NE(r.verdict.level, VerdictLevel::kPass) << "seed " << o.seed;
+    // The bump comes with the sample of index ceil(n / 2) (simulator.cc).
+    size_t first = (r.samples.size() + 1) / 2;
+    while (first < r.samples.size() && r.samples[first].status != SampleStatus::kUsed) ++first;
+    ASSERT_LT(first, r.samples.size());
+    for (const std::string& reason : r.verdict.reasons) {
+      if (reason.find("do not fit one hand-eye and one sphere") == std::string::npos) continue;
+      EXPECT_NE(reason.find("the samples from " + r.samples[first].id + " on"), std::string::npos)
+          << "seed " << o.seed << ": " << reason;
+      ++named;
+    }
+  }
+  EXPECT_GE(named, 5);
+}
+
+// The split test's statistic on good cells where the robot errs alike at one orientation (the
+// simulator's per-orientation offset and smooth error): below its 95% limit in 19 of 20 seeds.
+TEST(VerdictTest, SplitTestHoldsOnGoodCellsWithCorrelatedRobotErrors) {
+  int below = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    SimulatorOptions o;
+    o.seed = 400 + seed;
+    o.sensor_noise_mm = 0.01;
+    o.robot_error_mm = 0.25;
+    const CalibrationResult r = Calibrate(Simulate(o).session, CalibrationOptions());
+    bool split = false;
+    for (const std::string& reason : r.verdict.reasons) {
+      split = split || reason.find("do not fit one hand-eye and one sphere") != std::string::npos;
+    }
+    below += !split;
+  }
+  EXPECT_GE(below, 19);
+}
+
 // Wrong sides written in session.json (never changed by the search), and a profile shifted by
 // 50 mm (issue 20 #9: 177 deg and 82 mm off with exit 0 before): the robust solve sets those
 // samples aside and names them, the result stays as good as without them, the verdict warns.

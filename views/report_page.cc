@@ -700,9 +700,15 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
     actor->GetScene()->AddItem(cell.chart.residuals);
     cell.renderer->AddActor(actor);
 
+    // The leave-one-out influence of a used sample (issue 15 #4): how far leaving it out moves
+    // the hand-eye, in its sigmas.
+    const std::string influence = r.status == SampleStatus::kUsed
+                                      ? Format(" · influence %.1f σ", r.influence_sigma)
+                                      : std::string();
     const std::string value =
         r.arc.ok
-            ? Format("r/R %.3f · ΔD %.4f mm · fit RMS %.4f mm", r.r_over_R, r.delta_d, r.arc.rms)
+            ? Format("r/R %.3f · ΔD %.4f mm · fit RMS %.4f mm", r.r_over_R, r.delta_d, r.arc.rms) +
+                  influence
             : Format("%d points, %d on the best circle", r.arc.points, r.arc.arc_points);
     cell.caption = {r.id + "  (group " + r.group + ")", StatusLabel(r.status), value, r.reason};
     const double pad = 0.8 * f;
