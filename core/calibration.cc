@@ -14,8 +14,9 @@
 
 namespace spherecal {
 
+// `advise`: an unsolvable window says which would do; `assess`: the verdict (Assess).
 CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit>& arcs,
-                                const CalibrationOptions& options, bool advise);
+                                const CalibrationOptions& options, bool advise, bool assess = true);
 
 namespace {
 
@@ -518,6 +519,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
       sigma[3 + k] = std::max(sigma[3 + k], result->std_translation_mm[k]);
     }
   }
+  result->judged_sigma = sigma;
   // Leave-one-out, linearised: d theta_i = (H - J_i^T W_i J_i)^-1 J_i^T W_i e_i.
   std::vector<std::pair<double, std::string>> influential;
   int used = 0;
@@ -756,6 +758,8 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("max-iterations: expected 0 (the method's own) to 100000");
   if (method == "paper" && estimate_radius)
     return fail("estimate-radius: not available with the paper method");
+  if (!(window_probe >= 0 && window_probe <= 0.5))
+    return fail("window probe: expected 0 (none) to 0.5 of r/R");
   if (!verdict.IsValid(error)) return false;
   return arc.IsValid(error);
 }
@@ -863,15 +867,89 @@ std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arc
   return "no wider window keeps it solvable; try --window none";
 }
 
+// The result's stability under the r/R window (issue 15: moving the upper bound from 0.92 to
+// 0.97 moved a hand-eye by 65 mm and flipped a side, unannounced): each bound moved by
+// options.window_probe up and down and the result re-solved; the largest move of the hand-eye
+// in its 1 sigma goes to the result and, above the influence limits, to the verdict.
+void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
+                  const CalibrationOptions& options, CalibrationResult* result) {
+  // In the result's 1 sigma where it includes the robot's error (eiv), else in the centre
+  // model's (a sensor-noise-only sigma would make every move look large).
+  Eigen::Matrix<double, 6, 1> sigma = result->judged_sigma;
+  if (result->sigma_includes_robot) sigma << result->std_rotation_deg, result->std_translation_mm;
+  if (!options.window || !(options.window_probe > 0) || !sigma.allFinite() ||
+      !(sigma.minCoeff() > 0))
+    return;
+  const std::array<double, 2> window = *options.window;
+  const Eigen::Isometry3d& base = result->solution.flange_from_sensor;
+  double worst = 0.0;
+  std::string what;
+  for (int b = 0; b < 2; ++b) {
+    for (double step : {-options.window_probe, options.window_probe}) {
+      std::array<double, 2> moved = window;
+      moved[b] = std::clamp(moved[b] + step, 0.0, 1.0);
+      if (moved[b] == window[b] || !(moved[0] < moved[1])) continue;
+      ThrowIfCancelled(options);
+      CalibrationOptions trial = options;
+      trial.window = moved;
+      CalibrationResult r;
+      try {
+        r = CalibrateImpl(session, arcs, trial, false, false);
+      } catch (const CalibrationError&) {
+        continue;  // Too few samples left: the window is the operator's to widen.
+      }
+      const Eigen::Isometry3d& other = r.solution.flange_from_sensor;
+      const Eigen::AngleAxisd turn(other.linear() * base.linear().transpose());
+      const Eigen::Vector3d dw = turn.angle() * turn.axis() * kRadToDeg;
+      const Eigen::Vector3d dt = other.translation() - base.translation();
+      double shift = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        shift = std::max(shift, std::abs(dw[k]) / sigma[k]);
+        shift = std::max(shift, std::abs(dt[k]) / sigma[3 + k]);
+      }
+      int sides = 0;
+      for (size_t i = 0; i < r.samples.size() && i < result->samples.size(); ++i) {
+        sides += r.samples[i].status == SampleStatus::kUsed &&
+                 result->samples[i].status == SampleStatus::kUsed &&
+                 r.samples[i].side != result->samples[i].side;
+      }
+      if (shift > worst || what.empty()) {
+        worst = shift;
+        what = std::string(b == 0 ? "lower" : "upper") +
+               Fmt(" bound %.3f -> %.3f: %.2f mm / ", window[b], moved[b], dt.norm()) +
+               Fmt("%.3f deg", dw.norm()) +
+               (sides > 0
+                    ? ", " + std::to_string(sides) + (sides > 1 ? " sides change" : " side changes")
+                    : std::string());
+      }
+    }
+  }
+  if (what.empty()) return;
+  result->window_shift_sigma = std::min(worst, 1e6);
+  result->window_shift = what;
+  const VerdictOptions& vo = options.verdict;
+  if (worst > vo.influence_warn_sigma) {
+    result->verdict.Add(
+        worst > vo.influence_fail_sigma ? VerdictLevel::kFail : VerdictLevel::kWarn,
+        Fmt("moving the r/R window's bound by %.2f moves the hand-eye by %.1f sigma (",
+            options.window_probe, worst) +
+            what +
+            "): the result depends on the window; use no window (the default weighting), or "
+            "add samples with planes well inside it");
+  }
+}
+
 }  // namespace
 
 CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<ArcFit>& arcs,
                                     const CalibrationOptions& options) {
-  return CalibrateImpl(session, arcs, options, true);
+  CalibrationResult result = CalibrateImpl(session, arcs, options, true);
+  AssessWindow(session, arcs, options, &result);
+  return result;
 }
 
 CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit>& arcs,
-                                const CalibrationOptions& options, bool advise) {
+                                const CalibrationOptions& options, bool advise, bool assess) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("options: " + error);
   const double radius = session.sphere_radius_mm;
@@ -1211,7 +1289,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     throw CalibrationError("a non-finite value appeared in " + fault + " (numerical fault)");
   }
   ThrowIfCancelled(options);
-  Assess(prep, radius, options, &result);
+  if (assess) Assess(prep, radius, options, &result);
   return result;
 }
 
@@ -1258,6 +1336,11 @@ std::string CalibrationResult::BriefReport(PoseConvention convention,
   int rejected = 0;
   for (const auto& s : samples) rejected += s.status != SampleStatus::kUsed;
   out << "samples: " << used << " used, " << rejected << " rejected\n";
+  if (window && window_shift_sigma >= 0) {
+    out << Fmt("r/R window [%.2f, %.2f]: ", (*window)[0], (*window)[1])
+        << Fmt("moving a bound moves the hand-eye by at most %.1f sigma (", window_shift_sigma)
+        << window_shift << ")\n";
+  }
   out << "consistency (paper eq. 12-13; not accuracy):\n";
   // Translation groups listed, single-pose samples counted, the 3 worst pairs of groups.
   std::map<std::string, bool> is_group;

@@ -30,6 +30,10 @@ struct CalibrationOptions {
   // by their sensitivity instead).
   std::optional<std::array<double, 2>> window;
   bool estimate_radius = false;  // Estimate R (certified value as start). Default false.
+  // With a window, each of its bounds is moved by this much up and down and the result
+  // re-solved, to judge its stability under the window (a move above the verdict's influence
+  // limits warns / fails); 0: not judged. Default 0.05.
+  double window_probe = 0.05;
   // Robust loss of the refining solvers: "huber", "cauchy" or "none"; empty: the method's own
   // (eiv: huber at 3 sigma of the whitened centre residuals; joint: cauchy at 5 sigma of the
   // 0.02 mm point noise, 0.1 mm). paper and closed_form are linear: no loss. Default empty.
@@ -126,6 +130,17 @@ struct CalibrationResult {
   double robot_sigma_from_data_mm = 0.0;
   double chi2 = 0.0;
   double chi2_dof = 0.0;
+  // The 1 sigma the verdict measures moves of the hand-eye in (leave-one-out, the window):
+  // rotation deg about the flange axes, then translation mm; the result's, or the centre
+  // model's at the data's robot scale where larger (a method whose sigma is the sensor noise
+  // only). Zero when not assessed.
+  Eigen::Matrix<double, 6, 1> judged_sigma = Eigen::Matrix<double, 6, 1>::Zero();
+  // With a window: the largest move of the hand-eye (max over the six parameters), in its 1
+  // sigma (judged_sigma for a method whose sigma is the sensor noise only), when one bound of
+  // the window moves by window_probe, and that move (e.g. "upper bound 0.920 -> 0.970: 0.41 mm
+  // / 0.052 deg, 1 side changes"); -1 when not judged.
+  double window_shift_sigma = -1.0;
+  std::string window_shift;
   // True when the method's sigma includes the robot's error (eiv); false: sensor noise only.
   bool sigma_includes_robot = false;
 

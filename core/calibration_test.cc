@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/result_io.h"
+#include "core/result_read.h"
 #include "core/simulator.h"
 
 namespace spherecal {
@@ -224,6 +225,89 @@ TEST(CalibrationTest, WindowThatBreaksTheSolveSaysWhichWindowWouldWork) {
     EXPECT_NE(m.find("usable samples; at least 4 are needed"), std::string::npos) << m;
     EXPECT_NE(m.find("the r/R window [0.99, 1.00] leaves"), std::string::npos) << m;
     EXPECT_NE(m.find("would keep it solvable"), std::string::npos) << m;
+  }
+}
+
+// The near-centre cell (issue 15) with the paper's window keeps one sample: the window advice
+// re-solves wider windows, whose lone samples once left the side inference with no finite
+// residual (a crash). It must be an error that says which window would do.
+TEST(CalibrationTest, WindowLeavingOneSampleIsAnErrorNotACrash) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    o.preset = "near-centre";
+    o.steps_per_group = 6;
+    const SimulatedSession s = Simulate(o);
+    CalibrationOptions c;
+    c.window = ParseWindowSpec("paper");
+    try {
+      Calibrate(s.session, c);
+      FAIL() << "expected CalibrationError, seed " << seed;
+    } catch (const CalibrationError& e) {
+      EXPECT_NE(std::string(e.what()).find("the r/R window [0.60, 0.92] leaves"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// The result's stability under the window (issue 15 #4): on the paper cell moving a bound by
+// 0.05 moves the hand-eye by well under 2 sigma, and the result says by how much and which
+// bound; without a window nothing is judged.
+TEST(CalibrationTest, WindowStabilityIsMeasuredAndSmallOnAGoodCell) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    const SimulatedSession s = Simulate(o);
+    CalibrationOptions c;
+    c.window = ParseWindowSpec("paper");
+    const CalibrationResult r = Calibrate(s.session, c);
+    EXPECT_GE(r.window_shift_sigma, 0.0);
+    EXPECT_LT(r.window_shift_sigma, 2.0) << r.window_shift;
+    EXPECT_NE(r.window_shift.find(" bound 0."), std::string::npos) << r.window_shift;
+    for (const std::string& reason : r.verdict.reasons) {
+      EXPECT_EQ(reason.find("r/R window"), std::string::npos) << reason;
+    }
+    EXPECT_LT(Calibrate(s.session, CalibrationOptions()).window_shift_sigma, 0.0);
+    // result.json carries it, for the report drawn from the file.
+    const CalibrationResult read = ResultFromJson(ResultToJson(s.session, r), s.session);
+    EXPECT_NEAR(read.window_shift_sigma, r.window_shift_sigma, 1e-9);
+    EXPECT_EQ(read.window_shift, r.window_shift);
+    // joint's sigma is the sensor noise only: its moves are judged in the centre model's.
+    c.method = "joint";
+    const CalibrationResult joint = Calibrate(s.session, c);
+    EXPECT_GE(joint.window_shift_sigma, 0.0);
+    EXPECT_LT(joint.window_shift_sigma, 2.0) << joint.window_shift;
+  }
+}
+
+// Samples just outside the window whose profiles are 1 mm off (a sensor's edge region, a
+// different sphere): the result depends on where the bound sits. Moving the upper bound from
+// 0.92 to 0.97 admits them; the verdict fails and names the bound.
+TEST(CalibrationTest, WindowThatDecidesTheResultFailsTheVerdict) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    SimulatedSession s = Simulate(o);
+    CalibrationOptions c;
+    c.window = ParseWindowSpec("paper");
+    const CalibrationResult clean = Calibrate(s.session, c);
+    int moved = 0;
+    for (size_t i = 0; i < s.session.samples.size(); ++i) {
+      const double q = clean.samples[i].r_over_R;
+      if (q <= 0.92 || q > 0.97) continue;
+      ++moved;
+      for (auto& p : s.session.samples[i].profile) p += Eigen::Vector2d(1.0, 1.0);
+    }
+    ASSERT_GE(moved, 3) << "seed " << seed;
+    const CalibrationResult r = Calibrate(s.session, c);
+    EXPECT_GT(r.window_shift_sigma, c.verdict.influence_fail_sigma) << r.window_shift;
+    EXPECT_EQ(r.verdict.level, VerdictLevel::kFail);
+    bool said = false;
+    for (const std::string& reason : r.verdict.reasons) {
+      said = said || (reason.rfind("fail: moving the r/R window's bound", 0) == 0 &&
+                      reason.find("upper bound 0.920 -> 0.970") != std::string::npos);
+    }
+    EXPECT_TRUE(said) << "seed " << seed << ": " << r.verdict.Headline();
   }
 }
 

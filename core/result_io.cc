@@ -144,7 +144,10 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
         {"robot_sigma_from_data", Num(result.robot_sigma_from_data_mm * s)},
         {"chi2", Num(result.chi2)},
         {"chi2_dof", Num(result.chi2_dof)},
-        {"sigma_includes_robot_error", result.sigma_includes_robot}}},
+        {"sigma_includes_robot_error", result.sigma_includes_robot},
+        {"window_shift_sigma",
+         result.window_shift_sigma >= 0 ? Num(result.window_shift_sigma) : json(nullptr)},
+        {"window_shift", result.window_shift}}},
       {"used", result.used},
   };
   return root;

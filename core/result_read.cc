@@ -174,6 +174,12 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
     if (d.contains("sigma_includes_robot_error") && d["sigma_includes_robot_error"].is_boolean()) {
       result.sigma_includes_robot = d["sigma_includes_robot_error"].get<bool>();
     }
+    if (d.contains("window_shift_sigma") && d["window_shift_sigma"].is_number()) {
+      result.window_shift_sigma = d["window_shift_sigma"].get<double>();
+    }
+    if (d.contains("window_shift") && d["window_shift"].is_string()) {
+      result.window_shift = d["window_shift"].get<std::string>();
+    }
   }
   if (root.contains("warnings") && root["warnings"].is_array()) {
     for (const json& w : root["warnings"]) {

@@ -589,7 +589,9 @@ void InferInitialSides(std::vector<CenterObservation>* observations,
         }
         if (!improved) break;
       }
-      if (cost < best_cost) {
+      // The first start is kept when neither gives a finite residual (too few samples used:
+      // the solver reports the cause).
+      if (cost < best_cost || best_signs.empty()) {
         best_cost = cost;
         best_signs.clear();
         for (size_t i : lone) best_signs.push_back(obs[i].side);

@@ -201,7 +201,11 @@ void BuildTitleBar(vtkRenderer* r, const Box& b, const ReportInput& in, const st
   Text(r, in.date, b.w - pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, true, true);
   const std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
   const std::string window =
-      res.window ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1])
+      res.window ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1]) +
+                       (res.window_shift_sigma >= 0
+                            ? Format(", a bound moved shifts the hand-eye ≤ %.1f σ",
+                                     res.window_shift_sigma)
+                            : std::string())
                  : "no r/R window";
   const std::string rest = std::to_string(s.samples.size()) + " samples · method " + res.method +
                            " · " + window + (in.source.empty() ? "" : " · " + in.source);
@@ -252,7 +256,9 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
                                               : ""),
         TextLine::kHeading, VerdictColor(v.level));
     if (v.reasons.empty()) {
-      add("influence, χ², radius and 1σ checks passed", TextLine::kNote, kMutedTextColor);
+      add(std::string("influence, χ², split, radius, 1σ") +
+              (result.window_shift_sigma >= 0 ? " and r/R window" : "") + " checks passed",
+          TextLine::kNote, kMutedTextColor);
     }
     const size_t shown = std::min<size_t>(v.reasons.size(), 3);
     for (size_t k = 0; k < shown; ++k) {
