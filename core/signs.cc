@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include "core/error.h"
 #include "core/verdict.h"
@@ -35,7 +36,7 @@ CentreModel::Term ModelTerm(const CenterObservation& o, double radius, const Han
       rm * r0 * o.SensorCenterCovariance(radius) * r0.transpose() * rm.transpose() +
       Eigen::Matrix3d::Identity() * (sp * sp) +
       sr * sr * rm * Skew(lever) * Skew(lever).transpose() * rm.transpose();
-  t.w = c.ldlt().solve(Eigen::Matrix3d::Identity());
+  t.w = c.inverse();  // 3x3 SPD: the closed-form inverse, a third of an LDLT solve.
   return t;
 }
 

@@ -226,7 +226,7 @@ int AppState::IndexOf(const std::string& id) const {
 void AppState::Preview(const Decisions& d) {
   if (d == current_) return;
   current_ = d;
-  StartSolve();
+  StartSolve(true);
 }
 
 void AppState::Commit(const Decisions& d) {
@@ -238,7 +238,7 @@ void AppState::Commit(const Decisions& d) {
     committed_ = d;
     Save();
   }
-  if (changed) StartSolve();
+  if (changed || live_solve_) StartSolve();
 }
 
 bool AppState::Undo() {
@@ -274,9 +274,11 @@ void AppState::Save() {
   }
 }
 
-void AppState::StartSolve() {
+void AppState::StartSolve(bool live) {
   std::string error;
-  const CalibrationOptions options = current_.ToOptions();
+  CalibrationOptions options = current_.ToOptions();
+  if (live) options.window_probe = 0.0;
+  live_solve_ = live;
   if (!options.IsValid(&error)) {
     solver_.Cancel();
     result_.reset();

@@ -125,7 +125,9 @@ class AppState {
 
  private:
   AppState() = default;
-  void StartSolve();
+  // `live`: a preview while a control is dragged, solved without the window's stability check
+  // (5 solves instead of 1); the commit that ends the drag solves in full.
+  void StartSolve(bool live = false);
   void Save();
 
   std::shared_ptr<const Session> session_;
@@ -139,6 +141,7 @@ class AppState {
   std::string save_error_;
   int saves_ = 0;
   double last_solve_ms_ = 0.0;
+  bool live_solve_ = false;  // The latest solve started was a live preview's.
   unsigned long generation_ = 0;
   BackgroundSolver solver_;
 };

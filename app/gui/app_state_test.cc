@@ -215,6 +215,14 @@ TEST_F(AppStateTest, WindowChangeRecomputesFast) {
     outside += out;
   }
   EXPECT_GT(outside, 0);
+  // A live edit skips the window's stability check (4 more solves); the commit that ends the
+  // drag solves in full and has it.
+  EXPECT_LT(state->result()->window_shift_sigma, 0.0);
+  state->CommitPreview();
+  state->WaitForSolve();
+  ASSERT_NE(state->result(), nullptr);
+  EXPECT_GE(state->result()->window_shift_sigma, 0.0);
+  EXPECT_NE(state->result()->window_shift.find("bound"), std::string::npos);
   // Timing: the recompute of a window change, end to end through the background solver.
   std::vector<double> ms;
   for (int k = 0; k < 10; ++k) {
