@@ -587,7 +587,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   // knocked part-way through the measuring program)? With a free offset per orientation the
   // test holds whatever the robot's error per orientation; with the robot's error at one
   // orientation shared at the data's scale it is stronger where that model holds. Either fails
-  // at the chi^2 level; the first warns at 95%, the second at 99%.
+  // at the chi^2 level and warns at 99%.
   const SplitTest free_split = TestSplits(m, prep.obs, prep.weights, INFINITY, vo.chi2_level);
   const SplitTest shared_split = TestSplits(m, prep.obs, prep.weights, robot_sigma, vo.chi2_level);
   const SplitTest* split = nullptr;
@@ -596,8 +596,8 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   if (above(free_split, vo.chi2_level) || above(shared_split, vo.chi2_level)) {
     split = above(free_split, vo.chi2_level) ? &free_split : &shared_split;
     split_level = VerdictLevel::kFail;
-  } else if (above(free_split, 0.95) || above(shared_split, 0.99)) {
-    split = above(free_split, 0.95) ? &free_split : &shared_split;
+  } else if (above(free_split, 0.99) || above(shared_split, 0.99)) {
+    split = above(free_split, 0.99) ? &free_split : &shared_split;
   }
   if (split) {
     size_t before = split->first_later;

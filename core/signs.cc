@@ -270,27 +270,38 @@ SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservati
   }
   h += ad;
   g_theta += gd;
-  // Rotations (rad) and lengths (mm) differ in scale: work on the normalised problem.
-  V9 d = h.diagonal();
-  if (!(d.minCoeff() > 0) || !d.allFinite()) return out;
-  d = d.cwiseSqrt().cwiseInverse();
+  // Rotations (rad) and lengths (mm) differ in scale: work on the problem normalised by the
+  // information before the groups' offsets (free offsets cancel the sphere centre's and the
+  // translation's information within a group: H is singular there, and a scale taken from H
+  // itself would blow its rounding up to look like information).
+  V9 d = ad.diagonal();
+  if (!(d.maxCoeff() > 0) || !d.allFinite()) return out;
+  d = d.cwiseMax(1e-12 * d.maxCoeff()).cwiseSqrt().cwiseInverse();
   const M9 hn = d.asDiagonal() * h * d.asDiagonal();
-  const Eigen::LDLT<M9> hn_ldlt(hn);
-  if (hn_ldlt.info() != Eigen::Success) return out;
+  // H^+ over the directions the whole session determines.
+  const Eigen::SelfAdjointEigenSolver<M9> h_eig(0.5 * (hn + hn.transpose()));
+  if (h_eig.info() != Eigen::Success || !(h_eig.eigenvalues().maxCoeff() > 0)) return out;
+  V9 h_inv_diag = V9::Zero();
+  for (int e = 0; e < 9; ++e) {
+    const double lambda = h_eig.eigenvalues()[e];
+    if (lambda > 1e-9 * h_eig.eigenvalues().maxCoeff()) h_inv_diag[e] = 1.0 / lambda;
+  }
+  const M9 hn_pinv =
+      h_eig.eigenvectors() * h_inv_diag.asDiagonal() * h_eig.eigenvectors().transpose();
   const V9 gtn = d.asDiagonal() * g_theta;
   out.splits = static_cast<int>(at.size());
   double best = -1.0;
   for (size_t s = 0; s < at.size(); ++s) {
     const M9 an = d.asDiagonal() * a[s] * d.asDiagonal();
     const M9 bn = d.asDiagonal() * b[s] * d.asDiagonal();
-    M9 vn = an - bn * hn_ldlt.solve(bn.transpose());
+    M9 vn = an - bn * hn_pinv * bn.transpose();
     vn = 0.5 * (vn + vn.transpose()).eval();
     const Eigen::SelfAdjointEigenSolver<M9> eig(vn);
     if (eig.info() != Eigen::Success) continue;
     const double top = eig.eigenvalues().maxCoeff();
     if (!(top > 0)) continue;
     // The efficient score: the part of the later samples' gradient theta cannot absorb.
-    const V9 gn = d.asDiagonal() * gs[s] - bn * hn_ldlt.solve(gtn);
+    const V9 gn = d.asDiagonal() * gs[s] - bn * (hn_pinv * gtn);
     double chi2 = 0.0;
     int rank = 0;
     V9 delta_n = V9::Zero();

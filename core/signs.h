@@ -82,8 +82,8 @@ CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
 //   chi2_k = g'^T V^+ g',  g' = g - B H^-1 g_theta,  V = A - B H^-1 B^T
 //   (chi^2 with rank V degrees of freedom when nothing moved),
 //   delta = -V^+ g'  (the later part's parameters minus the earlier part's, linearised),
-// V^+ the pseudo-inverse over the directions both parts determine. The splits scanned leave
-// at least a tenth of the used samples (and 4) on each side, at most `max_splits` of them
+// V^+ (and H^+) the pseudo-inverses over the directions the data determine. The splits scanned
+// leave at least a tenth of the used samples (and 4) on each side, at most `max_splits` of them
 // evenly spaced; the limit is Bonferroni-corrected over them.
 struct SplitTest {
   bool ok = false;         // False when too few samples or no model.
