@@ -1,6 +1,7 @@
 #!/bin/bash
 # The window driven as a technician would, with real X input events under Xvfb (xdotool): turn
-# the r/R window on and move its lower slider, untick a sample, Ctrl+Z, Ctrl+Shift+Z, hover and
+# the r/R window on and move its lower slider, untick a sample, Ctrl+Z, Ctrl+Shift+Z, type a 1σ
+# target (the verdict fails) and clear it, hover and
 # click a centre glyph in 3D, click a sample in the ΔD chart, export result.json, YAML and the
 # report PNG (which must hold those decisions), then kill -9; review.json must hold exactly the
 # decisions. Reopen: they are restored; Ctrl+Q; open again from the recent list.
@@ -112,6 +113,21 @@ wait_value status.x03 used || fail "Ctrl+Z did not restore x03"
 [ "$(review 'j["window"][0]')" = "$(python3 -c "print(float('$LO'))")" ] || fail "Ctrl+Z undid too much"
 xdotool key ctrl+shift+z
 wait_value status.x03 rejected || fail "Ctrl+Shift+Z did not redo"
+# 4b. Type a 1σ target the result cannot meet: saved, and the verdict fails; 0 again: none.
+V0=$(layout value solve.verdict)
+[ -n "$V0" ] && [ "$V0" != fail ] || fail "the verdict before a target is '$V0'"
+read -r X Y <<<"$(layout widget solve.target_mm)"
+click "$X" "$Y"
+xdotool key ctrl+a; xdotool type --delay 40 "0.001"; xdotool key Return
+for _ in $(seq 60); do [ "$(review 'j.get("target") and j["target"]["mm"]')" = "0.001" ] && break; sleep 0.05; done
+[ "$(review 'j.get("target") and j["target"]["mm"]')" = "0.001" ] || fail "the typed target is not in review.json"
+wait_value solve.verdict fail || fail "a 0.001 mm target left the verdict at '$(layout value solve.verdict)'"
+read -r X Y <<<"$(layout widget solve.target_mm)"  # The failing verdict's banner is taller.
+click "$X" "$Y"
+xdotool key ctrl+a; xdotool type --delay 40 "0"; xdotool key Return
+for _ in $(seq 60); do [ "$(review 'j.get("target")')" = "None" ] && break; sleep 0.05; done
+[ "$(review 'j.get("target")')" = "None" ] || fail "a 0 target is not saved as none"
+wait_value solve.verdict "$V0" || fail "without a target the verdict is '$(layout value solve.verdict)', not '$V0'"
 # 5. Hover the centre glyph that stands farthest from the others: the tooltip names it.
 G=$(python3 - "$LAYOUT" <<'PY'
 import json, math, sys

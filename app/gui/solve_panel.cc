@@ -105,6 +105,29 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     state.Commit(d);
   }
   if (d.method != "eiv") ImGui::TextDisabled("(robot accuracy is used by eiv only)");
+  // The operator's 1 sigma target (calibrate --target, review.json "target"): above it the
+  // verdict fails. 0 and 0: none (then a 1 sigma above 1 mm / 0.2 deg warns).
+  double target_mm = d.target_mm, target_deg = d.target_deg;
+  ImGui::SetNextItemWidth(90);
+  const bool target_mm_done = ImGui::InputDouble("##target_mm", &target_mm, 0, 0, "%.3f",
+                                                 ImGuiInputTextFlags_EnterReturnsTrue);
+  ctx.layout->Item("solve.target_mm");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(90);
+  const bool target_deg_done = ImGui::InputDouble("1σ target mm, deg##target_deg", &target_deg, 0,
+                                                  0, "%.3f", ImGuiInputTextFlags_EnterReturnsTrue);
+  ctx.layout->Item("solve.target_deg");
+  if (ImGui::IsItemHovered()) {
+    ImGui::SetTooltip(
+        "The 1σ the tool frame must reach: above it the verdict fails.\n0 and 0: no target (a "
+        "1σ above 1 mm / 0.2° is a warning).");
+  }
+  if ((target_mm_done || target_deg_done) && target_mm >= 0 && target_mm < 1000 &&
+      target_deg >= 0 && target_deg < 90) {
+    d.target_mm = target_mm;
+    d.target_deg = target_deg;
+    state.Commit(d);
+  }
   // Robust loss of the refining methods (eiv, joint).
   if (d.method == "eiv" || d.method == "joint") {
     int loss = 0;
