@@ -26,6 +26,8 @@ CalibrationResult CalibrateWithoutAdvice(const Session& session, const std::vect
 }
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+// Samples of the largest linearised influence whose leave-one-out is re-fitted (Assess).
+constexpr size_t kExactLeaveOneOut = 5;
 
 void ThrowIfCancelled(const CalibrationOptions& options) {
   if (options.cancel != nullptr && options.cancel->load()) throw SolveCancelled();
@@ -524,6 +526,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   std::vector<std::pair<double, std::string>> influential;
   int used = 0;
   double chi2 = 0.0;
+  std::vector<std::pair<double, size_t>> shifts;  // (linearised shift in sigma, sample).
   for (size_t i = 0; i < n; ++i) {
     if (!(prep.weights[i] > 0) || !m.ok) continue;
     ++used;
@@ -533,10 +536,36 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
     const Eigen::Matrix<double, 9, 1> d = h.ldlt().solve(t.j.transpose() * t.w * t.e);
     double shift = 0.0;
     for (int k = 0; k < 6 && d.allFinite(); ++k) {
-      const double value = std::abs(d[k]) * (k < 3 ? 180.0 / 3.14159265358979323846 : 1.0);
+      const double value = std::abs(d[k]) * (k < 3 ? kRadToDeg : 1.0);
       shift = std::max(shift, value / std::max(sigma[k], 1e-9));
     }
     if (!d.allFinite()) shift = INFINITY;
+    shifts.push_back({shift, i});
+  }
+  // The most influential samples are re-fitted without them (the centre model iterated to
+  // convergence, robust weights and all): one linearised step misjudges a sample on which a
+  // direction of the hand-eye rests. Undetermined without it (a singular step) stays so.
+  std::sort(shifts.rbegin(), shifts.rend());
+  const Eigen::Isometry3d& with_all = m.solution.flange_from_sensor;
+  for (size_t r = 0; r < shifts.size() && r < kExactLeaveOneOut; ++r) {
+    if (!std::isfinite(shifts[r].first)) continue;
+    ThrowIfCancelled(options);
+    std::vector<double> without = prep.weights;
+    without[shifts[r].second] = 0.0;
+    const CentreModel loo = FitCentreModel(prep.obs, without, radius, m.solution, mo);
+    if (!loo.ok) continue;
+    const Eigen::Isometry3d& other = loo.solution.flange_from_sensor;
+    const Eigen::AngleAxisd turn(other.linear() * with_all.linear().transpose());
+    const Eigen::Vector3d dw = turn.angle() * turn.axis() * kRadToDeg;
+    const Eigen::Vector3d dt = other.translation() - with_all.translation();
+    double shift = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      shift = std::max(shift, std::abs(dw[k]) / std::max(sigma[k], 1e-9));
+      shift = std::max(shift, std::abs(dt[k]) / std::max(sigma[3 + k], 1e-9));
+    }
+    if (std::isfinite(shift)) shifts[r].first = shift;
+  }
+  for (const auto& [shift, i] : shifts) {
     result->samples[i].influence_sigma = std::isfinite(shift) ? std::min(shift, 1e6) : 1e6;
     if (shift > vo.influence_warn_sigma) influential.push_back({shift, result->samples[i].id});
   }

@@ -101,7 +101,8 @@ struct SampleResult {
   double delta_d = 0.0;  // Eq. 13 against the final solution's group mean, mm.
   double weight = 0.0;   // Relative weight in the solve (0 when not used).
   // How far leaving this sample out moves the hand-eye, in its 1 sigma (max over the six
-  // parameters; linearised centre model); 0 when not used.
+  // parameters; the centre model, linearised, re-fitted without it for the five most
+  // influential samples); 0 when not used.
   double influence_sigma = 0.0;
 };
 

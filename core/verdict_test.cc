@@ -79,6 +79,44 @@ TEST(VerdictTest, ProfileScaleErrorFails) {
   }
 }
 
+// A sample's influence (how far leaving it out moves the hand-eye, in sigma) agrees with a
+// re-solve of the default method without it, for the most influential sample of each cell.
+TEST(VerdictTest, InfluenceAgreesWithAReSolveWithoutTheSample) {
+  for (const bool near_centre : {false, true}) {
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+      SimulatorOptions o;
+      o.seed = seed;
+      o.extra_orientations = near_centre ? 0 : 1;
+      if (near_centre) {
+        o.preset = "near-centre";
+        o.steps_per_group = 6;
+      }
+      const SimulatedSession s = Simulate(o);
+      const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+      size_t top = 0;
+      for (size_t i = 0; i < r.samples.size(); ++i) {
+        if (r.samples[i].influence_sigma > r.samples[top].influence_sigma) top = i;
+      }
+      CalibrationOptions without;
+      without.operator_rejected.insert(r.samples[top].id);
+      const CalibrationResult w = Calibrate(s.session, without);
+      const Eigen::Isometry3d& a = r.solution.flange_from_sensor;
+      const Eigen::Isometry3d& b = w.solution.flange_from_sensor;
+      const Eigen::AngleAxisd turn(b.linear() * a.linear().transpose());
+      const Eigen::Vector3d dw = turn.angle() * turn.axis() * 180.0 / 3.14159265358979323846;
+      const Eigen::Vector3d dt = b.translation() - a.translation();
+      double moved = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        moved = std::max(moved, std::abs(dw[k]) / r.judged_sigma[k]);
+        moved = std::max(moved, std::abs(dt[k]) / r.judged_sigma[3 + k]);
+      }
+      EXPECT_NEAR(r.samples[top].influence_sigma, moved, 0.35 + 0.35 * moved)
+          << (near_centre ? "near-centre" : "paper + 1") << " seed " << seed << " "
+          << r.samples[top].id;
+    }
+  }
+}
+
 // A sensor bumped on the flange (1 mm, 0.2 deg) after half the samples: 3 of 20 seeds passed
 // before the split test. Now none of these passes, and where the split test speaks it names
 // the first bumped sample the solve used.
