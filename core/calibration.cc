@@ -544,16 +544,34 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   }
   // The most influential samples are re-fitted without them (the centre model iterated to
   // convergence, robust weights and all): one linearised step misjudges a sample on which a
-  // direction of the hand-eye rests. Undetermined without it (a singular step) stays so.
+  // direction of the hand-eye rests. A sample without which the hand-eye is undetermined (a
+  // singular step or information, or a re-fit whose sigma is 10x the model's) is undetermined:
+  // the re-fit barely moves along a direction the data do not see, which would look like no
+  // influence at all.
   std::sort(shifts.rbegin(), shifts.rend());
   const Eigen::Isometry3d& with_all = m.solution.flange_from_sensor;
-  for (size_t r = 0; r < shifts.size() && r < kExactLeaveOneOut; ++r) {
-    if (!std::isfinite(shifts[r].first)) continue;
+  const Eigen::Matrix<double, 6, 1> full_sigma = m.HandEyeSigma();
+  size_t refits = 0;
+  for (size_t r = 0; r < shifts.size() && refits < kExactLeaveOneOut; ++r) {
+    if (!std::isfinite(shifts[r].first) || shifts[r].first >= 1e6) continue;
+    ++refits;
     ThrowIfCancelled(options);
     std::vector<double> without = prep.weights;
     without[shifts[r].second] = 0.0;
     const CentreModel loo = FitCentreModel(prep.obs, without, radius, m.solution, mo);
     if (!loo.ok) continue;
+    // Without it the information is singular (its normalised smallest eigenvalue vanishes;
+    // the covariance from it is then garbage, even zero), or its sigma grows tenfold.
+    const Eigen::Matrix<double, 9, 1> scale =
+        loo.information.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> loo_eig(
+        scale.asDiagonal() * loo.information * scale.asDiagonal());
+    const Eigen::Matrix<double, 6, 1> loo_sigma = loo.HandEyeSigma();
+    if (loo_eig.info() != Eigen::Success || !(loo_eig.eigenvalues().minCoeff() > 1e-9) ||
+        !loo_sigma.allFinite() || (loo_sigma.array() > 10.0 * full_sigma.array()).any()) {
+      shifts[r].first = INFINITY;
+      continue;
+    }
     const Eigen::Isometry3d& other = loo.solution.flange_from_sensor;
     const Eigen::AngleAxisd turn(other.linear() * with_all.linear().transpose());
     const Eigen::Vector3d dw = turn.angle() * turn.axis() * kRadToDeg;
@@ -629,6 +647,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
     split = above(free_split, 0.99) ? &free_split : &shared_split;
   }
   if (split) {
+    const double shown_level = split_level == VerdictLevel::kFail ? vo.chi2_level : 0.99;
     size_t before = split->first_later;
     while (before > 0 && !(prep.weights[--before] > 0)) {
     }
@@ -638,7 +657,8 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
               result->samples[before].id +
               Fmt(" do not fit one hand-eye and one sphere (chi^2 %.0f for %.0f dof, ", split->chi2,
                   split->dof) +
-              Fmt("%.0f at the limit of %.1f%% over ", split->limit, 100.0 * vo.chi2_level) +
+              Fmt("%.0f at the limit of %.1f%% over ", split->LimitAt(shown_level),
+                  100.0 * shown_level) +
               std::to_string(split->splits) +
               Fmt(" splits; the later part differs by %.2f mm / %.3f deg in the hand-eye, ",
                   split->delta.segment<3>(3).norm(), split->delta.head<3>().norm() * deg) +
@@ -925,7 +945,7 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       try {
         r = CalibrateImpl(session, arcs, trial, false, false);
       } catch (const CalibrationError&) {
-        continue;  // Too few samples left: the window is the operator's to widen.
+        continue;  // Not solvable with that bound (too few samples): judged by the others.
       }
       const Eigen::Isometry3d& other = r.solution.flange_from_sensor;
       const Eigen::AngleAxisd turn(other.linear() * base.linear().transpose());

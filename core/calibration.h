@@ -131,10 +131,10 @@ struct CalibrationResult {
   double robot_sigma_from_data_mm = 0.0;
   double chi2 = 0.0;
   double chi2_dof = 0.0;
-  // The 1 sigma the verdict measures moves of the hand-eye in (leave-one-out, the window):
-  // rotation deg about the flange axes, then translation mm; the result's, or the centre
-  // model's at the data's robot scale where larger (a method whose sigma is the sensor noise
-  // only). Zero when not assessed.
+  // The 1 sigma the leave-one-out influence is measured in (and the window's stability, for a
+  // method whose sigma is the sensor noise only): rotation deg about the flange axes, then
+  // translation mm; the result's, or the centre model's at the data's robot scale where larger.
+  // Zero when not assessed.
   Eigen::Matrix<double, 6, 1> judged_sigma = Eigen::Matrix<double, 6, 1>::Zero();
   // With a window: the largest move of the hand-eye (max over the six parameters), in its 1
   // sigma (judged_sigma for a method whose sigma is the sensor noise only), when one bound of

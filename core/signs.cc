@@ -603,7 +603,8 @@ void InferInitialSides(std::vector<CenterObservation>* observations,
       }
       // The first start is kept when neither gives a finite residual (too few samples used:
       // the solver reports the cause).
-      if (cost < best_cost || best_signs.empty()) {
+      if (best_signs.empty() || cost < best_cost ||
+          (!std::isfinite(best_cost) && std::isfinite(cost))) {
         best_cost = cost;
         best_signs.clear();
         for (size_t i : lone) best_signs.push_back(obs[i].side);

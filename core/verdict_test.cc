@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/calibration.h"
+#include "core/error.h"
 #include "core/simulator.h"
 
 namespace spherecal {
@@ -114,6 +115,44 @@ TEST(VerdictTest, InfluenceAgreesWithAReSolveWithoutTheSample) {
           << (near_centre ? "near-centre" : "paper + 1") << " seed " << seed << " "
           << r.samples[top].id;
     }
+  }
+}
+
+// Two orientations leave the translation along their relative rotation axis undetermined; a
+// single sample at a third orientation is all that fixes it. Leaving it out leaves the
+// hand-eye undetermined: the verdict fails and names it (never a small influence).
+TEST(VerdictTest, ASampleTheResultRestsOnFailsAsUndetermined) {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    Session session = Simulate(o).session;
+    std::vector<Sample> kept;
+    std::string lone;
+    for (const Sample& sample : session.samples) {
+      if (sample.group != "z") {
+        kept.push_back(sample);
+      } else if (lone.empty() && sample.id == "z03") {
+        kept.push_back(sample);
+        kept.back().group = "";  // Alone at its orientation.
+        lone = sample.id;
+      }
+    }
+    ASSERT_FALSE(lone.empty());
+    session.samples = kept;
+    CalibrationResult r;
+    try {
+      r = Calibrate(session, CalibrationOptions());
+    } catch (const CalibrationError& e) {
+      ADD_FAILURE() << "seed " << seed << ": " << e.what();
+      continue;
+    }
+    EXPECT_EQ(r.verdict.level, VerdictLevel::kFail) << "seed " << seed;
+    bool named = false;
+    for (const std::string& reason : r.verdict.reasons) {
+      named = named || (reason.find("leaving out " + lone) != std::string::npos &&
+                        reason.find("undetermined") != std::string::npos);
+    }
+    EXPECT_TRUE(named) << "seed " << seed << ": " << r.verdict.Headline();
   }
 }
 
