@@ -708,9 +708,10 @@ GalleryPage BuildGalleryPage(const ReportInput& in, int count, vtkRenderWindow* 
 
     // The leave-one-out influence of a used sample (issue 15 #4): how far leaving it out moves
     // the hand-eye, in its sigmas.
-    const std::string influence = r.status == SampleStatus::kUsed
-                                      ? Format(" · influence %.1f σ", r.influence_sigma)
-                                      : std::string();
+    const std::string influence = r.status != SampleStatus::kUsed ? std::string()
+                                  : r.influence_sigma >= 1e6
+                                      ? std::string(" · the hand-eye rests on it")
+                                      : Format(" · influence %.1f σ", r.influence_sigma);
     const std::string value =
         r.arc.ok
             ? Format("r/R %.3f · ΔD %.4f mm · fit RMS %.4f mm", r.r_over_R, r.delta_d, r.arc.rms) +

@@ -140,7 +140,11 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     if (s.status == SampleStatus::kUsed) {
       const bool high = s.influence_sigma > 2.0;  // The verdict warns above 2 sigma.
       if (high) ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
-      ImGui::Text("%.1f", s.influence_sigma);
+      if (s.influence_sigma >= 1e6) {
+        ImGui::TextUnformatted("rests on it");  // Undetermined without this sample.
+      } else {
+        ImGui::Text("%.1f", s.influence_sigma);
+      }
       if (high) ImGui::PopStyleColor();
     }
     ImGui::TableNextColumn();
