@@ -500,6 +500,25 @@ std::string SampleList(const std::vector<std::string>& ids, size_t shown = 3) {
   return out;
 }
 
+// How far `moved` is from `base` (flange_from_sensor): rotation (deg, about the flange axes),
+// translation (mm) and the largest of the six in `sigma` (rotation deg, translation mm).
+struct HandEyeMove {
+  Eigen::Vector3d rotation_deg, translation_mm;
+  double sigmas = 0.0;
+};
+HandEyeMove MoveOf(const Eigen::Isometry3d& base, const Eigen::Isometry3d& moved,
+                   const Eigen::Matrix<double, 6, 1>& sigma) {
+  HandEyeMove m;
+  const Eigen::AngleAxisd turn(moved.linear() * base.linear().transpose());
+  m.rotation_deg = turn.angle() * turn.axis() * kRadToDeg;
+  m.translation_mm = moved.translation() - base.translation();
+  for (int k = 0; k < 3; ++k) {
+    m.sigmas = std::max(m.sigmas, std::abs(m.rotation_deg[k]) / std::max(sigma[k], 1e-9));
+    m.sigmas = std::max(m.sigmas, std::abs(m.translation_mm[k]) / std::max(sigma[3 + k], 1e-9));
+  }
+  return m;
+}
+
 // The verdict and the diagnostics behind it (verdict.h), from the final sides and solution.
 void Assess(const Prepared& prep, double radius, const CalibrationOptions& options,
             CalibrationResult* result) {
@@ -572,15 +591,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
       shifts[r].first = INFINITY;
       continue;
     }
-    const Eigen::Isometry3d& other = loo.solution.flange_from_sensor;
-    const Eigen::AngleAxisd turn(other.linear() * with_all.linear().transpose());
-    const Eigen::Vector3d dw = turn.angle() * turn.axis() * kRadToDeg;
-    const Eigen::Vector3d dt = other.translation() - with_all.translation();
-    double shift = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      shift = std::max(shift, std::abs(dw[k]) / std::max(sigma[k], 1e-9));
-      shift = std::max(shift, std::abs(dt[k]) / std::max(sigma[3 + k], 1e-9));
-    }
+    const double shift = MoveOf(with_all, loo.solution.flange_from_sensor, sigma).sigmas;
     if (std::isfinite(shift)) shifts[r].first = shift;
   }
   for (const auto& [shift, i] : shifts) {
@@ -947,15 +958,10 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       } catch (const CalibrationError&) {
         continue;  // Not solvable with that bound (too few samples): judged by the others.
       }
-      const Eigen::Isometry3d& other = r.solution.flange_from_sensor;
-      const Eigen::AngleAxisd turn(other.linear() * base.linear().transpose());
-      const Eigen::Vector3d dw = turn.angle() * turn.axis() * kRadToDeg;
-      const Eigen::Vector3d dt = other.translation() - base.translation();
-      double shift = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        shift = std::max(shift, std::abs(dw[k]) / sigma[k]);
-        shift = std::max(shift, std::abs(dt[k]) / sigma[3 + k]);
-      }
+      const HandEyeMove move = MoveOf(base, r.solution.flange_from_sensor, sigma);
+      const double shift = move.sigmas;
+      const Eigen::Vector3d& dw = move.rotation_deg;
+      const Eigen::Vector3d& dt = move.translation_mm;
       int sides = 0;
       for (size_t i = 0; i < r.samples.size() && i < result->samples.size(); ++i) {
         sides += r.samples[i].status == SampleStatus::kUsed &&

@@ -184,7 +184,8 @@ TEST(VerdictTest, SensorBumpedHalfWayDoesNotPassAndTheSplitIsNamed) {
 }
 
 // The split test's statistic on good cells where the robot errs alike at one orientation (the
-// simulator's per-orientation offset and smooth error): below its 95% limit in 19 of 20 seeds.
+// simulator's per-orientation offset and smooth error): below its warning limit in 19 of 20
+// seeds.
 TEST(VerdictTest, SplitTestHoldsOnGoodCellsWithCorrelatedRobotErrors) {
   int below = 0;
   for (unsigned seed = 1; seed <= 20; ++seed) {
