@@ -18,26 +18,42 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
+// What a sample's term needs that does not depend on the solution: the sphere centre in the
+// sensor frame and its covariance (the arc fit's, through eq. 5). A fit computes it once, not at
+// every evaluation.
+struct SensorPart {
+  Eigen::Vector3d p;
+  Eigen::Matrix3d cov;
+};
+
+SensorPart SensorPartOf(const CenterObservation& o, double radius) {
+  return {o.SensorCenter(radius), o.SensorCenterCovariance(radius)};
+}
+
 // One sample's residual, Jacobian and inverse covariance at a solution (CentreModel).
-CentreModel::Term ModelTerm(const CenterObservation& o, double radius, const HandEyeSolution& s,
-                            const CentreModelOptions& options) {
+CentreModel::Term TermAt(const CenterObservation& o, const SensorPart& part,
+                         const HandEyeSolution& s, const CentreModelOptions& options) {
   CentreModel::Term t;
   const Eigen::Matrix3d& rm = o.base_from_flange.linear();
   const Eigen::Matrix3d& r0 = s.flange_from_sensor.linear();
-  const Eigen::Vector3d p = o.SensorCenter(radius);
-  const Eigen::Vector3d lever = r0 * p + s.flange_from_sensor.translation();
+  const Eigen::Vector3d lever = r0 * part.p + s.flange_from_sensor.translation();
   t.e = rm * lever + o.base_from_flange.translation() - s.sphere_center;
-  t.j.block<3, 3>(0, 0) = -rm * Skew(r0 * p);
+  t.j.block<3, 3>(0, 0) = -rm * Skew(r0 * part.p);
   t.j.block<3, 3>(0, 3) = rm;
   t.j.block<3, 3>(0, 6) = -Eigen::Matrix3d::Identity();
   const double sp = options.robot_sigma_mm;
   const double sr = options.robot_sigma_deg / kRadToDeg;
   const Eigen::Matrix3d c =
-      rm * r0 * o.SensorCenterCovariance(radius) * r0.transpose() * rm.transpose() +
+      rm * r0 * part.cov * r0.transpose() * rm.transpose() +
       Eigen::Matrix3d::Identity() * (sp * sp) +
       sr * sr * rm * Skew(lever) * Skew(lever).transpose() * rm.transpose();
   t.w = c.inverse();  // 3x3 SPD: the closed-form inverse, a third of an LDLT solve.
   return t;
+}
+
+CentreModel::Term ModelTerm(const CenterObservation& o, double radius, const HandEyeSolution& s,
+                            const CentreModelOptions& options) {
+  return TermAt(o, SensorPartOf(o, radius), s, options);
 }
 
 double CauchyRho(double z, double k2) { return k2 * std::log1p(z / k2); }
@@ -48,10 +64,11 @@ struct Evaluation {
   Eigen::Matrix<double, 9, 1> g = Eigen::Matrix<double, 9, 1>::Zero();
 };
 
-// The cost, and unless `cost_only` the normal equations (and `fill`'s terms) at `s`.
+// The cost, and unless `cost_only` the normal equations (and `fill`'s terms) at `s`; `parts`
+// per observation.
 Evaluation Evaluate(const std::vector<CenterObservation>& obs, const std::vector<double>& weights,
-                    double radius, const HandEyeSolution& s, const CentreModelOptions& options,
-                    CentreModel* fill, bool cost_only = false) {
+                    const std::vector<SensorPart>& parts, const HandEyeSolution& s,
+                    const CentreModelOptions& options, CentreModel* fill, bool cost_only = false) {
   Evaluation ev;
   const double k2 = options.cauchy_sigma * options.cauchy_sigma;
   if (fill) {
@@ -60,15 +77,16 @@ Evaluation Evaluate(const std::vector<CenterObservation>& obs, const std::vector
   }
   for (size_t i = 0; i < obs.size(); ++i) {
     if (!(weights[i] > 0)) continue;
-    CentreModel::Term t = ModelTerm(obs[i], radius, s, options);
+    CentreModel::Term t = TermAt(obs[i], parts[i], s, options);
     t.w *= weights[i];
     const double z = t.e.dot(t.w * t.e);
     ev.cost += CauchyRho(z, k2);
     if (cost_only) continue;
     const double robust = 1.0 / (1.0 + z / k2);
     t.w *= robust;
-    ev.h += t.j.transpose() * t.w * t.j;
-    ev.g += t.j.transpose() * t.w * t.e;
+    const Eigen::Matrix<double, 3, 9> wj = t.w * t.j;
+    ev.h.noalias() += t.j.transpose() * wj;
+    ev.g.noalias() += wj.transpose() * t.e;
     if (fill) {
       fill->z[i] = z;
       fill->terms[i] = t;
@@ -107,7 +125,11 @@ CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
   s.sphere_radius = sphere_radius;
   s.covariance.resize(0, 0);
   s.warnings.clear();
-  Evaluation ev = Evaluate(obs, weights, sphere_radius, s, options, nullptr);
+  std::vector<SensorPart> parts(obs.size());
+  for (size_t i = 0; i < obs.size(); ++i) {
+    if (weights[i] > 0) parts[i] = SensorPartOf(obs[i], sphere_radius);
+  }
+  Evaluation ev = Evaluate(obs, weights, parts, s, options, nullptr);
   for (int it = 0; it < options.iterations; ++it) {
     if (options.cancel != nullptr && options.cancel->load()) throw SolveCancelled();
     const double reg = 1e-12 * std::max(ev.h.trace(), 1e-30);
@@ -119,10 +141,12 @@ CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
     bool accepted = false;
     for (int k = 0; k < 6; ++k, scale *= 0.5) {
       const HandEyeSolution trial = Step(s, d * scale);
-      const Evaluation e = Evaluate(obs, weights, sphere_radius, trial, options, nullptr, true);
+      // The full step is evaluated in full (it is usually taken); a halved one by its cost
+      // first (near convergence rounding rejects several in a row).
+      const Evaluation e = Evaluate(obs, weights, parts, trial, options, nullptr, k > 0);
       if (e.cost <= ev.cost) {
         s = trial;
-        ev = Evaluate(obs, weights, sphere_radius, s, options, nullptr);
+        ev = k > 0 ? Evaluate(obs, weights, parts, s, options, nullptr) : e;
         accepted = true;
         break;
       }
@@ -130,7 +154,7 @@ CentreModel FitCentreModel(const std::vector<CenterObservation>& obs,
     if (!accepted) break;
     if (d.head<3>().norm() * scale < 1e-10 && d.tail<6>().norm() * scale < 1e-7) break;
   }
-  ev = Evaluate(obs, weights, sphere_radius, s, options, &model);
+  ev = Evaluate(obs, weights, parts, s, options, &model);
   model.solution = s;
   model.cost = ev.cost;
   model.information = ev.h;
@@ -710,6 +734,7 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
     }
     SideSearchOptions inner = search;
     inner.max_search_samples = 0;
+    inner.max_flip_refit_samples = -1;  // Only its sides and model are used.
     const SideSearchResult sub = SearchSides(obs, sub_weights, side_fixed, radius, start, inner);
     if (sub.model.ok) {
       scored_from = sub.model.solution;
@@ -881,12 +906,20 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
   }
 
   out.sides.resize(n);
-  out.ambiguous.assign(n, false);
-  out.flip_shift_sigma.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i) {
     out.sides[i] = obs[i].side;
     out.changed += obs[i].side != observations[i].side;
   }
+  if (search.max_flip_refit_samples < 0) {
+    out.model = current;
+    return out;
+  }
+  out.ambiguous.assign(n, false);
+  out.flip_shift_sigma.assign(n, 0.0);
+  size_t used = 0;
+  for (size_t i = 0; i < n; ++i) used += weights[i] > 0;
+  const int max_exact = static_cast<int>(std::min<size_t>(
+      20, static_cast<size_t>(search.max_flip_refit_samples) / std::max<size_t>(used, 1)));
   // Ambiguity: both sides fit, and the choice moves the hand-eye by more than its sigma. The
   // shift is first estimated by one Gauss-Newton step (d theta = -H^-1 J_i^T W_i d e_i), and
   // re-fitted where that estimate is within a factor two of mattering.
@@ -911,8 +944,8 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
       if (shift < 0.5 * search.ambiguous_shift_sigma || current.z[i] > search.both_fit_chi2) {
         continue;
       }
-      if (++exact > 20) {
-        // Beyond 20 re-fits the one-step estimate stands.
+      if (++exact > max_exact) {
+        // Beyond the re-fit budget the one-step estimate stands.
         CenterObservation f = obs[i];
         f.side = -f.side;
         CentreModel::Term tf = ModelTerm(f, radius, current.solution, options);

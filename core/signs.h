@@ -132,6 +132,12 @@ struct SideSearchOptions {
   // ambiguous_shift_sigma of its 1 sigma. Defaults 11.34 and 1.
   double both_fit_chi2 = 11.34;
   double ambiguous_shift_sigma = 1.0;
+  // The ambiguity of a side is judged by a re-fit with it flipped where the one-step estimate of
+  // the flip's shift is within a factor two of mattering, for at most 20 samples and at most
+  // this many used samples summed over those re-fits (the one-step estimate stands for the
+  // rest: it is the closer the more samples share the fit). 0: the estimate alone; negative:
+  // no ambiguity judged at all (ambiguous and flip_shift_sigma stay empty). Default 20000.
+  int max_flip_refit_samples = 20000;
 };
 
 struct SideSearchResult {

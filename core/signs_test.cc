@@ -134,6 +134,44 @@ TEST(SignsTest, SubsampledSearchFindsTheTrueSides) {
   }
 }
 
+// The ambiguity judgement's budget (re-fits where they matter, the one-step estimate for the
+// rest) never changes the sides found: with every flip re-fitted, with one-step estimates only
+// and without any judgement (the subsample's inner search, where nothing is flagged) the
+// sides are the same, and the two judgements flag the same samples.
+TEST(SignsTest, FlipShiftBudgetKeepsTheSidesAndTheOneStepEstimateHolds) {
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    so.extra_orientations = 6;
+    const SimulatedSession s = seed > 3 ? NearCentreCell(seed) : Simulate(so);
+    const CalibrationResult truth = Calibrate(s.session, CalibrationOptions());
+    std::vector<double> weights;
+    const std::vector<CenterObservation> obs = ObservationsOf(s, truth, 1, 1e-4, &weights);
+    const std::vector<bool> fixed(obs.size(), false);
+    const double radius = s.session.sphere_radius_mm;
+    const HandEyeSolution start = SolveClosedForm(obs, weights, radius);
+    SideSearchOptions refit;
+    refit.model.robot_sigma_mm = seed > 3 ? 0.5 : 0.05;
+    refit.max_flip_refit_samples = 1 << 30;  // Every flip within a factor two re-fitted.
+    SideSearchOptions one_step = refit;
+    one_step.max_flip_refit_samples = 0;
+    SideSearchOptions none = refit;
+    none.max_flip_refit_samples = -1;
+    const SideSearchResult a = SearchSides(obs, weights, fixed, radius, start, refit);
+    const SideSearchResult b = SearchSides(obs, weights, fixed, radius, start, one_step);
+    const SideSearchResult c = SearchSides(obs, weights, fixed, radius, start, none);
+    EXPECT_EQ(a.sides, b.sides);
+    EXPECT_EQ(a.sides, c.sides);
+    EXPECT_TRUE(c.ambiguous.empty());
+    EXPECT_TRUE(c.flip_shift_sigma.empty());
+    ASSERT_EQ(a.ambiguous.size(), obs.size());
+    ASSERT_EQ(b.ambiguous.size(), obs.size());
+    for (size_t i = 0; i < obs.size(); ++i) {
+      EXPECT_EQ(a.ambiguous[i], b.ambiguous[i]) << "seed " << seed << " sample " << i;
+    }
+  }
+}
+
 // The window's Cancel reaches the side search (2 s at 3000 samples): a raised flag stops it
 // with SolveCancelled, a lowered one lets it run.
 TEST(SignsTest, SearchSidesPollsTheCancelFlag) {
