@@ -43,10 +43,9 @@ CentreModel::Term TermAt(const CenterObservation& o, const SensorPart& part,
   t.j.block<3, 3>(0, 6) = -Eigen::Matrix3d::Identity();
   const double sp = options.robot_sigma_mm;
   const double sr = options.robot_sigma_deg / kRadToDeg;
-  const Eigen::Matrix3d c =
-      rm * r0 * part.cov * r0.transpose() * rm.transpose() +
-      Eigen::Matrix3d::Identity() * (sp * sp) +
-      sr * sr * rm * Skew(lever) * Skew(lever).transpose() * rm.transpose();
+  const Eigen::Matrix3d c = rm * r0 * part.cov * r0.transpose() * rm.transpose() +
+                            Eigen::Matrix3d::Identity() * (sp * sp) +
+                            sr * sr * rm * Skew(lever) * Skew(lever).transpose() * rm.transpose();
   t.w = c.inverse();  // 3x3 SPD: the closed-form inverse, a third of an LDLT solve.
   return t;
 }
