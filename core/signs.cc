@@ -36,16 +36,21 @@ CentreModel::Term TermAt(const CenterObservation& o, const SensorPart& part,
   CentreModel::Term t;
   const Eigen::Matrix3d& rm = o.base_from_flange.linear();
   const Eigen::Matrix3d& r0 = s.flange_from_sensor.linear();
-  const Eigen::Vector3d lever = r0 * part.p + s.flange_from_sensor.translation();
-  t.e = rm * lever + o.base_from_flange.translation() - s.sphere_center;
-  t.j.block<3, 3>(0, 0) = -rm * Skew(r0 * part.p);
+  const Eigen::Vector3d rp = r0 * part.p;
+  const Eigen::Vector3d lever = rp + s.flange_from_sensor.translation();
+  const Eigen::Vector3d arm = rm * lever;  // The lever arm in the base frame.
+  t.e = arm + o.base_from_flange.translation() - s.sphere_center;
+  t.j.block<3, 3>(0, 0) = -rm * Skew(rp);
   t.j.block<3, 3>(0, 3) = rm;
   t.j.block<3, 3>(0, 6) = -Eigen::Matrix3d::Identity();
   const double sp = options.robot_sigma_mm;
   const double sr = options.robot_sigma_deg / kRadToDeg;
-  const Eigen::Matrix3d c = rm * r0 * part.cov * r0.transpose() * rm.transpose() +
-                            Eigen::Matrix3d::Identity() * (sp * sp) +
-                            sr * sr * rm * Skew(lever) * Skew(lever).transpose() * rm.transpose();
+  // C = A C_s A^T + sp^2 1 + sr^2 rm [l]x [l]x^T rm^T, A = rm r0; the last term is
+  // sr^2 (|l|^2 1 - (rm l)(rm l)^T) (rm a rotation).
+  const Eigen::Matrix3d a = rm * r0;
+  Eigen::Matrix3d c = a * part.cov * a.transpose();
+  c.noalias() -= (sr * sr) * arm * arm.transpose();
+  c.diagonal().array() += sp * sp + sr * sr * arm.squaredNorm();
   t.w = c.inverse();  // 3x3 SPD: the closed-form inverse, a third of an LDLT solve.
   return t;
 }
@@ -83,13 +88,29 @@ Evaluation Evaluate(const std::vector<CenterObservation>& obs, const std::vector
     if (cost_only) continue;
     const double robust = 1.0 / (1.0 + z / k2);
     t.w *= robust;
-    const Eigen::Matrix<double, 3, 9> wj = t.w * t.j;
-    ev.h.noalias() += t.j.transpose() * wj;
-    ev.g.noalias() += wj.transpose() * t.e;
+    // J = [A, M, -1] (rotation, translation, centre): J^T W J by its upper blocks.
+    const auto a = t.j.block<3, 3>(0, 0);
+    const auto m = t.j.block<3, 3>(0, 3);
+    const Eigen::Matrix3d wa = t.w * a;
+    const Eigen::Matrix3d wm = t.w * m;
+    ev.h.block<3, 3>(0, 0).noalias() += a.transpose() * wa;
+    ev.h.block<3, 3>(0, 3).noalias() += a.transpose() * wm;
+    ev.h.block<3, 3>(0, 6) -= wa.transpose();
+    ev.h.block<3, 3>(3, 3).noalias() += m.transpose() * wm;
+    ev.h.block<3, 3>(3, 6) -= wm.transpose();
+    ev.h.block<3, 3>(6, 6) += t.w;
+    ev.g.segment<3>(0).noalias() += wa.transpose() * t.e;
+    ev.g.segment<3>(3).noalias() += wm.transpose() * t.e;
+    ev.g.segment<3>(6).noalias() -= t.w * t.e;
     if (fill) {
       fill->z[i] = z;
       fill->terms[i] = t;
     }
+  }
+  if (!cost_only) {
+    ev.h.block<3, 3>(3, 0) = ev.h.block<3, 3>(0, 3).transpose();
+    ev.h.block<3, 3>(6, 0) = ev.h.block<3, 3>(0, 6).transpose();
+    ev.h.block<3, 3>(6, 3) = ev.h.block<3, 3>(3, 6).transpose();
   }
   return ev;
 }
