@@ -14,9 +14,11 @@
 
 namespace spherecal {
 
-// `advise`: an unsolvable window says which would do; `assess`: the verdict (Assess).
+// `advise`: an unsolvable window says which would do; `assess`: the verdict (Assess);
+// `ratio_radius_mm`: the radius r/R and the window are taken against (0: the certified one).
 CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit>& arcs,
-                                const CalibrationOptions& options, bool advise, bool assess = true);
+                                const CalibrationOptions& options, bool advise, bool assess = true,
+                                double ratio_radius_mm = 0.0);
 
 namespace {
 
@@ -942,6 +944,7 @@ std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arc
 // in its 1 sigma goes to the result and, above the influence limits, to the verdict.
 void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
                   const CalibrationOptions& options, CalibrationResult* result) {
+  const double ratio_radius = result->ratio_radius_mm;
   // In the result's 1 sigma where it includes the robot's error (eiv), else in the centre
   // model's (a sensor-noise-only sigma would make every move look large).
   Eigen::Matrix<double, 6, 1> sigma = result->judged_sigma;
@@ -963,7 +966,7 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       trial.window = moved;
       CalibrationResult r;
       try {
-        r = CalibrateImpl(session, arcs, trial, false, false);
+        r = CalibrateImpl(session, arcs, trial, false, false, ratio_radius);
       } catch (const CalibrationError&) {
         continue;  // Not solvable with that bound (too few samples): judged by the others.
       }
@@ -1003,24 +1006,70 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
   }
 }
 
+// The samples whose side of the r/R window differs between `result` and r/R taken against
+// `radius_mm` (only samples the window judged: used, set aside by the solve, or outside it).
+std::vector<std::string> WindowCrossings(const CalibrationResult& result, double radius_mm) {
+  std::vector<std::string> ids;
+  if (!result.window) return ids;
+  const auto [lo, hi] = *result.window;
+  for (const SampleResult& s : result.samples) {
+    if (!s.arc.ok || s.status == SampleStatus::kOperator || s.status == SampleStatus::kFitFailed) {
+      continue;
+    }
+    const double q = s.arc.radius / radius_mm;
+    const bool inside = q >= lo && q <= hi;
+    if (inside != (s.status != SampleStatus::kOutsideWindow)) ids.push_back(s.id);
+  }
+  return ids;
+}
+
 }  // namespace
 
 CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<ArcFit>& arcs,
                                     const CalibrationOptions& options) {
   CalibrationResult result = CalibrateImpl(session, arcs, options, true);
+  // An estimated radius is the R of every r/R: the window is applied again at it when that
+  // moves a sample across a bound (once; what still crosses is said).
+  if (options.estimate_radius && std::isfinite(result.solution.sphere_radius) &&
+      result.solution.sphere_radius > 0) {
+    const double estimated = result.solution.sphere_radius;
+    if (!WindowCrossings(result, estimated).empty()) {
+      result = CalibrateImpl(session, arcs, options, true, true, estimated);
+      const std::vector<std::string> still = WindowCrossings(result, result.solution.sphere_radius);
+      if (!still.empty()) {
+        result.warnings.push_back(
+            "the r/R window was applied at R = " + Fmt("%.3f mm", result.ratio_radius_mm) +
+            "; at the radius estimated with it, " +
+            Fmt("%.3f mm, ", result.solution.sphere_radius) + SampleList(still) +
+            " would be on the other side of a bound");
+      }
+    } else {
+      result.ratio_radius_mm = estimated;
+      for (SampleResult& s : result.samples) {
+        if (s.arc.ok && s.r_over_R > 0) s.r_over_R = s.arc.radius / estimated;
+        if (s.status == SampleStatus::kOutsideWindow && result.window) {
+          s.reason = Fmt("r/R %.3f outside [%.2f, %.2f]", s.r_over_R, (*result.window)[0],
+                         (*result.window)[1]);
+        }
+      }
+    }
+  }
   AssessWindow(session, arcs, options, &result);
   return result;
 }
 
 CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit>& arcs,
-                                const CalibrationOptions& options, bool advise, bool assess) {
+                                const CalibrationOptions& options, bool advise, bool assess,
+                                double ratio_radius_mm) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("options: " + error);
   const double radius = session.sphere_radius_mm;
+  const double ratio_radius = ratio_radius_mm > 0 ? ratio_radius_mm : radius;
   CalibrationResult result;
   result.method = options.method;
   result.robust_loss = LossDescription(options);
   result.window = options.window;
+  result.ratio_radius_mm = ratio_radius;
 
   Prepared prep;
   prep.groups = EffectiveGroups(session, options.group_tolerance_deg);
@@ -1060,7 +1109,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
       sr.reason = sr.arc.reason;
       continue;
     }
-    sr.r_over_R = fit.radius / radius;
+    sr.r_over_R = fit.radius / ratio_radius;
     o.circle_center = session.SensorPoint(fit.center);
     o.circle_radius = fit.radius;
     // The arc fit's covariance is in profile-column order; the model wants increasing axis

@@ -88,6 +88,8 @@ struct SampleResult {
   SampleStatus status = SampleStatus::kUsed;
   std::string reason;  // Empty when used.
   ArcFit arc;
+  // r / R, R the sphere radius of the result (CalibrationResult::ratio_radius_mm: the estimated
+  // one when the radius is estimated, else the certified one).
   double r_over_R = 0.0;
   int side = 0;                     // Sign s chosen (+1/-1), 0 if no arc.
   bool side_inferred = false;       // True when spherecal chose it (no "side" in session.json).
@@ -117,6 +119,10 @@ struct CalibrationResult {
   Eigen::Vector3d std_rotation_deg = Eigen::Vector3d::Zero();  // About the flange axes.
   Eigen::Vector3d std_center_mm = Eigen::Vector3d::Zero();
   double std_radius_mm = 0.0;
+  // The radius every sample's r_over_R and the r/R window are taken against, mm: the estimated
+  // one when the radius is estimated (the window is then applied again at it when that moves a
+  // sample across a bound), else the certified one.
+  double ratio_radius_mm = 0.0;
   std::vector<SampleResult> samples;  // In session order.
   std::vector<GroupStats> groups;     // Eq. 11-12 over used samples.
   std::vector<BetweenGroups> between_groups;

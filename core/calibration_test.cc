@@ -189,6 +189,57 @@ TEST(CalibrationTest, EstimateRadiusRecoversTheRadius) {
   EXPECT_LT(Compare(r, s.truth).translation_mm.norm(), 1e-5);
 }
 
+// An estimated radius is the R of every r/R, and the r/R window is applied at it: with the
+// certificate 3% too large, samples the certified R puts inside the window's upper bound are
+// outside at the true one; each sample's status follows the estimated R (checked against the
+// simulator's true R), and the result says which radius r/R is taken against.
+TEST(CalibrationTest, EstimatedRadiusIsTheROfRoverRAndOfTheWindow) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SimulatorOptions so;
+    so.seed = seed;
+    SimulatedSession s = Simulate(so);
+    const double true_radius = s.session.sphere_radius_mm;
+    s.session.sphere_radius_mm = true_radius * 1.03;
+    // The upper bound just below a sample's true r/R (within 3% of it: inside at the certified
+    // R), the lower one well below every plane.
+    double hi = 0.0;
+    for (const ArcFit& a : FitArcs(s.session, ArcFitOptions())) {
+      const double q = a.radius / true_radius;
+      if (a.ok && q < 0.95 && q > hi) hi = q;
+    }
+    hi -= 0.01;
+    const double lo = 0.3;
+    CalibrationOptions c;
+    c.estimate_radius = true;
+    c.window = std::array<double, 2>{lo, hi};
+    const CalibrationResult r = Calibrate(s.session, c);
+    EXPECT_NEAR(r.solution.sphere_radius, true_radius, 0.05);
+    // Applied again at the first estimate, the result re-estimates it within its noise.
+    EXPECT_NEAR(r.ratio_radius_mm, r.solution.sphere_radius, 0.02);
+    int crossed = 0;
+    for (const SampleResult& sr : r.samples) {
+      if (!sr.arc.ok) continue;
+      const double q_true = sr.arc.radius / true_radius;
+      const double q_certified = sr.arc.radius / s.session.sphere_radius_mm;
+      EXPECT_NEAR(sr.r_over_R, q_true, 2e-3) << sr.id;
+      const bool in_true = q_true >= lo && q_true <= hi;
+      const bool in_certified = q_certified >= lo && q_certified <= hi;
+      crossed += in_true != in_certified;
+      if (std::abs(q_true - hi) < 2e-3 || std::abs(q_true - lo) < 2e-3) continue;
+      EXPECT_EQ(sr.status == SampleStatus::kOutsideWindow, !in_true) << sr.id << " " << sr.reason;
+    }
+    EXPECT_GT(crossed, 0) << "seed " << seed;  // The test has samples the radius moves across.
+    // result.json read back (the report's path) takes r/R against the estimated radius too.
+    const CalibrationResult read = ResultFromJson(ResultToJson(s.session, r), s.session);
+    ASSERT_EQ(read.samples.size(), r.samples.size());
+    for (size_t i = 0; i < r.samples.size(); ++i) {
+      if (r.samples[i].arc.ok) {
+        EXPECT_NEAR(read.samples[i].r_over_R, r.samples[i].r_over_R, 1e-3) << r.samples[i].id;
+      }
+    }
+  }
+}
+
 TEST(CalibrationTest, PaperWindowRejectsWithReasonAndStillEvaluates) {
   const SimulatedSession s = Simulate(SimulatorOptions());
   CalibrationOptions c;

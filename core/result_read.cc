@@ -207,7 +207,10 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
   const std::vector<std::string> inferred =
       EffectiveGroups(session, CalibrationOptions().group_tolerance_deg);
   const size_t n = session.samples.size();
-  const double certified = session.sphere_radius_mm;
+  // r/R against the estimated radius when the result estimated it (it has a radius sigma).
+  const double ratio_radius =
+      result.std_radius_mm > 0 ? result.solution.sphere_radius : session.sphere_radius_mm;
+  result.ratio_radius_mm = ratio_radius;
   result.samples.resize(n);
   std::vector<Eigen::Vector3d> centers(n, Eigen::Vector3d::Zero());
   std::vector<std::string> groups(n);
@@ -278,7 +281,7 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
       r.side = 0;
       continue;
     }
-    r.r_over_R = r.arc.radius / certified;
+    r.r_over_R = r.arc.radius / ratio_radius;
     CenterObservation o;
     o.base_from_flange = s.base_from_flange;
     o.circle_center = session.SensorPoint(r.arc.center);

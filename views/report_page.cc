@@ -332,7 +332,7 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   }
   const double certified = session.sphere_radius_mm;
   if (result.std_radius_mm > 0) {
-    add(Format("  R %s ± %s %s (estimated; certified %s)",
+    add(Format("  R %s ± %s %s (estimated, r/R against it; certified %s)",
                Num(result.solution.sphere_radius / to_mm, ld).c_str(),
                Num(result.std_radius_mm / to_mm, ld).c_str(), u.c_str(),
                Num(certified / to_mm, ld).c_str()),

@@ -59,6 +59,12 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
   if (const CalibrationResult* r = state->result()) {
     ImGui::Text("used %d, rejected %d (operator %zu)", r->used,
                 static_cast<int>(r->samples.size()) - r->used, state->decisions().rejected.size());
+    if (r->std_radius_mm > 0) {
+      // The estimated radius is the R of every r/R shown (table, review, charts).
+      const int d = PoseValueDecimals(s.units) + 1;
+      ImGui::Text("estimated R %.*f ± %.*f %s (r/R uses it)", d, r->solution.sphere_radius / u, d,
+                  r->std_radius_mm / u, s.units.c_str());
+    }
   }
   // Warnings: review.json, saving, arc fits.
   const ReviewLoad& review = state->review();
