@@ -602,6 +602,8 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   }
   result->chi2 = chi2;
   result->chi2_dof = std::max(1, 3 * used - 9);
+  if (m.ok && used > 0) result->checks.push_back("influence");
+  if (m.ok && used > 4) result->checks.push_back("chi^2");
   std::sort(influential.rbegin(), influential.rend());
   std::vector<std::string> fail_ids, warn_ids;
   for (const auto& [shift, id] : influential) {
@@ -650,6 +652,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   // at the chi^2 level and warns at 99%.
   const SplitTest free_split = TestSplits(m, prep.obs, prep.weights, INFINITY, vo.chi2_level);
   const SplitTest shared_split = TestSplits(m, prep.obs, prep.weights, robot_sigma, vo.chi2_level);
+  if (free_split.ok || shared_split.ok) result->checks.push_back("split");
   const SplitTest* split = nullptr;
   VerdictLevel split_level = VerdictLevel::kWarn;
   auto above = [](const SplitTest& t, double level) { return t.ok && t.chi2 > t.LimitAt(level); };
@@ -715,6 +718,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
     }
   }
   if (result->radius_from_data_sigma_mm > 0) {
+    result->checks.push_back("radius");
     const double diff = result->radius_from_data_mm - radius;
     const double z = std::abs(diff) / result->radius_from_data_sigma_mm;
     const std::string what =
@@ -731,6 +735,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   }
   // The 1 sigma against the operator's target, or against 1 mm / 0.2 deg.
   if (result->has_std) {
+    result->checks.push_back("1 sigma");
     const double st = result->std_translation_mm.maxCoeff();
     const double sr = result->std_rotation_deg.maxCoeff();
     const bool target = vo.target_mm > 0 || vo.target_deg > 0;
@@ -992,6 +997,7 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
     }
   }
   if (what.empty()) return;
+  result->checks.push_back("r/R window");
   result->window_shift_sigma = std::min(worst, 1e6);
   result->window_shift = what;
   const VerdictOptions& vo = options.verdict;

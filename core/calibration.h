@@ -148,6 +148,9 @@ struct CalibrationResult {
   // / 0.052 deg, 1 side changes"); -1 when not judged.
   double window_shift_sigma = -1.0;
   std::string window_shift;
+  // The verdict's checks that ran (e.g. "influence", "chi^2", "split", "radius", "1 sigma",
+  // "r/R window"): a check lacking here could not be made (too few samples, no model).
+  std::vector<std::string> checks;
   // True when the method's sigma includes the robot's error (eiv); false: sensor noise only.
   bool sigma_includes_robot = false;
 

@@ -1,6 +1,7 @@
 // The calibration pipeline against the simulator's ground truth.
 #include "core/calibration.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -238,6 +239,30 @@ TEST(CalibrationTest, EstimatedRadiusIsTheROfRoverRAndOfTheWindow) {
       }
     }
   }
+}
+
+// The verdict lists the checks it made, so "passed" never claims one that could not run: all
+// of them on the paper cell (and the window's with a window), through result.json; the split
+// test needs at least 4 used samples on each side of a split, so 6 samples have none.
+TEST(CalibrationTest, TheChecksThatRanAreListed) {
+  const SimulatedSession s = Simulate(SimulatorOptions());
+  CalibrationOptions c;
+  const CalibrationResult r = Calibrate(s.session, c);
+  const std::vector<std::string> all = {"influence", "chi^2", "split", "radius", "1 sigma"};
+  EXPECT_EQ(r.checks, all);
+  c.window = std::array<double, 2>{0.3, 0.95};
+  const CalibrationResult w = Calibrate(s.session, c);
+  std::vector<std::string> with_window = all;
+  with_window.push_back("r/R window");
+  EXPECT_EQ(w.checks, with_window);
+  EXPECT_EQ(ResultFromJson(ResultToJson(s.session, w), s.session).checks, with_window);
+
+  SimulatorOptions few;
+  few.steps_per_group = 2;  // 3 groups of 2: 6 samples.
+  const SimulatedSession small = Simulate(few);
+  const CalibrationResult r6 = Calibrate(small.session, CalibrationOptions());
+  EXPECT_EQ(std::count(r6.checks.begin(), r6.checks.end(), "split"), 0);
+  EXPECT_EQ(std::count(r6.checks.begin(), r6.checks.end(), "influence"), 1);
 }
 
 TEST(CalibrationTest, PaperWindowRejectsWithReasonAndStillEvaluates) {

@@ -147,7 +147,8 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
         {"sigma_includes_robot_error", result.sigma_includes_robot},
         {"window_shift_sigma",
          result.window_shift_sigma >= 0 ? Num(result.window_shift_sigma) : json(nullptr)},
-        {"window_shift", result.window_shift}}},
+        {"window_shift", result.window_shift},
+        {"checks", result.checks}}},
       {"used", result.used},
   };
   return root;

@@ -180,6 +180,12 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
     if (d.contains("window_shift") && d["window_shift"].is_string()) {
       result.window_shift = d["window_shift"].get<std::string>();
     }
+    if (d.contains("checks") && d["checks"].is_array()) {
+      for (const json& c : d["checks"]) {
+        if (c.is_string() && result.checks.size() < 16)
+          result.checks.push_back(c.get<std::string>());
+      }
+    }
   }
   if (root.contains("warnings") && root["warnings"].is_array()) {
     for (const json& w : root["warnings"]) {

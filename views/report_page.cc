@@ -256,8 +256,16 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
                                               : ""),
         TextLine::kHeading, VerdictColor(v.level));
     if (v.reasons.empty()) {
-      add(std::string("influence, χ², split, radius, 1σ") +
-              (result.window_shift_sigma >= 0 ? " and r/R window" : "") + " checks passed",
+      // The checks that ran, as people write them; a result.json without the list says less.
+      std::string ran;
+      for (size_t k = 0; k < result.checks.size(); ++k) {
+        std::string c = result.checks[k] == "chi^2"     ? "χ²"
+                        : result.checks[k] == "1 sigma" ? "1σ"
+                                                        : result.checks[k];
+        ran += (k == 0 ? "" : k + 1 == result.checks.size() ? " and " : ", ") + c;
+      }
+      add(ran.empty() ? std::string("no reason found against this hand-eye")
+                      : ran + (result.checks.size() == 1 ? " check passed" : " checks passed"),
           TextLine::kNote, kMutedTextColor);
     }
     const size_t shown = std::min<size_t>(v.reasons.size(), 3);
