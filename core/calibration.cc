@@ -961,6 +961,7 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
   const Eigen::Isometry3d& base = result->solution.flange_from_sensor;
   double worst = 0.0;
   std::string what;
+  std::vector<std::string> unsolvable;  // Probes with too few samples to solve.
   for (int b = 0; b < 2; ++b) {
     for (double step : {-options.window_probe, options.window_probe}) {
       std::array<double, 2> moved = window;
@@ -973,7 +974,9 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       try {
         r = CalibrateImpl(session, arcs, trial, false, false, ratio_radius);
       } catch (const CalibrationError&) {
-        continue;  // Not solvable with that bound (too few samples): judged by the others.
+        // Not solvable with that bound (too few samples): judged by the others, and said.
+        unsolvable.push_back(std::string(b == 0 ? "lower" : "upper") + Fmt(" %.3f", moved[b]));
+        continue;
       }
       const HandEyeMove move = MoveOf(base, r.solution.flange_from_sensor, sigma);
       const double shift = move.sigmas;
@@ -996,10 +999,27 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       }
     }
   }
-  if (what.empty()) return;
+  if (what.empty()) {
+    if (!unsolvable.empty()) {
+      result->warnings.push_back(
+          "the r/R window's stability could not be judged: no bound "
+          "moved by " +
+          Fmt("%.2f", options.window_probe) + " leaves a solvable session");
+    }
+    return;
+  }
   result->checks.push_back("r/R window");
   result->window_shift_sigma = std::min(worst, 1e6);
   result->window_shift = what;
+  if (!unsolvable.empty()) {
+    std::string list;
+    for (const std::string& u : unsolvable) list += (list.empty() ? "" : ", ") + u;
+    result->window_shift += " (not solvable at " + list + ")";
+    result->verdict.Add(VerdictLevel::kWarn,
+                        "the r/R window's " + list +
+                            " leaves too few samples to solve: the result rests on the samples "
+                            "near that bound; widen the window or add samples inside it");
+  }
   const VerdictOptions& vo = options.verdict;
   if (worst > vo.influence_warn_sigma) {
     result->verdict.Add(

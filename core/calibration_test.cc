@@ -326,6 +326,23 @@ TEST(CalibrationTest, WindowLeavingOneSampleIsAnErrorNotACrash) {
   }
 }
 
+// A window whose bound, moved by the probe, leaves nothing to solve: the stability is judged by
+// the other bound, and the result says which probe could not be solved and warns.
+TEST(CalibrationTest, WindowProbeThatCannotBeSolvedIsSaid) {
+  const SimulatedSession s = Simulate(SimulatorOptions());
+  CalibrationOptions c;
+  c.window = std::array<double, 2>{0.0, 0.35};  // Only the planes near the sphere's edge.
+  const CalibrationResult r = Calibrate(s.session, c);
+  EXPECT_NE(r.window_shift.find("not solvable at upper 0.300"), std::string::npos)
+      << r.window_shift;
+  bool warned = false;
+  for (const std::string& reason : r.verdict.reasons) {
+    warned = warned || reason.find("upper 0.300 leaves too few samples") != std::string::npos;
+  }
+  EXPECT_TRUE(warned);
+  EXPECT_NE(r.verdict.level, VerdictLevel::kPass);
+}
+
 // The result's stability under the window (issue 15 #4): on the paper cell moving a bound by
 // 0.05 moves the hand-eye by well under 2 sigma, and the result says by how much and which
 // bound; without a window nothing is judged.
