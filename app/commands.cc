@@ -20,6 +20,7 @@
 #include "core/calibration.h"
 #include "core/error.h"
 #include "core/file_output.h"
+#include "core/methods.h"
 #include "core/result_io.h"
 #include "core/session_io.h"
 #include "core/simulator.h"
@@ -28,6 +29,25 @@ namespace spherecal {
 namespace fs = std::filesystem;
 
 namespace {
+
+// " eiv huber, joint cauchy": each method's default of `what` ("loss", "scale" or
+// "iterations"), from core/methods.h, for the help texts.
+std::string MethodDefaults(const std::string& what) {
+  std::string out;
+  for (const MethodInfo& m : Methods()) {
+    if (m.default_loss.empty()) continue;
+    char value[32];
+    if (what == "loss") {
+      std::snprintf(value, sizeof(value), "%s", m.default_loss.c_str());
+    } else if (what == "scale") {
+      std::snprintf(value, sizeof(value), "%g", m.default_loss_scale_sigma);
+    } else {
+      std::snprintf(value, sizeof(value), "%d", m.default_max_iterations);
+    }
+    out += (out.empty() ? " " : ", ") + m.name + " " + value;
+  }
+  return out;
+}
 
 // "x01,x02" -> {"x01", "x02"} (empty fields dropped).
 std::vector<std::string> SplitIds(const std::string& text) {
@@ -308,8 +328,7 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   CLI::App* calibrate = app.add_subcommand("calibrate", "Calibrate flange_from_sensor");
   calibrate->add_option("SESSION", cal_session, "Session folder")->required();
   calibrate->add_option("-o,--output", cal_out, "result.json to write")->capture_default_str();
-  calibrate->add_option("--method", cal.method, "eiv (default), paper, joint or closed_form")
-      ->capture_default_str();
+  calibrate->add_option("--method", cal.method, MethodNames())->capture_default_str();
   calibrate->add_option("--window", cal_window, "Hard r/R window: LO,HI, paper (0.6,0.92) or none")
       ->capture_default_str();
   calibrate->add_flag("--estimate-radius", cal.estimate_radius, "Estimate the sphere radius too");
@@ -317,13 +336,15 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
                         "Robot pose error prior MM,DEG (default 0.05,0.01)");
   calibrate->add_option(
       "--robust-loss", cal.robust_loss,
-      "huber, cauchy or none (default: the method's own: eiv huber, joint cauchy)");
-  calibrate->add_option("--robust-scale", cal.robust_scale_sigma,
-                        "Where the robust loss starts, in sigmas (default: eiv 3, joint 5)");
+      "huber, cauchy or none (default: the method's own:" + MethodDefaults("loss") + ")");
+  calibrate->add_option(
+      "--robust-scale", cal.robust_scale_sigma,
+      "Where the robust loss starts, in sigmas (default:" + MethodDefaults("scale") + ")");
   calibrate
       ->add_option("--max-iterations", cal.max_iterations,
                    "Solver iterations per pass before the solve counts as not converged "
-                   "(exit 3); 0: the method's own (eiv 50, joint 100)")
+                   "(exit 3); 0: the method's own (" +
+                       MethodDefaults("iterations").substr(1) + ")")
       ->capture_default_str();
   std::string cal_reject, cal_review;
   calibrate->add_option("--reject", cal_reject, "Reject these sample ids: ID,ID,...");

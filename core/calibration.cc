@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "core/error.h"
+#include "core/methods.h"
 #include "core/signs.h"
 
 namespace spherecal {
@@ -43,15 +44,12 @@ std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
 
 // What Solve() uses as its robust loss, for people: "huber at 3 sigma", "none".
 std::string LossDescription(const CalibrationOptions& o) {
-  if (o.method != "eiv" && o.method != "joint") return "";
-  const std::string loss = !o.robust_loss.empty() ? o.robust_loss
-                           : o.method == "eiv"    ? EivOptions().loss
-                                                  : PointFitOptions().loss;
+  const MethodInfo* m = FindMethod(o.method);
+  if (m == nullptr || m->default_loss.empty()) return "";
+  const std::string loss = !o.robust_loss.empty() ? o.robust_loss : m->default_loss;
   if (loss == "none") return "none";
-  const double scale = o.robust_scale_sigma > 0 ? o.robust_scale_sigma
-                       : o.method == "eiv"
-                           ? EivOptions().loss_scale
-                           : PointFitOptions().loss_scale_mm / PointFitOptions().point_sigma_mm;
+  const double scale =
+      o.robust_scale_sigma > 0 ? o.robust_scale_sigma : m->default_loss_scale_sigma;
   return loss + Fmt(" at %g sigma", scale);
 }
 
@@ -233,7 +231,8 @@ void CheckMotion(const Prepared& prep, const std::string& method,
             "position is weakly determined; rotations of >= 15 deg are recommended",
             max_angle));
   }
-  if (method == "paper") {
+  const MethodInfo* info = FindMethod(method);
+  if (info != nullptr && info->needs_translation_groups) {
     bool any_group = false;
     std::map<int, int> counts;
     for (size_t i = 0; i < prep.obs.size(); ++i) {
@@ -356,11 +355,11 @@ HandEyeSolution StartSolution(const Prepared& prep, double radius,
 }
 
 HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOptions& options) {
-  const std::string& m = options.method;
-  if (m == "paper") return SolvePaper(prep.obs, prep.weights, radius);
+  const Method m = FindMethod(options.method)->method;  // Validated by IsValid.
+  if (m == Method::kPaper) return SolvePaper(prep.obs, prep.weights, radius);
   const HandEyeSolution start = StartSolution(prep, radius);
-  if (m == "closed_form") return SolveClosedForm(prep.obs, prep.weights, radius);
-  if (m == "joint") {
+  if (m == Method::kClosedForm) return SolveClosedForm(prep.obs, prep.weights, radius);
+  if (m == Method::kJoint) {
     PointFitOptions po;
     po.estimate_radius = options.estimate_radius;
     po.cancel = options.cancel;
@@ -527,7 +526,8 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   const VerdictOptions& vo = options.verdict;
   Verdict& v = result->verdict;
   const size_t n = prep.obs.size();
-  result->sigma_includes_robot = result->method == "eiv" && result->has_std;
+  const MethodInfo& info = *FindMethod(result->method);  // Validated by IsValid.
+  result->sigma_includes_robot = info.calibrated_sigma && result->has_std;
   // The centre model at the robot scale the residuals show.
   CentreModelOptions mo = SearchOptions(options).model;
   const CentreModel m =
@@ -693,14 +693,14 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
                   options.robot_accuracy_mm));
   }
   // The radius the data give, as a diagnostic even when R is certified.
-  if (result->method != "paper") {
+  if (!info.as_published) {
     try {
       EivOptions eo;
       eo.robot_position_sigma_mm = options.robot_accuracy_mm;
       eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
       eo.estimate_radius = true;
       eo.cancel = options.cancel;
-      if (result->method == "eiv" && result->solution.variance_factor > 0) {
+      if (info.method == Method::kEiv && result->solution.variance_factor > 0) {
         // At the robot scale the solve found, one re-linearisation: the radius and its sigma
         // agree with a full variance-component solve to 1e-5 mm, in a third of the iterations
         // (96 -> 35 at 3000 samples).
@@ -708,6 +708,9 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
         eo.robot_orientation_sigma_deg *= result->solution.variance_factor;
         eo.estimate_variance = false;
         eo.outer_iterations = 0;
+        // The scale is the solve's under its loss: the same loss here.
+        if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
+        if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
       }
       const HandEyeSolution r = SolveEiv(prep.obs, prep.weights, radius, result->solution, eo);
       if (r.covariance.rows() >= 10 && std::isfinite(r.covariance(9, 9))) {
@@ -809,8 +812,9 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (method != "eiv" && method != "paper" && method != "joint" && method != "closed_form") {
-    return fail("method: '" + method + "' is unknown; expected eiv, paper, joint or closed_form");
+  const MethodInfo* info = FindMethod(method);
+  if (info == nullptr) {
+    return fail("method: '" + method + "' is unknown; expected " + MethodNames());
   }
   if (window) {
     const auto& w = *window;
@@ -832,8 +836,8 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("robust-scale: expected 0 (the method's own) to 100 sigmas");
   if (!(max_iterations >= 0 && max_iterations <= 100000))
     return fail("max-iterations: expected 0 (the method's own) to 100000");
-  if (method == "paper" && estimate_radius)
-    return fail("estimate-radius: not available with the paper method");
+  if (estimate_radius && !info->can_estimate_radius)
+    return fail("estimate-radius: not available with the " + method + " method");
   if (!(window_probe >= 0 && window_probe <= 0.5))
     return fail("window probe: expected 0 (none) to 0.5 of r/R");
   if (!verdict.IsValid(error)) return false;
@@ -974,8 +978,11 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       try {
         r = CalibrateImpl(session, arcs, trial, false, false, ratio_radius);
       } catch (const CalibrationError&) {
-        // Not solvable with that bound (too few samples): judged by the others, and said.
-        unsolvable.push_back(std::string(b == 0 ? "lower" : "upper") + Fmt(" %.3f", moved[b]));
+        // Not solvable with that bound: judged by the others, and said. A narrowing probe
+        // (lower up, upper down) removes samples; a widening one adds them.
+        const bool narrows = (b == 0) == (step > 0);
+        unsolvable.push_back(std::string(b == 0 ? "lower" : "upper") + Fmt(" %.3f", moved[b]) +
+                             (narrows ? "" : " (adds samples)"));
         continue;
       }
       const HandEyeMove move = MoveOf(base, r.solution.flange_from_sensor, sigma);
@@ -1001,10 +1008,10 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
   }
   if (what.empty()) {
     if (!unsolvable.empty()) {
-      result->warnings.push_back(
-          "the r/R window's stability could not be judged: no bound "
-          "moved by " +
-          Fmt("%.2f", options.window_probe) + " leaves a solvable session");
+      result->verdict.Add(VerdictLevel::kWarn,
+                          "the r/R window's stability could not be judged: with a bound moved by " +
+                              Fmt("%.2f", options.window_probe) +
+                              " no solve succeeds; widen the window or add samples inside it");
     }
     return;
   }
@@ -1016,9 +1023,9 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
     for (const std::string& u : unsolvable) list += (list.empty() ? "" : ", ") + u;
     result->window_shift += " (not solvable at " + list + ")";
     result->verdict.Add(VerdictLevel::kWarn,
-                        "the r/R window's " + list +
-                            " leaves too few samples to solve: the result rests on the samples "
-                            "near that bound; widen the window or add samples inside it");
+                        "the r/R window moved to " + list +
+                            " gives no solution: the result rests on the samples near that "
+                            "bound; widen the window or add samples inside it");
   }
   const VerdictOptions& vo = options.verdict;
   if (worst > vo.influence_warn_sigma) {
@@ -1059,8 +1066,21 @@ CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<Ar
   if (options.estimate_radius && std::isfinite(result.solution.sphere_radius) &&
       result.solution.sphere_radius > 0) {
     const double estimated = result.solution.sphere_radius;
-    if (!WindowCrossings(result, estimated).empty()) {
-      result = CalibrateImpl(session, arcs, options, true, true, estimated);
+    const std::vector<std::string> crossing = WindowCrossings(result, estimated);
+    if (!crossing.empty()) {
+      try {
+        result = CalibrateImpl(session, arcs, options, true, true, estimated);
+      } catch (const CalibrationError& e) {
+        // Not solvable with the window at the estimate: the result at the certified R stands,
+        // its r/R taken against that R, and says so.
+        ThrowIfCancelled(options);
+        result.warnings.push_back(
+            "the r/R window is applied at the certified R: at the estimated " +
+            Fmt("%.3f mm it moves ", estimated) + SampleList(crossing) +
+            " across a bound and the solve fails (" + e.what() + ")");
+        AssessWindow(session, arcs, options, &result);
+        return result;
+      }
       const std::vector<std::string> still = WindowCrossings(result, result.solution.sphere_radius);
       if (!still.empty()) {
         result.warnings.push_back(
@@ -1189,13 +1209,17 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     // out of the side search and the solve until the outlier check below judges them against
     // the solution: one such centre 200 mm off can keep the solve from converging.
     const HandEyeSolution start = StartSolution(prep, radius, &suspects);
-    if (options.method != "paper") {
+    if (!FindMethod(options.method)->as_published) {
       for (size_t i : suspects) prep.weights[i] = 0.0;
     }
     // The global side search before the first refining solve: a wrong pattern can keep it
     // from converging at all.
     const SideSearchResult first =
-        SearchSides(prep.obs, prep.weights, prep.side_given, radius, start, SearchOptions(options));
+        SearchSides(prep.obs, prep.weights, prep.side_given, radius, start, [&] {
+          SideSearchOptions first_search = SearchOptions(options);
+          first_search.max_flip_refit_samples = -1;  // Its sides only: judged after the solve.
+          return first_search;
+        }());
     for (size_t i = 0; i < n; ++i) prep.obs[i].side = first.sides[i];
     ThrowIfCancelled(options);
     sol = Solve(prep, radius, options);
@@ -1223,7 +1247,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   // The samples left out of the start come back if they fit the solution, with the side it
   // predicts (the side search below then settles it, and judges its ambiguity); the others are
   // outliers.
-  if (!suspects.empty() && options.method != "paper") {
+  if (!suspects.empty() && !FindMethod(options.method)->as_published) {
     ThrowIfCancelled(options);
     Prepared with = prep;
     for (size_t i : suspects) {
@@ -1317,7 +1341,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   // squared residual of the centre model above the chi^2_3 quantile at 1 - 0.001 / n and above
   // 100 (10 sigma: a weak cell's single poses reach 5 sigma from the robot error alone),
   // at most a fifth of the used samples, the worst first, re-solved after each.
-  if (options.method != "paper") {
+  if (!FindMethod(options.method)->as_published) {
     for (int round = 0; round < 100; ++round) {  // Ends at a fifth of the samples.
       ThrowIfCancelled(options);
       CentreModelOptions mo = SearchOptions(options).model;

@@ -235,7 +235,7 @@ TEST(CalibrationTest, EstimatedRadiusIsTheROfRoverRAndOfTheWindow) {
     ASSERT_EQ(read.samples.size(), r.samples.size());
     for (size_t i = 0; i < r.samples.size(); ++i) {
       if (r.samples[i].arc.ok) {
-        EXPECT_NEAR(read.samples[i].r_over_R, r.samples[i].r_over_R, 1e-3) << r.samples[i].id;
+        EXPECT_NEAR(read.samples[i].r_over_R, r.samples[i].r_over_R, 1e-6) << r.samples[i].id;
       }
     }
   }
@@ -337,7 +337,7 @@ TEST(CalibrationTest, WindowProbeThatCannotBeSolvedIsSaid) {
       << r.window_shift;
   bool warned = false;
   for (const std::string& reason : r.verdict.reasons) {
-    warned = warned || reason.find("upper 0.300 leaves too few samples") != std::string::npos;
+    warned = warned || reason.find("moved to upper 0.300 gives no solution") != std::string::npos;
   }
   EXPECT_TRUE(warned);
   EXPECT_NE(r.verdict.level, VerdictLevel::kPass);

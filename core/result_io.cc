@@ -148,7 +148,9 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
         {"window_shift_sigma",
          result.window_shift_sigma >= 0 ? Num(result.window_shift_sigma) : json(nullptr)},
         {"window_shift", result.window_shift},
-        {"checks", result.checks}}},
+        {"checks", result.checks},
+        {"r_over_R_radius",
+         result.ratio_radius_mm > 0 ? Num(result.ratio_radius_mm * s) : json(nullptr)}}},
       {"used", result.used},
   };
   return root;

@@ -7,6 +7,7 @@
 #include "core/evaluation.h"
 #include "core/hand_eye.h"
 #include "core/import_text.h"
+#include "core/methods.h"
 #include "core/session_io.h"
 
 namespace spherecal {
@@ -160,7 +161,8 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
         "warn: this result has no verdict (written before verdicts "
         "existed); calibrate again for one");
   }
-  result.sigma_includes_robot = result.method == "eiv" && result.has_std;
+  const MethodInfo* method = FindMethod(result.method);
+  result.sigma_includes_robot = method != nullptr && method->calibrated_sigma && result.has_std;
   if (root.contains("diagnostics") && root["diagnostics"].is_object()) {
     const json& d = root["diagnostics"];
     auto number = [&](const char* key, double scale) {
@@ -179,6 +181,10 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
     }
     if (d.contains("window_shift") && d["window_shift"].is_string()) {
       result.window_shift = d["window_shift"].get<std::string>();
+    }
+    if (d.contains("r_over_R_radius") && d["r_over_R_radius"].is_number()) {
+      const double r = d["r_over_R_radius"].get<double>() * to_mm;
+      if (std::isfinite(r) && r > 0 && r <= 1e4) result.ratio_radius_mm = r;
     }
     if (d.contains("checks") && d["checks"].is_array()) {
       for (const json& c : d["checks"]) {
@@ -213,9 +219,11 @@ CalibrationResult ResultFromJson(const json& root, const Session& session,
   const std::vector<std::string> inferred =
       EffectiveGroups(session, CalibrationOptions().group_tolerance_deg);
   const size_t n = session.samples.size();
-  // r/R against the estimated radius when the result estimated it (it has a radius sigma).
-  const double ratio_radius =
-      result.std_radius_mm > 0 ? result.solution.sphere_radius : session.sphere_radius_mm;
+  // r/R against the radius the result took it against (diagnostics.r_over_R_radius); files
+  // without it: the estimated radius when the result estimated it, else the certified one.
+  const double ratio_radius = result.ratio_radius_mm > 0 ? result.ratio_radius_mm
+                              : result.std_radius_mm > 0 ? result.solution.sphere_radius
+                                                         : session.sphere_radius_mm;
   result.ratio_radius_mm = ratio_radius;
   result.samples.resize(n);
   std::vector<Eigen::Vector3d> centers(n, Eigen::Vector3d::Zero());

@@ -340,9 +340,15 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   }
   const double certified = session.sphere_radius_mm;
   if (result.std_radius_mm > 0) {
-    add(Format("  R %s ± %s %s (estimated, r/R against it; certified %s)",
+    // r/R is taken against the estimate (or, when the window was applied again at a first
+    // estimate, against that one).
+    const double ratio = result.ratio_radius_mm > 0 ? result.ratio_radius_mm : certified;
+    const std::string against = std::abs(ratio - result.solution.sphere_radius) < 1e-6
+                                    ? std::string("r/R against it")
+                                    : "r/R against " + Num(ratio / to_mm, ld);
+    add(Format("  R %s ± %s %s (estimated, %s; certified %s)",
                Num(result.solution.sphere_radius / to_mm, ld).c_str(),
-               Num(result.std_radius_mm / to_mm, ld).c_str(), u.c_str(),
+               Num(result.std_radius_mm / to_mm, ld).c_str(), u.c_str(), against.c_str(),
                Num(certified / to_mm, ld).c_str()),
         TextLine::kMono);
   } else {

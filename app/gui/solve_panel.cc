@@ -5,6 +5,7 @@
 
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
+#include "core/methods.h"
 #include "core/pose.h"
 #include "views/style.h"
 
@@ -15,11 +16,7 @@
 namespace spherecal {
 
 namespace {
-const char* const kMethods[] = {"eiv", "paper", "joint", "closed_form"};
-const char* const kMethodLabels[] = {"eiv (errors in variables, default)", "paper (two-stage)",
-                                     "joint (point-level fit)", "closed_form (no refinement)"};
-
-// Robust losses: "" is the method's own (eiv: huber, joint: cauchy).
+// Robust losses: "" is the method's own (core/methods.h: eiv huber, joint cauchy).
 const char* const kLosses[] = {"", "huber", "cauchy", "none"};
 const char* const kLossLabels[] = {"loss: method's own", "huber", "cauchy", "none (least squares)"};
 
@@ -79,15 +76,29 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     VerdictBanner(state.result()->verdict, ctx);
   }
   Decisions d = state.decisions();
-  int method = 0;
-  for (int i = 0; i < 4; ++i) method = d.method == kMethods[i] ? i : method;
+  const std::vector<MethodInfo>& methods = Methods();
+  const MethodInfo* info = FindMethod(d.method);
+  if (info == nullptr) info = &methods.front();
   ImGui::SetNextItemWidth(-70);
-  if (ImGui::Combo("method", &method, kMethodLabels, 4)) {
-    d.method = kMethods[method];
-    state.Commit(d);
+  if (ImGui::BeginCombo("method", info->label.c_str())) {
+    for (const MethodInfo& m : methods) {
+      if (ImGui::Selectable(m.label.c_str(), &m == info) && &m != info) {
+        d.method = m.name;
+        // Options the new method does not have are dropped, not kept hidden.
+        if (!m.can_estimate_radius) d.estimate_radius = false;
+        state.Commit(d);
+      }
+    }
+    ImGui::EndCombo();
   }
   ctx.layout->Item("solve.method");
+  if (!info->can_estimate_radius) ImGui::BeginDisabled();
   if (ImGui::Checkbox("estimate the sphere radius", &d.estimate_radius)) state.Commit(d);
+  if (!info->can_estimate_radius) {
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::TextDisabled("(not with %s)", info->name.c_str());
+  }
   ctx.layout->Item("solve.estimate_radius");
   double mm = d.robot_accuracy_mm, deg = d.robot_accuracy_deg;
   ImGui::SetNextItemWidth(90);
@@ -104,7 +115,9 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     d.robot_accuracy_deg = deg;
     state.Commit(d);
   }
-  if (d.method != "eiv") ImGui::TextDisabled("(robot accuracy is used by eiv only)");
+  if (!info->uses_robot_accuracy) {
+    ImGui::TextDisabled("(robot accuracy is not used by %s)", info->name.c_str());
+  }
   // The operator's 1 sigma target (calibrate --target, review.json "target"): above it the
   // verdict fails. 0 and 0: none (then a 1 sigma above 1 mm / 0.2 deg warns).
   double target_mm = d.target_mm, target_deg = d.target_deg;
@@ -129,7 +142,7 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     state.Commit(d);
   }
   // Robust loss of the refining methods (eiv, joint).
-  if (d.method == "eiv" || d.method == "joint") {
+  if (!info->default_loss.empty()) {
     int loss = 0;
     for (int i = 1; i < 4; ++i) loss = d.robust_loss == kLosses[i] ? i : loss;
     ImGui::SetNextItemWidth(150);
@@ -139,8 +152,7 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     }
     ctx.layout->Item("solve.robust_loss");
     ImGui::SameLine();
-    double scale =
-        d.robust_scale_sigma > 0 ? d.robust_scale_sigma : (d.method == "eiv" ? 3.0 : 5.0);
+    double scale = d.robust_scale_sigma > 0 ? d.robust_scale_sigma : info->default_loss_scale_sigma;
     ImGui::SetNextItemWidth(60);
     if (ImGui::InputDouble("robust loss, σ##scale", &scale, 0, 0, "%.1f",
                            ImGuiInputTextFlags_EnterReturnsTrue) &&
