@@ -92,10 +92,13 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     ImGui::EndCombo();
   }
   ctx.layout->Item("solve.method");
-  if (!info->can_estimate_radius) ImGui::BeginDisabled();
+  // Disabled where the method cannot estimate R, unless it is ticked (a review.json of an
+  // older version): then it stays clickable so it can be unticked.
+  const bool radius_off = !info->can_estimate_radius && !d.estimate_radius;
+  if (radius_off) ImGui::BeginDisabled();
   if (ImGui::Checkbox("estimate the sphere radius", &d.estimate_radius)) state.Commit(d);
+  if (radius_off) ImGui::EndDisabled();
   if (!info->can_estimate_radius) {
-    ImGui::EndDisabled();
     ImGui::SameLine();
     ImGui::TextDisabled("(not with %s)", info->name.c_str());
   }
