@@ -646,21 +646,44 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
               "): check those samples' sides, poses and profiles, and the radius");
   }
   // Do the earlier and the later samples of the session agree (a sensor bumped, a sphere
-  // knocked part-way through the measuring program)? With a free offset per orientation the
-  // test holds whatever the robot's error per orientation; with the robot's error at one
-  // orientation shared at the data's scale it is stronger where that model holds. Either fails
-  // at the chi^2 level and warns at 99%.
-  const SplitTest free_split = TestSplits(m, prep.obs, prep.weights, INFINITY, vo.chi2_level);
-  const SplitTest shared_split = TestSplits(m, prep.obs, prep.weights, robot_sigma, vo.chi2_level);
-  if (free_split.ok || shared_split.ok) result->checks.push_back("split");
-  const SplitTest* split = nullptr;
-  VerdictLevel split_level = VerdictLevel::kWarn;
-  auto above = [](const SplitTest& t, double level) { return t.ok && t.chi2 > t.LimitAt(level); };
-  if (above(free_split, vo.chi2_level) || above(shared_split, vo.chi2_level)) {
-    split = above(free_split, vo.chi2_level) ? &free_split : &shared_split;
-    split_level = VerdictLevel::kFail;
-  } else if (above(free_split, 0.99) || above(shared_split, 0.99)) {
-    split = above(free_split, 0.99) ? &free_split : &shared_split;
+  // knocked part-way through the measuring program)? A test per cause: the later part's
+  // hand-eye alone moved (the sphere where it was), or its sphere centre alone. One cause is
+  // tested with fewer degrees of freedom than both at once, so with more power (a 1 mm / 0.2 deg
+  // bump passed 2 of 50 seeds tested as one 9-parameter move, 1 so). The hand-eye is tested
+  // with a free offset per orientation (holds whatever the robot's error per orientation) and
+  // with the robot's error at one orientation shared at the data's scale (stronger where that
+  // model holds). Each test is at the level over its splits (Bonferroni, conservative:
+  // neighbouring splits share most samples); the three are not corrected for, so a good cell
+  // warns at most 3% of the time (none of the 250 good seeds of the README's table did). Fails
+  // at the chi^2 level, warns at 99%.
+  std::vector<SplitTest> split_tests;
+  for (const SplitMoves moves : {SplitMoves::kHandEye, SplitMoves::kSphere}) {
+    for (const double shared : {static_cast<double>(INFINITY), robot_sigma}) {
+      // A sphere moved at a change of orientation is the robot's error there, which real
+      // robots make alike at one orientation beyond the shared model (3 of 20 correlated-robot
+      // good cells warned): the sphere is tested with free offsets only.
+      if (moves == SplitMoves::kSphere && std::isfinite(shared)) continue;
+      split_tests.push_back(
+          TestSplits(m, prep.obs, prep.weights, shared, vo.chi2_level, 64, moves, 1));
+    }
+  }
+  auto worst_above = [&](double level) -> const SplitTest* {
+    const SplitTest* worst = nullptr;
+    for (const SplitTest& t : split_tests) {
+      if (!t.ok || !(t.chi2 > t.LimitAt(level))) continue;
+      if (!worst || t.chi2 / t.LimitAt(level) > worst->chi2 / worst->LimitAt(level)) worst = &t;
+    }
+    return worst;
+  };
+  if (std::any_of(split_tests.begin(), split_tests.end(),
+                  [](const SplitTest& t) { return t.ok; })) {
+    result->checks.push_back("split");
+  }
+  const SplitTest* split = worst_above(vo.chi2_level);
+  VerdictLevel split_level = VerdictLevel::kFail;
+  if (!split) {
+    split = worst_above(0.99);
+    split_level = VerdictLevel::kWarn;
   }
   if (split) {
     const double shown_level = split_level == VerdictLevel::kFail ? vo.chi2_level : 0.99;
@@ -668,19 +691,22 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
     while (before > 0 && !(prep.weights[--before] > 0)) {
     }
     const double deg = 180.0 / 3.14159265358979323846;
+    // The two causes are told apart poorly (within one orientation a hand-eye translation moves
+    // every centre alike, as a sphere moved would): the move is named as tested, the question
+    // asked is of both.
+    const bool sensor = split->moves == SplitMoves::kHandEye;
     v.Add(split_level,
           "the samples from " + result->samples[split->first_later].id + " on and those up to " +
-              result->samples[before].id +
-              Fmt(" do not fit one hand-eye and one sphere (chi^2 %.0f for %.0f dof, ", split->chi2,
-                  split->dof) +
+              result->samples[before].id + " do not fit one hand-eye and one sphere" +
+              Fmt(" (chi^2 %.0f for %.0f dof, ", split->chi2, split->dof) +
               Fmt("%.0f at the limit of %.1f%% over ", split->LimitAt(shown_level),
                   100.0 * shown_level) +
-              std::to_string(split->splits) +
-              Fmt(" splits; the later part differs by %.2f mm / %.3f deg in the hand-eye, ",
-                  split->delta.segment<3>(3).norm(), split->delta.head<3>().norm() * deg) +
-              Fmt("%.2f mm in the sphere centre): was the sensor or the sphere moved during the "
-                  "session? calibrate each part alone, or re-measure",
-                  split->delta.tail<3>().norm()));
+              std::to_string(split->splits) + " splits; as a move of the later part's " +
+              (sensor ? Fmt("hand-eye alone: %.2f mm / %.3f deg", split->delta.segment<3>(3).norm(),
+                            split->delta.head<3>().norm() * deg)
+                      : Fmt("sphere centre alone: %.2f mm", split->delta.tail<3>().norm())) +
+              "): was the sensor or the sphere moved during the session? calibrate each part "
+              "alone, or re-measure");
   }
   // The robot's scale against what the operator stated.
   if (robot_sigma > 3.0 * options.robot_accuracy_mm) {

@@ -207,12 +207,13 @@ CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
 }
 
 double SplitTest::LimitAt(double level) const {
-  return Chi2Quantile(std::max(dof, 1), 1.0 - (1.0 - level) / std::max(splits, 1));
+  return Chi2Quantile(std::max(dof, 1),
+                      1.0 - (1.0 - level) / (std::max(splits, 1) * std::max(family, 1)));
 }
 
 SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservation>& obs,
                      const std::vector<double>& weights, double shared_sigma_mm, double level,
-                     int max_splits) {
+                     int max_splits, SplitMoves moves, int family) {
   using M9 = Eigen::Matrix<double, 9, 9>;
   using V9 = Eigen::Matrix<double, 9, 1>;
   using M39 = Eigen::Matrix<double, 3, 9>;
@@ -334,18 +335,30 @@ SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservati
       h_eig.eigenvectors() * h_inv_diag.asDiagonal() * h_eig.eigenvectors().transpose();
   const V9 gtn = d.asDiagonal() * g_theta;
   out.splits = static_cast<int>(at.size());
+  out.family = family;
+  out.moves = moves;
   double best = -1.0;
   for (size_t s = 0; s < at.size(); ++s) {
     const M9 an = d.asDiagonal() * a[s] * d.asDiagonal();
     const M9 bn = d.asDiagonal() * b[s] * d.asDiagonal();
     M9 vn = an - bn * hn_pinv * bn.transpose();
     vn = 0.5 * (vn + vn.transpose()).eval();
+    // The efficient score: the part of the later samples' gradient theta cannot absorb.
+    V9 gn = d.asDiagonal() * gs[s] - bn * (hn_pinv * gtn);
+    // Only the parameters that may move: the others' rows and columns of V are dropped (the
+    // block of V over a subset is that subset's efficient information).
+    for (int e = 0; e < 9; ++e) {
+      const bool moves_here =
+          moves == SplitMoves::kAll || (moves == SplitMoves::kHandEye ? e < 6 : e >= 6);
+      if (moves_here) continue;
+      vn.row(e).setZero();
+      vn.col(e).setZero();
+      gn[e] = 0.0;
+    }
     const Eigen::SelfAdjointEigenSolver<M9> eig(vn);
     if (eig.info() != Eigen::Success) continue;
     const double top = eig.eigenvalues().maxCoeff();
     if (!(top > 0)) continue;
-    // The efficient score: the part of the later samples' gradient theta cannot absorb.
-    const V9 gn = d.asDiagonal() * gs[s] - bn * (hn_pinv * gtn);
     double chi2 = 0.0;
     int rank = 0;
     V9 delta_n = V9::Zero();

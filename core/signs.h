@@ -85,6 +85,10 @@ CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
 // V^+ (and H^+) the pseudo-inverses over the directions the data determine. The splits scanned
 // leave at least a tenth of the used samples (and 4) on each side, at most `max_splits` of them
 // evenly spaced; the limit is Bonferroni-corrected over them.
+// What the later part may change: everything (9), the hand-eye only (6: a sensor bumped, the
+// sphere where it was), the sphere centre only (3: the sphere knocked).
+enum class SplitMoves { kAll, kHandEye, kSphere };
+
 struct SplitTest {
   bool ok = false;         // False when too few samples or no model.
   size_t first_later = 0;  // Index of the first observation of the later part.
@@ -92,16 +96,18 @@ struct SplitTest {
   int dof = 0;             // Its degrees of freedom (9 unless a part lacks orientations).
   double limit = 0.0;      // chi^2 quantile at the level asked, over the splits scanned.
   int splits = 0;          // Splits scanned.
+  int family = 1;          // Tests sharing the level with this one (Bonferroni, with the splits).
+  SplitMoves moves = SplitMoves::kAll;  // What the later part was let change.
   // Later minus earlier: hand-eye rotation (rad, about the flange axes), translation (mm),
   // sphere centre (mm).
   Eigen::Matrix<double, 9, 1> delta = Eigen::Matrix<double, 9, 1>::Zero();
-  // The limit at `level` for this split's dof and the splits scanned.
+  // The limit at `level` for this split's dof, the splits scanned and the family.
   double LimitAt(double level) const;
 };
 
 SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservation>& obs,
                      const std::vector<double>& weights, double shared_sigma_mm, double level,
-                     int max_splits = 64);
+                     int max_splits = 64, SplitMoves moves = SplitMoves::kAll, int family = 1);
 
 // Sign of the normal component of the sphere centre that `solution` predicts for `o`.
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& solution);

@@ -193,6 +193,62 @@ TEST(SignsTest, SearchSidesPollsTheCancelFlag) {
   EXPECT_NO_THROW(SearchSides(obs, weights, fixed, s.session.sphere_radius_mm, start, search));
 }
 
+// The split test of one cause is the score test over a subset of the later part's nine
+// parameters: never above the test of all nine at the same split, with 6 (hand-eye) and 3
+// (sphere centre) degrees of freedom at most; on a sensor bumped at half-way (1 mm, 0.2 deg)
+// the test of one cause finds it at the half and beyond its 99% limit where the good cell of
+// the same seed stays below.
+TEST(SignsTest, SplitTestOfOneCauseIsNestedAndFindsTheBump) {
+  int found = 0, quiet = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    for (const bool bumped : {false, true}) {
+      SimulatorOptions so;
+      so.seed = 500 + seed;
+      so.bump_mm = bumped ? 1.0 : 0.0;
+      so.bump_deg = bumped ? 0.2 : 0.0;
+      const SimulatedSession s = Simulate(so);
+      const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+      std::vector<double> weights;
+      const std::vector<CenterObservation> obs = ObservationsOf(s, r, 1, 4e-4, &weights);
+      for (size_t i = 0; i < obs.size(); ++i)
+        weights[i] *= r.samples[i].status == SampleStatus::kUsed;
+      CentreModelOptions mo;
+      const CentreModel m =
+          FitCentreModelAtDataScale(obs, weights, s.session.sphere_radius_mm, r.solution, &mo);
+      ASSERT_TRUE(m.ok);
+      const SplitTest all = TestSplits(m, obs, weights, INFINITY, 0.99, 64, SplitMoves::kAll);
+      const SplitTest he = TestSplits(m, obs, weights, INFINITY, 0.99, 64, SplitMoves::kHandEye);
+      const SplitTest sph = TestSplits(m, obs, weights, INFINITY, 0.99, 64, SplitMoves::kSphere);
+      ASSERT_TRUE(all.ok && he.ok && sph.ok);
+      EXPECT_LE(he.dof, 6);
+      EXPECT_LE(sph.dof, 3);
+      EXPECT_EQ(he.moves, SplitMoves::kHandEye);
+      // At one split (max_splits 1: the middle one) the nine-parameter statistic is at least
+      // as large as either cause's.
+      const SplitTest all_mid = TestSplits(m, obs, weights, INFINITY, 0.99, 1, SplitMoves::kAll);
+      for (const SplitMoves moves : {SplitMoves::kHandEye, SplitMoves::kSphere}) {
+        const SplitTest mid = TestSplits(m, obs, weights, INFINITY, 0.99, 1, moves);
+        ASSERT_TRUE(mid.ok && all_mid.ok);
+        EXPECT_EQ(mid.first_later, all_mid.first_later);
+        // (1%: the nine-parameter test drops the directions below 1e-3 of its largest
+        // eigenvalue, which a subset's own pseudo-inverse may keep.)
+        EXPECT_LE(mid.chi2, all_mid.chi2 * 1.01 + 1e-9) << "seed " << so.seed;
+        EXPECT_GT(mid.chi2, 0.0);
+      }
+      const double worst = std::max(he.chi2 / he.LimitAt(0.99), sph.chi2 / sph.LimitAt(0.99));
+      if (bumped) {
+        const SplitTest& t = he.chi2 / he.LimitAt(0.99) > sph.chi2 / sph.LimitAt(0.99) ? he : sph;
+        found += worst > 1.0 && t.first_later >= obs.size() / 2 - 1 &&
+                 t.first_later <= obs.size() / 2 + 2;
+      } else {
+        quiet += worst < 1.0;
+      }
+    }
+  }
+  EXPECT_GE(found, 5);
+  EXPECT_EQ(quiet, 6);
+}
+
 // Sides from session.json and from the operator are never changed, even when wrong; the
 // operator's override wins over session.json's.
 TEST(SignsTest, GivenSidesAreNeverChanged) {
