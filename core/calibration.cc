@@ -23,11 +23,6 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
 
 namespace {
 
-CalibrationResult CalibrateWithoutAdvice(const Session& session, const std::vector<ArcFit>& arcs,
-                                         const CalibrationOptions& options) {
-  return CalibrateImpl(session, arcs, options, false);
-}
-
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 // Samples of the largest linearised influence whose leave-one-out is re-fitted (Assess).
 constexpr size_t kExactLeaveOneOut = 5;
@@ -40,6 +35,11 @@ std::string Fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
   char buffer[256];
   std::snprintf(buffer, sizeof(buffer), format, a, b, c);
   return buffer;
+}
+
+// The reason of a sample outside the r/R window.
+std::string OutsideWindowReason(double r_over_R, const std::array<double, 2>& window) {
+  return Fmt("r/R %.3f outside [%.2f, %.2f]", r_over_R, window[0], window[1]);
 }
 
 // What Solve() uses as its robust loss, for people: "huber at 3 sigma", "none".
@@ -501,25 +501,6 @@ std::string SampleList(const std::vector<std::string>& ids, size_t shown = 3) {
   return out;
 }
 
-// How far `moved` is from `base` (flange_from_sensor): rotation (deg, about the flange axes),
-// translation (mm) and the largest of the six in `sigma` (rotation deg, translation mm).
-struct HandEyeMove {
-  Eigen::Vector3d rotation_deg, translation_mm;
-  double sigmas = 0.0;
-};
-HandEyeMove MoveOf(const Eigen::Isometry3d& base, const Eigen::Isometry3d& moved,
-                   const Eigen::Matrix<double, 6, 1>& sigma) {
-  HandEyeMove m;
-  const Eigen::AngleAxisd turn(moved.linear() * base.linear().transpose());
-  m.rotation_deg = turn.angle() * turn.axis() * kRadToDeg;
-  m.translation_mm = moved.translation() - base.translation();
-  for (int k = 0; k < 3; ++k) {
-    m.sigmas = std::max(m.sigmas, std::abs(m.rotation_deg[k]) / std::max(sigma[k], 1e-9));
-    m.sigmas = std::max(m.sigmas, std::abs(m.translation_mm[k]) / std::max(sigma[3 + k], 1e-9));
-  }
-  return m;
-}
-
 // The verdict and the diagnostics behind it (verdict.h), from the final sides and solution.
 void Assess(const Prepared& prep, double radius, const CalibrationOptions& options,
             CalibrationResult* result) {
@@ -933,14 +914,15 @@ std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options
 
 namespace {
 
-// The narrowest widening of the window that makes the session solvable, as advice.
+// The narrowest widening of the window that makes the session solvable, as advice; r/R taken
+// against `ratio_radius` (the radius the window was applied at).
 std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arcs,
-                          const CalibrationOptions& options) {
+                          const CalibrationOptions& options, double ratio_radius) {
   const double lo = (*options.window)[0], hi = (*options.window)[1];
   std::vector<double> below = {lo}, above = {hi};
   for (size_t i = 0; i < arcs.size(); ++i) {
     if (!arcs[i].ok) continue;
-    const double q = arcs[i].radius / session.sphere_radius_mm;
+    const double q = arcs[i].radius / ratio_radius;
     if (q < lo) below.push_back(std::floor(q * 100.0) / 100.0);
     if (q > hi) above.push_back(std::min(1.0, std::ceil(q * 100.0) / 100.0));
   }
@@ -965,7 +947,7 @@ std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arc
     ThrowIfCancelled(options);
     trial.window = window;
     try {
-      CalibrateWithoutAdvice(session, arcs, trial);
+      CalibrateImpl(session, arcs, trial, false, false, ratio_radius);
       return Fmt("--window %.2f,%.2f would keep it solvable", window[0], window[1]);
     } catch (const CalibrationError&) {
     }
@@ -1120,8 +1102,7 @@ CalibrationResult CalibrateFromArcs(const Session& session, const std::vector<Ar
       for (SampleResult& s : result.samples) {
         if (s.arc.ok && s.r_over_R > 0) s.r_over_R = s.arc.radius / estimated;
         if (s.status == SampleStatus::kOutsideWindow && result.window) {
-          s.reason = Fmt("r/R %.3f outside [%.2f, %.2f]", s.r_over_R, (*result.window)[0],
-                         (*result.window)[1]);
+          s.reason = OutsideWindowReason(s.r_over_R, *result.window);
         }
       }
     }
@@ -1135,6 +1116,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
                                 double ratio_radius_mm) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("options: " + error);
+  const bool as_published = FindMethod(options.method)->as_published;  // Valid: a method.
   const double radius = session.sphere_radius_mm;
   const double ratio_radius = ratio_radius_mm > 0 ? ratio_radius_mm : radius;
   CalibrationResult result;
@@ -1217,8 +1199,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     if (options.window &&
         (sr.r_over_R < (*options.window)[0] || sr.r_over_R > (*options.window)[1])) {
       sr.status = SampleStatus::kOutsideWindow;
-      sr.reason = Fmt("r/R %.3f outside [%.2f, %.2f]", sr.r_over_R, (*options.window)[0],
-                      (*options.window)[1]);
+      sr.reason = OutsideWindowReason(sr.r_over_R, *options.window);
       continue;
     }
     prep.weights[i] = 1.0;
@@ -1235,7 +1216,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     // out of the side search and the solve until the outlier check below judges them against
     // the solution: one such centre 200 mm off can keep the solve from converging.
     const HandEyeSolution start = StartSolution(prep, radius, &suspects);
-    if (!FindMethod(options.method)->as_published) {
+    if (!as_published) {
       for (size_t i : suspects) prep.weights[i] = 0.0;
     }
     // The global side search before the first refining solve: a wrong pattern can keep it
@@ -1256,7 +1237,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
                            " leaves " +
                            std::to_string(std::count_if(prep.weights.begin(), prep.weights.end(),
                                                         [](double w) { return w > 0; })) +
-                           " samples; " + SuggestWindow(session, arcs, options));
+                           " samples; " + SuggestWindow(session, arcs, options, ratio_radius));
   }
   const double median_rms = MedianArcRms(result);
   const auto outlier_reason = [&](size_t i, double z) {
@@ -1273,7 +1254,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   // The samples left out of the start come back if they fit the solution, with the side it
   // predicts (the side search below then settles it, and judges its ambiguity); the others are
   // outliers.
-  if (!suspects.empty() && !FindMethod(options.method)->as_published) {
+  if (!suspects.empty() && !as_published) {
     ThrowIfCancelled(options);
     Prepared with = prep;
     for (size_t i : suspects) {
@@ -1367,7 +1348,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
   // squared residual of the centre model above the chi^2_3 quantile at 1 - 0.001 / n and above
   // 100 (10 sigma: a weak cell's single poses reach 5 sigma from the robot error alone),
   // at most a fifth of the used samples, the worst first, re-solved after each.
-  if (!FindMethod(options.method)->as_published) {
+  if (!as_published) {
     for (int round = 0; round < 100; ++round) {  // Ends at a fifth of the samples.
       ThrowIfCancelled(options);
       CentreModelOptions mo = SearchOptions(options).model;

@@ -385,6 +385,19 @@ SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservati
   return out;
 }
 
+HandEyeMove MoveOf(const Eigen::Isometry3d& base, const Eigen::Isometry3d& moved,
+                   const Eigen::Matrix<double, 6, 1>& sigma) {
+  HandEyeMove m;
+  const Eigen::AngleAxisd turn(moved.linear() * base.linear().transpose());
+  m.rotation_deg = turn.angle() * turn.axis() * kRadToDeg;
+  m.translation_mm = moved.translation() - base.translation();
+  for (int k = 0; k < 3; ++k) {
+    m.sigmas = std::max(m.sigmas, std::abs(m.rotation_deg[k]) / std::max(sigma[k], 1e-9));
+    m.sigmas = std::max(m.sigmas, std::abs(m.translation_mm[k]) / std::max(sigma[3 + k], 1e-9));
+  }
+  return m;
+}
+
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& s) {
   const Eigen::Vector3d p = (o.base_from_flange * s.flange_from_sensor).inverse() * s.sphere_center;
   return p[o.normal_axis] >= 0 ? 1 : -1;
@@ -709,22 +722,6 @@ CentreModel Refit(const std::vector<CenterObservation>& obs, const std::vector<d
   return best;
 }
 
-// Largest change of the six hand-eye parameters between two solutions, in `sigma`.
-double ShiftInSigma(const HandEyeSolution& a, const HandEyeSolution& b,
-                    const Eigen::Matrix<double, 6, 1>& sigma) {
-  const Eigen::AngleAxisd aa(b.flange_from_sensor.linear() *
-                             a.flange_from_sensor.linear().transpose());
-  const Eigen::Vector3d dr = aa.axis() * aa.angle() * kRadToDeg;
-  const Eigen::Vector3d dt =
-      b.flange_from_sensor.translation() - a.flange_from_sensor.translation();
-  double shift = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    shift = std::max(shift, std::abs(dr[k]) / std::max(sigma[k], 1e-9));
-    shift = std::max(shift, std::abs(dt[k]) / std::max(sigma[3 + k], 1e-9));
-  }
-  return shift;
-}
-
 struct Candidate {
   std::vector<size_t> flips;  // Observations whose side this candidate flips.
   bool whole = false;         // Many sides at once: also re-fit from its own closed form.
@@ -994,7 +991,8 @@ SideSearchResult SearchSides(const std::vector<CenterObservation>& observations,
     obs[i].side = -obs[i].side;
     if (!m.ok) continue;
     t.w *= weights[i];
-    out.flip_shift_sigma[i] = ShiftInSigma(current.solution, m.solution, sigma);
+    out.flip_shift_sigma[i] =
+        MoveOf(current.solution.flange_from_sensor, m.solution.flange_from_sensor, sigma).sigmas;
     const bool both_fit =
         current.z[i] <= search.both_fit_chi2 && t.e.dot(t.w * t.e) <= search.both_fit_chi2;
     out.ambiguous[i] = both_fit && out.flip_shift_sigma[i] > search.ambiguous_shift_sigma;

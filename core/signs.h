@@ -109,6 +109,17 @@ SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservati
                      const std::vector<double>& weights, double shared_sigma_mm, double level,
                      int max_splits = 64, SplitMoves moves = SplitMoves::kAll, int family = 1);
 
+// The move from `base` to `moved` of a hand-eye: rotation (deg, the rotation vector of
+// moved * base^-1), translation (mm), and the largest of the six in `sigma` (rotation deg,
+// translation mm).
+struct HandEyeMove {
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
+  double sigmas = 0.0;
+};
+HandEyeMove MoveOf(const Eigen::Isometry3d& base, const Eigen::Isometry3d& moved,
+                   const Eigen::Matrix<double, 6, 1>& sigma);
+
 // Sign of the normal component of the sphere centre that `solution` predicts for `o`.
 int PredictedSide(const CenterObservation& o, const HandEyeSolution& solution);
 
