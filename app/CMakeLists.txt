@@ -1,6 +1,11 @@
 # spherecal_app: CLI commands, the GLFW/ImGui window, the headless EGL renderer.
 add_library(spherecal_app STATIC
   commands.cc
+  calibrate_command.cc
+  calibration_flags.cc
+  check_command.cc
+  cli_common.cc
+  simulate_command.cc
   import_command.cc
   report_command.cc
   egl_context.cc
@@ -48,7 +53,7 @@ target_link_options(spherecal PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
 vtk_module_autoinit(TARGETS spherecal MODULES ${VTK_LIBRARIES})
 
 spherecal_test(spherecal_app_test
-  SOURCES commands_test.cc offscreen_window_test.cc report_command_test.cc glew_shim.cc
+  SOURCES calibration_flags_test.cc offscreen_window_test.cc report_command_test.cc glew_shim.cc
     import_command_test.cc
   LIBS spherecal_app)
 if(TARGET spherecal_app_test)

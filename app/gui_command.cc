@@ -70,14 +70,14 @@ std::string LayoutPath(const GuiCommandOptions& o) {
   return env != nullptr ? env : "";
 }
 
-// Applies --select and --window to the opened state (not saved: a screenshot is a view).
+// Applies --select and the calibration flags to the opened state (not saved: a screenshot is
+// a view).
 void ApplyStartOptions(const GuiCommandOptions& o, GuiApp* app) {
   AppState* state = app->state();
   if (state == nullptr) return;
-  if (!o.window.empty()) {
-    Decisions d = state->decisions();
-    d.window = ParseWindowSpec(o.window);
-    state->Preview(d);
+  if (!o.calibration.Empty()) {
+    state->Preview(ApplyCalibrationFlags(o.calibration, state->session(),
+                                         CalibrationOptions(state->decisions())));
   }
   if (!o.select.empty()) {
     state->selected = state->IndexOf(o.select);
@@ -423,7 +423,8 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
                   "Render one frame without a display (EGL) to this PNG and exit");
   gui->add_option("--size", o->size, "Window or screenshot size WxH")->capture_default_str();
   gui->add_option("--select", o->select, "Select this sample id at start");
-  gui->add_option("--window", o->window, "r/R window LO,HI, paper or none (screenshot only)");
+  // As calibrate's, for --screenshot (the window's own decisions are made in its panels).
+  AddCalibrationOptions(gui, &o->calibration);
   gui->add_option(
       "--layout-json", o->layout_json,
       std::string("Test mode: write widget rectangles to this file (or set ") + kLayoutEnv + ")");
@@ -439,13 +440,16 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
 
 int RunGuiCommand(const GuiCommandOptions& o, std::ostream& out, std::ostream& err) {
   const std::array<int, 2> size = ParseReportSize(o.size);
-  if (!o.window.empty()) ParseWindowSpec(o.window);  // Fails early on a bad spec.
+  CheckCalibrationFlags(o.calibration);  // Fails early on a bad spec.
+  if (o.calibration.max_iterations != 0) {
+    throw InputError("--max-iterations: not for the window (its solves use the method's own)");
+  }
   KeepFreedMemoryForFrames();
   if (!o.screenshot.empty()) return RunScreenshot(o, size, out);
-  if (!o.window.empty()) {
+  if (!o.calibration.Empty()) {
     throw InputError(
-        "--window is for --screenshot; in the window, move the r/R sliders "
-        "(the decision is saved in review.json)");
+        "--window and the other calibration flags are for --screenshot; in the window, use the "
+        "Solve panel and the r/R sliders (the decisions are saved in review.json)");
   }
   return RunWindow(o, size, out, err);
 }

@@ -1,12 +1,13 @@
 // `spherecal gui [SESSION]`: the operator's window (GLFW, GL 3.2 core, VTK views and ImGui
 // panels). `spherecal gui SESSION --screenshot out.png [--size WxH] [--select ID]
-// [--window LO,HI]` renders one complete frame with no X server (EGL) and exits; it never
-// writes review.json.
+// [--window LO,HI] [calibration flags]` renders one complete frame with no X server (EGL) and
+// exits; it never writes review.json.
 #pragma once
 
 #include <ostream>
 #include <string>
 
+#include "app/calibration_flags.h"
 #include "core/session_io.h"
 
 namespace CLI {
@@ -20,10 +21,12 @@ struct GuiCommandOptions {
   std::string screenshot;          // PNG to render headlessly instead of opening a window.
   std::string size = "1600x1000";  // Window / screenshot size WxH. Default 1600x1000.
   std::string select;              // Sample id to select at start. Default none.
-  std::string window;              // r/R window LO,HI, paper or none to show (screenshot only).
-  std::string layout_json;         // Test mode: write the widgets' rectangles to this file.
-  bool always_render = false;      // Test mode: render VTK every frame, no cached image.
-  int frames = 0;                  // Window: quit after this many frames (0: run until closed).
+  // Decisions to show instead of review.json's (screenshot only; never saved): calibrate's
+  // flags but --max-iterations. Default none.
+  CalibrationFlags calibration;
+  std::string layout_json;     // Test mode: write the widgets' rectangles to this file.
+  bool always_render = false;  // Test mode: render VTK every frame, no cached image.
+  int frames = 0;              // Window: quit after this many frames (0: run until closed).
   // Measuring: append one line per frame to this file: "ms vtk" with the frame's time in ms and
   // what VTK did (blit, draft, final, charts, or a '+' of them). Default none.
   std::string frame_log;

@@ -87,8 +87,7 @@ void AddReportOptions(CLI::App* report, ReportCommandOptions* o) {
       ->add_option("--outliers", o->outliers,
                    "Also write a gallery of the N worst samples beside the PNG (NAME-outliers.png)")
       ->capture_default_str();
-  report->add_option("--method", o->method, "As calibrate --method")->capture_default_str();
-  report->add_option("--window", o->window, "As calibrate --window")->capture_default_str();
+  AddCalibrationOptions(report, &o->calibration);
 }
 
 int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
@@ -97,16 +96,11 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
   if (o.outliers < 0 || o.outliers > 100) {
     throw InputError("--outliers: expected 0 to 100, got " + std::to_string(o.outliers));
   }
-  CalibrationOptions cal;
-  cal.method = o.method;
-  cal.window = ParseWindowSpec(o.window);
-  std::string error;
-  if (!cal.IsValid(&error)) throw InputError("--" + error);
-  if (!o.result.empty() &&
-      (o.method != ReportCommandOptions().method || o.window != ReportCommandOptions().window)) {
+  CheckCalibrationFlags(o.calibration);
+  if (!o.result.empty() && !o.calibration.Empty()) {
     throw InputError(
-        "--method and --window choose how to calibrate; with --result the file's "
-        "calibration is shown");
+        "--method, --window and the other calibration flags choose how to calibrate; with "
+        "--result the file's calibration is shown");
   }
   const Session session = ReadSession(o.session, o.read);
   CheckOutputPath(o.output, o.session, "--output");
@@ -122,8 +116,10 @@ int RunReportCommand(const ReportCommandOptions& o, std::ostream& out) {
 
   // The same code path and defaults as `calibrate`, or the file's calibration.
   const CalibrationResult result =
-      o.result.empty() ? Calibrate(session, cal)
-                       : ReadResult(o.result, session, ArcFitOptions(), o.read, o.force);
+      o.result.empty()
+          ? Calibrate(session, ApplyCalibrationFlags(o.calibration, session, CalibrationOptions()))
+          : ReadResult(o.result, session, ArcFitOptions(), o.read, o.force);
+  std::string error;
   auto window = OffscreenWindow::Create(size[0], size[1], &error);
   if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
   ReportInput input;

@@ -1,4 +1,5 @@
-// `spherecal report SESSION [--result result.json] -o report.png [--size WxH] [--outliers N]`:
+// `spherecal report SESSION [--result result.json] -o report.png [--size WxH] [--outliers N]
+// [calibration flags]`:
 // calibrates (same defaults and code path as `calibrate`) or reads a result, builds the views'
 // report page and renders it off-screen through EGL into a PNG.
 #pragma once
@@ -7,6 +8,7 @@
 #include <ostream>
 #include <string>
 
+#include "app/calibration_flags.h"
 #include "core/session_io.h"
 
 namespace CLI {
@@ -21,8 +23,7 @@ struct ReportCommandOptions {
   std::string output;              // PNG to write (required).
   std::string size = "1920x1080";  // Page size WxH in pixels. Default 1920x1080.
   int outliers = 0;                // Also write a gallery of the N worst samples. Default 0.
-  std::string method = "eiv";      // As `calibrate --method`. Default eiv.
-  std::string window = "none";     // As `calibrate --window`. Default none.
+  CalibrationFlags calibration;    // How to calibrate, as `calibrate`'s flags. Defaults: none.
   SessionReadOptions read;         // Read limits (the --max-* flags). Defaults of the struct.
   // Show a --result whose sample ids match the session's only in part. Default false.
   bool force = false;

@@ -280,7 +280,7 @@ TEST_F(ReportCommandTest, VerdictIsShownInItsColour) {
 TEST_F(ReportCommandTest, RejectedAndFailedSamplesRender) {
   ReportCommandOptions o = Options("failed", "failed.png");
   o.size = "960x540";
-  o.window = "paper";
+  o.calibration.window = "paper";
   o.outliers = 3;
   std::ostringstream out;
   ASSERT_EQ(RunReportCommand(o, out), 0);
@@ -491,14 +491,22 @@ TEST_F(ReportCommandTest, InputErrors) {
   o.outliers = -1;
   EXPECT_THROW(RunReportCommand(o, out), InputError);
   o = Options("s1", "x.png");
-  o.window = "0.9";
+  o.calibration.window = "0.9";
   EXPECT_THROW(RunReportCommand(o, out), InputError);
   o = Options("s1", "x.png");
-  o.method = "magic";
+  o.calibration.method = "magic";
+  EXPECT_THROW(RunReportCommand(o, out), InputError);
+  // Every calibrate flag reaches the report's calibration (calibration_flags.h).
+  o = Options("s1", "x.png");
+  o.calibration.reject = "no-such-sample";
+  EXPECT_THROW(RunReportCommand(o, out), InputError);
+  o = Options("s1", "x.png");
+  o.calibration.method = "paper";
+  o.calibration.estimate_radius = true;
   EXPECT_THROW(RunReportCommand(o, out), InputError);
   o = Options("s1", "x.png");
   o.result = "r.json";
-  o.method = "paper";
+  o.calibration.method = "paper";
   EXPECT_THROW(RunReportCommand(o, out), InputError) << "--method means nothing with --result";
   // Never into the session folder.
   o = Options("s1", "x.png");

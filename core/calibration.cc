@@ -748,9 +748,9 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
     result->checks.push_back("1 sigma");
     const double st = result->std_translation_mm.maxCoeff();
     const double sr = result->std_rotation_deg.maxCoeff();
-    const bool target = vo.target_mm > 0 || vo.target_deg > 0;
-    const double tmm = vo.target_mm > 0 ? vo.target_mm : 1.0;
-    const double tdeg = vo.target_deg > 0 ? vo.target_deg : 0.2;
+    const bool target = options.target_mm > 0 || options.target_deg > 0;
+    const double tmm = options.target_mm > 0 ? options.target_mm : 1.0;
+    const double tdeg = options.target_deg > 0 ? options.target_deg : 0.2;
     if (st > 5.0 || sr > 1.0) {
       v.Add(VerdictLevel::kFail,
             Fmt("the 1 sigma is %.2f mm / %.2f deg: the data do not determine the hand-eye; "
@@ -763,7 +763,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
                         : std::string("1 mm / 0.2 deg a tool frame needs")) +
                 ": add samples at more orientations, with planes further from the centre");
     }
-  } else if (vo.target_mm > 0 || vo.target_deg > 0) {
+  } else if (options.target_mm > 0 || options.target_deg > 0) {
     v.Add(VerdictLevel::kFail, "the method " + result->method +
                                    " reports no uncertainty, so the target cannot be checked; "
                                    "use the default method eiv");
@@ -847,8 +847,19 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("estimate-radius: not available with the " + method + " method");
   if (!(window_probe >= 0 && window_probe <= 0.5))
     return fail("window probe: expected 0 (none) to 0.5 of r/R");
+  if (!(target_mm >= 0 && target_mm < 1000 && target_deg >= 0 && target_deg < 90)) {
+    return fail("target: expected MM,DEG with 0 <= MM < 1000 and 0 <= DEG < 90 (0: none)");
+  }
   if (!verdict.IsValid(error)) return false;
   return arc.IsValid(error);
+}
+
+bool Decisions::operator==(const Decisions& o) const {
+  return method == o.method && window == o.window && estimate_radius == o.estimate_radius &&
+         robust_loss == o.robust_loss && robust_scale_sigma == o.robust_scale_sigma &&
+         robot_accuracy_mm == o.robot_accuracy_mm && robot_accuracy_deg == o.robot_accuracy_deg &&
+         operator_rejected == o.operator_rejected && side_overrides == o.side_overrides &&
+         target_mm == o.target_mm && target_deg == o.target_deg;
 }
 
 std::optional<std::array<double, 2>> ParseWindowSpec(const std::string& text) {

@@ -21,19 +21,17 @@
 
 namespace spherecal {
 
-struct CalibrationOptions {
+// What the operator decides: the calibrate flags, the window's controls and review.json
+// (core/review_io.h) are these fields; CalibrationOptions adds how the pipeline runs.
+struct Decisions {
   // "eiv" (default: errors-in-variables on sphere centres, see README), "paper" (the paper's
   // two-stage method), "joint" (point-level fit, METHOD.md section 6), "closed_form"
-  // (METHOD.md section 7, no refinement). Default "eiv".
+  // (METHOD.md section 7, no refinement); core/methods.h. Default "eiv".
   std::string method = "eiv";
   // Hard r/R window [lo, hi]: samples outside are rejected. Default none (samples are weighted
   // by their sensitivity instead).
   std::optional<std::array<double, 2>> window;
   bool estimate_radius = false;  // Estimate R (certified value as start). Default false.
-  // With a window, each of its bounds is moved by this much up and down and the result
-  // re-solved, to judge its stability under the window (a move above the verdict's influence
-  // limits warns / fails); 0: not judged. Default 0.05.
-  double window_probe = 0.05;
   // Robust loss of the refining solvers: "huber", "cauchy" or "none"; empty: the method's own
   // (eiv: huber at 3 sigma of the whitened centre residuals; joint: cauchy at 5 sigma of the
   // 0.02 mm point noise, 0.1 mm). paper and closed_form are linear: no loss. Default empty.
@@ -42,18 +40,36 @@ struct CalibrationOptions {
   // whitened centre residuals; joint: of 0.02 mm point noise); 0: the method's own (eiv 3,
   // joint 5). Default 0.
   double robust_scale_sigma = 0.0;
-  // Iterations the refining solver may take per pass before the solve counts as not converged
-  // (CalibrationError, exit 3); 0: the method's own (eiv 50, joint 100). Default 0.
-  int max_iterations = 0;
   double robot_accuracy_mm = 0.05;   // Robot position error prior, mm. Default 0.05.
   double robot_accuracy_deg = 0.01;  // Robot orientation error prior, deg. Default 0.01.
-  // Samples whose flange orientations differ by less than this form one translation group when
-  // session.json names no groups, deg. Default 0.5 (real cells drift by up to 0.08 deg).
-  double group_tolerance_deg = 0.5;
   std::set<std::string> operator_rejected;  // Sample ids rejected by the operator. Default none.
   // Sides set by the operator (+1 / -1 by sample id); they override session.json's and are
   // never changed by the search. Default none.
   std::map<std::string, int> side_overrides;
+  // The operator's 1 sigma target (translation mm, rotation deg); 0: none set, then a 1 sigma
+  // above 1 mm or 0.2 deg is a warning. Above a target set, the verdict fails. Default 0, 0.
+  double target_mm = 0.0;
+  double target_deg = 0.0;
+
+  bool operator==(const Decisions& o) const;
+  bool operator!=(const Decisions& o) const { return !(*this == o); }
+};
+
+struct CalibrationOptions : Decisions {
+  CalibrationOptions() = default;
+  // The pipeline's defaults with the operator's decisions `d`.
+  explicit CalibrationOptions(const Decisions& d) : Decisions(d) {}
+
+  // With a window, each of its bounds is moved by this much up and down and the result
+  // re-solved, to judge its stability under the window (a move above the verdict's influence
+  // limits warns / fails); 0: not judged. Default 0.05.
+  double window_probe = 0.05;
+  // Iterations the refining solver may take per pass before the solve counts as not converged
+  // (CalibrationError, exit 3); 0: the method's own (eiv 50, joint 100). Default 0.
+  int max_iterations = 0;
+  // Samples whose flange orientations differ by less than this form one translation group when
+  // session.json names no groups, deg. Default 0.5 (real cells drift by up to 0.08 deg).
+  double group_tolerance_deg = 0.5;
   // Samples whose side the data cannot decide (both sides fit, and the choice moves the
   // hand-eye by more than its 1 sigma) are left out of the solve unless this is set.
   // Default false.

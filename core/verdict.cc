@@ -46,9 +46,6 @@ bool VerdictOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (!(target_mm >= 0 && target_mm < 1000 && target_deg >= 0 && target_deg < 90)) {
-    return fail("target: expected MM,DEG with 0 <= MM < 1000 and 0 <= DEG < 90 (0: none)");
-  }
   if (!(influence_warn_sigma > 0 && influence_fail_sigma >= influence_warn_sigma))
     return fail("influence limits: expected 0 < warn <= fail");
   if (!(radius_warn_sigma > 0 && radius_fail_sigma >= radius_warn_sigma && radius_floor_mm >= 0))

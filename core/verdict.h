@@ -24,10 +24,7 @@ struct Verdict {
 };
 
 struct VerdictOptions {
-  // The operator's 1 sigma target (translation mm, rotation deg); 0: none set, then a 1 sigma
-  // above 1 mm or 0.2 deg is a warning. Above a target set, the verdict fails. Default 0, 0.
-  double target_mm = 0.0;
-  double target_deg = 0.0;
+  // (The operator's 1 sigma target is a decision: Decisions::target_mm / target_deg.)
   // Leaving one sample out may move the hand-eye by this many sigma before a warning / a
   // failure. Defaults 2 and 3.
   double influence_warn_sigma = 2.0;

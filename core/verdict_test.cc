@@ -330,8 +330,8 @@ TEST(VerdictTest, TargetTurnsALargeSigmaIntoAFailure) {
   o.seed = 4;
   const Session session = Simulate(o).session;
   CalibrationOptions options;
-  options.verdict.target_mm = 0.001;
-  options.verdict.target_deg = 0.0001;
+  options.target_mm = 0.001;
+  options.target_deg = 0.0001;
   const CalibrationResult r = Calibrate(session, options);
   EXPECT_EQ(r.verdict.level, VerdictLevel::kFail);
   EXPECT_NE(r.verdict.reasons.front().find("target"), std::string::npos);

@@ -19,51 +19,11 @@
 
 #include "app/gui/solver.h"
 #include "core/calibration.h"
+#include "core/review_io.h"
 #include "core/session.h"
 #include "core/session_io.h"
 
 namespace spherecal {
-
-// What the operator decided; everything else is derived from it.
-struct Decisions {
-  std::optional<std::array<double, 2>> window;  // r/R window; none by default (as the CLI).
-  std::string method = "eiv";                   // As calibrate --method.
-  bool estimate_radius = false;
-  double robot_accuracy_mm = 0.05;
-  double robot_accuracy_deg = 0.01;
-  std::string robust_loss;           // As calibrate --robust-loss; empty: the method's own.
-  double robust_scale_sigma = 0.0;   // As calibrate --robust-scale; 0: the method's own.
-  std::set<std::string> rejected;    // Sample ids rejected by the operator.
-  std::map<std::string, int> sides;  // Sides set by the operator (+1 / -1 by id); review.json.
-  double target_mm = 0.0;            // 1 sigma target, mm (0: none); as calibrate --target.
-  double target_deg = 0.0;           // 1 sigma target, deg (0: none).
-
-  bool operator==(const Decisions& o) const;
-  bool operator!=(const Decisions& o) const { return !(*this == o); }
-  // The calibration options these decisions stand for (defaults of CalibrationOptions otherwise).
-  CalibrationOptions ToOptions() const;
-};
-
-// review.json ("format": "spherecal-review/1").
-nlohmann::json DecisionsToJson(const Decisions& d);
-// Parses review.json's value; InputError naming the field on anything unexpected. Rejected ids
-// that are not in `session` are dropped and named in *dropped.
-Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
-                            std::vector<std::string>* dropped);
-
-// SESSION/review.json.
-std::filesystem::path ReviewPath(const std::filesystem::path& session_folder);
-
-struct ReviewLoad {
-  Decisions decisions;
-  bool found = false;                // review.json existed and was read.
-  std::string message;               // For the operator: what was restored, or what was wrong.
-  std::filesystem::path kept_aside;  // Where a corrupt review.json was moved, if it was.
-};
-// Reads SESSION/review.json. A missing file gives defaults. A file that cannot be parsed is
-// reported and, if `keep_aside`, renamed to review.json.corrupt-N (first free N >= 1), never
-// overwritten; defaults are used.
-ReviewLoad LoadReview(const Session& session, bool keep_aside);
 
 class AppState {
  public:

@@ -56,7 +56,7 @@ TEST_F(AppStateTest, UndoRedoEveryDecision) {
   auto state = AppState::Open(session_, true);
   const std::string id = state->session().samples[2].id;
   Decisions d = state->decisions();
-  d.rejected.insert(id);
+  d.operator_rejected.insert(id);
   state->Commit(d);
   d.window = std::array<double, 2>{0.6, 0.92};
   state->Commit(d);
@@ -68,7 +68,7 @@ TEST_F(AppStateTest, UndoRedoEveryDecision) {
   EXPECT_TRUE(state->decisions().window.has_value());
   ASSERT_TRUE(state->Undo());
   EXPECT_FALSE(state->decisions().window.has_value());
-  EXPECT_EQ(state->decisions().rejected.count(id), 1u);
+  EXPECT_EQ(state->decisions().operator_rejected.count(id), 1u);
   ASSERT_TRUE(state->Redo());
   EXPECT_TRUE(state->decisions().window.has_value());
   // A new decision after an undo drops the redo branch.
@@ -112,7 +112,7 @@ TEST_F(AppStateTest, ReviewJsonRoundTripOnReopen) {
   {
     auto state = AppState::Open(session_, true);
     d = state->decisions();
-    d.rejected = {state->session().samples[0].id, state->session().samples[5].id};
+    d.operator_rejected = {state->session().samples[0].id, state->session().samples[5].id};
     d.window = std::array<double, 2>{0.61, 0.9};
     d.method = "joint";
     d.estimate_radius = true;
@@ -175,13 +175,13 @@ TEST_F(AppStateTest, OperatorSideIsAnUndoableDecision) {
   // Saved: a reopened window restores it.
   {
     auto again = AppState::Open(session_, true);
-    EXPECT_EQ(again->decisions().sides.at(state->session().samples[0].id), -found);
+    EXPECT_EQ(again->decisions().side_overrides.at(state->session().samples[0].id), -found);
   }
   ASSERT_TRUE(state->Undo());
   state->WaitForSolve();
   ASSERT_NE(state->result(), nullptr);
   EXPECT_EQ(state->result()->samples[0].side, found);
-  EXPECT_TRUE(state->decisions().sides.empty());
+  EXPECT_TRUE(state->decisions().side_overrides.empty());
 }
 
 TEST_F(AppStateTest, ReadOnlyNeverWrites) {
@@ -245,7 +245,7 @@ TEST_F(AppStateTest, CalibrationErrorIsAMessage) {
   auto state = AppState::Open(session_, true);
   state->WaitForSolve();
   Decisions d = state->decisions();
-  for (const Sample& s : state->session().samples) d.rejected.insert(s.id);
+  for (const Sample& s : state->session().samples) d.operator_rejected.insert(s.id);
   state->Commit(d);
   state->WaitForSolve();
   EXPECT_EQ(state->result(), nullptr);

@@ -425,7 +425,7 @@ void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& re
   const int sel = state.selected;
   if (sel < 0 || sel >= static_cast<int>(result.samples.size())) return;
   profile_ = BuildProfileChart(state.session(), result, sel, chart_style_,
-                               state.decisions().ToOptions().arc.inlier_threshold_mm);
+                               CalibrationOptions().arc.inlier_threshold_mm);
   // As the report's gallery: the profile with equal axes on top, the residuals below on the
   // same x axis (whose labels only the residuals carry).
   const int w = Vtk(layout_.profile.w), h = Vtk(layout_.profile.h);

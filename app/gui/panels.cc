@@ -36,9 +36,9 @@ void SetRejected(AppState& state, int index, bool rejected) {
   Decisions d = state.decisions();
   const std::string& id = state.session().samples[index].id;
   if (rejected) {
-    d.rejected.insert(id);
+    d.operator_rejected.insert(id);
   } else {
-    d.rejected.erase(id);
+    d.operator_rejected.erase(id);
   }
   state.Commit(d);
 }
@@ -48,17 +48,17 @@ void SetSide(AppState& state, int index, int side) {
   Decisions d = state.decisions();
   const std::string& id = state.session().samples[index].id;
   if (side == 0) {
-    d.sides.erase(id);
+    d.side_overrides.erase(id);
   } else {
-    d.sides[id] = side > 0 ? 1 : -1;
+    d.side_overrides[id] = side > 0 ? 1 : -1;
   }
   state.Commit(d);
 }
 
 bool SideCombo(AppState& state, int index, const SampleResult* r) {
   const std::string& id = state.session().samples[index].id;
-  const auto it = state.decisions().sides.find(id);
-  const int set = it == state.decisions().sides.end() ? 0 : it->second;
+  const auto it = state.decisions().side_overrides.find(id);
+  const int set = it == state.decisions().side_overrides.end() ? 0 : it->second;
   const bool recorded = state.session().samples[index].side.has_value();
   // What the search (or session.json) chose, shown with "auto".
   std::string automatic = recorded ? "file" : "auto";

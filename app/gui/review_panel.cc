@@ -42,7 +42,7 @@ void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
                 s.arc.span_deg, s.side > 0 ? "+" : "−", s.side_inferred ? " (inferred)" : "");
   }
   if (!s.reason.empty()) ImGui::TextWrapped("reason: %s", s.reason.c_str());
-  bool use = state.decisions().rejected.count(s.id) == 0;
+  bool use = state.decisions().operator_rejected.count(s.id) == 0;
   if (ImGui::Checkbox("use this sample", &use)) SetRejected(state, i, !use);
   ctx.layout->Item("review.use");
   ImGui::SameLine();

@@ -98,7 +98,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       return asc ? key(a) < key(b) : key(b) < key(a);
     });
   }
-  const std::set<std::string>& rejected = state.decisions().rejected;
+  const std::set<std::string>& rejected = state.decisions().operator_rejected;
   for (int i : order) {
     const Sample& sample = session.samples[i];
     ImGui::TableNextRow();

@@ -58,7 +58,8 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
               fit_ok);
   if (const CalibrationResult* r = state->result()) {
     ImGui::Text("used %d, rejected %d (operator %zu)", r->used,
-                static_cast<int>(r->samples.size()) - r->used, state->decisions().rejected.size());
+                static_cast<int>(r->samples.size()) - r->used,
+                state->decisions().operator_rejected.size());
     if (r->std_radius_mm > 0) {
       // The estimated radius is the R of every r/R shown (table, review, charts).
       const int d = PoseValueDecimals(s.units) + 1;
