@@ -40,8 +40,8 @@ struct Decisions {
   // whitened centre residuals; joint: of 0.02 mm point noise); 0: the method's own (eiv 3,
   // joint 5). Default 0.
   double robust_scale_sigma = 0.0;
-  double robot_accuracy_mm = 0.05;   // Robot position error prior, mm. Default 0.05.
-  double robot_accuracy_deg = 0.01;  // Robot orientation error prior, deg. Default 0.01.
+  double robot_accuracy_mm = 0.05;          // Robot position error prior, mm. Default 0.05.
+  double robot_accuracy_deg = 0.01;         // Robot orientation error prior, deg. Default 0.01.
   std::set<std::string> operator_rejected;  // Sample ids rejected by the operator. Default none.
   // Sides set by the operator (+1 / -1 by sample id); they override session.json's and are
   // never changed by the search. Default none.
