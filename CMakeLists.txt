@@ -119,5 +119,8 @@ endfunction()
 spherecal_forbid_link(spherecal_core spherecal_views spherecal_app VTK::RenderingCore glfw
   PkgConfig::IMGUI OpenGL::EGL)
 if(NOT SPHERECAL_CORE_ONLY)
-  spherecal_forbid_link(spherecal_views spherecal_app glfw PkgConfig::IMGUI)
+  spherecal_forbid_link(spherecal_views spherecal_app spherecal_cli glfw PkgConfig::IMGUI)
+  # The commands that do not render start without the rendering libraries (app/CMakeLists.txt).
+  spherecal_forbid_link(spherecal_cli spherecal_views spherecal_app VTK::RenderingCore glfw
+    PkgConfig::IMGUI OpenGL::OpenGL OpenGL::EGL)
 endif()

@@ -1,18 +1,28 @@
-# spherecal_app: CLI commands, the GLFW/ImGui window, the headless EGL renderer.
-add_library(spherecal_app STATIC
+# spherecal_cli: the commands that do not render (check, simulate, calibrate, import) and what
+# every command line shares. It links core and CLI11 only, so `spherecal` starts without VTK,
+# OpenGL, GLFW or ImGui (checked below).
+add_library(spherecal_cli STATIC
   commands.cc
   calibrate_command.cc
   calibration_flags.cc
   check_command.cc
   cli_common.cc
-  simulate_command.cc
   import_command.cc
+  simulate_command.cc
+)
+target_include_directories(spherecal_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(spherecal_cli PUBLIC spherecal_core CLI11::CLI11)
+
+# spherecal_app: the commands that render (report, gui), the GLFW/ImGui window, the headless
+# EGL renderer; run by the spherecal-render executable that spherecal starts for them.
+add_library(spherecal_app STATIC
+  render_cli.cc
   report_command.cc
   egl_context.cc
   offscreen_window.cc
 )
 target_include_directories(spherecal_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(spherecal_app PUBLIC spherecal_views CLI11::CLI11 glfw PkgConfig::IMGUI
+target_link_libraries(spherecal_app PUBLIC spherecal_cli spherecal_views glfw PkgConfig::IMGUI
   OpenGL::OpenGL OpenGL::EGL Threads::Threads ${CMAKE_DL_LIBS})
 vtk_module_autoinit(TARGETS spherecal_app MODULES ${VTK_LIBRARIES})
 
@@ -35,6 +45,13 @@ if(TARGET spherecal_gui_test)
   target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
   vtk_module_autoinit(TARGETS spherecal_gui_test MODULES ${VTK_LIBRARIES})
 endif()
+# spherecal itself loads no rendering library (VTK, GLFW, EGL, OpenGL, ImGui): the commands that
+# do not render start in milliseconds; report and gui run in spherecal-render.
+if(SPHERECAL_BUILD_TESTS)
+  add_test(NAME spherecal_loads_no_rendering_library
+    COMMAND sh -c "ldd \"$1\" > /dev/null && ! ldd \"$1\" | grep -E 'libvtk|libglfw|libEGL|libOpenGL|imgui'"
+      sh $<TARGET_FILE:spherecal>)
+endif()
 # The window under Xvfb with real input events (xdotool); skipped (77) without them.
 if(SPHERECAL_BUILD_TESTS)
   add_test(NAME spherecal_gui_xvfb
@@ -47,10 +64,13 @@ endif()
 # glewInit must be in the executable's dynamic symbol table so that VTK's call binds to it.
 # ld exports it anyway when libvtkRenderingOpenGL2 is on the link line; say so explicitly.
 set(SPHERECAL_GLEW_SHIM_LINK_OPTIONS "LINKER:--export-dynamic-symbol=glewInit")
-add_executable(spherecal main.cc glew_shim.cc)
-target_link_libraries(spherecal PRIVATE spherecal_app)
-target_link_options(spherecal PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
-vtk_module_autoinit(TARGETS spherecal MODULES ${VTK_LIBRARIES})
+add_executable(spherecal-render render_main.cc glew_shim.cc)
+target_link_libraries(spherecal-render PRIVATE spherecal_app)
+target_link_options(spherecal-render PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
+vtk_module_autoinit(TARGETS spherecal-render MODULES ${VTK_LIBRARIES})
+add_executable(spherecal main.cc)
+target_link_libraries(spherecal PRIVATE spherecal_cli)
+add_dependencies(spherecal spherecal-render)  # It starts it for report and gui.
 
 spherecal_test(spherecal_app_test
   SOURCES calibration_flags_test.cc offscreen_window_test.cc report_command_test.cc glew_shim.cc

@@ -1,15 +1,20 @@
 #include "app/commands.h"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
 #include <glog/logging.h>
 #include <CLI/CLI.hpp>
 
 #include "app/calibrate_command.h"
 #include "app/check_command.h"
 #include "app/cli_common.h"
-#include "app/gui_command.h"
 #include "app/import_command.h"
-#include "app/paths.h"
-#include "app/report_command.h"
 #include "app/simulate_command.h"
 
 namespace spherecal {
@@ -21,7 +26,7 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"spherecal: hand-eye calibration of a line-laser scanner with a calibration sphere"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "spherecal 0.1.0");
+  app.set_version_flag("--version", kVersion);
   LimitFlags limits;  // Shared by the commands that read: only one subcommand runs.
 
   std::string check_session;
@@ -38,17 +43,9 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddCalibrateOptions(calibrate, &calibrate_options);
   AddLimitOptions(calibrate, &limits);
 
-  ReportCommandOptions report_options;
-  CLI::App* report =
-      app.add_subcommand("report", "Calibrate (or read a result) and render a PNG report");
-  AddReportOptions(report, &report_options);
-  AddLimitOptions(report, &limits);
-
-  GuiCommandOptions gui_options;
-  CLI::App* gui =
-      app.add_subcommand("gui", "The operator's window (or --screenshot without a display)");
-  AddGuiOptions(gui, &gui_options);
-  AddLimitOptions(gui, &limits);
+  // Listed for the help; main starts spherecal-render for them (render_cli.h).
+  CLI::App* report = app.add_subcommand("report", kReportHelp)->allow_extras();
+  CLI::App* gui = app.add_subcommand("gui", kGuiHelp)->allow_extras();
 
   ImportCommandOptions import_options;
   CLI::App* import =
@@ -67,18 +64,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
           calibrate_options.read = read;
           return RunCalibrateCommand(calibrate_options, out, err);
         }
-        if (report->parsed()) {
-          report_options.read = read;
-          CheckDistinctPaths(
-              {{"--output", report_options.output},
-               {"--outliers gallery",
-                report_options.outliers > 0 ? GalleryPath(report_options.output) : std::string()}},
-              {{"--result", report_options.result}});
-          return RunReportCommand(report_options, out);
-        }
-        if (gui->parsed()) {
-          gui_options.read = read;
-          return RunGuiCommand(gui_options, out, err);
+        if (report->parsed() || gui->parsed()) {
+          throw std::logic_error("report and gui run in spherecal-render (StartRenderer)");
         }
         if (import->parsed()) {
           import_options.limits = read;
@@ -87,6 +74,21 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         return kExitOk;
       },
       err);
+}
+
+bool IsRenderCommand(std::string_view subcommand) {
+  return subcommand == "report" || subcommand == "gui";
+}
+
+int StartRenderer(int argc, char** argv, std::ostream& err) {
+  (void)argc;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path renderer = self.parent_path() / "spherecal-render";
+  if (!ec) ::execv(renderer.c_str(), argv);  // Returns only on failure.
+  err << "spherecal: internal error: cannot start " << renderer.string() << " (which renders "
+      << "the report and the window): " << (ec ? ec.message() : std::strerror(errno)) << "\n";
+  return kExitInternal;
 }
 
 }  // namespace spherecal

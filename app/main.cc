@@ -1,6 +1,12 @@
-// The spherecal executable: dispatches to the command functions of spherecal_app.
+// The spherecal executable: dispatches to the command functions of spherecal_cli; the
+// commands that render run in spherecal-render beside it (render_cli.h).
 #include <iostream>
 
 #include "app/commands.h"
 
-int main(int argc, char** argv) { return spherecal::RunCli(argc, argv, std::cout, std::cerr); }
+int main(int argc, char** argv) {
+  if (argc > 1 && spherecal::IsRenderCommand(argv[1])) {
+    return spherecal::StartRenderer(argc, argv, std::cerr);
+  }
+  return spherecal::RunCli(argc, argv, std::cout, std::cerr);
+}

@@ -621,8 +621,8 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
   }
   sol.variance_factor = sigma_pos / options.robot_position_sigma_mm;
   Eigen::MatrixXd cov;
-  // Dense SVD for the usual few orientations; the Schur complement for many (it is exact when
-  // the problem has full rank, as it has when the solve converged).
+  // The Schur complement over the robot-error blocks (exact when the problem has full rank, as
+  // it has when the solve converged); Ceres' dense SVD up to dense_covariance_max_parameters.
   std::vector<double*> group_blocks;
   for (auto& [key, block] : group_error) group_blocks.push_back(block.data());
   const bool have_cov = problem->NumParameters() <= options.dense_covariance_max_parameters

@@ -109,9 +109,11 @@ struct EivOptions {
   double gradient_prior_factor = 2.0;  // Default 2.
   double gradient_length_mm = 100.0;   // Default 100 mm.
   // The covariance comes from Ceres' dense SVD up to this many parameters (9 or 10 plus 12 per
-  // orientation), beyond from the Schur complement over the robot-error blocks (equal at full
-  // rank; the SVD of 10^4 samples took 9 minutes). Default 400.
-  int dense_covariance_max_parameters = 400;
+  // orientation), beyond from the Schur complement over the robot-error blocks: equal to 1e-6
+  // at full rank (EivCovarianceTest), O(n) where the SVD is O(n^3) (10^4 samples: 9 minutes;
+  // the sample session's 30: 13 M instructions, a tenth of the whole calibrate). Default 0:
+  // always the Schur complement.
+  int dense_covariance_max_parameters = 0;
   // When set, another thread may store true to stop the solve at the next Ceres iteration;
   // SolveEiv then throws SolveCancelled. Default none.
   const std::atomic<bool>* cancel = nullptr;

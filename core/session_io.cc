@@ -15,6 +15,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -33,11 +34,20 @@ std::string Lower(std::string s) {
   return s;
 }
 
-std::string Trim(const std::string& s) {
+std::string_view TrimView(std::string_view s) {
   size_t b = 0, e = s.size();
   while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
   while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
   return s.substr(b, e - b);
+}
+
+// A profile field that means "no return": empty, nan or -nan in any case.
+bool IsNoReturn(std::string_view field) {
+  if (field.empty()) return true;
+  if (field[0] == '-') field.remove_prefix(1);
+  return field.size() == 3 && std::tolower(static_cast<unsigned char>(field[0])) == 'n' &&
+         std::tolower(static_cast<unsigned char>(field[1])) == 'a' &&
+         std::tolower(static_cast<unsigned char>(field[2])) == 'n';
 }
 
 // A short, printable excerpt of untrusted text for an error message.
@@ -188,8 +198,8 @@ std::string Printable(const std::string& s, size_t max = 160) {
 }
 
 // Strict number parse: the whole (trimmed) field must be a finite decimal number.
-bool ParseNumber(const std::string& field, double* value) {
-  const std::string t = Trim(field);
+bool ParseNumber(std::string_view field, double* value) {
+  const std::string_view t = TrimView(field);
   if (t.empty()) return false;
   const char* begin = t.data();
   const char* end = t.data() + t.size();
@@ -405,31 +415,28 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
   int line_number = 0;
   bool have_header = false;
   if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) pos = 3;  // UTF-8 byte order mark.
-  while (pos < text.size()) {
+  const std::string_view all(text);
+  while (pos < all.size()) {
     // Lines end with LF, CR LF or a lone CR (old Mac editors and some sensor tools).
-    size_t end = text.find_first_of("\r\n", pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1);
+    size_t end = pos;
+    while (end < all.size() && all[end] != '\n' && all[end] != '\r') ++end;
+    const std::string_view line = all.substr(pos, end - pos);
+    pos = end + (all.compare(end, 2, "\r\n") == 0 ? 2 : 1);
     ++line_number;
-    const std::string trimmed = Trim(line);
+    const std::string_view trimmed = TrimView(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
-    if (line.find('\0') != std::string::npos) {
-      throw InputError(display_name + ":" + std::to_string(line_number) +
-                       ": binary data (NUL byte); expected text");
-    }
     const size_t comma = trimmed.find(',');
     const bool two_fields =
-        comma != std::string::npos && trimmed.find(',', comma + 1) == std::string::npos;
+        comma != std::string_view::npos && trimmed.find(',', comma + 1) == std::string_view::npos;
     if (!have_header) {
-      std::string header = Lower(trimmed);
+      std::string header = Lower(std::string(trimmed));
       header.erase(std::remove_if(header.begin(), header.end(),
                                   [](unsigned char c) { return std::isspace(c); }),
                    header.end());
       if (header != expected_header) {
         throw InputError(display_name + ":" + std::to_string(line_number) + ": header '" +
-                         Excerpt(trimmed) + "' does not match profile_axes; expected '" +
-                         expected_header + "'");
+                         Excerpt(std::string(trimmed)) +
+                         "' does not match profile_axes; expected '" + expected_header + "'");
       }
       have_header = true;
       continue;
@@ -437,25 +444,25 @@ void ParseProfileCsv(const std::string& text, const std::string& display_name,
     if (!two_fields) {
       throw InputError(display_name + ":" + std::to_string(line_number) +
                        ": expected 2 comma-separated values (" + expected_header + "), got '" +
-                       Excerpt(trimmed) + "'");
+                       Excerpt(std::string(trimmed)) + "'");
     }
-    const std::string fields[2] = {Trim(trimmed.substr(0, comma)), Trim(trimmed.substr(comma + 1))};
+    const std::string_view fields[2] = {TrimView(trimmed.substr(0, comma)),
+                                        TrimView(trimmed.substr(comma + 1))};
     double v[2];
     bool no_return = false;
     for (int k = 0; k < 2; ++k) {
-      const std::string lower = Lower(fields[k]);
-      if (lower.empty() || lower == "nan" || lower == "-nan") {
+      if (IsNoReturn(fields[k])) {
         no_return = true;
         continue;
       }
       if (!ParseNumber(fields[k], &v[k])) {
         throw InputError(display_name + ":" + std::to_string(line_number) + ": column " +
                          AxisName(axes[k]) + ": expected a finite number, empty or nan, got '" +
-                         Excerpt(fields[k]) + "'");
+                         Excerpt(std::string(fields[k])) + "'");
       }
       if (std::abs(v[k]) > 1e7) {
         throw InputError(display_name + ":" + std::to_string(line_number) + ": column " +
-                         AxisName(axes[k]) + ": " + Excerpt(fields[k]) +
+                         AxisName(axes[k]) + ": " + Excerpt(std::string(fields[k])) +
                          " is out of range (|value| <= 1e7 expected)");
       }
     }
@@ -530,6 +537,9 @@ nlohmann::json ReadJsonFile(const fs::path& json_path, const SessionReadOptions&
   return root;
 }
 
+constexpr size_t kProfileBatch = 16;   // Profiles parsed together (ReadSession).
+constexpr size_t kProfileThreads = 4;  // Threads that parse them, at most.
+
 Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   const fs::path json_path = folder / "session.json";
   const std::string file = json_path.string();
@@ -597,96 +607,135 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   std::set<std::string> ids;
   std::map<std::pair<std::uint64_t, std::uint64_t>, std::string> profile_owner;
   std::size_t total_points = 0;
+  // The profiles are read and parsed in batches, each on up to kProfileThreads threads (the
+  // sample session's 30: 31 M instructions, a fifth of a whole calibrate), in order: a batch's
+  // errors are the first sample's, and the session's point limit is checked after each batch
+  // (at most a batch of profiles beyond it is held).
+  std::vector<fs::path> pending;  // Profiles of the last samples of s.samples, unparsed.
+  const auto parse_pending = [&] {
+    const size_t first = s.samples.size() - pending.size();
+    std::vector<std::exception_ptr> errors(pending.size());
+    const auto parse = [&](size_t k) {
+      try {
+        const std::string text =
+            ReadFileLimited(pending[k], options.max_profile_bytes, "--max-profile-mib");
+        ParseProfileCsv(text, pending[k].string(), s.profile_axes, s.LengthToMm(),
+                        options.max_points_per_profile, &s.samples[first + k]);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    };
+    const size_t threads = std::min<size_t>(
+        {kProfileThreads, std::max(1u, std::thread::hardware_concurrency()), pending.size()});
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < threads; ++t) {
+      pool.emplace_back([&, t] {
+        for (size_t k = t; k < pending.size(); k += threads) parse(k);
+      });
+    }
+    for (size_t k = 0; k < pending.size(); k += std::max<size_t>(threads, 1)) parse(k);
+    for (std::thread& t : pool) t.join();
+    for (size_t k = 0; k < pending.size(); ++k) {
+      if (errors[k]) std::rethrow_exception(errors[k]);
+      total_points += s.samples[first + k].profile.size();
+      if (total_points > options.max_total_points) {
+        r.Fail("samples[" + std::to_string(first + k) + "].profile",
+               "the profiles up to this one hold " + std::to_string(total_points) +
+                   " points, more than the limit of " + std::to_string(options.max_total_points) +
+                   " for a session (raise it with --max-total-points)");
+      }
+    }
+    pending.clear();
+  };
   const size_t count = static_cast<size_t>(PoseValueCount(s.convention));
   for (size_t i = 0; i < samples.size(); ++i) {
-    const std::string at = "samples[" + std::to_string(i) + "]";
-    const json& js = samples[i];
-    if (!js.is_object()) r.Fail(at, std::string("expected an object, got ") + JsonTypeName(js));
     Sample sample;
-    sample.id = r.String(r.Require(js, "id", at + ".id"), at + ".id");
-    if (sample.id.empty()) r.Fail(at + ".id", "expected a non-empty id");
-    // Ids reach terminals, CSV and file names: a control character (a newline forging an "OK"
-    // line, a terminal escape, NUL) is refused.
-    auto control = [](const std::string& t) {
-      return std::find_if(t.begin(), t.end(), [](char c) {
-               return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
-             }) != t.end();
-    };
-    if (control(sample.id)) {
-      r.Fail(at + ".id", "'" + Excerpt(sample.id) +
-                             "' contains a control character (newline, tab, escape, NUL); "
-                             "expected printable text");
-    }
-    if (!ids.insert(sample.id).second) {
-      r.Fail(at + ".id",
-             "'" + Excerpt(sample.id) + "' is used by an earlier sample; ids must be unique");
-    }
-    if (auto it = js.find("group"); it != js.end() && !it->is_null()) {
-      sample.group = r.String(*it, at + ".group");
-      if (control(sample.group)) {
-        r.Fail(at + ".group", "'" + Excerpt(sample.group) +
-                                  "' contains a control character; expected printable text");
+    fs::path profile;
+    try {
+      const std::string at = "samples[" + std::to_string(i) + "]";
+      const json& js = samples[i];
+      if (!js.is_object()) r.Fail(at, std::string("expected an object, got ") + JsonTypeName(js));
+      sample.id = r.String(r.Require(js, "id", at + ".id"), at + ".id");
+      if (sample.id.empty()) r.Fail(at + ".id", "expected a non-empty id");
+      // Ids reach terminals, CSV and file names: a control character (a newline forging an "OK"
+      // line, a terminal escape, NUL) is refused.
+      auto control = [](const std::string& t) {
+        return std::find_if(t.begin(), t.end(), [](char c) {
+                 return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+               }) != t.end();
+      };
+      if (control(sample.id)) {
+        r.Fail(at + ".id", "'" + Excerpt(sample.id) +
+                               "' contains a control character (newline, tab, escape, NUL); "
+                               "expected printable text");
       }
-    }
-    const json& pose = r.Require(js, "pose", at + ".pose");
-    if (!pose.is_array())
-      r.Fail(at + ".pose", std::string("expected an array of numbers, got ") + JsonTypeName(pose));
-    if (pose.size() != count) {
-      r.Fail(at + ".pose", "expected " + std::to_string(count) + " numbers for " + convention +
-                               ", got " + std::to_string(pose.size()));
-    }
-    for (size_t k = 0; k < pose.size(); ++k) {
-      sample.pose_values.push_back(r.Number(pose[k], at + ".pose[" + std::to_string(k) + "]"));
-    }
-    std::string error;
-    if (!CheckPoseRange(s.convention, sample.pose_values, s.LengthToMm(), &error) ||
-        !PoseFromValues(s.convention, sample.pose_values, s.LengthToMm(), &sample.base_from_flange,
-                        &error)) {
-      r.Fail(at + ".pose", error);
-    }
-    sample.profile_path = r.String(r.Require(js, "profile", at + ".profile"), at + ".profile");
-    if (auto it = js.find("side"); it != js.end() && !it->is_null()) {
-      const std::string side = r.String(*it, at + ".side");
-      if (side == "+") {
-        sample.side = 1;
-      } else if (side == "-") {
-        sample.side = -1;
-      } else {
-        r.Fail(at + ".side", "'" + Excerpt(side) + "' is not a side; expected \"+\" or \"-\"");
+      if (!ids.insert(sample.id).second) {
+        r.Fail(at + ".id",
+               "'" + Excerpt(sample.id) + "' is used by an earlier sample; ids must be unique");
       }
-    }
-    if (auto it = js.find("config"); it != js.end() && !it->is_null()) {
-      sample.config = r.String(*it, at + ".config");
-    }
-    const fs::path profile = ResolveProfilePath(folder, sample.profile_path, r, at + ".profile");
-    {
-      // One file, one measurement: the same file under two names or links is caught by its
-      // device and inode.
-      struct stat st {};
-      if (::stat(profile.c_str(), &st) == 0) {
-        const auto key = std::make_pair(static_cast<std::uint64_t>(st.st_dev),
-                                        static_cast<std::uint64_t>(st.st_ino));
-        const auto [it, inserted] = profile_owner.emplace(key, sample.id);
-        if (!inserted) {
-          r.Fail(at + ".profile", "'" + Excerpt(sample.profile_path) +
-                                      "' is already the profile of sample '" + Excerpt(it->second) +
-                                      "'; every sample needs its own measured profile");
+      if (auto it = js.find("group"); it != js.end() && !it->is_null()) {
+        sample.group = r.String(*it, at + ".group");
+        if (control(sample.group)) {
+          r.Fail(at + ".group", "'" + Excerpt(sample.group) +
+                                    "' contains a control character; expected printable text");
         }
       }
-    }
-    const std::string profile_text =
-        ReadFileLimited(profile, options.max_profile_bytes, "--max-profile-mib");
-    ParseProfileCsv(profile_text, profile.string(), s.profile_axes, s.LengthToMm(),
-                    options.max_points_per_profile, &sample);
-    total_points += sample.profile.size();
-    if (total_points > options.max_total_points) {
-      r.Fail(at + ".profile", "the profiles up to this one hold " + std::to_string(total_points) +
-                                  " points, more than the limit of " +
-                                  std::to_string(options.max_total_points) +
-                                  " for a session (raise it with --max-total-points)");
+      const json& pose = r.Require(js, "pose", at + ".pose");
+      if (!pose.is_array())
+        r.Fail(at + ".pose",
+               std::string("expected an array of numbers, got ") + JsonTypeName(pose));
+      if (pose.size() != count) {
+        r.Fail(at + ".pose", "expected " + std::to_string(count) + " numbers for " + convention +
+                                 ", got " + std::to_string(pose.size()));
+      }
+      for (size_t k = 0; k < pose.size(); ++k) {
+        sample.pose_values.push_back(r.Number(pose[k], at + ".pose[" + std::to_string(k) + "]"));
+      }
+      std::string error;
+      if (!CheckPoseRange(s.convention, sample.pose_values, s.LengthToMm(), &error) ||
+          !PoseFromValues(s.convention, sample.pose_values, s.LengthToMm(),
+                          &sample.base_from_flange, &error)) {
+        r.Fail(at + ".pose", error);
+      }
+      sample.profile_path = r.String(r.Require(js, "profile", at + ".profile"), at + ".profile");
+      if (auto it = js.find("side"); it != js.end() && !it->is_null()) {
+        const std::string side = r.String(*it, at + ".side");
+        if (side == "+") {
+          sample.side = 1;
+        } else if (side == "-") {
+          sample.side = -1;
+        } else {
+          r.Fail(at + ".side", "'" + Excerpt(side) + "' is not a side; expected \"+\" or \"-\"");
+        }
+      }
+      if (auto it = js.find("config"); it != js.end() && !it->is_null()) {
+        sample.config = r.String(*it, at + ".config");
+      }
+      profile = ResolveProfilePath(folder, sample.profile_path, r, at + ".profile");
+      {
+        // One file, one measurement: the same file under two names or links is caught by its
+        // device and inode.
+        struct stat st {};
+        if (::stat(profile.c_str(), &st) == 0) {
+          const auto key = std::make_pair(static_cast<std::uint64_t>(st.st_dev),
+                                          static_cast<std::uint64_t>(st.st_ino));
+          const auto [it, inserted] = profile_owner.emplace(key, sample.id);
+          if (!inserted) {
+            r.Fail(at + ".profile",
+                   "'" + Excerpt(sample.profile_path) + "' is already the profile of sample '" +
+                       Excerpt(it->second) + "'; every sample needs its own measured profile");
+          }
+        }
+      }
+    } catch (const InputError&) {
+      parse_pending();  // An earlier sample's profile error is the first error.
+      throw;
     }
     s.samples.push_back(std::move(sample));
+    pending.push_back(profile);
+    if (pending.size() == kProfileBatch) parse_pending();
   }
+  parse_pending();
   return s;
 }
 

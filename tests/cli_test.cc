@@ -3,10 +3,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -342,3 +344,39 @@ TEST_F(CliTest, FailVerdictExitsFourAndStillWritesTheResult) {
 
 }  // namespace
 }  // namespace spherecal
+
+// report and gui run in spherecal-render beside spherecal (app/render_cli.h), with the same
+// flags, messages and exit statuses; without it, one line and exit 1.
+TEST_F(CliTest, RenderCommandsRunInTheRendererBesideIt) {
+  const fs::path png = root_ / "render.png";
+  Outcome r = Spherecal("report " + session_.string() + " -o " + png.string() +
+                        " --size 640x360 --method paper --window paper");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_GT(fs::file_size(png), 1000u);
+  r = Spherecal("report --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("--estimate-radius"), std::string::npos) << r.out;
+  r = Spherecal("gui " + session_.string() + " --screenshot " + png.string() + " --window 0.9");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("spherecal: --window"), std::string::npos) << r.err;
+  // spherecal alone in a folder: the renderer cannot be found.
+  const fs::path lonely = root_ / "lonely";
+  fs::create_directories(lonely);
+  fs::copy_file(SPHERECAL_EXE, lonely / "spherecal", fs::copy_options::overwrite_existing);
+  const std::string command = (lonely / "spherecal").string() + " report " + session_.string() +
+                              " -o " + (root_ / "x.png").string() + " 2>" +
+                              (root_ / "lonely.err").string();
+  const int raw = std::system(command.c_str());
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 1);
+  std::ifstream in(root_ / "lonely.err");
+  const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err.find("cannot start " + (lonely / "spherecal-render").string()), std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(root_ / "x.png"));
+  // The commands that do not render still run there.
+  EXPECT_EQ(
+      std::system(((lonely / "spherecal").string() + " check " + session_.string() + " >/dev/null")
+                      .c_str()),
+      0);
+}

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "app/render_cli.h"
 #include "core/session_io.h"
 #include "core/simulator.h"
 #include "views/style.h"
@@ -90,7 +91,7 @@ int RunSpherecal(std::vector<std::string> args, std::string* out_text = nullptr)
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   std::ostringstream out, err;
-  const int rc = RunCli(static_cast<int>(argv.size()), argv.data(), out, err);
+  const int rc = RunRenderCli(static_cast<int>(argv.size()), argv.data(), out, err);
   if (out_text) *out_text = out.str() + err.str();
   return rc;
 }
