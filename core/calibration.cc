@@ -6,12 +6,12 @@
 #include <map>
 #include <numeric>
 #include <sstream>
-#include <thread>
 
 #include <Eigen/Eigenvalues>
 
 #include "core/error.h"
 #include "core/methods.h"
+#include "core/parallel.h"
 #include "core/signs.h"
 
 namespace spherecal {
@@ -917,29 +917,13 @@ std::vector<std::string> EffectiveGroups(const Session& session, double toleranc
 }
 
 std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options) {
-  // Each sample's fit is its own (FitArc is deterministic and thread-safe): on up to 4 threads
-  // when there are enough of them to pay for the threads.
+  // Each sample's fit is its own (FitArc is deterministic and thread-safe): on up to 4 threads,
+  // a thread for every 4 samples at least (fewer do not pay for a thread).
   const size_t n = session.samples.size();
   std::vector<ArcFit> fits(n);
-  const size_t threads =
-      n < 8 ? 1 : std::min<size_t>({4, std::max(1u, std::thread::hardware_concurrency()), n / 4});
-  std::vector<std::exception_ptr> errors(threads);  // bad_alloc on a huge profile.
-  const auto fit = [&](size_t t) {
-    try {
-      for (size_t i = t; i < n; i += threads) {
-        fits[i] = FitArc(session.samples[i].profile, session.sphere_radius_mm, options);
-      }
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < threads; ++t) pool.emplace_back(fit, t);
-  fit(0);
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
+  RethrowFirst(ParallelFor(n, n < 8 ? 1 : std::min<size_t>(4, n / 4), [&](size_t i) {
+    fits[i] = FitArc(session.samples[i].profile, session.sphere_radius_mm, options);
+  }));
   return fits;
 }
 

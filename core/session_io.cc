@@ -15,12 +15,12 @@
 #include <random>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/file_output.h"
+#include "core/parallel.h"
 
 namespace spherecal {
 namespace fs = std::filesystem;
@@ -614,27 +614,13 @@ Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {
   std::vector<fs::path> pending;  // Profiles of the last samples of s.samples, unparsed.
   const auto parse_pending = [&] {
     const size_t first = s.samples.size() - pending.size();
-    std::vector<std::exception_ptr> errors(pending.size());
-    const auto parse = [&](size_t k) {
-      try {
-        const std::string text =
-            ReadFileLimited(pending[k], options.max_profile_bytes, "--max-profile-mib");
-        ParseProfileCsv(text, pending[k].string(), s.profile_axes, s.LengthToMm(),
-                        options.max_points_per_profile, &s.samples[first + k]);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    };
-    const size_t threads = std::min<size_t>(
-        {kProfileThreads, std::max(1u, std::thread::hardware_concurrency()), pending.size()});
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < threads; ++t) {
-      pool.emplace_back([&, t] {
-        for (size_t k = t; k < pending.size(); k += threads) parse(k);
-      });
-    }
-    for (size_t k = 0; k < pending.size(); k += std::max<size_t>(threads, 1)) parse(k);
-    for (std::thread& t : pool) t.join();
+    const std::vector<std::exception_ptr> errors =
+        ParallelFor(pending.size(), kProfileThreads, [&](size_t k) {
+          const std::string text =
+              ReadFileLimited(pending[k], options.max_profile_bytes, "--max-profile-mib");
+          ParseProfileCsv(text, pending[k].string(), s.profile_axes, s.LengthToMm(),
+                          options.max_points_per_profile, &s.samples[first + k]);
+        });
     for (size_t k = 0; k < pending.size(); ++k) {
       if (errors[k]) std::rethrow_exception(errors[k]);
       total_points += s.samples[first + k].profile.size();

@@ -329,3 +329,40 @@ TEST_F(SessionIoTest, WriteFileAtomicallyLeavesNoTemporary) {
 
 }  // namespace
 }  // namespace spherecal
+
+namespace spherecal {
+namespace {
+
+// Profiles are parsed in batches on several threads: the error reported is still the first in
+// session order, a profile's before a later sample's field, and every profile is read.
+TEST_F(SessionIoTest, FirstErrorInSessionOrderWithProfilesParsedInParallel) {
+  json samples = json::array();
+  for (int i = 0; i < 40; ++i) {
+    const std::string id = "s" + std::to_string(i);
+    samples.push_back(
+        {{"id", id}, {"pose", {1.0 * i, 2, 3, 0, 0, 0}}, {"profile", "profiles/" + id + ".csv"}});
+    WriteProfile(id + ".csv", "y,z\n" + std::to_string(i) + ",2\n3,4\n");
+  }
+  root_["samples"] = samples;
+  Save();
+  const Session s = ReadSession(dir_);
+  ASSERT_EQ(s.samples.size(), 40u);
+  for (int i = 0; i < 40; ++i) {
+    ASSERT_EQ(s.samples[i].profile.size(), 2u);
+    EXPECT_EQ(s.samples[i].profile[0].x(), static_cast<double>(i));
+  }
+  WriteProfile("s30.csv", "y,z\nbad,1\n");
+  WriteProfile("s3.csv", "y,z\n1,2,3\n");
+  EXPECT_NE(ReadError().find("s3.csv:2: expected 2 comma-separated values"), std::string::npos);
+  // A later sample's field error does not hide an earlier profile's (s3, in the same batch).
+  root_["samples"][5]["pose"] = {1, 2};
+  EXPECT_NE(ReadError().find("s3.csv:2:"), std::string::npos);
+  WriteProfile("s3.csv", "y,z\n1,2\n");
+  const std::string field = ReadError();
+  EXPECT_NE(field.find("samples[5].pose"), std::string::npos) << field;
+  root_["samples"][5]["pose"] = {1, 2, 3, 0, 0, 0};
+  EXPECT_NE(ReadError().find("s30.csv:2: column y"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace spherecal
