@@ -1442,9 +1442,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     sr.weight = prep.weights[i];
     if (used[i]) ++result.used;
     if (prep.side_given[i] && used[i] && PredictedSide(o, sol) != o.side) {
-      const double h =
-          std::sqrt(std::max(0.0, radius * radius - o.circle_radius * o.circle_radius));
-      if (h > 1.0) {
+      if (PlaneDepth(radius, o.circle_radius) > 1.0) {
         result.warnings.push_back("sample " + sr.id + ": the recorded side '" +
                                   (o.side > 0 ? "+" : "-") + "' disagrees with the solution");
       }

@@ -83,14 +83,11 @@ Eigen::Matrix3d ProjectToSO3(const Eigen::Matrix3d& m) {
 }
 
 // Sphere centre in the sensor frame as a function of R (templated for the radius estimate):
-// circle centre + s * sqrt(R^2 - r^2) e_n. Below zero the square root is clamped: the plane
-// cannot pass outside the sphere.
+// circle centre + s * PlaneDepth(R, r) e_n.
 template <typename T>
 Eigen::Matrix<T, 3, 1> SensorCenterT(const CenterObservation& o, const T& radius) {
   Eigen::Matrix<T, 3, 1> p = o.circle_center.cast<T>();
-  T h2 = radius * radius - T(o.circle_radius * o.circle_radius);
-  T h = h2 > T(1e-12) ? sqrt(h2) : T(0.0);
-  p[o.normal_axis] += T(static_cast<double>(o.side)) * h;
+  p[o.normal_axis] += T(static_cast<double>(o.side)) * PlaneDepth(radius, T(o.circle_radius));
   return p;
 }
 
@@ -99,8 +96,7 @@ Eigen::Matrix<T, 3, 1> SensorCenterT(const CenterObservation& o, const T& radius
 // bounded by using h >= sqrt(2 R sigma_r), the second-order size of the p_n error there.
 Eigen::Matrix3d SensorCenterCovariance(const CenterObservation& o, double radius) {
   const double sigma_r = std::sqrt(std::max(o.circle_covariance(2, 2), 1e-12));
-  const double h2 = radius * radius - o.circle_radius * o.circle_radius;
-  const double h = std::max(std::sqrt(std::max(h2, 0.0)), std::sqrt(2.0 * radius * sigma_r));
+  const double h = std::max(PlaneDepth(radius, o.circle_radius), std::sqrt(2.0 * radius * sigma_r));
   Eigen::Matrix3d g = Eigen::Matrix3d::Zero();  // Rows: sensor axes; columns: u, v, r.
   int col = 0;
   for (int axis = 0; axis < 3; ++axis) {

@@ -7,10 +7,23 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 namespace spherecal {
+
+// METHOD.md eq. 5: the distance from a laser plane cutting a circle of radius r to the centre
+// of a sphere of radius R, sqrt(R^2 - r^2); 0 where the plane would pass outside the sphere
+// (r >= R, and within 1e-12 mm^2 of it, where the square root's derivative is unbounded).
+// Templated for Ceres' Jets.
+template <typename T>
+T PlaneDepth(const T& sphere_radius, const T& circle_radius) {
+  using std::sqrt;
+  const T h2 = sphere_radius * sphere_radius - circle_radius * circle_radius;
+  return h2 > T(1e-12) ? T(sqrt(h2)) : T(0.0);
+}
 
 // One sample as the solvers see it.
 struct CenterObservation {
@@ -28,7 +41,7 @@ struct CenterObservation {
   std::vector<Eigen::Vector3d> points;
 
   // Sphere centre in the sensor frame for a sphere of radius R (METHOD.md eq. 5):
-  // circle centre + s * sqrt(max(R^2 - r^2, 0)) along the normal.
+  // circle centre + s * PlaneDepth(R, r) along the normal.
   Eigen::Vector3d SensorCenter(double sphere_radius) const;
   // Covariance of SensorCenter from the arc fit's (u, v, r) covariance, mm^2 (bounded where
   // r -> R, see hand_eye.cc).
