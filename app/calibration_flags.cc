@@ -19,10 +19,10 @@ namespace {
 std::string MethodDefaults(const std::string& what) {
   std::string out;
   for (const MethodInfo& m : Methods()) {
-    if (m.default_loss.empty()) continue;
+    if (!m.default_loss) continue;
     char value[32];
     if (what == "loss") {
-      std::snprintf(value, sizeof(value), "%s", m.default_loss.c_str());
+      std::snprintf(value, sizeof(value), "%s", RobustLossName(*m.default_loss));
     } else if (what == "scale") {
       std::snprintf(value, sizeof(value), "%g", m.default_loss_scale_sigma);
     } else {
@@ -31,6 +31,14 @@ std::string MethodDefaults(const std::string& what) {
     out += (out.empty() ? " " : ", ") + m.name + " " + value;
   }
   return out;
+}
+
+RobustLoss RobustLossFlag(const std::string& name) {
+  const std::optional<RobustLoss> loss = ParseRobustLoss(name);
+  if (!loss) {
+    throw InputError("--robust-loss: '" + name + "' is unknown; expected " + kRobustLossNames);
+  }
+  return *loss;
 }
 
 bool HasSample(const Session& session, const std::string& id) {
@@ -89,7 +97,7 @@ void CheckCalibrationFlags(const CalibrationFlags& f) {
     std::tie(o.robot_accuracy_mm, o.robot_accuracy_deg) =
         ParseMmDeg("--robot-accuracy", f.robot_accuracy, false, "0.05,0.01");
   }
-  o.robust_loss = f.robust_loss;
+  if (!f.robust_loss.empty()) o.robust_loss = RobustLossFlag(f.robust_loss);
   o.robust_scale_sigma = f.robust_scale;
   o.max_iterations = f.max_iterations;
   o.estimate_radius = f.estimate_radius;
@@ -115,7 +123,7 @@ CalibrationOptions ApplyCalibrationFlags(const CalibrationFlags& f, const Sessio
     std::tie(o.robot_accuracy_mm, o.robot_accuracy_deg) =
         ParseMmDeg("--robot-accuracy", f.robot_accuracy, false, "0.05,0.01");
   }
-  if (!f.robust_loss.empty()) o.robust_loss = f.robust_loss;
+  if (!f.robust_loss.empty()) o.robust_loss = RobustLossFlag(f.robust_loss);
   if (f.robust_scale != 0.0) o.robust_scale_sigma = f.robust_scale;
   if (f.max_iterations != 0) o.max_iterations = f.max_iterations;
   for (const std::string& id : SplitIds(f.reject)) {

@@ -46,8 +46,8 @@ std::string OutsideWindowReason(double r_over_R, const std::array<double, 2>& wi
 // What Solve() uses as its robust loss, for people: "huber at 3 sigma", "none".
 std::string LossDescription(const CalibrationOptions& o) {
   const MethodInfo* m = FindMethod(o.method);
-  if (m == nullptr || m->default_loss.empty()) return "";
-  const std::string loss = !o.robust_loss.empty() ? o.robust_loss : m->default_loss;
+  if (m == nullptr || !m->default_loss) return "";
+  const std::string loss = RobustLossName(o.robust_loss ? *o.robust_loss : *m->default_loss);
   if (loss == "none") return "none";
   const double scale =
       o.robust_scale_sigma > 0 ? o.robust_scale_sigma : m->default_loss_scale_sigma;
@@ -366,7 +366,7 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
     po.cancel = options.cancel;
     po.iterations = options.iterations;
     if (options.max_iterations > 0) po.max_iterations = options.max_iterations;
-    if (!options.robust_loss.empty()) po.loss = options.robust_loss;
+    if (options.robust_loss) po.loss = *options.robust_loss;
     if (options.robust_scale_sigma > 0) {
       po.loss_scale_mm = options.robust_scale_sigma * po.point_sigma_mm;
     }
@@ -379,7 +379,7 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   eo.cancel = options.cancel;
   eo.iterations = options.iterations;
   if (options.max_iterations > 0) eo.max_iterations = options.max_iterations;
-  if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
+  if (options.robust_loss) eo.loss = *options.robust_loss;
   if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
 }
@@ -717,7 +717,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
         eo.estimate_variance = false;
         eo.outer_iterations = 0;
         // The scale is the solve's under its loss: the same loss here.
-        if (!options.robust_loss.empty()) eo.loss = options.robust_loss;
+        if (options.robust_loss) eo.loss = *options.robust_loss;
         if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
       }
       const HandEyeSolution r = SolveEiv(prep.obs, prep.weights, radius, result->solution, eo);
@@ -836,10 +836,6 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     return fail("robot-accuracy: deg must be in (0, 10)");
   if (!(group_tolerance_deg > 0 && group_tolerance_deg < 10))
     return fail("group tolerance: expected (0, 10) deg");
-  if (!robust_loss.empty() && robust_loss != "huber" && robust_loss != "cauchy" &&
-      robust_loss != "none") {
-    return fail("robust-loss: '" + robust_loss + "' is unknown; expected huber, cauchy or none");
-  }
   if (!(robust_scale_sigma >= 0 && robust_scale_sigma <= 100))
     return fail("robust-scale: expected 0 (the method's own) to 100 sigmas");
   if (!(max_iterations >= 0 && max_iterations <= 100000))

@@ -16,6 +16,7 @@
 #include "core/arc_fit.h"
 #include "core/evaluation.h"
 #include "core/hand_eye.h"
+#include "core/methods.h"
 #include "core/session.h"
 #include "core/verdict.h"
 
@@ -32,10 +33,10 @@ struct Decisions {
   // by their sensitivity instead).
   std::optional<std::array<double, 2>> window;
   bool estimate_radius = false;  // Estimate R (certified value as start). Default false.
-  // Robust loss of the refining solvers: "huber", "cauchy" or "none"; empty: the method's own
-  // (eiv: huber at 3 sigma of the whitened centre residuals; joint: cauchy at 5 sigma of the
-  // 0.02 mm point noise, 0.1 mm). paper and closed_form are linear: no loss. Default empty.
-  std::string robust_loss;
+  // Robust loss of the refining solvers; none: the method's own (eiv: huber at 3 sigma of the
+  // whitened centre residuals; joint: cauchy at 5 sigma of the 0.02 mm point noise, 0.1 mm).
+  // paper and closed_form are linear: no loss. Default none.
+  std::optional<RobustLoss> robust_loss;
   // Where the loss starts to down-weight, in standard deviations of a residual (eiv: of the
   // whitened centre residuals; joint: of 0.02 mm point noise); 0: the method's own (eiv 3,
   // joint 5). Default 0.

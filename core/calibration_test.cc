@@ -580,7 +580,7 @@ TEST(CalibrationTest, RobustLossOptions) {
   o.method = "joint";
   const CalibrationResult joint_default = CalibrateFromArcs(cell.session, arcs, o);
   EXPECT_EQ(joint_default.robust_loss, "cauchy at 5 sigma");
-  o.robust_loss = "none";
+  o.robust_loss = RobustLoss::kNone;
   const CalibrationResult joint_ls = CalibrateFromArcs(cell.session, arcs, o);
   EXPECT_EQ(joint_ls.robust_loss, "none");
   const Eigen::Vector3d truth = cell.truth.flange_from_sensor.translation();
@@ -590,14 +590,14 @@ TEST(CalibrationTest, RobustLossOptions) {
   EXPECT_NE(err_robust, err_ls) << "the loss must reach the solver";
   EXPECT_LT(err_robust, 2.0);
   o.method = "eiv";
-  o.robust_loss = "cauchy";
+  o.robust_loss = RobustLoss::kCauchy;
   o.robust_scale_sigma = 2.0;
   const CalibrationResult eiv_cauchy = CalibrateFromArcs(cell.session, arcs, o);
   EXPECT_EQ(eiv_cauchy.robust_loss, "cauchy at 2 sigma");
   EXPECT_LT((eiv_cauchy.solution.flange_from_sensor.translation() - truth).norm(), 2.0);
-  o.robust_loss = "magic";
-  EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), InputError);
-  o.robust_loss = "huber";
+  EXPECT_FALSE(ParseRobustLoss("magic"));
+  EXPECT_EQ(ParseRobustLoss("cauchy"), RobustLoss::kCauchy);
+  o.robust_loss = RobustLoss::kHuber;
   o.robust_scale_sigma = -1;
   EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), InputError);
 }

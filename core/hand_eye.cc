@@ -33,12 +33,18 @@ class CancelCallback : public ceres::IterationCallback {
   std::atomic<int>* iterations_;
 };
 
-// "huber", "cauchy" or "none" (nullptr: plain least squares) at `scale`.
-ceres::LossFunction* MakeLoss(const std::string& name, double scale) {
-  if (name == "none" || !(scale > 0)) return nullptr;
-  if (name == "cauchy") return new ceres::CauchyLoss(scale);
-  if (name == "huber") return new ceres::HuberLoss(scale);
-  throw InputError("robust loss: '" + name + "' is unknown; expected huber, cauchy or none");
+// The loss at `scale` (nullptr: plain least squares).
+ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
+  if (!(scale > 0)) return nullptr;
+  switch (loss) {
+    case RobustLoss::kNone:
+      return nullptr;
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+  }
+  return nullptr;
 }
 
 void ThrowIfCancelled(const std::atomic<bool>* flag) {

@@ -12,6 +12,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/methods.h"
+
 namespace spherecal {
 
 // METHOD.md eq. 5: the distance from a laser plane cutting a circle of radius r to the centre
@@ -106,8 +108,8 @@ struct EivOptions {
   double robot_orientation_sigma_deg = 0.01;  // Prior robot orientation error, deg. Default 0.01.
   bool estimate_radius = false;               // Also estimate R. Default false.
   bool estimate_variance = true;  // Scale the robot error so chi^2/dof = 1. Default true.
-  // Robust loss on the whitened centre residuals: "huber", "cauchy" or "none". Default huber.
-  std::string loss = "huber";
+  // Robust loss on the whitened centre residuals. Default huber.
+  RobustLoss loss = RobustLoss::kHuber;
   double loss_scale = 3.0;   // Where the loss starts to down-weight, sigmas. Default 3.
   int outer_iterations = 3;  // Re-linearisations of the weights. Default 3.
   // Ceres iterations allowed in each re-linearisation; a solve that has not converged by then
@@ -148,8 +150,8 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
 struct PointFitOptions {
   double point_sigma_mm = 0.02;  // Assumed point noise for the covariance scale. Default 0.02.
   bool estimate_radius = false;  // Also estimate R. Default false.
-  // Robust loss on the point residuals: "cauchy", "huber" or "none". Default cauchy.
-  std::string loss = "cauchy";
+  // Robust loss on the point residuals. Default cauchy.
+  RobustLoss loss = RobustLoss::kCauchy;
   double loss_scale_mm = 0.1;  // Where the loss starts to down-weight, mm. Default 0.1.
   // Ceres iterations allowed in each of the two passes; a solve that has not converged by then
   // throws CalibrationError. Default 100.

@@ -4,6 +4,7 @@
 #ifndef SPHERECAL_CORE_METHODS_H_
 #define SPHERECAL_CORE_METHODS_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,13 +17,26 @@ enum class Method {
   kClosedForm,  // Linear closed form, no refinement (METHOD.md section 7).
 };
 
+// The robust loss of a refining solve (Ceres' loss functions).
+enum class RobustLoss {
+  kNone,    // Plain least squares.
+  kHuber,   // Quadratic, then linear beyond the scale.
+  kCauchy,  // Logarithmic beyond the scale.
+};
+
+// "none", "huber", "cauchy": as in --robust-loss, review.json and result.json.
+const char* RobustLossName(RobustLoss loss);
+// The loss called `name`, or nullopt.
+std::optional<RobustLoss> ParseRobustLoss(const std::string& name);
+// "huber, cauchy or none": the names for a message or a help text.
+inline constexpr const char* kRobustLossNames = "huber, cauchy or none";
+
 struct MethodInfo {
   Method method;
   std::string name;   // As in --method, result.json and review.json: "eiv".
   std::string label;  // For people: "eiv (errors in variables, default)".
-  // The robust loss when none is given ("huber", "cauchy"); empty for the linear methods,
-  // which have none.
-  std::string default_loss;
+  // The robust loss when none is given; none for the linear methods, which have no loss.
+  std::optional<RobustLoss> default_loss;
   // Where that loss starts to down-weight, in sigmas of the method's residual; 0 without one.
   double default_loss_scale_sigma = 0.0;
   int default_max_iterations = 0;         // Solver iterations per pass; 0 for the linear methods.

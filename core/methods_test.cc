@@ -41,11 +41,11 @@ TEST(MethodsTest, TableMatchesWhatEachMethodDoes) {
     o.method = m.name;
     const CalibrationResult r = Calibrate(s.session, o);
     EXPECT_EQ(r.method, m.name);
-    if (m.default_loss.empty()) {
+    if (!m.default_loss) {
       EXPECT_EQ(r.robust_loss, "") << m.name;
     } else {
       char expected[64];
-      std::snprintf(expected, sizeof(expected), "%s at %g sigma", m.default_loss.c_str(),
+      std::snprintf(expected, sizeof(expected), "%s at %g sigma", RobustLossName(*m.default_loss),
                     m.default_loss_scale_sigma);
       EXPECT_EQ(r.robust_loss, expected) << m.name;
     }

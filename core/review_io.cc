@@ -36,7 +36,7 @@ nlohmann::json DecisionsToJson(const Decisions& d) {
   j["estimate_radius"] = d.estimate_radius;
   j["robot_accuracy"] = {{"mm", d.robot_accuracy_mm}, {"deg", d.robot_accuracy_deg}};
   j["robust_loss"] =
-      d.robust_loss.empty() ? nlohmann::json(nullptr) : nlohmann::json(d.robust_loss);
+      d.robust_loss ? nlohmann::json(RobustLossName(*d.robust_loss)) : nlohmann::json(nullptr);
   j["robust_scale_sigma"] =
       d.robust_scale_sigma > 0 ? nlohmann::json(d.robust_scale_sigma) : nlohmann::json(nullptr);
   j["rejected"] = nlohmann::json::array();
@@ -78,10 +78,12 @@ Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
     d.robot_accuracy_deg = Number(a.value("deg", nlohmann::json()), "robot_accuracy.deg");
   }
   if (j.contains("robust_loss") && !j["robust_loss"].is_null()) {
-    if (!j["robust_loss"].is_string()) {
+    d.robust_loss = j["robust_loss"].is_string()
+                        ? ParseRobustLoss(j["robust_loss"].get<std::string>())
+                        : std::nullopt;
+    if (!d.robust_loss) {
       throw InputError("review.json: robust_loss: expected huber, cauchy, none or null");
     }
-    d.robust_loss = j["robust_loss"].get<std::string>();
   }
   if (j.contains("robust_scale_sigma") && !j["robust_scale_sigma"].is_null()) {
     d.robust_scale_sigma = Number(j["robust_scale_sigma"], "robust_scale_sigma");

@@ -29,7 +29,7 @@ TEST(ReviewIoTest, DecisionsRoundTrip) {
   d.method = "joint";
   d.window = std::array<double, 2>{0.55, 0.95};
   d.estimate_radius = true;
-  d.robust_loss = "cauchy";
+  d.robust_loss = RobustLoss::kCauchy;
   d.robust_scale_sigma = 4.0;
   d.robot_accuracy_mm = 0.2;
   d.robot_accuracy_deg = 0.03;
@@ -70,6 +70,7 @@ TEST(ReviewIoTest, BadFieldsAreNamed) {
   const char* cases[][2] = {
       {R"({"format": "spherecal-review/2"})", "review.json: format"},
       {R"({"format": "spherecal-review/1", "method": 3})", "review.json: method"},
+      {R"({"format": "spherecal-review/1", "robust_loss": "magic"})", "review.json: robust_loss"},
       {R"({"format": "spherecal-review/1", "window": [0.6]})", "review.json: window"},
       {R"({"format": "spherecal-review/1", "sides": {"p01": "up"}})", "review.json: sides: p01"},
       {R"({"format": "spherecal-review/1", "target": {"mm": "a", "deg": 1}})",

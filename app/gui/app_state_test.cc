@@ -118,7 +118,7 @@ TEST_F(AppStateTest, ReviewJsonRoundTripOnReopen) {
     d.estimate_radius = true;
     d.robot_accuracy_mm = 0.07;
     d.robot_accuracy_deg = 0.02;
-    d.robust_loss = "huber";
+    d.robust_loss = RobustLoss::kHuber;
     d.robust_scale_sigma = 2.5;
     state->Commit(d);
   }

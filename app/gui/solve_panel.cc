@@ -17,7 +17,8 @@ namespace spherecal {
 
 namespace {
 // Robust losses: "" is the method's own (core/methods.h: eiv huber, joint cauchy).
-const char* const kLosses[] = {"", "huber", "cauchy", "none"};
+const std::optional<RobustLoss> kLosses[] = {std::nullopt, RobustLoss::kHuber, RobustLoss::kCauchy,
+                                             RobustLoss::kNone};
 const char* const kLossLabels[] = {"loss: method's own", "huber", "cauchy", "none (least squares)"};
 
 void Warning(const std::string& text) {
@@ -145,7 +146,7 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     state.Commit(d);
   }
   // Robust loss of the refining methods (eiv, joint).
-  if (!info->default_loss.empty()) {
+  if (info->default_loss) {
     int loss = 0;
     for (int i = 1; i < 4; ++i) loss = d.robust_loss == kLosses[i] ? i : loss;
     ImGui::SetNextItemWidth(150);
