@@ -12,6 +12,7 @@
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
+#include "core/cost_functions.h"
 #include "core/error.h"
 
 namespace spherecal {
@@ -45,6 +46,13 @@ ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
       return new ceres::CauchyLoss(scale);
   }
   return nullptr;
+}
+
+// Problem options for one loss shared by many residual blocks, owned by the caller.
+ceres::Problem::Options ProblemSharingLosses() {
+  ceres::Problem::Options o;
+  o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return o;
 }
 
 void ThrowIfCancelled(const std::atomic<bool>* flag) {
@@ -353,82 +361,10 @@ HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
 
 namespace {
 
-// Residual of one sphere-centre observation in the EIV model, whitened:
-//   x_i = R_m,i (Exp(w) R0 p_i(R) + T_t) + T_m,i + b_g + J_g d_i - c,   r_i = L_i x_i,
-// with L_i^T L_i = Sigma_i^-1 (Sigma_i fixed at the linearisation point), w the rotation
-// correction about the flange axes, and the robot's pose-dependent error at the sample's
-// orientation modelled to first order: an offset b_g plus a gradient J_g (row-major 3x3) times
-// d_i = T_m,i - mean of the group's T_m. group[0..2] = b_g, group[3..11] = J_g.
-struct EivCenterCost {
-  EivCenterCost(const CenterObservation& o, const Eigen::Matrix3d& r0, const Eigen::Matrix3d& l,
-                const Eigen::Vector3d& d)
-      : o_(o), r0_(r0), l_(l), d_(d) {}
-
-  template <typename T>
-  bool operator()(const T* w, const T* tt, const T* c, const T* radius, const T* group,
-                  T* residual) const {
-    const Eigen::Matrix<T, 3, 1> p = SensorCenterT<T>(o_, radius[0]);
-    const Eigen::Matrix<T, 3, 1> v = r0_.cast<T>() * p;
-    Eigen::Matrix<T, 3, 1> rv;
-    ceres::AngleAxisRotatePoint(w, v.data(), rv.data());
-    const Eigen::Matrix<T, 3, 1> t(tt[0], tt[1], tt[2]);
-    const Eigen::Matrix<T, 3, 1> cc(c[0], c[1], c[2]);
-    Eigen::Matrix<T, 3, 1> e(group[0], group[1], group[2]);
-    for (int r = 0; r < 3; ++r) {
-      for (int k = 0; k < 3; ++k) e[r] += group[3 + 3 * r + k] * d_[k];
-    }
-    const Eigen::Matrix<T, 3, 1> x = o_.base_from_flange.linear().cast<T>() * (rv + t) +
-                                     o_.base_from_flange.translation().cast<T>() + e - cc;
-    Eigen::Map<Eigen::Matrix<T, 3, 1>> out(residual);
-    out = l_.cast<T>() * x;
-    return true;
-  }
-
-  const CenterObservation& o_;
-  Eigen::Matrix3d r0_, l_;
-  Eigen::Vector3d d_;
-};
-
 // Key of the robot-error block of observation i: its group, or a key of its own when alone.
 long GroupKey(const CenterObservation& o, size_t i) {
   return o.group >= 0 ? o.group : -1 - static_cast<long>(i);
 }
-
-// Prior on a group's robot error: b_g / sigma_offset, J_g / sigma_gradient (12 residuals).
-struct GroupErrorPrior {
-  GroupErrorPrior(double sigma_offset, double sigma_gradient)
-      : inv_offset_(1.0 / sigma_offset), inv_gradient_(1.0 / sigma_gradient) {}
-  template <typename T>
-  bool operator()(const T* group, T* residual) const {
-    for (int k = 0; k < 3; ++k) residual[k] = group[k] * inv_offset_;
-    for (int k = 3; k < 12; ++k) residual[k] = group[k] * inv_gradient_;
-    return true;
-  }
-  double inv_offset_, inv_gradient_;
-};
-
-// Point-level residual (METHOD.md section 6):
-//   e_ij = ||R_m,i (Exp(w) R0 q_ij + T_t) + T_m,i - c|| - R.
-struct PointCost {
-  PointCost(const Eigen::Isometry3d& pose, const Eigen::Vector3d& r0q) : pose_(pose), r0q_(r0q) {}
-  template <typename T>
-  bool operator()(const T* w, const T* tt, const T* c, const T* radius, T* residual) const {
-    const Eigen::Matrix<T, 3, 1> v = r0q_.cast<T>();
-    Eigen::Matrix<T, 3, 1> rv;
-    ceres::AngleAxisRotatePoint(w, v.data(), rv.data());
-    const Eigen::Matrix<T, 3, 1> t(tt[0], tt[1], tt[2]);
-    const Eigen::Matrix<T, 3, 1> x = pose_.linear().cast<T>() * (rv + t) +
-                                     pose_.translation().cast<T>() -
-                                     Eigen::Matrix<T, 3, 1>(c[0], c[1], c[2]);
-    residual[0] = sqrt(x.squaredNorm() + T(1e-18)) - radius[0];
-    return true;
-  }
-  static ceres::CostFunction* Create(const Eigen::Isometry3d& pose, const Eigen::Vector3d& r0q) {
-    return new ceres::AutoDiffCostFunction<PointCost, 1, 3, 3, 3, 1>(new PointCost(pose, r0q));
-  }
-  Eigen::Isometry3d pose_;
-  Eigen::Vector3d r0q_;
-};
 
 // Covariance of the parameter blocks [w, T_t, c, (R)] from Ceres, in that order.
 bool CeresCovariance(ceres::Problem* problem, double* w, double* tt, double* c, double* radius,
@@ -561,9 +497,11 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
                            ")");
   }
 
+  // One loss for every residual of the problem (it outlives the problem).
+  const std::unique_ptr<ceres::LossFunction> loss(MakeLoss(options.loss, options.loss_scale));
   std::unique_ptr<ceres::Problem> problem;
   for (int outer = 0; outer <= options.outer_iterations; ++outer) {
-    problem = std::make_unique<ceres::Problem>();
+    problem = std::make_unique<ceres::Problem>(ProblemSharingLosses());
     // Covariances at the current linearisation point.
     std::vector<Eigen::Matrix3d> sigma(obs.size(), Eigen::Matrix3d::Identity());
     std::vector<double> robot_share(obs.size(), 0.0);
@@ -580,19 +518,16 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
       sigma[i] = (sensor_cov + robot_cov) / weights[i];
       robot_share[i] = robot_cov.trace() / (sensor_cov + robot_cov).trace();
       const Eigen::Matrix3d whiten = Eigen::LLT<Eigen::Matrix3d>(sigma[i].inverse()).matrixU();
-      ceres::LossFunction* loss = MakeLoss(options.loss, options.loss_scale);
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<EivCenterCost, 3, 3, 3, 3, 1, 12>(
-                                    new EivCenterCost(obs[i], r0, whiten, d[i])),
-                                loss, w, tt.data(), c.data(), &radius,
+      problem->AddResidualBlock(EivCenterCost::Create(obs[i], r0, whiten, d[i]), loss.get(), w,
+                                tt.data(), c.data(), &radius,
                                 group_error[GroupKey(obs[i], i)].data());
     }
     const double sigma_offset = std::max(options.offset_prior_factor * sigma_pos, 1e-6);
     const double sigma_gradient =
         std::max(options.gradient_prior_factor * sigma_pos / options.gradient_length_mm, 1e-9);
     for (auto& [key, block] : group_error) {
-      problem->AddResidualBlock(new ceres::AutoDiffCostFunction<GroupErrorPrior, 12, 12>(
-                                    new GroupErrorPrior(sigma_offset, sigma_gradient)),
-                                nullptr, block.data());
+      problem->AddResidualBlock(GroupErrorPrior::Create(sigma_offset, sigma_gradient), nullptr,
+                                block.data());
     }
     if (!options.estimate_radius) problem->SetParameterBlockConstant(&radius);
     ceres::Solver::Options solver_options;
@@ -655,17 +590,18 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
   Eigen::Vector3d c = start.sphere_center;
   double radius = sphere_radius;
   size_t count = 0;
+  // One loss for every point (it outlives the problem), not one per residual block.
+  const std::unique_ptr<ceres::LossFunction> loss(MakeLoss(options.loss, options.loss_scale_mm));
   std::unique_ptr<ceres::Problem> problem;
   // Twice: the second pass re-centres the rotation so the covariance is taken at w = 0.
   for (int pass = 0; pass < 2; ++pass) {
-    problem = std::make_unique<ceres::Problem>();
+    problem = std::make_unique<ceres::Problem>(ProblemSharingLosses());
     count = 0;
     for (size_t i = 0; i < obs.size(); ++i) {
       if (!(weights[i] > 0)) continue;
       for (const Eigen::Vector3d& q : obs[i].points) {
-        problem->AddResidualBlock(PointCost::Create(obs[i].base_from_flange, r0 * q),
-                                  MakeLoss(options.loss, options.loss_scale_mm), w, tt.data(),
-                                  c.data(), &radius);
+        problem->AddResidualBlock(PointCost::Create(obs[i].base_from_flange, r0 * q), loss.get(), w,
+                                  tt.data(), c.data(), &radius);
         ++count;
       }
     }
