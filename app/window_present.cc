@@ -1,5 +1,6 @@
 #include "app/window_present.h"
 
+#include <algorithm>
 #include <cstring>
 
 #define GLFW_INCLUDE_NONE
@@ -31,6 +32,10 @@ std::unique_ptr<SubBufferPresenter> SubBufferPresenter::Create(GLFWwindow* windo
 }
 
 void SubBufferPresenter::Copy(int x0, int y0, int x1, int y1, int height) const {
+  // Within the drawable (outside it the server answers BadValue, which ends the process).
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  y1 = std::min(y1, height);
   if (x1 <= x0 || y1 <= y0) return;
   copy_(display_, drawable_, x0, height - y1, x1 - x0, y1 - y0);  // GLX: origin bottom left.
 }

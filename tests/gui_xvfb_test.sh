@@ -1,7 +1,7 @@
 #!/bin/bash
 # The window driven as a technician would, with real X input events under Xvfb (xdotool): turn
 # the r/R window on and move its lower slider, untick a sample, Ctrl+Z, Ctrl+Shift+Z, type a 1σ
-# target (the verdict fails) and clear it, hover and
+# target (the verdict fails: an export asks first, cancel, confirm) and clear it, hover and
 # click a centre glyph in 3D, click a sample in the ΔD chart, export result.json, YAML and the
 # report PNG (which must hold those decisions), then kill -9; review.json must hold exactly the
 # decisions. Reopen: they are restored; Ctrl+Q; open again from the recent list.
@@ -122,6 +122,26 @@ xdotool key ctrl+a; xdotool type --delay 40 "0.001"; xdotool key Return
 for _ in $(seq 60); do [ "$(review 'j.get("target") and j["target"]["mm"]')" = "0.001" ] && break; sleep 0.05; done
 [ "$(review 'j.get("target") and j["target"]["mm"]')" = "0.001" ] || fail "the typed target is not in review.json"
 wait_value solve.verdict fail || fail "a 0.001 mm target left the verdict at '$(layout value solve.verdict)'"
+# 4c. Exporting the failing result asks first: cancel writes nothing, confirming writes it.
+rm -f "$WORK/result.json"
+read -r X Y <<<"$(layout widget solve.export_json)"
+click "$X" "$Y"
+wait_value solve.pending_export result.json || fail "exporting a failed result did not ask"
+[ -e "$WORK/result.json" ] && fail "a failed result was exported without confirmation"
+read -r X Y <<<"$(layout widget solve.cancel_export)"
+click "$X" "$Y"
+wait_value solve.pending_export "" || fail "cancel did not close the question (cancel at $X $Y; $(python3 -c "import json; j=json.load(open('$LAYOUT')); print({k: v for k, v in j['widgets'].items() if 'export' in k})"))"
+sleep 0.3
+[ -e "$WORK/result.json" ] && fail "cancel exported the failed result"
+read -r X Y <<<"$(layout widget solve.export_json)"
+click "$X" "$Y"
+wait_value solve.pending_export result.json || fail "the second export of a failed result did not ask"
+read -r X Y <<<"$(layout widget solve.confirm_export)"
+click "$X" "$Y"
+for _ in $(seq 100); do [ -s "$WORK/result.json" ] && break; sleep 0.1; done
+python3 -c "import json,sys; sys.exit(json.load(open('$WORK/result.json'))['verdict']['level'] != 'fail')" ||
+  fail "confirming did not export the failed result"
+rm -f "$WORK/result.json"
 read -r X Y <<<"$(layout widget solve.target_mm)"  # The failing verdict's banner is taller.
 click "$X" "$Y"
 xdotool key ctrl+a; xdotool type --delay 40 "0"; xdotool key Return

@@ -298,6 +298,13 @@ void GuiApp::RenderVtk() {
   } else if (state_) {
     damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
   }
+  // Within the window: a box beyond it (a modal's dimmed background is drawn a pixel past the
+  // display) made glXCopySubBufferMESA fail with BadValue, and an X error ends the process.
+  const IntBox window = {0, 0, width_, height_};
+  for (IntBox& b : damage_) b = b.Intersect(window);
+  damage_.erase(
+      std::remove_if(damage_.begin(), damage_.end(), [](const IntBox& b) { return b.empty(); }),
+      damage_.end());
   // Few boxes (each costs a pass and a copy), then none overlapping.
   MergeNearbyBoxes(&damage_);
   MakeDisjoint(&damage_);

@@ -28,6 +28,9 @@ struct PanelContext {
   bool frame_selection = false;     // Set when the 3D view should frame the selection.
   int review_order = 0;             // 0 by ΔD (largest first), 1 by status (rejected first).
   std::string export_folder;        // Where the Solve panel exports to.
+  // An export of a result whose verdict is "fail", asked to be confirmed: "result.json",
+  // "OpenCV YAML" or "report PNG" (the button's label); empty when none is pending.
+  std::string pending_export;
   // Exports (the same functions as the CLI); return a message for the status line.
   std::string (*export_result_json)(const AppState&, const std::string&) = nullptr;
   std::string (*export_opencv_yaml)(const AppState&, const std::string&) = nullptr;
