@@ -149,12 +149,16 @@ ReviewLoad LoadReview(const Session& session, bool keep_aside) {
     std::vector<std::string> dropped;
     load.decisions = DecisionsFromJson(j, session, &dropped);
     load.found = true;
+    // What the file holds, not what follows from it (the window rejects more once solved).
+    const Decisions& d = load.decisions;
     load.message =
-        "restored review.json: " + std::to_string(load.decisions.operator_rejected.size()) +
-        " rejected, method " + load.decisions.method;
+        "restored review.json: method " + d.method + ", r/R window " +
+        (d.window ? "[" + FormatDouble((*d.window)[0]) + ", " + FormatDouble((*d.window)[1]) + "]"
+                  : std::string("none")) +
+        ", " + std::to_string(d.operator_rejected.size()) + " rejected by the operator, " +
+        std::to_string(d.side_overrides.size()) + " side(s) set";
     if (!dropped.empty()) {
-      load.message +=
-          "; ignored " + std::to_string(dropped.size()) + " rejected id(s) not in this session";
+      load.message += "; ignored " + std::to_string(dropped.size()) + " id(s) not in this session";
     }
   } catch (const InputError& e) {
     load = ReviewLoad();

@@ -55,6 +55,56 @@ void AppState::Commit(const Decisions& d) {
   if (changed || live_solve_) StartSolve();
 }
 
+std::string DescribeChange(const Decisions& before, const Decisions& after) {
+  std::vector<std::string> parts;
+  auto window = [](const std::optional<std::array<double, 2>>& w) {
+    return w ? "[" + FormatDouble((*w)[0]) + ", " + FormatDouble((*w)[1]) + "]"
+             : std::string("none");
+  };
+  if (before.window != after.window) {
+    parts.push_back("r/R window " + window(before.window) + " -> " + window(after.window));
+  }
+  if (before.method != after.method)
+    parts.push_back("method " + before.method + " -> " + after.method);
+  if (before.estimate_radius != after.estimate_radius) {
+    parts.push_back(after.estimate_radius ? "radius estimated" : "radius certified");
+  }
+  if (before.robust_loss != after.robust_loss ||
+      before.robust_scale_sigma != after.robust_scale_sigma) {
+    parts.push_back("robust loss changed");
+  }
+  if (before.robot_accuracy_mm != after.robot_accuracy_mm ||
+      before.robot_accuracy_deg != after.robot_accuracy_deg) {
+    parts.push_back("robot accuracy " + FormatDouble(after.robot_accuracy_mm) + " mm, " +
+                    FormatDouble(after.robot_accuracy_deg) + " deg");
+  }
+  for (const std::string& id : after.operator_rejected) {
+    if (!before.operator_rejected.count(id)) parts.push_back(id + " rejected");
+  }
+  for (const std::string& id : before.operator_rejected) {
+    if (!after.operator_rejected.count(id)) parts.push_back(id + " used again");
+  }
+  for (const auto& [id, side] : after.side_overrides) {
+    const auto it = before.side_overrides.find(id);
+    if (it == before.side_overrides.end() || it->second != side) {
+      parts.push_back(id + " side " + (side > 0 ? "+" : "-"));
+    }
+  }
+  for (const auto& [id, side] : before.side_overrides) {
+    if (!after.side_overrides.count(id)) parts.push_back(id + " side found by the search");
+  }
+  if (before.target_mm != after.target_mm || before.target_deg != after.target_deg) {
+    parts.push_back(after.target_mm > 0 || after.target_deg > 0
+                        ? "target " + FormatDouble(after.target_mm) + " mm, " +
+                              FormatDouble(after.target_deg) + " deg"
+                        : std::string("no target"));
+  }
+  std::string out;
+  for (size_t k = 0; k < parts.size() && k < 4; ++k) out += (k ? "; " : "") + parts[k];
+  if (parts.size() > 4) out += "; and " + std::to_string(parts.size() - 4) + " more";
+  return out;
+}
+
 bool AppState::Undo() {
   if (undo_.empty()) return false;
   redo_.push_back(committed_);

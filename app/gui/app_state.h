@@ -25,6 +25,10 @@
 
 namespace spherecal {
 
+// What changed from `before` to `after`, for the status line: "x03 rejected", "r/R window
+// [0.6, 0.92] -> none", "method joint -> eiv", joined by "; " (empty when nothing did).
+std::string DescribeChange(const Decisions& before, const Decisions& after);
+
 class AppState {
  public:
   // Reads the session, fits its arcs once and restores review.json. With persist false

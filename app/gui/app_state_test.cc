@@ -3,6 +3,7 @@
 // recomputing the result (and prints how fast; the target is <= 16 ms for 30 samples).
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
+#include "app/gui/recent.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -255,6 +256,46 @@ TEST_F(AppStateTest, CalibrationErrorIsAMessage) {
   state->WaitForSolve();
   EXPECT_NE(state->result(), nullptr);
   EXPECT_TRUE(state->solve_error().empty());
+}
+
+// The status line says what Ctrl+Z / Ctrl+Shift+Z changed.
+TEST(DescribeChangeTest, NamesWhatChanged) {
+  Decisions a, b;
+  EXPECT_EQ(DescribeChange(a, b), "");
+  b.operator_rejected = {"x03"};
+  EXPECT_EQ(DescribeChange(a, b), "x03 rejected");
+  EXPECT_EQ(DescribeChange(b, a), "x03 used again");
+  b.window = std::array<double, 2>{0.6, 0.92};
+  b.side_overrides["y01"] = -1;
+  EXPECT_EQ(DescribeChange(a, b), "r/R window none -> [0.6, 0.92]; x03 rejected; y01 side -");
+  EXPECT_EQ(DescribeChange(b, a),
+            "r/R window [0.6, 0.92] -> none; x03 used again; y01 side found by the search");
+  Decisions c = a;
+  c.method = "joint";
+  c.target_mm = 0.5;
+  c.target_deg = 0.1;
+  EXPECT_EQ(DescribeChange(a, c), "method eiv -> joint; target 0.5 mm, 0.1 deg");
+}
+
+// review.json's restore message says what the file holds; the recent list drops folders that
+// are gone.
+TEST_F(AppStateTest, RestoreMessageAndRecentList) {
+  std::ofstream(ReviewPath(session_)) << R"({"format": "spherecal-review/1", "method": "paper",
+      "window": [0.6, 0.92], "rejected": ["x01", "zz"], "sides": {"x02": "-"}})";
+  auto state = AppState::Open(session_, false);
+  EXPECT_EQ(state->review().message,
+            "restored review.json: method paper, r/R window [0.6, 0.92], 1 rejected by the "
+            "operator, 1 side(s) set; ignored 1 id(s) not in this session");
+  const fs::path file = dir_ / "recent.json";
+  const fs::path gone = dir_ / "gone";
+  fs::create_directories(gone);
+  AddRecent(file, gone.string());
+  AddRecent(file, session_.string());
+  EXPECT_EQ(LoadRecent(file).size(), 2u);
+  fs::remove_all(gone);
+  const std::vector<std::string> left = LoadRecent(file);
+  ASSERT_EQ(left.size(), 1u);
+  EXPECT_EQ(left[0], fs::weakly_canonical(session_).string());
 }
 
 }  // namespace

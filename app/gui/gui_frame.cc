@@ -346,12 +346,18 @@ void GuiApp::Shortcuts() {
     }
     if (k.ctrl && k.key == kKeyQ) quit_ = true;
     if (!state_ || io.WantTextInput) continue;
+    // Says what was undone or redone ("undone: x03 used again").
+    const Decisions before = state_->decisions();
+    auto said = [&](const char* done) {
+      const std::string what = DescribeChange(before, state_->decisions());
+      return std::string(done) + (what.empty() ? "" : ": " + what);
+    };
     if (k.ctrl && k.key == kKeyZ && k.shift) {
-      ctx_.status = state_->Redo() ? "redone" : "nothing to redo";
+      ctx_.status = state_->Redo() ? said("redone") : "nothing to redo";
     } else if (k.ctrl && k.key == kKeyZ) {
-      ctx_.status = state_->Undo() ? "undone" : "nothing to undo";
+      ctx_.status = state_->Undo() ? said("undone") : "nothing to undo";
     } else if (k.ctrl && k.key == kKeyY) {
-      ctx_.status = state_->Redo() ? "redone" : "nothing to redo";
+      ctx_.status = state_->Redo() ? said("redone") : "nothing to redo";
     }
     if (k.ctrl) continue;
     if (k.key == kKeyN) StepSelection(*state_, ctx_, +1);

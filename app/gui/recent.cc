@@ -22,8 +22,12 @@ std::vector<std::string> LoadRecent(const fs::path& file) {
   std::vector<std::string> out;
   try {
     const nlohmann::json j = nlohmann::json::parse(ReadFileLimited(file, 1u << 20));
+    // Folders that are gone (moved, deleted, an unmounted share) are not offered again.
     for (const auto& e : j.at("recent")) {
-      if (e.is_string()) out.push_back(e.get<std::string>());
+      std::error_code ec;
+      if (e.is_string() && fs::is_directory(e.get<std::string>(), ec)) {
+        out.push_back(e.get<std::string>());
+      }
     }
   } catch (const std::exception&) {
     out.clear();

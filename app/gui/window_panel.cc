@@ -40,18 +40,19 @@ void DrawWindowPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
   released |= ImGui::IsItemDeactivatedAfterEdit();
   // Typed values: committed on Enter.
   ImGui::SetNextItemWidth(110);
-  float lo_typed = lo, hi_typed = hi;
-  const bool lo_done = ImGui::InputFloat("##lo_typed", &lo_typed, 0, 0, "%.4f",
-                                         ImGuiInputTextFlags_EnterReturnsTrue);
+  // Doubles, so that review.json holds what was typed (a float 0.6 is 0.6000000238).
+  double lo_typed = (*d.window)[0], hi_typed = (*d.window)[1];
+  const bool lo_done = ImGui::InputDouble("##lo_typed", &lo_typed, 0, 0, "%.4f",
+                                          ImGuiInputTextFlags_EnterReturnsTrue);
   ctx.layout->Item("window.lo_input");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(110);
-  const bool hi_done = ImGui::InputFloat("typed (Enter)##hi_typed", &hi_typed, 0, 0, "%.4f",
-                                         ImGuiInputTextFlags_EnterReturnsTrue);
+  const bool hi_done = ImGui::InputDouble("typed (Enter)##hi_typed", &hi_typed, 0, 0, "%.4f",
+                                          ImGuiInputTextFlags_EnterReturnsTrue);
   ctx.layout->Item("window.hi_input");
   if (lo_done || hi_done) {
-    lo = lo_typed;
-    hi = hi_typed;
+    lo = static_cast<float>(lo_typed);
+    hi = static_cast<float>(hi_typed);
     changed = released = true;
   }
   if (ImGui::Button("paper [0.60, 0.92]")) {
@@ -61,13 +62,13 @@ void DrawWindowPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
   }
   ctx.layout->Item("window.paper");
   if (changed || released) {
-    if (!(lo < hi)) {
+    if (!(lo < hi) || ((lo_done || hi_done) && !(lo_typed < hi_typed))) {
       ctx.status = "r/R window: the lower bound must be below the upper one";
     } else {
       // Round to what is shown, so review.json holds the values the operator saw.
       d.window =
           std::array<double, 2>{std::round(lo * 1000.0) / 1000.0, std::round(hi * 1000.0) / 1000.0};
-      if (lo_done || hi_done) d.window = std::array<double, 2>{lo, hi};
+      if (lo_done || hi_done) d.window = std::array<double, 2>{lo_typed, hi_typed};
       if (released) {
         state.Commit(d);
       } else {
