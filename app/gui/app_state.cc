@@ -105,6 +105,30 @@ std::string DescribeChange(const Decisions& before, const Decisions& after) {
   return out;
 }
 
+SampleStatus AppState::DecidedStatus(int i) const {
+  const Decisions& d = current_;
+  if (i < 0 || i >= static_cast<int>(session_->samples.size())) return SampleStatus::kUsed;
+  if (d.operator_rejected.count(session_->samples[i].id)) return SampleStatus::kOperator;
+  const ArcFit& arc = (*arcs_)[i];
+  if (!arc.ok) return SampleStatus::kFitFailed;
+  if (d.window) {
+    const double radius = d.estimate_radius && last_good_ && last_good_->ratio_radius_mm > 0
+                              ? last_good_->ratio_radius_mm
+                              : session_->sphere_radius_mm;
+    const double q = arc.radius / radius;
+    if (q < (*d.window)[0] || q > (*d.window)[1]) return SampleStatus::kOutsideWindow;
+  }
+  return SampleStatus::kUsed;
+}
+
+int AppState::OutsideWindowCount() const {
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(session_->samples.size()); ++i) {
+    n += DecidedStatus(i) == SampleStatus::kOutsideWindow;
+  }
+  return n;
+}
+
 bool AppState::Undo() {
   if (undo_.empty()) return false;
   redo_.push_back(committed_);

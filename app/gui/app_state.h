@@ -63,6 +63,14 @@ class AppState {
   const CalibrationResult* last_good() const { return last_good_.get(); }
   // The CalibrationError / InputError of the last solve; empty when it succeeded.
   const std::string& solve_error() const { return solve_error_; }
+  // True when the current decisions have no result: their solve failed (solve_error says why).
+  bool failed() const { return result_ == nullptr && !solving() && !solve_error_.empty(); }
+  // What the current decisions make of sample i, whether or not they could be solved: rejected
+  // by the operator, its arc fit failed, outside the r/R window (r/R against the radius of the
+  // last result where it was estimated), else used (kUsed; the solve may still set it aside).
+  SampleStatus DecidedStatus(int i) const;
+  // The samples the current window leaves out (DecidedStatus kOutsideWindow).
+  int OutsideWindowCount() const;
   // True while the result is stale: a solve for the current decisions is running.
   bool solving() const { return solver_.busy(); }
   double solving_seconds() const { return solver_.busy_seconds(); }

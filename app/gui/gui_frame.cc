@@ -432,7 +432,10 @@ void GuiApp::Overlays() {
     std::string banner;
     if (state_->solving()) banner = Format("solving … %.1f s", state_->solving_seconds());
     if (!state_->solve_error().empty()) {
-      banner = "calibration impossible with these decisions — showing the last valid solution";
+      banner = state_->last_good() != nullptr
+                   ? "calibration impossible with these decisions — showing the last valid "
+                     "solution"
+                   : "calibration impossible with these decisions — no solution to show";
     }
     if (!banner.empty()) {
       const ImVec2 ts = ImGui::CalcTextSize(banner.c_str());

@@ -33,8 +33,14 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   const bool stale = r != state.result() || state.solving();
   const int n = static_cast<int>(session.samples.size());
   if (r != nullptr && static_cast<int>(r->samples.size()) != n) r = nullptr;
-  ImGui::TextDisabled("tick = used (untick rejects); click a row to select it%s",
-                      stale ? "  (updating…)" : "");
+  // After a failed solve the rows show what the decisions make of each sample (the numbers
+  // are the last valid result's), never a stale "used".
+  const bool failed = state.failed();
+  const char* note = failed  ? "  (solve failed: statuses from the decisions)"
+                     : stale ? "  (updating…)"
+                             : "";
+  ImGui::TextDisabled("tick = used (untick rejects); click a row to select it%s", note);
+  ctx.layout->Value("samples.note", note);
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_ScrollY | ImGuiTableFlags_ScrollX |
                                 ImGuiTableFlags_BordersInnerV | ImGuiTableFlags_SizingFixedFit |
@@ -118,9 +124,29 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     ctx.layout->Item("samples.row." + sample.id);
     ImGui::TableNextColumn();
     bool use = rejected.count(sample.id) == 0;
+    // A sample the r/R window leaves out is not used, whatever its tick: the tick greys.
+    const bool windowed = state.DecidedStatus(i) == SampleStatus::kOutsideWindow;
+    if (windowed) ImGui::PushStyleVar(ImGuiStyleVar_Alpha, ImGui::GetStyle().Alpha * 0.45f);
     if (ImGui::Checkbox("##use", &use)) SetRejected(state, i, !use);
+    if (windowed) ImGui::PopStyleVar();
+    if (windowed && ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("outside the r/R window: not used (untick to reject it as well)");
+    }
     ctx.layout->Item("samples.use." + sample.id);
     if (r == nullptr) {
+      // No result at all (the first solve failed): what the decisions make of the sample.
+      for (int c = kGroup; c < kStatus; ++c) ImGui::TableNextColumn();
+      const SampleStatus status = state.DecidedStatus(i);
+      ImGui::TableNextColumn();
+      StatusDot(StatusColor(status));
+      ImGui::TextUnformatted(status == SampleStatus::kUsed ? "—" : "rejected");
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(status == SampleStatus::kOperator        ? "rejected by the operator"
+                             : status == SampleStatus::kOutsideWindow ? "outside the r/R window"
+                             : status == SampleStatus::kFitFailed     ? "arc fit failed"
+                                                                      : "no result");
+      ctx.layout->Value("status." + sample.id,
+                        status == SampleStatus::kUsed ? "no result" : SampleStatusName(status));
       ImGui::PopID();
       continue;
     }
@@ -148,12 +174,19 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       if (high) ImGui::PopStyleColor();
     }
     ImGui::TableNextColumn();
-    StatusDot(StatusColor(s.status));
-    ImGui::TextUnformatted(s.status == SampleStatus::kUsed ? "used" : "rejected");
+    const SampleStatus status = failed ? state.DecidedStatus(i) : s.status;
+    StatusDot(StatusColor(status));
+    ImGui::TextUnformatted(status == SampleStatus::kUsed ? (failed ? "—" : "used") : "rejected");
     ImGui::TableNextColumn();
-    ImGui::TextUnformatted(s.reason.c_str());
+    const char* decided = status == SampleStatus::kOperator        ? "rejected by the operator"
+                          : status == SampleStatus::kOutsideWindow ? "outside the r/R window"
+                          : status == SampleStatus::kFitFailed     ? "arc fit failed"
+                                                                   : "no result";
+    ImGui::TextUnformatted(failed ? decided : s.reason.c_str());
     ctx.layout->Item("samples.reason." + sample.id);
-    ctx.layout->Value("status." + sample.id, SampleStatusName(s.status));
+    ctx.layout->Value("status." + sample.id, failed && status == SampleStatus::kUsed
+                                                 ? "no result"
+                                                 : SampleStatusName(status));
     ImGui::PopID();
   }
   ImGui::EndTable();

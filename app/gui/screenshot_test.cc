@@ -18,6 +18,7 @@
 
 #include "app/commands.h"
 #include "app/render_cli.h"
+#include "core/calibration.h"
 #include "core/session_io.h"
 #include "core/simulator.h"
 #include "views/style.h"
@@ -174,6 +175,37 @@ TEST_F(GuiScreenshotTest, VerdictBannerIsInTheVerdictsColour) {
     EXPECT_GT(Stats(img, j["widgets"]["solve.verdict"], {c[0], c[1], c[2]}).fraction_of_color, 0.5)
         << session;
   }
+}
+
+// Issue 19 #3: after a solve that cannot succeed (the paper method with a window that leaves
+// one sample) the panels show the decisions as they are, not the last result's: the window's
+// count of samples outside it, each sample's status, and a note that there is no result.
+TEST_F(GuiScreenshotTest, AFailedSolveShowsTheDecisionsNotAStaleResult) {
+  const fs::path png = dir_ / "failed.png", layout = dir_ / "failed.json";
+  std::string text;
+  ASSERT_EQ(RunSpherecal({"spherecal", "gui", (dir_ / "session").string(), "--screenshot",
+                          png.string(), "--size", "1600x1000", "--method", "paper", "--window",
+                          "0.30,0.305", "--layout-json", layout.string()},
+                         &text),
+            0)
+      << text;
+  std::ifstream in(layout);
+  const nlohmann::json v = nlohmann::json::parse(in)["values"];
+  EXPECT_NE(v["solve.error"].get<std::string>(), "");
+  EXPECT_NE(v["samples.note"].get<std::string>().find("solve failed"), std::string::npos);
+  // The truth: each sample's own arc r/R against the window.
+  const Session session = ReadSession(dir_ / "session");
+  const std::vector<ArcFit> arcs = FitArcs(session, ArcFitOptions());
+  int outside = 0;
+  for (size_t i = 0; i < arcs.size(); ++i) {
+    const double q = arcs[i].radius / session.sphere_radius_mm;
+    const bool out = !arcs[i].ok || q < 0.30 || q > 0.305;
+    outside += arcs[i].ok && out;
+    EXPECT_EQ(v["status." + session.samples[i].id], out ? "rejected" : "no result")
+        << session.samples[i].id << " r/R " << q;
+  }
+  EXPECT_GT(outside, 20);
+  EXPECT_EQ(v["window.outside"], std::to_string(outside));
 }
 
 // Frames after the first reuse VTK's last image (a blit) when nothing in the views changed; the

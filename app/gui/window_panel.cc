@@ -78,13 +78,11 @@ void DrawWindowPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
   }
   ctx.layout->Value("window.lo", Format("%.3f", (*d.window)[0]));
   ctx.layout->Value("window.hi", Format("%.3f", (*d.window)[1]));
-  if (const CalibrationResult* r = state.last_good()) {
-    int outside = 0;
-    for (const SampleResult& s : r->samples) outside += s.status == SampleStatus::kOutsideWindow;
-    StatusDot(StatusColor(SampleStatus::kOutsideWindow));
-    ImGui::Text("%d sample(s) outside [%.3f, %.3f]", outside, (*d.window)[0], (*d.window)[1]);
-    ctx.layout->Value("window.outside", std::to_string(outside));
-  }
+  // From the arcs and the decisions, so that it holds after a solve that failed too.
+  const int outside = state.OutsideWindowCount();
+  StatusDot(StatusColor(SampleStatus::kOutsideWindow));
+  ImGui::Text("%d sample(s) outside [%.3f, %.3f]", outside, (*d.window)[0], (*d.window)[1]);
+  ctx.layout->Value("window.outside", std::to_string(outside));
   ImGui::End();
 }
 
