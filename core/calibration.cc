@@ -1000,8 +1000,8 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
         // Not solvable with that bound: judged by the others, and said. A narrowing probe
         // (lower up, upper down) removes samples; a widening one adds them.
         const bool narrows = (b == 0) == (step > 0);
-        unsolvable.push_back(std::string(b == 0 ? "lower" : "upper") + Fmt(" %.3f", moved[b]) +
-                             (narrows ? "" : " (adds samples)"));
+        unsolvable.push_back(std::string(b == 0 ? "lower" : "upper") +
+                             Fmt(" bound %.3f", moved[b]) + (narrows ? "" : " (adds samples)"));
         continue;
       }
       const HandEyeMove move = MoveOf(base, r.solution.flange_from_sensor, sigma);
@@ -1039,11 +1039,12 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
   result->window_shift = what;
   if (!unsolvable.empty()) {
     std::string list;
-    for (const std::string& u : unsolvable) list += (list.empty() ? "" : ", ") + u;
-    result->window_shift += " (not solvable at " + list + ")";
+    // One probe at a time: "lower bound 0.950 or upper bound 0.940", never read as one window.
+    for (const std::string& u : unsolvable) list += (list.empty() ? "" : " or ") + u;
+    result->window_shift += " (not solvable with the " + list + ")";
     result->verdict.Add(VerdictLevel::kWarn,
-                        "the r/R window moved to " + list +
-                            " gives no solution: the result rests on the samples near that "
+                        "with the r/R window's " + list +
+                            " no solve succeeds: the result rests on the samples near that "
                             "bound; widen the window or add samples inside it");
   }
   const VerdictOptions& vo = options.verdict;

@@ -333,11 +333,12 @@ TEST(CalibrationTest, WindowProbeThatCannotBeSolvedIsSaid) {
   CalibrationOptions c;
   c.window = std::array<double, 2>{0.0, 0.35};  // Only the planes near the sphere's edge.
   const CalibrationResult r = Calibrate(s.session, c);
-  EXPECT_NE(r.window_shift.find("not solvable at upper 0.300"), std::string::npos)
+  EXPECT_NE(r.window_shift.find("not solvable with the upper bound 0.300"), std::string::npos)
       << r.window_shift;
   bool warned = false;
   for (const std::string& reason : r.verdict.reasons) {
-    warned = warned || reason.find("moved to upper 0.300 gives no solution") != std::string::npos;
+    warned = warned || reason.find("with the r/R window's upper bound 0.300 no solve succeeds") !=
+                           std::string::npos;
   }
   EXPECT_TRUE(warned);
   EXPECT_NE(r.verdict.level, VerdictLevel::kPass);
