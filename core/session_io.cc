@@ -537,7 +537,9 @@ nlohmann::json ReadJsonFile(const fs::path& json_path, const SessionReadOptions&
   return root;
 }
 
-constexpr size_t kProfileBatch = 16;   // Profiles parsed together (ReadSession).
+// Profiles parsed together (ReadSession): one per thread, so that at most kProfileBatch - 1
+// profiles beyond the session's point limit are held before it is checked.
+constexpr size_t kProfileBatch = 4;
 constexpr size_t kProfileThreads = 4;  // Threads that parse them, at most.
 
 Session ReadSession(const fs::path& folder, const SessionReadOptions& options) {

@@ -260,8 +260,10 @@ done
 WID=$(xdotool search --pid "$GUI_PID" 2>/dev/null | head -1)
 [ -n "$WID" ] && xdotool windowfocus "$WID" 2>/dev/null
 read -r X Y <<<"$(layout widget session.recent.0)" || fail "no recent list"
+[ "$(layout value status.hints)" = "no session" ] || fail "the empty window offers session keys"
 click "$X" "$Y"
 wait_value status.x03 rejected || fail "opening from the recent list"
+wait_value status.hints session || fail "the opened session's keys are not offered"
 xdotool key ctrl+q
 for _ in $(seq 100); do kill -0 "$GUI_PID" 2>/dev/null || break; sleep 0.05; done
 wait "$GUI_PID"; RC=$?; GUI_PID=""

@@ -523,7 +523,10 @@ void GuiApp::StatusBar(const PixelRect& rect) {
                    ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoBringToFrontOnFocus);
   ImGui::PopStyleVar();
   layout_.Window("panel.status");
-  ImGui::Text("F1 help · Ctrl+Z undo · Ctrl+Shift+Z redo · N/P next/previous");
+  // The keys that act on a session only once one is open.
+  ImGui::Text(state_ ? "F1 help · Ctrl+Z undo · Ctrl+Shift+Z redo · N/P next/previous"
+                     : "F1 help · Ctrl+Q quit");
+  layout_.Value("status.hints", state_ ? "session" : "no session");
   if (state_) {
     ImGui::SameLine();
     // No frame time until one was measured after the session's start (see ReportFrameTime).
