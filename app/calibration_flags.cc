@@ -89,21 +89,30 @@ void AddCalibrationOptions(CLI::App* app, CalibrationFlags* f) {
   }
 }
 
-void CheckCalibrationFlags(const CalibrationFlags& f) {
-  CalibrationOptions o;
-  if (!f.method.empty()) o.method = f.method;
-  if (!f.window.empty()) o.window = ParseWindowSpec(f.window);
+namespace {
+
+// The flags that need no session, applied to *o (parsed; InputError naming the flag).
+void ApplyValueFlags(const CalibrationFlags& f, CalibrationOptions* o) {
+  if (!f.method.empty()) o->method = f.method;
+  if (!f.window.empty()) o->window = ParseWindowSpec(f.window);
+  if (f.estimate_radius) o->estimate_radius = true;
   if (!f.robot_accuracy.empty()) {
-    std::tie(o.robot_accuracy_mm, o.robot_accuracy_deg) =
+    std::tie(o->robot_accuracy_mm, o->robot_accuracy_deg) =
         ParseMmDeg("--robot-accuracy", f.robot_accuracy, false, "0.05,0.01");
   }
-  if (!f.robust_loss.empty()) o.robust_loss = RobustLossFlag(f.robust_loss);
-  o.robust_scale_sigma = f.robust_scale;
-  o.max_iterations = f.max_iterations;
-  o.estimate_radius = f.estimate_radius;
+  if (!f.robust_loss.empty()) o->robust_loss = RobustLossFlag(f.robust_loss);
+  if (f.robust_scale != 0.0) o->robust_scale_sigma = f.robust_scale;
+  if (f.max_iterations != 0) o->max_iterations = f.max_iterations;
   if (!f.target.empty()) {
-    std::tie(o.target_mm, o.target_deg) = ParseMmDeg("--target", f.target, true, "0.5,0.1");
+    std::tie(o->target_mm, o->target_deg) = ParseMmDeg("--target", f.target, true, "0.5,0.1");
   }
+}
+
+}  // namespace
+
+void CheckCalibrationFlags(const CalibrationFlags& f) {
+  CalibrationOptions o;
+  ApplyValueFlags(f, &o);
   std::string error;
   if (!o.IsValid(&error)) throw InputError("--" + error);
 }
@@ -116,16 +125,7 @@ CalibrationOptions ApplyCalibrationFlags(const CalibrationFlags& f, const Sessio
     o = ReviewOptions(f.review, session, o);
     if (!o.IsValid(&error)) throw InputError(f.review + ": " + error);
   }
-  if (!f.method.empty()) o.method = f.method;
-  if (!f.window.empty()) o.window = ParseWindowSpec(f.window);
-  if (f.estimate_radius) o.estimate_radius = true;
-  if (!f.robot_accuracy.empty()) {
-    std::tie(o.robot_accuracy_mm, o.robot_accuracy_deg) =
-        ParseMmDeg("--robot-accuracy", f.robot_accuracy, false, "0.05,0.01");
-  }
-  if (!f.robust_loss.empty()) o.robust_loss = RobustLossFlag(f.robust_loss);
-  if (f.robust_scale != 0.0) o.robust_scale_sigma = f.robust_scale;
-  if (f.max_iterations != 0) o.max_iterations = f.max_iterations;
+  ApplyValueFlags(f, &o);
   for (const std::string& id : SplitIds(f.reject)) {
     if (!HasSample(session, id)) {
       throw InputError("--reject: no sample '" + id + "' in " + session.folder.string());
@@ -141,9 +141,6 @@ CalibrationOptions ApplyCalibrationFlags(const CalibrationFlags& f, const Sessio
       throw InputError("--side: no sample '" + id + "' in " + session.folder.string());
     }
     o.side_overrides[id] = side == "+" ? 1 : -1;
-  }
-  if (!f.target.empty()) {
-    std::tie(o.target_mm, o.target_deg) = ParseMmDeg("--target", f.target, true, "0.5,0.1");
   }
   // Flags that do not go together (e.g. --estimate-radius with a review.json's paper method).
   if (!o.IsValid(&error)) throw InputError("--" + error);

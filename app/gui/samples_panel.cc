@@ -25,6 +25,20 @@ enum Column {
 };
 }
 
+// Why the decisions leave a sample out (or "no result": they keep it, but nothing was solved).
+static const char* DecidedReason(SampleStatus status) {
+  switch (status) {
+    case SampleStatus::kOperator:
+      return "rejected by the operator";
+    case SampleStatus::kOutsideWindow:
+      return "outside the r/R window";
+    case SampleStatus::kFitFailed:
+      return "arc fit failed";
+    default:
+      return "no result";
+  }
+}
+
 void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   BeginPanel("Samples", rect);
   ctx.layout->Window("panel.samples");
@@ -141,10 +155,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       StatusDot(StatusColor(status));
       ImGui::TextUnformatted(status == SampleStatus::kUsed ? "—" : "rejected");
       ImGui::TableNextColumn();
-      ImGui::TextUnformatted(status == SampleStatus::kOperator        ? "rejected by the operator"
-                             : status == SampleStatus::kOutsideWindow ? "outside the r/R window"
-                             : status == SampleStatus::kFitFailed     ? "arc fit failed"
-                                                                      : "no result");
+      ImGui::TextUnformatted(DecidedReason(status));
       ctx.layout->Value("status." + sample.id,
                         status == SampleStatus::kUsed ? "no result" : SampleStatusName(status));
       ImGui::PopID();
@@ -178,11 +189,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     StatusDot(StatusColor(status));
     ImGui::TextUnformatted(status == SampleStatus::kUsed ? (failed ? "—" : "used") : "rejected");
     ImGui::TableNextColumn();
-    const char* decided = status == SampleStatus::kOperator        ? "rejected by the operator"
-                          : status == SampleStatus::kOutsideWindow ? "outside the r/R window"
-                          : status == SampleStatus::kFitFailed     ? "arc fit failed"
-                                                                   : "no result";
-    ImGui::TextUnformatted(failed ? decided : s.reason.c_str());
+    ImGui::TextUnformatted(failed ? DecidedReason(status) : s.reason.c_str());
     ctx.layout->Item("samples.reason." + sample.id);
     ctx.layout->Value("status." + sample.id, failed && status == SampleStatus::kUsed
                                                  ? "no result"
