@@ -16,6 +16,7 @@
 #include "app/cli_common.h"
 #include "app/import_command.h"
 #include "app/simulate_command.h"
+#include "app/verify_command.h"
 
 namespace spherecal {
 
@@ -53,6 +54,12 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddImportOptions(import, &import_options);
   AddLimitOptions(import, &limits);
 
+  VerifyCommandOptions verify_options;
+  CLI::App* verify = app.add_subcommand(
+      "verify", "Check that a hand-eye is still right with a few poses (exit 4 when not)");
+  AddVerifyOptions(verify, &verify_options);
+  AddLimitOptions(verify, &limits);
+
   if (const std::optional<int> done = ParseCommandLine(app, argc, argv, out, err)) return *done;
   return RunGuarded(
       [&] {
@@ -66,6 +73,10 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         }
         if (report->parsed() || gui->parsed()) {
           throw std::logic_error("report and gui run in spherecal-render (StartRenderer)");
+        }
+        if (verify->parsed()) {
+          verify_options.read = read;
+          return RunVerifyCommand(verify_options, out);
         }
         if (import->parsed()) {
           import_options.limits = read;

@@ -10,7 +10,7 @@
 namespace spherecal {
 
 void AddSimulateOptions(CLI::App* simulate, SimulateCommandOptions* o) {
-  simulate->add_option("--preset", o->sim.preset, "Cell preset: paper or near-centre")
+  simulate->add_option("--preset", o->sim.preset, "Cell preset: paper, near-centre or verify (only --extra-orientations poses)")
       ->capture_default_str();
   simulate->add_option("--out", o->out, "Output session folder")->required();
   simulate->add_option("--seed", o->sim.seed, "Random seed")->capture_default_str();
@@ -62,6 +62,12 @@ void AddSimulateOptions(CLI::App* simulate, SimulateCommandOptions* o) {
                    "Fault: sensor moved on the flange after half the samples, mm")
       ->capture_default_str();
   simulate->add_option("--bump-deg", o->sim.bump_deg, "Fault: ... and rotated, deg")
+      ->capture_default_str();
+  simulate
+      ->add_option("--move-mm", o->sim.move_mm,
+                   "The sensor moved on the flange for every sample (a crash), mm")
+      ->capture_default_str();
+  simulate->add_option("--move-deg", o->sim.move_deg, "... and rotated, deg")
       ->capture_default_str();
   simulate->add_flag("--force", o->force, "Replace an existing output folder");
 }

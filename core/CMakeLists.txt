@@ -20,6 +20,7 @@ add_library(spherecal_core STATIC
   session_io.cc
   simulator.cc
   verdict.cc
+  verify.cc
 )
 target_include_directories(spherecal_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
@@ -29,6 +30,7 @@ spherecal_test(spherecal_core_test
   SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc file_output_test.cc pose_test.cc session_io_test.cc
     cost_functions_test.cc hand_eye_test.cc methods_test.cc review_io_test.cc signs_test.cc verdict_test.cc
     simulator_test.cc import_test.cc
+    verify_test.cc
   LIBS spherecal_core)
 
 if(SPHERECAL_BUILD_BENCHMARKS)

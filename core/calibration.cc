@@ -912,6 +912,16 @@ std::vector<std::string> EffectiveGroups(const Session& session, double toleranc
   return names;
 }
 
+Eigen::Matrix3d SampleCircleCovariance(const Session& session, size_t i, const ArcFit& fit) {
+  Eigen::Matrix3d cov = CircleCovariance(session.samples[i].profile, fit);
+  if (session.profile_axes[0] > session.profile_axes[1]) {
+    Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
+    p(0, 1) = p(1, 0) = p(2, 2) = 1.0;
+    cov = p * cov * p.transpose();
+  }
+  return cov;
+}
+
 std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options) {
   // Each sample's fit is its own (FitArc is deterministic and thread-safe): on up to 4 threads,
   // a thread for every 4 samples at least (fewer do not pay for a thread).
@@ -1180,12 +1190,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     o.circle_radius = fit.radius;
     // The arc fit's covariance is in profile-column order; the model wants increasing axis
     // order of the two in-plane axes.
-    Eigen::Matrix3d cov = CircleCovariance(s.profile, fit);
-    if (session.profile_axes[0] > session.profile_axes[1]) {
-      Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
-      p(0, 1) = p(1, 0) = p(2, 2) = 1.0;
-      cov = p * cov * p.transpose();
-    }
+    const Eigen::Matrix3d cov = SampleCircleCovariance(session, i, fit);
     if (!cov.allFinite()) {
       sr.arc.ok = false;
       sr.arc.reason = "arc fit failed: its covariance is not finite (numerical fault)";

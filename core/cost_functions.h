@@ -97,6 +97,44 @@ class GroupErrorPrior {
   double inv_offset_, inv_gradient_;
 };
 
+// A prior on the hand-eye and the sphere centre (verify: the reference they are checked
+// against), whitened:
+//   r = L [w; T_t - T_ref; c - c_ref],
+// w the rotation correction about the flange axes from the reference rotation (rad), T_t the
+// translation (mm), c the sphere centre (mm), L the square-root information of the prior's 9x9
+// covariance. Parameter blocks: w (3), T_t (3), c (3); 9 residuals.
+class ReferencePriorCost {
+ public:
+  ReferencePriorCost(const Eigen::Vector3d& reference_translation,
+                     const Eigen::Vector3d& reference_centre,
+                     const Eigen::Matrix<double, 9, 9>& sqrt_information)
+      : t_ref_(reference_translation), c_ref_(reference_centre), l_(sqrt_information) {}
+
+  template <typename T>
+  bool operator()(const T* w, const T* tt, const T* c, T* residual) const {
+    Eigen::Matrix<T, 9, 1> d;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = w[k];
+      d[3 + k] = tt[k] - T(t_ref_[k]);
+      d[6 + k] = c[k] - T(c_ref_[k]);
+    }
+    Eigen::Map<Eigen::Matrix<T, 9, 1>> out(residual);
+    out = l_.cast<T>() * d;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector3d& reference_translation,
+                                     const Eigen::Vector3d& reference_centre,
+                                     const Eigen::Matrix<double, 9, 9>& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<ReferencePriorCost, 9, 3, 3, 3>(
+        new ReferencePriorCost(reference_translation, reference_centre, sqrt_information));
+  }
+
+ private:
+  Eigen::Vector3d t_ref_, c_ref_;
+  Eigen::Matrix<double, 9, 9> l_;
+};
+
 // One profile point in the point-level fit (METHOD.md section 6), in mm:
 //   e_ij = ||R_m,i (Exp(w) R0 q_ij + T_t) + T_m,i - c|| - R,
 // with R0 q_ij given as one vector (the point in the flange orientation of the start). The

@@ -136,5 +136,28 @@ TEST(CostFunctionsTest, PointCostAndPriorJacobiansMatchCentralDifferences) {
   EXPECT_DOUBLE_EQ(r[5], group[5] / 0.002);
 }
 
+TEST(CostFunctionsTest, ReferencePriorJacobianAndResidualByHand) {
+  Eigen::Matrix<double, 9, 9> l = Eigen::Matrix<double, 9, 9>::Identity() * 2.0;
+  l(0, 3) = 0.5;  // Off-diagonal terms couple rotation, translation and centre.
+  l(4, 7) = -0.25;
+  const Eigen::Vector3d t_ref(2.0, -1.0, 107.0);
+  const Eigen::Vector3d c_ref(1250.0, -12.0, 600.0);
+  std::unique_ptr<ceres::CostFunction> prior(ReferencePriorCost::Create(t_ref, c_ref, l));
+  ceres::NumericDiffCostFunction<ReferencePriorCost, ceres::CENTRAL, 9, 3, 3, 3> numeric(
+      new ReferencePriorCost(t_ref, c_ref, l));
+  const std::vector<std::vector<double>> blocks = {
+      {1e-3, -2e-3, 5e-4}, {2.5, -1.0, 106.0}, {1250.5, -11.5, 601.0}};
+  EXPECT_LT(JacobianMismatch(*prior, numeric, blocks), 1e-6);
+  std::vector<double> r;
+  std::vector<std::vector<double>> j;
+  Evaluate(*prior, blocks, &r, &j);
+  EXPECT_DOUBLE_EQ(r[0], 2.0 * 1e-3 + 0.5 * 0.5);  // 2 w_x + 0.5 (t_x - 2).
+  EXPECT_DOUBLE_EQ(r[4], -0.125);  // 2 (t_y + 1) - 0.25 (c_y + 12).
+  EXPECT_DOUBLE_EQ(r[5], 2.0 * (106.0 - 107.0));
+  EXPECT_DOUBLE_EQ(r[6], 2.0 * 0.5);
+  EXPECT_DOUBLE_EQ(j[1][0 * 3 + 0], 0.5);  // d r_0 / d t_x.
+  EXPECT_DOUBLE_EQ(j[2][8 * 3 + 2], 2.0);  // d r_8 / d c_z.
+}
+
 }  // namespace
 }  // namespace spherecal

@@ -13,6 +13,8 @@ namespace {
 
 using nlohmann::json;
 
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
 // A finite number, or null.
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -65,10 +67,25 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
   if (result.has_std) {
     hand_eye["std"] = {{"translation", Vec(result.std_translation_mm, s)},
                        {"rotation_deg", Vec(result.std_rotation_deg)}};
-    sphere["std"] = Vec(result.std_center_mm, s);
-    if (result.std_radius_mm > 0) sphere["radius_std"] = Num(result.std_radius_mm * s);
   } else {
     hand_eye["std"] = nullptr;
+  }
+  // The covariance of [hand-eye rotation vector about the flange axes (deg), translation
+  // (units), sphere centre (units)] with its correlations, for `spherecal verify`.
+  json covariance = nullptr;
+  const Eigen::MatrixXd& cov = result.solution.covariance;
+  if (result.has_std && cov.rows() >= 9 && cov.cols() >= 9 &&
+      cov.topLeftCorner(9, 9).allFinite()) {
+    json rows = json::array();
+    for (int i = 0; i < 9; ++i) {
+      json row = json::array();
+      for (int j = 0; j < 9; ++j) {
+        row.push_back(Num(cov(i, j) * (i < 3 ? kRadToDeg : s) * (j < 3 ? kRadToDeg : s)));
+      }
+      rows.push_back(row);
+    }
+    covariance = {{"order", {"rx_deg", "ry_deg", "rz_deg", "tx", "ty", "tz", "cx", "cy", "cz"}},
+                  {"matrix", rows}};
   }
   json samples = json::array();
   for (const SampleResult& r : result.samples) {
@@ -122,6 +139,7 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
       {"pose_convention", PoseConventionName(session.convention)},
       {"hand_eye", hand_eye},
       {"sphere", sphere},
+      {"covariance", covariance},
       {"window",
        result.window ? json::array({(*result.window)[0], (*result.window)[1]}) : json(nullptr)},
       {"samples", samples},

@@ -69,14 +69,20 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (preset != "paper" && preset != "near-centre") {
-    return fail("preset: '" + preset + "' is unknown; expected 'paper' or 'near-centre'");
+  if (preset != "paper" && preset != "near-centre" && preset != "verify") {
+    return fail("preset: '" + preset + "' is unknown; expected 'paper', 'near-centre' or 'verify'");
   }
   if (!(std::abs(radius_error) <= 0.5 && std::abs(profile_scale_error) <= 0.5)) {
     return fail("radius and profile scale errors: expected fractions in [-0.5, 0.5]");
   }
   if (!(bump_mm >= 0 && bump_mm <= 100 && bump_deg >= 0 && bump_deg <= 45)) {
     return fail("bump: expected 0 to 100 mm and 0 to 45 deg");
+  }
+  if (!(move_mm >= 0 && move_mm <= 100 && move_deg >= 0 && move_deg <= 45)) {
+    return fail("move: expected 0 to 100 mm and 0 to 45 deg");
+  }
+  if (preset == "verify" && extra_orientations < 1) {
+    return fail("extra-orientations: the verify preset has only these poses; expected 1 or more");
   }
   if (units != "mm" && units != "m") return fail("units: expected 'mm' or 'm'");
   if (profile_axes[0] == profile_axes[1] || profile_axes[0] < 0 || profile_axes[0] > 2 ||
@@ -209,7 +215,8 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
   const Eigen::Vector3d sweep[] = {{1.0, 0.25, 0.1}, {1.0, -0.2, 0.3}, {1.0, 0.1, -0.3}};
   const int steps = o.steps_per_group;
   int orientations = 0;
-  for (int g = 0; g < (near_centre ? 1 : 3); ++g, ++orientations) {
+  const bool verify = o.preset == "verify";
+  for (int g = 0; g < (verify ? 0 : near_centre ? 1 : 3); ++g, ++orientations) {
     for (int j = 0; j < steps; ++j) {
       // near-centre: |x| <= 0.14 R keeps r/R >= 0.99.
       const double reach = near_centre ? 0.14 : 0.95;
@@ -246,7 +253,8 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     std::snprintf(id, sizeof(id), "e%02d", e + 1);
     p.id = id;
     p.group = id;
-    p.base_from_sensor_rot = nominal * Rot(random_unit(), 10.0 + 20.0 * uniform(rng));
+    p.base_from_sensor_rot =
+        nominal * Rot(random_unit(), verify ? 30.0 + 30.0 * uniform(rng) : 10.0 + 20.0 * uniform(rng));
     p.center_in_sensor =
         Eigen::Vector3d(radius * (-0.8 + 1.6 * uniform(rng)), -10.0 + 20.0 * uniform(rng),
                         kStandoffMm - 20.0 + 40.0 * uniform(rng));
@@ -265,12 +273,26 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     bump.translation() = t;
   }
 
+  // The hand-eye moved for every sample (drawn only when asked for, like the bump).
+  Eigen::Isometry3d moved = Eigen::Isometry3d::Identity();
+  if (o.move_mm > 0 || o.move_deg > 0) {
+    const Eigen::Vector3d t = random_unit() * o.move_mm;
+    const Eigen::Vector3d axis = random_unit();
+    moved.linear() = Rot(axis, o.move_deg);
+    moved.translation() = t;
+    truth.flange_from_sensor = flange_from_sensor_canonical * moved;
+    truth.flange_from_sensor.linear() =
+        truth.flange_from_sensor.linear() * session_from_canonical.transpose();
+  }
+
+  // The program is written for the hand-eye before any move.
   const Eigen::Isometry3d sensor_from_flange = flange_from_sensor_canonical.inverse();
   for (size_t k = 0; k < plan.size(); ++k) {
     const Planned& p = plan[k];
     // After the bump the sensor sits elsewhere on the flange than the program assumed.
     const Eigen::Isometry3d actual_flange_from_sensor =
-        2 * k >= plan.size() ? flange_from_sensor_canonical * bump : flange_from_sensor_canonical;
+        2 * k >= plan.size() ? flange_from_sensor_canonical * moved * bump
+                             : flange_from_sensor_canonical * moved;
     // Commanded pose: the sensor placed so that it sees the sphere centre at center_in_sensor.
     Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
     base_from_sensor.linear() = p.base_from_sensor_rot;

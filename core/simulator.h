@@ -17,8 +17,9 @@ struct SimulatorOptions {
   // "paper" (the paper's cell: three orientations, each swept across the sphere) or
   // "near-centre" (a real cell's program: one orientation swept within r/R >= 0.99 of the
   // centre plus nine single poses at other orientations with the plane 0.05-0.4 R from the
-  // centre; with steps_per_group 6 and robot_error_mm 0.5 it is issue 15's FANUC cell).
-  // Default "paper".
+  // centre; with steps_per_group 6 and robot_error_mm 0.5 it is issue 15's FANUC cell) or
+  // "verify" (a check of a hand-eye: only the extra_orientations single poses, tilted 20-45
+  // deg from the nominal orientation about random axes). Default "paper".
   std::string preset = "paper";
   unsigned int seed = 1;    // Random seed; the same seed gives the same bytes. Default 1.
   bool noise_free = false;  // Zero every noise term below. Default false.
@@ -43,6 +44,11 @@ struct SimulatorOptions {
   // by this translation in a random direction, mm, and this rotation about a random axis, deg.
   double bump_mm = 0.0;   // Default 0.
   double bump_deg = 0.0;  // Default 0.
+  // The sensor sits moved on the flange for every sample (a crash, a re-mount): by this
+  // translation in a random direction, mm, and this rotation about a random axis, deg; the
+  // truth is the moved hand-eye. Default 0, 0.
+  double move_mm = 0.0;
+  double move_deg = 0.0;
 
   bool IsValid(std::string* error) const;
 };

@@ -40,3 +40,7 @@ target_link_libraries(spherecal_accuracy_study PRIVATE spherecal_core)
 # The study behind the README's verdict table: spherecal_verdict_study [SEEDS] [v]
 add_executable(spherecal_verdict_study verdict_study.cc)
 target_link_libraries(spherecal_verdict_study PRIVATE spherecal_core)
+
+# The study behind the README's verify table: spherecal_verify_study [SEEDS] [POSES] [v] [sphere-moved]
+add_executable(spherecal_verify_study verify_study.cc)
+target_link_libraries(spherecal_verify_study PRIVATE spherecal_core)

@@ -345,6 +345,66 @@ TEST_F(CliTest, FailVerdictExitsFourAndStillWritesTheResult) {
 }  // namespace
 }  // namespace spherecal
 
+// verify: the README's example (a calibration, then 5 poses of the same cell with the sensor
+// moved by 0.5 mm / 0.1 deg): still valid exit 0, moved exit 4, bad input exit 2 and one line,
+// --json written, the check session untouched.
+TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
+  const fs::path old = root_ / "old.json";
+  ASSERT_EQ(Spherecal("calibrate " + session_.string() + " -o " + old.string()).status, 0);
+  const fs::path ok = root_ / "check-ok", moved = root_ / "check-moved";
+  ASSERT_EQ(Spherecal("simulate --preset verify --extra-orientations 5 --seed 11 --out " +
+                      ok.string())
+                .status,
+            0);
+  ASSERT_EQ(Spherecal("simulate --preset verify --extra-orientations 5 --seed 11 --move-mm 0.5 "
+                      "--move-deg 0.1 --out " +
+                      moved.string())
+                .status,
+            0);
+  const auto before = Snapshot(moved);
+  const Outcome still = Spherecal("verify " + ok.string() + " --result " + old.string());
+  EXPECT_EQ(still.status, 0) << still.out << still.err;
+  EXPECT_EQ(still.out.rfind("verify: still valid", 0), 0u) << still.out;
+  const fs::path json = root_ / "verify.json";
+  const Outcome m =
+      Spherecal("verify " + moved.string() + " --result " + old.string() + " --json " + json.string());
+  EXPECT_EQ(m.status, 4) << m.out << m.err;
+  EXPECT_EQ(m.out.rfind("verify: moved by ", 0), 0u) << m.out;
+  EXPECT_NE(m.out.find(": recalibrate"), std::string::npos) << m.out;
+  EXPECT_EQ(Snapshot(moved), before);
+  nlohmann::json j;
+  std::ifstream(json) >> j;
+  EXPECT_EQ(j["format"], "spherecal-verify/1");
+  EXPECT_EQ(j["verdict"]["level"], "moved");
+  EXPECT_EQ(j["samples"].size(), 5u);
+  // Bad input: one line, exit 2, nothing written.
+  fs::remove(json);
+  for (const std::string& args :
+       {"verify " + moved.string(), "verify " + moved.string() + " --tcp 1,2,3",
+        "verify " + moved.string() + " --result " + (root_ / "missing.json").string() +
+            " --json " + json.string(),
+        "verify " + moved.string() + " --result " + old.string() + " --convention kuka_xyzabc",
+        "verify " + moved.string() + " --result " + old.string() + " --reject nope",
+        "verify " + moved.string() + " --result " + session_.string() + "/session.json"}) {
+    const Outcome bad = Spherecal(args);
+    EXPECT_EQ(bad.status, 2) << args << "\n" << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << args << "\n" << bad.err;
+    EXPECT_FALSE(fs::exists(json));
+  }
+  // A typed tool frame (KUKA X Y Z A B C of the calibration): the 1 mm-scale move is seen.
+  nlohmann::json r;
+  std::ifstream(old) >> r;
+  std::string tcp;
+  for (const auto& v : r["hand_eye"]["conventions"]["kuka_xyzabc"]) {
+    tcp += (tcp.empty() ? "" : ",") + std::to_string(v.get<double>());
+  }
+  const Outcome typed = Spherecal("verify " + moved.string() + " --tcp " + tcp);
+  EXPECT_EQ(typed.status, 4) << typed.out << typed.err;
+  EXPECT_NE(typed.out.find("--tcp-std"), std::string::npos) << typed.out;
+  fs::remove_all(ok);
+  fs::remove_all(moved);
+}
+
 // report and gui run in spherecal-render beside spherecal (app/render_cli.h), with the same
 // flags, messages and exit statuses; without it, one line and exit 1.
 TEST_F(CliTest, RenderCommandsRunInTheRendererBesideIt) {
