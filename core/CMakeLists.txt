@@ -12,6 +12,7 @@ add_library(spherecal_core STATIC
   import_pairing.cc
   import_poses.cc
   import_profiles.cc
+  filestorage_guards.cc
   import_text.cc
   pose.cc
   result_io.cc
