@@ -11,6 +11,11 @@ add_library(spherecal_core STATIC
   hand_eye.cc
   import_pairing.cc
   import_poses.cc
+  import_poses_csv.cc
+  import_poses_fanuc.cc
+  import_poses_kuka.cc
+  import_poses_rapid.cc
+  import_poses_ur.cc
   import_profiles.cc
   filestorage_guards.cc
   import_text.cc

@@ -7,10 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/import_poses_internal.h"
 #include "core/import_text.h"
 
 namespace spherecal {
@@ -1023,6 +1026,38 @@ TEST(ImportPosesTest, UniversalRobotsComputedDefaultAndZeroPosesAreSkipped) {
             "t.script:1: x: expected a number, got 'nan'");
   EXPECT_EQ(PoseError("x = p[0.1, 0.2\ny = 1\n", "t.script"),
             "t.script:2: x: expected ']', got 'y'");
+}
+
+// Issue 17 #3: the pose-format registry. Every format has a name and extensions of its own, and a
+// file with one of them is read as that format (a claimed extension too, when the content says so).
+TEST(ImportPosesTest, RegistryPicksEachFormatByItsExtension) {
+  const std::map<std::string, std::string> examples = {
+      {"FANUC TP listing", FanucWith("", "")},
+      {"KUKA data list", "DECL E6POS XP1={X 1000,Y 0,Z 600,A 0,B 90,C 0}\n"},
+      {"KUKA program", "PTP {X 1100, Y 10, Z 600, A 0, B 90, C 0}\n"},
+      {"ABB RAPID module",
+       "CONST robtarget p1:=[[600,0,500],[1,0,0,0],[0,0,0,0],[9E9,9E9,9E9,9E9,9E9,9E9]];\n"},
+      {"Universal Robots script", "p1 = p[0.4, -0.2, 0.3, 0, 3.14, 0]\n"},
+      {"CSV table", "x,y,z,A,B,C\n1000,0,600,0,90,0\n"},
+  };
+  std::set<std::string> names, extensions;
+  for (const pose_import::PoseFormat& f : pose_import::PoseFormats()) {
+    ASSERT_NE(f.name, nullptr);
+    ASSERT_NE(std::string(f.name), "");
+    EXPECT_TRUE(names.insert(f.name).second) << f.name << " is registered twice";
+    EXPECT_FALSE(f.extensions.empty()) << f.name;
+    EXPECT_NE(f.parse, nullptr) << f.name;
+    ASSERT_TRUE(examples.count(f.name)) << f.name << ": add an example file here";
+    for (const std::string& ext : f.extensions) {
+      EXPECT_TRUE(extensions.insert(ext).second) << ext << " is also another format's";
+      EXPECT_TRUE(ext.size() > 1 && ext[0] == '.' && import_text::Lower(ext) == ext) << ext;
+      EXPECT_EQ(ParsePoseText(examples.at(f.name), "t" + ext).format, f.name) << ext;
+    }
+    for (const std::string& ext : f.claimed_extensions) {
+      EXPECT_EQ(ParsePoseText(examples.at(f.name), "t" + ext).format, f.name) << ext;
+    }
+  }
+  EXPECT_EQ(names.size(), examples.size());
 }
 
 // A FANUC position, with `extra` fields after R (",\n\tE1 = ... mm"): 6 lines, or more.
