@@ -10,7 +10,9 @@
 namespace spherecal {
 
 void AddSimulateOptions(CLI::App* simulate, SimulateCommandOptions* o) {
-  simulate->add_option("--preset", o->sim.preset, "Cell preset: paper, near-centre or verify (only --extra-orientations poses)")
+  simulate
+      ->add_option("--preset", o->sim.preset,
+                   "Cell preset: paper, near-centre or verify (only --extra-orientations poses)")
       ->capture_default_str();
   simulate->add_option("--out", o->out, "Output session folder")->required();
   simulate->add_option("--seed", o->sim.seed, "Random seed")->capture_default_str();

@@ -64,15 +64,22 @@ nlohmann::json ToJson(const VerifyResult& r, const Session& session) {
   return {
       {"format", "spherecal-verify/1"},
       {"units", session.units},
-      {"verdict", {{"level", VerifyLevelName(r.level)}, {"headline", r.headline},
-                   {"reasons", r.reasons}}},
-      {"test", {{"chi2", r.chi2}, {"dof", r.dof}, {"limit", r.limit},
-                {"chi2_after_change", r.chi2_after_change}, {"sphere_free", r.sphere_free},
-                {"robot_sigma", r.robot_sigma_mm * s}, {"scatter_rms", r.scatter_rms_mm * s}}},
-      {"change", {{"translation", vec(r.change.translation_mm, s)},
-                  {"rotation_deg", vec(r.change.rotation_deg, 1.0)},
-                  {"std", {{"translation", vec(r.change_sigma.tail<3>(), s)},
-                           {"rotation_deg", vec(r.change_sigma.head<3>(), 1.0)}}}}},
+      {"verdict",
+       {{"level", VerifyLevelName(r.level)}, {"headline", r.headline}, {"reasons", r.reasons}}},
+      {"test",
+       {{"chi2", r.chi2},
+        {"dof", r.dof},
+        {"limit", r.limit},
+        {"chi2_after_change", r.chi2_after_change},
+        {"sphere_free", r.sphere_free},
+        {"robot_sigma", r.robot_sigma_mm * s},
+        {"scatter_rms", r.scatter_rms_mm * s}}},
+      {"change",
+       {{"translation", vec(r.change.translation_mm, s)},
+        {"rotation_deg", vec(r.change.rotation_deg, 1.0)},
+        {"std",
+         {{"translation", vec(r.change_sigma.tail<3>(), s)},
+          {"rotation_deg", vec(r.change_sigma.head<3>(), 1.0)}}}}},
       {"sphere_center", vec(r.sphere_center, s)},
       {"samples", samples},
   };
@@ -88,8 +95,7 @@ void AddVerifyOptions(CLI::App* app, VerifyCommandOptions* o) {
   CLI::Option* tcp = app->add_option(
       "--tcp", o->tcp, "The reference as the controller shows the tool frame: V1,...,Vn");
   result->excludes(tcp);
-  app->add_option("--convention", o->convention,
-                  "Convention of --tcp (default: the session's)");
+  app->add_option("--convention", o->convention, "Convention of --tcp (default: the session's)");
   app->add_option("--units", o->units, "Units of --tcp: mm or m (default: the session's)");
   app->add_option("--tcp-std", o->tcp_std,
                   "1 sigma of --tcp: MM,DEG per axis (default 0,0: exact)");
@@ -106,10 +112,11 @@ int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out) {
   if (o.result.empty() == o.tcp.empty()) {
     throw InputError("verify: give the reference hand-eye: --result OLD.json or --tcp V1,...");
   }
-  if (o.result.empty() == false && (!o.convention.empty() || !o.units.empty() ||
-                                    !o.tcp_std.empty())) {
-    throw InputError("--convention, --units and --tcp-std describe --tcp; a result.json names "
-                     "its own");
+  if (o.result.empty() == false &&
+      (!o.convention.empty() || !o.units.empty() || !o.tcp_std.empty())) {
+    throw InputError(
+        "--convention, --units and --tcp-std describe --tcp; a result.json names "
+        "its own");
   }
   VerifyOptions options;
   if (!o.robot_accuracy.empty()) {
@@ -130,8 +137,8 @@ int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out) {
   if (!o.units.empty() && o.units != "mm" && o.units != "m") {
     throw InputError("--units: '" + OneLine(o.units) + "': expected mm or m");
   }
-  const std::vector<double> tcp_values = o.tcp.empty() ? std::vector<double>()
-                                                       : ParseValues("--tcp", o.tcp);
+  const std::vector<double> tcp_values =
+      o.tcp.empty() ? std::vector<double>() : ParseValues("--tcp", o.tcp);
   const Session session = ReadSession(o.session, o.read);
   for (const std::string& id : SplitIds(o.reject)) {
     if (!HasSample(session, id)) {

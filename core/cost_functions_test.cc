@@ -152,7 +152,7 @@ TEST(CostFunctionsTest, ReferencePriorJacobianAndResidualByHand) {
   std::vector<std::vector<double>> j;
   Evaluate(*prior, blocks, &r, &j);
   EXPECT_DOUBLE_EQ(r[0], 2.0 * 1e-3 + 0.5 * 0.5);  // 2 w_x + 0.5 (t_x - 2).
-  EXPECT_DOUBLE_EQ(r[4], -0.125);  // 2 (t_y + 1) - 0.25 (c_y + 12).
+  EXPECT_DOUBLE_EQ(r[4], -0.125);                  // 2 (t_y + 1) - 0.25 (c_y + 12).
   EXPECT_DOUBLE_EQ(r[5], 2.0 * (106.0 - 107.0));
   EXPECT_DOUBLE_EQ(r[6], 2.0 * 0.5);
   EXPECT_DOUBLE_EQ(j[1][0 * 3 + 0], 0.5);  // d r_0 / d t_x.

@@ -74,8 +74,7 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
   // (units), sphere centre (units)] with its correlations, for `spherecal verify`.
   json covariance = nullptr;
   const Eigen::MatrixXd& cov = result.solution.covariance;
-  if (result.has_std && cov.rows() >= 9 && cov.cols() >= 9 &&
-      cov.topLeftCorner(9, 9).allFinite()) {
+  if (result.has_std && cov.rows() >= 9 && cov.cols() >= 9 && cov.topLeftCorner(9, 9).allFinite()) {
     json rows = json::array();
     for (int i = 0; i < 9; ++i) {
       json row = json::array();

@@ -253,8 +253,8 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     std::snprintf(id, sizeof(id), "e%02d", e + 1);
     p.id = id;
     p.group = id;
-    p.base_from_sensor_rot =
-        nominal * Rot(random_unit(), verify ? 30.0 + 30.0 * uniform(rng) : 10.0 + 20.0 * uniform(rng));
+    p.base_from_sensor_rot = nominal * Rot(random_unit(), verify ? 30.0 + 30.0 * uniform(rng)
+                                                                 : 10.0 + 20.0 * uniform(rng));
     p.center_in_sensor =
         Eigen::Vector3d(radius * (-0.8 + 1.6 * uniform(rng)), -10.0 + 20.0 * uniform(rng),
                         kStandoffMm - 20.0 + 40.0 * uniform(rng));

@@ -97,7 +97,8 @@ LinearTest TestCentres(const std::vector<const Centre*>& centres, const Eigen::V
   const Eigen::VectorXd theta = ldlt.solve(b);
   LinearTest t;
   const Eigen::VectorXd eps = l * theta.head(k);
-  t.centre = c_ref + eps.tail<3>() + (sphere_free ? Eigen::Vector3d(theta.tail<3>()) : Eigen::Vector3d::Zero());
+  t.centre = c_ref + eps.tail<3>() +
+             (sphere_free ? Eigen::Vector3d(theta.tail<3>()) : Eigen::Vector3d::Zero());
   t.chi2 = theta.head(k).squaredNorm();
   for (const Centre* c : centres) {
     const Eigen::Vector3d r = c->x + c->j * eps.head<6>() - t.centre;
@@ -195,8 +196,9 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
                                    const std::string& file) {
   const nlohmann::json& format = Field(root, "format", file);
   if (!format.is_string() || format.get<std::string>() != "spherecal-result/1") {
-    throw InputError(file + ": format: expected \"spherecal-result/1\" (a result.json of "
-                            "spherecal calibrate)");
+    throw InputError(file +
+                     ": format: expected \"spherecal-result/1\" (a result.json of "
+                     "spherecal calibrate)");
   }
   const nlohmann::json& units = Field(root, "units", file);
   if (!units.is_string() || (units != "mm" && units != "m")) {
@@ -235,22 +237,23 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
     }
   }
   const Eigen::Matrix3d rot = m.topLeftCorner<3, 3>();
-  const bool last_row = m.row(3).head<3>().cwiseAbs().maxCoeff() <= 1e-9 &&
-                        std::abs(m(3, 3) - 1.0) <= 1e-9;
+  const bool last_row =
+      m.row(3).head<3>().cwiseAbs().maxCoeff() <= 1e-9 && std::abs(m(3, 3) - 1.0) <= 1e-9;
   if (!last_row ||
       (rot.transpose() * rot - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
       rot.determinant() < 0) {
-    throw InputError(file + ": hand_eye.matrix: expected a rigid transform (an orthonormal "
-                            "rotation, last row 0 0 0 1)");
+    throw InputError(file +
+                     ": hand_eye.matrix: expected a rigid transform (an orthonormal "
+                     "rotation, last row 0 0 0 1)");
   }
   ReferenceHandEye ref;
   ref.flange_from_sensor.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
   ref.flange_from_sensor.translation() = m.topRightCorner<3, 1>() * to_mm;
-  const std::string method =
-      root.contains("method") && root["method"].is_string() ? root["method"].get<std::string>()
-                                                            : "";
-  ref.source = std::filesystem::path(file).filename().string() +
-               (method.empty() ? "" : " (" + method + ")");
+  const std::string method = root.contains("method") && root["method"].is_string()
+                                 ? root["method"].get<std::string>()
+                                 : "";
+  ref.source =
+      std::filesystem::path(file).filename().string() + (method.empty() ? "" : " (" + method + ")");
   // The sphere (optional: a hand-eye alone is checked with the centre free).
   const nlohmann::json* sphere =
       root.contains("sphere") && root["sphere"].is_object() ? &root["sphere"] : nullptr;
@@ -269,17 +272,17 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
     for (int r = 0; r < 9; ++r) {
       if (!cm[r].is_array() || cm[r].size() != 9) throw InputError(what);
       for (int c = 0; c < 9; ++c) {
-        ref.covariance(r, c) = Number(cm[r][c], file + ": covariance.matrix[" +
-                                                    std::to_string(r) + "][" +
-                                                    std::to_string(c) + "]") *
+        ref.covariance(r, c) = Number(cm[r][c], file + ": covariance.matrix[" + std::to_string(r) +
+                                                    "][" + std::to_string(c) + "]") *
                                (r < 3 ? kDeg : to_mm) * (c < 3 ? kDeg : to_mm);
       }
     }
     ref.covariance = 0.5 * (ref.covariance + ref.covariance.transpose()).eval();
     const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(ref.covariance);
     if (eig.eigenvalues().minCoeff() < -1e-9 * std::max(1e-12, eig.eigenvalues().maxCoeff())) {
-      throw InputError(file + ": covariance.matrix: expected a covariance (symmetric, positive "
-                              "semi-definite)");
+      throw InputError(file +
+                       ": covariance.matrix: expected a covariance (symmetric, positive "
+                       "semi-definite)");
     }
   } else {
     if (he.contains("std") && he["std"].is_object()) {
@@ -287,8 +290,9 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
       const nlohmann::json& t = Field(st, "translation", file + ": hand_eye.std");
       const nlohmann::json& r = Field(st, "rotation_deg", file + ": hand_eye.std");
       if (!t.is_array() || t.size() != 3 || !r.is_array() || r.size() != 3) {
-        throw InputError(file + ": hand_eye.std: expected translation and rotation_deg of 3 "
-                                "numbers");
+        throw InputError(file +
+                         ": hand_eye.std: expected translation and rotation_deg of 3 "
+                         "numbers");
       }
       for (int k = 0; k < 3; ++k) {
         const double sr = Number(r[k], file + ": hand_eye.std.rotation_deg") * kDeg;
@@ -315,8 +319,7 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
 }
 
 ReferenceHandEye ReferenceFromValues(const std::vector<double>& values, PoseConvention convention,
-                                     const std::string& units, double sigma_mm,
-                                     double sigma_deg) {
+                                     const std::string& units, double sigma_mm, double sigma_deg) {
   if (units != "mm" && units != "m") {
     throw InputError("--units: '" + units + "': expected mm or m");
   }
@@ -416,8 +419,8 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
   // (the top-left 6x6) is what remains (the centre's part would duplicate the free centre).
   if (sphere_free) ref_cov.bottomRows<3>().setZero(), ref_cov.rightCols<3>().setZero();
   const Eigen::Matrix<double, 9, Eigen::Dynamic> l = SquareRoot(ref_cov);
-  const Eigen::Vector3d c_ref = reference.has_sphere ? reference.sphere_center
-                                                     : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d c_ref =
+      reference.has_sphere ? reference.sphere_center : Eigen::Vector3d::Zero();
   std::vector<int> pick(used.size(), 0);
   for (size_t k = 0; k < used.size(); ++k) pick[k] = obs[k].side == 1 ? 0 : 1;
   auto chi2_of = [&](const std::vector<int>& p, bool with_sensitivity = false) {
@@ -473,8 +476,8 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
       Vector6d m;
       m << v.normalized() * (options.resolution_deg * kDeg), u.normalized() * options.resolution_mm;
       const double lambda = std::max(0.0, m.dot(test.sensitivity * m));
-      const double z = (result.dof + lambda - result.limit) /
-                       std::sqrt(2.0 * (result.dof + 2.0 * lambda));
+      const double z =
+          (result.dof + lambda - result.limit) / std::sqrt(2.0 * (result.dof + 2.0 * lambda));
       power += 0.5 * std::erfc(-z / std::sqrt(2.0));
     }
     result.power = power / draws;
@@ -534,18 +537,17 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   if (summary.termination_type != ceres::CONVERGENCE) {
-    throw CalibrationError("verify: the change estimate did not converge (" +
-                           summary.message + ")");
+    throw CalibrationError("verify: the change estimate did not converge (" + summary.message +
+                           ")");
   }
-  result.flange_from_sensor.linear() =
-      ExpSO3(Eigen::Vector3d(w[0], w[1], w[2])) * r0;
+  result.flange_from_sensor.linear() = ExpSO3(Eigen::Vector3d(w[0], w[1], w[2])) * r0;
   result.flange_from_sensor.translation() = tt;
   double data_chi2 = 0.0;
   for (size_t k = 0; k < used.size(); ++k) {
     double r[3];
     const double* params[] = {w, tt.data(), c.data(), &radius_block, zero_group.data()};
     EivCenterCost(obs[k], r0, whiten[k], Eigen::Vector3d::Zero())(params[0], params[1], params[2],
-                                                                   params[3], params[4], r);
+                                                                  params[3], params[4], r);
     data_chi2 += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
   }
   result.chi2_after_change = data_chi2;
@@ -565,8 +567,8 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
     result.change_sigma_poses[k] = std::sqrt(std::max(0.0, posterior(k, k))) * f;
     result.change_sigma[k] = std::sqrt(std::max(0.0, with_reference(k, k))) * f;
   }
-  result.change = MoveOf(reference.flange_from_sensor, result.flange_from_sensor,
-                         result.change_sigma);
+  result.change =
+      MoveOf(reference.flange_from_sensor, result.flange_from_sensor, result.change_sigma);
 
   // The verdict.
   const double t_move = result.change.translation_mm.norm();
@@ -575,9 +577,9 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
       Fmt("chi^2 %.1f for %.0f dof, limit %.1f at ", result.chi2, result.dof, result.limit) +
       Fmt("%g%% false alarms", 100.0 * options.false_alarm);
   const std::string change_text =
-      Fmt("%.3f mm, %.4f deg", t_move, r_move) +
-      Fmt(" (1 sigma per axis up to %.3f mm, %.4f deg)", result.change_sigma.tail<3>().maxCoeff(),
-          result.change_sigma.head<3>().maxCoeff());
+      Fmt("%.3f mm, %.4f deg", t_move, r_move) + Fmt(" (1 sigma per axis up to %.3f mm, %.4f deg)",
+                                                     result.change_sigma.tail<3>().maxCoeff(),
+                                                     result.change_sigma.head<3>().maxCoeff());
   // The worst pose.
   size_t worst = 0;
   for (size_t k = 1; k < used.size(); ++k) {
@@ -586,30 +588,28 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
   const VerifySample& w_s = result.samples[used[worst]];
   const bool one_pose = test.z[worst] > 0.5 * result.chi2 && w_s.offset_sigma > 4.0;
   const double after_dof = result.dof - 6.0;
-  const bool explained =
-      after_dof <= 0 || result.chi2_after_change <= Chi2Quantile(after_dof, 1.0 - options.false_alarm);
+  const bool explained = after_dof <= 0 || result.chi2_after_change <=
+                                               Chi2Quantile(after_dof, 1.0 - options.false_alarm);
   if (result.chi2 > result.limit) {
     result.level = VerifyLevel::kMoved;
     if (explained && !one_pose) {
-      result.headline = "moved by " + Fmt("%.2f mm, %.3f deg", t_move, r_move) +
-                        Fmt(" (1 sigma up to %.2f mm, %.3f deg)",
-                            result.change_sigma.tail<3>().maxCoeff(),
-                            result.change_sigma.head<3>().maxCoeff()) +
-                        ": recalibrate";
-      result.reasons.push_back("under " + reference.source + " the " +
-                               std::to_string(used.size()) + " centres scatter " +
-                               Fmt("%.3f mm RMS", result.scatter_rms_mm) + " (" + stats +
-                               "); a moved hand-eye explains them" +
+      result.headline =
+          "moved by " + Fmt("%.2f mm, %.3f deg", t_move, r_move) +
+          Fmt(" (1 sigma up to %.2f mm, %.3f deg)", result.change_sigma.tail<3>().maxCoeff(),
+              result.change_sigma.head<3>().maxCoeff()) +
+          ": recalibrate";
+      result.reasons.push_back("under " + reference.source + " the " + std::to_string(used.size()) +
+                               " centres scatter " + Fmt("%.3f mm RMS", result.scatter_rms_mm) +
+                               " (" + stats + "); a moved hand-eye explains them" +
                                Fmt(" (chi^2 %.1f after the change)", result.chi2_after_change));
     } else {
       result.headline = "not confirmed: the centres disagree under the reference" +
                         std::string(explained ? "" : " and no move of the hand-eye explains them") +
                         ": check the robot, the sphere" +
                         std::string(one_pose ? " and pose " + w_s.id : "") + ", then recalibrate";
-      result.reasons.push_back("under " + reference.source + " the " +
-                               std::to_string(used.size()) + " centres scatter " +
-                               Fmt("%.3f mm RMS", result.scatter_rms_mm) + " (" + stats +
-                               "); after the best change (" + change_text + ") " +
+      result.reasons.push_back("under " + reference.source + " the " + std::to_string(used.size()) +
+                               " centres scatter " + Fmt("%.3f mm RMS", result.scatter_rms_mm) +
+                               " (" + stats + "); after the best change (" + change_text + ") " +
                                Fmt("chi^2 is %.1f", result.chi2_after_change));
     }
     if (one_pose) {
@@ -623,27 +623,28 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
     // sphere-moved: a 0.5 mm / 0.1 deg move passes in half the seeds although the estimate says
     // 0.99): never "still valid" then.
     result.level = VerifyLevel::kInconclusive;
-    result.headline = "inconclusive: the centres agree, but with the sphere's centre free (" +
-                      std::string(reference.has_sphere ? "--sphere-moved" : "no sphere in " +
-                                                                                reference.source) +
-                      ") these poses are not known to see a move of " +
-                      Fmt("%.2f mm, %.2f deg", options.resolution_mm, options.resolution_deg) +
-                      ": check with the sphere where the calibration found it (--result)";
+    result.headline =
+        "inconclusive: the centres agree, but with the sphere's centre free (" +
+        std::string(reference.has_sphere ? "--sphere-moved" : "no sphere in " + reference.source) +
+        ") these poses are not known to see a move of " +
+        Fmt("%.2f mm, %.2f deg", options.resolution_mm, options.resolution_deg) +
+        ": check with the sphere where the calibration found it (--result)";
     result.reasons.push_back("the centres agree under " + reference.source + " (" + stats + ")");
   } else if (result.power < options.power) {
     result.level = VerifyLevel::kInconclusive;
-    result.headline = "inconclusive: these " + std::to_string(used.size()) +
-                      " poses would see a move of " +
-                      Fmt("%.2f mm, %.2f deg", options.resolution_mm, options.resolution_deg) +
-                      " " + Fmt("with %.0f%% odds (%.0f%% needed)", 100.0 * result.power, 100.0 * options.power) + ": add poses at orientations 30-60 deg apart" +
-                      std::string(sphere_free ? "" : " (or several per orientation)");
+    result.headline =
+        "inconclusive: these " + std::to_string(used.size()) + " poses would see a move of " +
+        Fmt("%.2f mm, %.2f deg", options.resolution_mm, options.resolution_deg) + " " +
+        Fmt("with %.0f%% odds (%.0f%% needed)", 100.0 * result.power, 100.0 * options.power) +
+        ": add poses at orientations 30-60 deg apart" +
+        std::string(sphere_free ? "" : " (or several per orientation)");
     result.reasons.push_back("the centres agree under " + reference.source + " (" + stats +
                              ") but the poses cannot tell such a move from none");
   } else {
     result.level = VerifyLevel::kStillValid;
-    result.headline = "still valid: the " + std::to_string(used.size()) +
-                      " centres agree under " + reference.source +
-                      Fmt(" (scatter %.3f mm RMS; ", result.scatter_rms_mm) + stats + ")";
+    result.headline = "still valid: the " + std::to_string(used.size()) + " centres agree under " +
+                      reference.source + Fmt(" (scatter %.3f mm RMS; ", result.scatter_rms_mm) +
+                      stats + ")";
     result.reasons.push_back("estimated change " + change_text);
   }
   return result;
@@ -665,9 +666,9 @@ std::string VerifyResult::BriefReport() const {
   for (const VerifySample& s : samples) {
     char line[256];
     if (s.used) {
-      std::snprintf(line, sizeof(line), "%-6s %.3f  %c%s  %8.3f  %5.1f\n", s.id.c_str(),
-                    s.r_over_R, s.side > 0 ? '+' : '-', s.side_inferred ? "   " : " * ",
-                    s.offset_mm, s.offset_sigma);
+      std::snprintf(line, sizeof(line), "%-6s %.3f  %c%s  %8.3f  %5.1f\n", s.id.c_str(), s.r_over_R,
+                    s.side > 0 ? '+' : '-', s.side_inferred ? "   " : " * ", s.offset_mm,
+                    s.offset_sigma);
     } else {
       std::snprintf(line, sizeof(line), "%-6s not used: %s\n", s.id.c_str(), s.reason.c_str());
     }

@@ -41,9 +41,9 @@ struct ReferenceHandEye {
 
 // Reads a result.json (FORMAT.md) as a reference: hand_eye.matrix, sphere.center, their
 // covariance where the file has one ("covariance", written since issue 18), else their std
-// (uncorrelated), the robot sigma of its diagnostics. Throws InputError naming the file and field on a malformed file, another
-// format, or a pose convention or units other than the session's (a result of another cell's
-// set-up: give the hand-eye with --tcp instead).
+// (uncorrelated), the robot sigma of its diagnostics. Throws InputError naming the file and field
+// on a malformed file, another format, or a pose convention or units other than the session's (a
+// result of another cell's set-up: give the hand-eye with --tcp instead).
 ReferenceHandEye ReadReferenceResult(const std::filesystem::path& path, const Session& session,
                                      const SessionReadOptions& limits = SessionReadOptions());
 // The same from parsed JSON; `display_name` names the file in messages.
@@ -82,9 +82,9 @@ struct VerifyOptions {
   // valid", only "moved" or "inconclusive"). Always so when the reference has no sphere
   // (--tcp). Default false: the sphere stands where the calibration found it.
   bool sphere_moved = false;
-  std::set<std::string> rejected;        // Sample ids left out. Default none.
+  std::set<std::string> rejected;             // Sample ids left out. Default none.
   std::map<std::string, int> side_overrides;  // Sides by id (+1 / -1). Default none.
-  ArcFitOptions arc;                     // Arc fitting. Defaults of ArcFitOptions.
+  ArcFitOptions arc;                          // Arc fitting. Defaults of ArcFitOptions.
 
   // True if every field is in range; otherwise false and *error names the field.
   bool IsValid(std::string* error) const;
@@ -98,9 +98,9 @@ std::string VerifyLevelName(VerifyLevel level);
 struct VerifySample {
   std::string id;
   bool used = false;
-  std::string reason;        // Why not used; empty when used.
-  double r_over_R = 0.0;     // Against the session's radius.
-  int side = 0;              // +1 / -1; 0 without an arc.
+  std::string reason;          // Why not used; empty when used.
+  double r_over_R = 0.0;       // Against the session's radius.
+  int side = 0;                // +1 / -1; 0 without an arc.
   bool side_inferred = false;  // Chosen by verify (not session.json's or the operator's).
   // Under the reference: the sphere centre in the base frame (mm), its distance from the
   // common centre (mm) and that distance in its 1 sigma (Mahalanobis).
@@ -111,8 +111,8 @@ struct VerifySample {
 
 struct VerifyResult {
   VerifyLevel level = VerifyLevel::kInconclusive;
-  std::string headline;               // One line: "still valid: ...", "moved by ...: recalibrate".
-  std::vector<std::string> reasons;   // Details, worst first.
+  std::string headline;              // One line: "still valid: ...", "moved by ...: recalibrate".
+  std::vector<std::string> reasons;  // Details, worst first.
   int used = 0;
   bool sphere_free = false;  // The centre was estimated (sphere_moved, or none in the reference).
   // The test: chi^2 of the centres under the reference (with its covariance), its degrees of

@@ -40,8 +40,8 @@ TEST(VerifyTest, ReferenceFromResultJsonKeepsTheCovariance) {
   const Cell cell = Reference(3001);
   EXPECT_TRUE(cell.reference.has_sphere);
   // The calibration's sphere centre is within a few sigma of the truth (1253.65, -12.48, 599.8).
-  EXPECT_NEAR(cell.reference.sphere_center.x(), Simulate(SimulatorOptions()).truth.sphere_center.x(),
-              1.0);
+  EXPECT_NEAR(cell.reference.sphere_center.x(),
+              Simulate(SimulatorOptions()).truth.sphere_center.x(), 1.0);
   // Correlations are kept: rotation about the flange axes and translation are coupled.
   const auto& c = cell.reference.covariance;
   const double rho = c(1, 3) / std::sqrt(c(1, 1) * c(3, 3));
@@ -74,7 +74,8 @@ TEST(VerifyTest, UnmovedPassesMovedIsFlaggedAndTheChangeIsWithinTwoSigmaOfTheTru
         // Where the plane is near the centre (r/R ~ 1) both sides fit and the choice barely
         // matters; elsewhere the two candidate centres are 2 R sqrt(1 - (r/R)^2) apart.
         if (m.samples[i].r_over_R < 0.98) {
-          EXPECT_EQ(m.samples[i].side, moved.truth.sides[i]) << k << " " << i << " r/R " << m.samples[i].r_over_R;
+          EXPECT_EQ(m.samples[i].side, moved.truth.sides[i])
+              << k << " " << i << " r/R " << m.samples[i].r_over_R;
         }
       }
     }
@@ -120,7 +121,8 @@ TEST(VerifyTest, FewerThanThreePosesAndBadReferencesAreRefused) {
   const SimulatedSession two = Check(5004, 0, 0, 2);
   EXPECT_THROW(Verify(two.session, cell.reference), CalibrationError);
   const SimulatedSession check = Check(5004, 0, 0, 5);
-  nlohmann::json j = ResultToJson(cell.calibration, Calibrate(cell.calibration, CalibrationOptions()));
+  nlohmann::json j =
+      ResultToJson(cell.calibration, Calibrate(cell.calibration, CalibrationOptions()));
   auto message = [&](nlohmann::json bad) {
     try {
       ReferenceFromJson(bad, check.session, "old.json");

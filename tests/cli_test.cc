@@ -352,10 +352,10 @@ TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
   const fs::path old = root_ / "old.json";
   ASSERT_EQ(Spherecal("calibrate " + session_.string() + " -o " + old.string()).status, 0);
   const fs::path ok = root_ / "check-ok", moved = root_ / "check-moved";
-  ASSERT_EQ(Spherecal("simulate --preset verify --extra-orientations 5 --seed 11 --out " +
-                      ok.string())
-                .status,
-            0);
+  ASSERT_EQ(
+      Spherecal("simulate --preset verify --extra-orientations 5 --seed 11 --out " + ok.string())
+          .status,
+      0);
   ASSERT_EQ(Spherecal("simulate --preset verify --extra-orientations 5 --seed 11 --move-mm 0.5 "
                       "--move-deg 0.1 --out " +
                       moved.string())
@@ -366,8 +366,8 @@ TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
   EXPECT_EQ(still.status, 0) << still.out << still.err;
   EXPECT_EQ(still.out.rfind("verify: still valid", 0), 0u) << still.out;
   const fs::path json = root_ / "verify.json";
-  const Outcome m =
-      Spherecal("verify " + moved.string() + " --result " + old.string() + " --json " + json.string());
+  const Outcome m = Spherecal("verify " + moved.string() + " --result " + old.string() +
+                              " --json " + json.string());
   EXPECT_EQ(m.status, 4) << m.out << m.err;
   EXPECT_EQ(m.out.rfind("verify: moved by ", 0), 0u) << m.out;
   EXPECT_NE(m.out.find(": recalibrate"), std::string::npos) << m.out;
@@ -381,8 +381,8 @@ TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
   fs::remove(json);
   for (const std::string& args :
        {"verify " + moved.string(), "verify " + moved.string() + " --tcp 1,2,3",
-        "verify " + moved.string() + " --result " + (root_ / "missing.json").string() +
-            " --json " + json.string(),
+        "verify " + moved.string() + " --result " + (root_ / "missing.json").string() + " --json " +
+            json.string(),
         "verify " + moved.string() + " --result " + old.string() + " --convention kuka_xyzabc",
         "verify " + moved.string() + " --result " + old.string() + " --reject nope",
         "verify " + moved.string() + " --result " + session_.string() + "/session.json"}) {

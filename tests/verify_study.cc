@@ -32,15 +32,17 @@ int main(int argc, char** argv) {
     double mm, deg;
     int valid = 0, moved = 0, inconclusive = 0, failed = 0, within = 0, count = 0;
   };
-  Row rows[] = {{"unmoved", 0.0, 0.0}, {"moved 0.5 mm / 0.1 deg", 0.5, 0.1},
-                {"moved 0.2 mm / 0.04 deg", 0.2, 0.04}, {"moved 1 mm / 0.2 deg", 1.0, 0.2}};
+  Row rows[] = {{"unmoved", 0.0, 0.0},
+                {"moved 0.5 mm / 0.1 deg", 0.5, 0.1},
+                {"moved 0.2 mm / 0.04 deg", 0.2, 0.04},
+                {"moved 1 mm / 0.2 deg", 1.0, 0.2}};
   for (int k = 0; k < seeds; ++k) {
     SimulatorOptions cal;
     cal.seed = 3001 + static_cast<unsigned>(k);
     const SimulatedSession calibration = Simulate(cal);
     const CalibrationResult old = Calibrate(calibration.session, CalibrationOptions());
-    const ReferenceHandEye reference = ReferenceFromJson(
-        ResultToJson(calibration.session, old), calibration.session, "result.json");
+    const ReferenceHandEye reference = ReferenceFromJson(ResultToJson(calibration.session, old),
+                                                         calibration.session, "result.json");
     for (Row& row : rows) {
       SimulatorOptions o;
       o.preset = "verify";
@@ -61,28 +63,29 @@ int main(int argc, char** argv) {
       if (v.level == VerifyLevel::kStillValid) ++row.valid;
       if (v.level == VerifyLevel::kMoved) ++row.moved;
       if (v.level == VerifyLevel::kInconclusive) ++row.inconclusive;
-      const HandEyeMove truth = MoveOf(reference.flange_from_sensor,
-                                       check.truth.flange_from_sensor, v.change_sigma);
+      const HandEyeMove truth =
+          MoveOf(reference.flange_from_sensor, check.truth.flange_from_sensor, v.change_sigma);
       bool inside = true;
       for (int a = 0; a < 3; ++a) {
-        inside &= std::abs(v.change.rotation_deg[a] - truth.rotation_deg[a]) <=
-                  2.0 * v.change_sigma[a];
+        inside &=
+            std::abs(v.change.rotation_deg[a] - truth.rotation_deg[a]) <= 2.0 * v.change_sigma[a];
         inside &= std::abs(v.change.translation_mm[a] - truth.translation_mm[a]) <=
                   2.0 * v.change_sigma[3 + a];
       }
       row.within += inside ? 1 : 0;
       if (verbose) {
-        std::printf("seed %d %-24s chi2 %6.1f/%4.1f  change %.3f mm %.4f deg (true %.3f %.4f) "
-                    "sigma poses %.3f %.4f power %.2f %s%s\n",
-                    k, row.name, v.chi2, v.limit, v.change.translation_mm.norm(),
-                    v.change.rotation_deg.norm(), truth.translation_mm.norm(),
-                    truth.rotation_deg.norm(), v.change_sigma_poses.tail<3>().maxCoeff(),
-                    v.change_sigma_poses.head<3>().maxCoeff(), v.power, VerifyLevelName(v.level).c_str(),
-                    inside ? "" : "  (change outside 2 sigma)");
+        std::printf(
+            "seed %d %-24s chi2 %6.1f/%4.1f  change %.3f mm %.4f deg (true %.3f %.4f) "
+            "sigma poses %.3f %.4f power %.2f %s%s\n",
+            k, row.name, v.chi2, v.limit, v.change.translation_mm.norm(),
+            v.change.rotation_deg.norm(), truth.translation_mm.norm(), truth.rotation_deg.norm(),
+            v.change_sigma_poses.tail<3>().maxCoeff(), v.change_sigma_poses.head<3>().maxCoeff(),
+            v.power, VerifyLevelName(v.level).c_str(), inside ? "" : "  (change outside 2 sigma)");
       }
     }
   }
-  std::printf("| hand-eye | still valid | moved | inconclusive | no result | change within 2 sigma |\n");
+  std::printf(
+      "| hand-eye | still valid | moved | inconclusive | no result | change within 2 sigma |\n");
   std::printf("|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     std::printf("| %s | %d / %d | %d | %d | %d | %d / %d |\n", r.name, r.valid, r.count, r.moved,
