@@ -7,6 +7,10 @@
 #include <Eigen/Core>
 
 #include "core/arc_fit.h"
+#include "core/calibration.h"
+#include "core/result_io.h"
+#include "core/simulator.h"
+#include "core/verify.h"
 
 namespace spherecal {
 namespace {
@@ -95,6 +99,20 @@ void BM_FitArcTableOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FitArcTableOnly)->Unit(benchmark::kMicrosecond);
+
+// spherecal verify in-process (issue 18: <= 0.1 s): N check poses against the reference of a
+// calibrated paper cell (arc fits, side search, test, change estimate).
+void BM_Verify(benchmark::State& state) {
+  const SimulatedSession cal = Simulate(SimulatorOptions());
+  const ReferenceHandEye reference = ReferenceFromJson(
+      ResultToJson(cal.session, Calibrate(cal.session, CalibrationOptions())), cal.session, "r");
+  SimulatorOptions o;
+  o.preset = "verify";
+  o.extra_orientations = static_cast<int>(state.range(0));
+  const SimulatedSession check = Simulate(o);
+  for (auto _ : state) benchmark::DoNotOptimize(Verify(check.session, reference));
+}
+BENCHMARK(BM_Verify)->Arg(5)->Arg(12)->Arg(30)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace spherecal

@@ -461,6 +461,8 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
   const LinearTest test = chi2_of(pick, true);
   result.chi2 = test.chi2;
   result.dof = 3.0 * static_cast<double>(used.size()) - (sphere_free ? 3.0 : 0.0);
+  result.limit = Chi2Quantile(result.dof, 1.0 - options.false_alarm);
+  result.move_information = test.sensitivity;
   // Moves of the resolution's size (a translation of resolution_mm in a direction u and a
   // rotation of resolution_deg about an axis v) in 2000 directions drawn with a fixed seed: the
   // mean probability that the test sees one, each chi^2 excess m^T S m taken through the normal
@@ -482,7 +484,6 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
     }
     result.power = power / draws;
   }
-  result.limit = Chi2Quantile(result.dof, 1.0 - options.false_alarm);
   result.sphere_center = test.centre;
   double sum_sq = 0.0;
   for (size_t k = 0; k < used.size(); ++k) {
@@ -618,18 +619,6 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
                                " from the others': re-measure it, or leave it out (--reject " +
                                w_s.id + ")");
     }
-  } else if (sphere_free) {
-    // The power estimate is not borne out with the centre free (spherecal_verify_study
-    // sphere-moved: a 0.5 mm / 0.1 deg move passes in half the seeds although the estimate says
-    // 0.99): never "still valid" then.
-    result.level = VerifyLevel::kInconclusive;
-    result.headline =
-        "inconclusive: the centres agree, but with the sphere's centre free (" +
-        std::string(reference.has_sphere ? "--sphere-moved" : "no sphere in " + reference.source) +
-        ") these poses are not known to see a move of " +
-        Fmt("%.2f mm, %.2f deg", options.resolution_mm, options.resolution_deg) +
-        ": check with the sphere where the calibration found it (--result)";
-    result.reasons.push_back("the centres agree under " + reference.source + " (" + stats + ")");
   } else if (result.power < options.power) {
     result.level = VerifyLevel::kInconclusive;
     result.headline =

@@ -78,9 +78,9 @@ struct VerifyOptions {
   double change_prior_mm = 5.0;
   double change_prior_deg = 2.0;
   // The sphere may have been moved since the reference's calibration: its centre is then
-  // free (the test loses the power the known centre gives, and the verdict is then never "still
-  // valid", only "moved" or "inconclusive"). Always so when the reference has no sphere
-  // (--tcp). Default false: the sphere stands where the calibration found it.
+  // free (the test loses the power the known centre gives: more poses are needed before
+  // "still valid" can be said). Always so when the reference has no sphere (--tcp). Default
+  // false: the sphere stands where the calibration found it.
   bool sphere_moved = false;
   std::set<std::string> rejected;             // Sample ids left out. Default none.
   std::map<std::string, int> side_overrides;  // Sides by id (+1 / -1). Default none.
@@ -124,6 +124,10 @@ struct VerifyResult {
   // The probability that these poses see a move of the resolution's size in a random direction
   // (the test's power); below VerifyOptions::power the verdict is "inconclusive".
   double power = 0.0;
+  // The chi^2 excess m^T S m a move m of the hand-eye (rotation rad about the flange axes,
+  // translation mm) adds: S, the information of a move with the reference's error and (when
+  // free) the centre eliminated.
+  Eigen::Matrix<double, 6, 6> move_information = Eigen::Matrix<double, 6, 6>::Zero();
   // chi^2 left after the estimated change (dof - 6); large: no move of the hand-eye explains
   // the centres (the robot, the sphere or a sample is at fault).
   double chi2_after_change = 0.0;

@@ -100,6 +100,14 @@ TEST(VerifyTest, ALargeMoveIsFlaggedWithTheSphereFreeOrATypedHandEye) {
   const VerifyResult r = Verify(moved.session, typed);
   EXPECT_EQ(r.level, VerifyLevel::kMoved);
   EXPECT_TRUE(r.sphere_free);
+  // With the centre free, 5 poses cannot vouch for a 0.5 mm / 0.1 deg move: inconclusive, not
+  // still valid (spherecal_verify_study 50 5 sphere-moved: a 0.5 mm move then passes the test
+  // in half the seeds).
+  const VerifyResult weak = Verify(Check(5002, 0, 0).session, cell.reference, free);
+  EXPECT_EQ(weak.level, VerifyLevel::kInconclusive) << weak.headline;
+  EXPECT_LT(weak.power, 0.9);
+  // With the sphere where the calibration found it, the same poses see such a move.
+  EXPECT_GT(Verify(Check(5002, 0, 0).session, cell.reference).power, 0.9);
   // Unmoved, the typed hand-eye is not called moved (it is still valid or inconclusive: with the
   // sphere free 5 poses see a 0.5 mm move poorly).
   EXPECT_NE(Verify(Check(5002, 0, 0).session, typed).level, VerifyLevel::kMoved);

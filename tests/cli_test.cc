@@ -391,18 +391,26 @@ TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
     EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << args << "\n" << bad.err;
     EXPECT_FALSE(fs::exists(json));
   }
-  // A typed tool frame (KUKA X Y Z A B C of the calibration): the 1 mm-scale move is seen.
+  // A typed tool frame (KUKA X Y Z A B C of the calibration), the sphere then free: a 2 mm /
+  // 0.5 deg move is seen.
   nlohmann::json r;
   std::ifstream(old) >> r;
   std::string tcp;
   for (const auto& v : r["hand_eye"]["conventions"]["kuka_xyzabc"]) {
     tcp += (tcp.empty() ? "" : ",") + std::to_string(v.get<double>());
   }
-  const Outcome typed = Spherecal("verify " + moved.string() + " --tcp " + tcp);
+  const fs::path far = root_ / "check-far";
+  ASSERT_EQ(Spherecal("simulate --preset verify --extra-orientations 8 --seed 11 --move-mm 2 "
+                      "--move-deg 0.5 --out " +
+                      far.string())
+                .status,
+            0);
+  const Outcome typed = Spherecal("verify " + far.string() + " --tcp " + tcp);
   EXPECT_EQ(typed.status, 4) << typed.out << typed.err;
   EXPECT_NE(typed.out.find("--tcp-std"), std::string::npos) << typed.out;
   fs::remove_all(ok);
   fs::remove_all(moved);
+  fs::remove_all(far);
 }
 
 // report and gui run in spherecal-render beside spherecal (app/render_cli.h), with the same
