@@ -91,6 +91,18 @@ bool IsRenderCommand(std::string_view subcommand) {
   return subcommand == "report" || subcommand == "gui";
 }
 
+bool NeedsRenderer(int argc, char** argv) {
+  if (argc < 2) return false;
+  if (IsRenderCommand(argv[1])) return true;
+  if (std::string_view(argv[1]) != "verify") return false;
+  for (int i = 2; i < argc; ++i) {
+    const std::string_view a(argv[i]);
+    if (a == "--") break;
+    if (a == "--report" || a.rfind("--report=", 0) == 0) return true;
+  }
+  return false;
+}
+
 int StartRenderer(int argc, char** argv, std::ostream& err) {
   (void)argc;
   std::error_code ec;

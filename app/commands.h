@@ -27,6 +27,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err);
 
 // True for the subcommands that render (report, gui).
 bool IsRenderCommand(std::string_view subcommand);
+// True when the command line renders: report, gui, or verify with --report.
+bool NeedsRenderer(int argc, char** argv);
 
 // Replaces this process by `spherecal-render` beside it (the directory of /proc/self/exe)
 // with the same arguments. Returns only on failure: 1, with one line on `err`.

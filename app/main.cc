@@ -5,7 +5,7 @@
 #include "app/commands.h"
 
 int main(int argc, char** argv) {
-  if (argc > 1 && spherecal::IsRenderCommand(argv[1])) {
+  if (spherecal::NeedsRenderer(argc, argv)) {
     return spherecal::StartRenderer(argc, argv, std::cerr);
   }
   return spherecal::RunCli(argc, argv, std::cout, std::cerr);

@@ -6,10 +6,29 @@
 #include "app/cli_common.h"
 #include "app/commands.h"
 #include "app/gui_command.h"
+#include "app/offscreen_window.h"
 #include "app/paths.h"
 #include "app/report_command.h"
+#include "app/verify_command.h"
+#include "views/verify_page.h"
 
 namespace spherecal {
+
+std::string RenderVerifyPng(const Session& session, const VerifyResult& result,
+                            const std::string& reference) {
+  std::string error, png;
+  auto window = OffscreenWindow::Create(1600, 1000, &error);
+  if (!window) throw std::runtime_error("cannot create the off-screen renderer: " + error);
+  VerifyPageInput input;
+  input.session = &session;
+  input.result = &result;
+  input.reference = reference;
+  input.date = LocalDate();
+  input.version = kVersion;
+  const VerifyPage page = BuildVerifyPage(input, window->render_window());
+  if (!window->RenderPng(&png, &error)) throw InputError("--report: " + error);
+  return png;
+}
 
 int RunRenderCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   FLAGS_minloglevel = google::GLOG_FATAL;  // As RunCli: one-line errors only.
@@ -28,6 +47,12 @@ int RunRenderCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddGuiOptions(gui, &gui_options);
   AddLimitOptions(gui, &limits);
 
+  VerifyCommandOptions verify_options;
+  CLI::App* verify = app.add_subcommand(
+      "verify", "Check that a hand-eye is still right with a few poses (exit 4 when not)");
+  AddVerifyOptions(verify, &verify_options);
+  AddLimitOptions(verify, &limits);
+
   if (const std::optional<int> done = ParseCommandLine(app, argc, argv, out, err)) return *done;
   return RunGuarded(
       [&] {
@@ -40,6 +65,10 @@ int RunRenderCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
                 report_options.outliers > 0 ? GalleryPath(report_options.output) : std::string()}},
               {{"--result", report_options.result}});
           return RunReportCommand(report_options, out);
+        }
+        if (verify->parsed()) {
+          verify_options.read = read;
+          return RunVerifyCommand(verify_options, out, RenderVerifyPng);
         }
         gui_options.read = read;
         return RunGuiCommand(gui_options, out, err);

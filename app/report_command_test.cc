@@ -25,15 +25,18 @@
 #include <vtkRenderer.h>
 
 #include "app/offscreen_window.h"
+#include "app/render_cli.h"
 #include "core/calibration.h"
 #include "core/error.h"
 #include "core/result_io.h"
 #include "core/result_read.h"
 #include "core/session_io.h"
 #include "core/simulator.h"
+#include "core/verify.h"
 #include "views/report_page.h"
 #include "views/style.h"
 #include "views/test_util.h"
+#include "views/verify_page.h"
 
 namespace spherecal {
 namespace {
@@ -521,6 +524,48 @@ TEST_F(ReportCommandTest, InputErrors) {
   EXPECT_THROW(RunReportCommand(o, out), InputError);
   EXPECT_EQ(GalleryPath("/a/b/report.png"), "/a/b/report-outliers.png");
   EXPECT_EQ(GalleryPath("report"), "report-outliers");
+}
+
+// verify --report: the level in its colour in the title bar, and the poses beyond 3 sigma as
+// vermillion bars in the chart (a moved hand-eye), none for a still valid one.
+TEST_F(ReportCommandTest, VerifyPageShowsTheLevelAndThePosesOffInColour) {
+  const CalibrationResult cal = Calibrate(sim_->session, CalibrationOptions());
+  const ReferenceHandEye ref =
+      ReferenceFromJson(ResultToJson(sim_->session, cal), sim_->session, "old.json");
+  SimulatorOptions o;
+  o.preset = "verify";
+  o.seed = 7;
+  o.extra_orientations = 5;
+  const SimulatedSession still = Simulate(o);
+  o.move_mm = 0.5;
+  o.move_deg = 0.1;
+  const SimulatedSession moved = Simulate(o);
+  int vermillion[2] = {0, 0}, level[2] = {0, 0};
+  int k = 0;
+  for (const SimulatedSession* s : {&still, &moved}) {
+    const VerifyResult r = Verify(s->session, ref);
+    ASSERT_EQ(r.level, k == 0 ? VerifyLevel::kStillValid : VerifyLevel::kMoved) << r.headline;
+    const fs::path png = *dir_ / "out" / ("verify" + std::to_string(k) + ".png");
+    std::ofstream(png, std::ios::binary) << RenderVerifyPng(s->session, r, "old.json (eiv)");
+    const Image image = ReadPng(png);
+    ASSERT_EQ(image.width, 1600);
+    ASSERT_EQ(image.height, 1000);
+    // The page's renderers, laid out again into a window of the same size, give the viewports.
+    vtkNew<vtkRenderWindow> window;
+    window->SetSize(1600, 1000);
+    window->SetOffScreenRendering(1);
+    VerifyPageInput input;
+    input.session = &s->session;
+    input.result = &r;
+    const VerifyPage page = BuildVerifyPage(input, window);
+    level[k] = CountColor(image, page.title_bar, VerifyLevelColor(r.level), 40);
+    vermillion[k] = CountColor(image, page.chart_view, okabe_ito::kVermillion, 30);
+    ++k;
+  }
+  EXPECT_GT(level[0], 200);         // "● STILL VALID" in the pass colour.
+  EXPECT_GT(level[1], 200);         // "● MOVED" in the fail colour.
+  EXPECT_LT(vermillion[0], 6000);   // Only the 3 sigma line and the legend.
+  EXPECT_GT(vermillion[1], 40000);  // Bars beyond 3 sigma.
 }
 
 }  // namespace

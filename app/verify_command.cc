@@ -7,6 +7,7 @@
 
 #include "app/cli_common.h"
 #include "app/commands.h"
+#include "app/paths.h"
 #include "core/error.h"
 #include "core/file_output.h"
 #include "core/verify.h"
@@ -106,9 +107,17 @@ void AddVerifyOptions(CLI::App* app, VerifyCommandOptions* o) {
   app->add_option("--reject", o->reject, "Leave these poses out: ID,ID,...");
   app->add_option("--side", o->sides, "Set poses' sides: ID=+,ID=-,...");
   app->add_option("--json", o->json, "Also write the outcome as JSON (spherecal-verify/1)");
+  app->add_option("--report", o->report, "Also write a one-page PNG of the check (1600x1000)");
 }
 
-int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out) {
+int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out,
+                     const VerifyPngRenderer& render) {
+  if (!o.report.empty() && !render) {
+    throw std::logic_error("verify --report runs in spherecal-render (StartRenderer)");
+  }
+  CheckDistinctPaths({{"--json", o.json}, {"--report", o.report}}, {{"--result", o.result}});
+  if (!o.json.empty()) CheckOutputPath(o.json, o.session, "--json");
+  if (!o.report.empty()) CheckOutputPath(o.report, o.session, "--report");
   if (o.result.empty() == o.tcp.empty()) {
     throw InputError("verify: give the reference hand-eye: --result OLD.json or --tcp V1,...");
   }
@@ -163,8 +172,12 @@ int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out) {
                                 o.units.empty() ? session.units : o.units, tcp_mm, tcp_deg)
           : ReadReferenceResult(o.result, session, o.read);
   const VerifyResult r = Verify(session, reference, options);
-  if (!o.json.empty()) WriteFileAtomically(o.json, ToJson(r, session).dump(2) + "\n");
+  OutputSet outputs;
+  if (!o.json.empty()) outputs.Add(o.json, ToJson(r, session).dump(2) + "\n");
+  if (!o.report.empty()) outputs.Add(o.report, render(session, r, reference.source));
+  outputs.Commit();
   out << r.BriefReport();
+  if (!o.report.empty()) out << "wrote " << o.report << "\n";
   if (reference.covariance.isZero() && !o.tcp.empty()) {
     out << "note: the --tcp hand-eye is taken as exact; give --tcp-std MM,DEG for its 1 sigma\n";
   }

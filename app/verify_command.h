@@ -6,10 +6,12 @@
 // (spherecal-verify/1) atomically.
 #pragma once
 
+#include <functional>
 #include <ostream>
 #include <string>
 
 #include "core/session_io.h"
+#include "core/verify.h"
 
 namespace CLI {
 class App;
@@ -29,11 +31,20 @@ struct VerifyCommandOptions {
   std::string reject;          // --reject ID,ID.
   std::string sides;           // --side ID=+,ID=-.
   std::string json;            // --json FILE.
+  std::string report;          // --report FILE.png (rendered by spherecal-render).
   SessionReadOptions read;     // Read limits (set by the caller from the --max-* flags).
 };
 
 void AddVerifyOptions(CLI::App* app, VerifyCommandOptions* o);
 
-int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out);
+// The one-page PNG of a check (app/render_cli.cc gives it; spherecal_cli renders nothing):
+// PNG bytes from the session, the result and the reference's name.
+using VerifyPngRenderer =
+    std::function<std::string(const Session&, const VerifyResult&, const std::string&)>;
+
+// Runs the check; --json and --report are written together (all or none). Without `render`,
+// --report is an internal error (main starts spherecal-render for it).
+int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out,
+                     const VerifyPngRenderer& render = nullptr);
 
 }  // namespace spherecal

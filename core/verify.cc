@@ -483,6 +483,8 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
       power += 0.5 * std::erfc(-z / std::sqrt(2.0));
     }
     result.power = power / draws;
+    result.resolution_mm = options.resolution_mm;
+    result.resolution_deg = options.resolution_deg;
   }
   result.sphere_center = test.centre;
   double sum_sq = 0.0;
@@ -634,7 +636,11 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
     result.headline = "still valid: the " + std::to_string(used.size()) + " centres agree under " +
                       reference.source + Fmt(" (scatter %.3f mm RMS; ", result.scatter_rms_mm) +
                       stats + ")";
-    result.reasons.push_back("estimated change " + change_text);
+    result.reasons.push_back(
+        "estimated change " + Fmt("%.3f mm, %.4f deg", t_move, r_move) +
+        Fmt(", within its 1 sigma of up to %.3f mm, %.4f deg per axis",
+            result.change_sigma.tail<3>().maxCoeff(), result.change_sigma.head<3>().maxCoeff()) +
+        " (a turn of the sensor about the sphere's centre is barely seen from one standoff)");
   }
   return result;
 }

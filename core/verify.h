@@ -124,6 +124,7 @@ struct VerifyResult {
   // The probability that these poses see a move of the resolution's size in a random direction
   // (the test's power); below VerifyOptions::power the verdict is "inconclusive".
   double power = 0.0;
+  double resolution_mm = 0.0, resolution_deg = 0.0;  // The move `power` is of (the options').
   // The chi^2 excess m^T S m a move m of the hand-eye (rotation rad about the flange axes,
   // translation mm) adds: S, the information of a move with the reference's error and (when
   // free) the centre eliminated.

@@ -365,6 +365,17 @@ TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
   const Outcome still = Spherecal("verify " + ok.string() + " --result " + old.string());
   EXPECT_EQ(still.status, 0) << still.out << still.err;
   EXPECT_EQ(still.out.rfind("verify: still valid", 0), 0u) << still.out;
+  // --report: the one-page PNG (spherecal-render), never inside the session.
+  const fs::path png = root_ / "verify.png";
+  const Outcome rep = Spherecal("verify " + ok.string() + " --result " + old.string() +
+                                " --report " + png.string());
+  EXPECT_EQ(rep.status, 0) << rep.out << rep.err;
+  EXPECT_GT(fs::file_size(png), 10000u);
+  const Outcome inside = Spherecal("verify " + ok.string() + " --result " + old.string() +
+                                   " --report " + (ok / "v.png").string());
+  EXPECT_EQ(inside.status, 2) << inside.err;
+  EXPECT_NE(inside.err.find("inside the session folder"), std::string::npos) << inside.err;
+  EXPECT_FALSE(fs::exists(ok / "v.png"));
   const fs::path json = root_ / "verify.json";
   const Outcome m = Spherecal("verify " + moved.string() + " --result " + old.string() +
                               " --json " + json.string());

@@ -2,6 +2,8 @@
 add_library(spherecal_views STATIC
   charts.cc
   report_page.cc
+  page_parts.cc
+  verify_page.cc
   scene.cc
   style.cc
 )

@@ -12,6 +12,7 @@
 #include <vtkPen.h>
 #include <vtkPlot.h>
 #include <vtkPlotArea.h>
+#include <vtkPlotBar.h>
 #include <vtkPlotPoints.h>
 #include <vtkStringArray.h>
 #include <vtkTable.h>
@@ -286,6 +287,42 @@ double DefaultDeltaDThreshold(const CalibrationResult& result) {
     ++count;
   }
   return count > 0 ? 2.0 * std::sqrt(ss / count) : 0.0;
+}
+
+vtkSmartPointer<vtkChartXY> BuildVerifyChart(const VerifyResult& result, const ChartStyle& style) {
+  auto chart = NewChart(
+      "Each pose's sphere centre under the reference: distance from the common "
+      "centre, in its 1 σ",
+      style);
+  std::vector<double> x, near, far;
+  vtkNew<vtkDoubleArray> positions;
+  vtkNew<vtkStringArray> labels;
+  double top = 3.5;
+  for (const VerifySample& s : result.samples) {
+    if (!s.used) continue;
+    const double k = static_cast<double>(x.size());
+    x.push_back(k);
+    near.push_back(s.offset_sigma <= 3.0 ? s.offset_sigma : 0.0);
+    far.push_back(s.offset_sigma > 3.0 ? s.offset_sigma : 0.0);
+    positions->InsertNextValue(k);
+    labels->InsertNextValue(s.id);
+    top = std::max(top, s.offset_sigma * 1.12);
+  }
+  const double hi = std::max(1.0, static_cast<double>(x.size())) - 0.5;
+  vtkAxis* bottom = chart->GetAxis(vtkAxis::BOTTOM);
+  StyleAxis(bottom, "pose", style);
+  SetRange(bottom, -0.5, hi);
+  bottom->SetCustomTickPositions(positions, labels);
+  bottom->SetGridVisible(false);
+  vtkAxis* left = chart->GetAxis(vtkAxis::LEFT);
+  StyleAxis(left, "distance (σ)", style);
+  SetRange(left, 0.0, top);
+  left->SetGridVisible(true);
+  AddSeries(chart, vtkChart::BAR, x, near, okabe_ito::kBlue, 1.0f, "within 3 σ");
+  AddSeries(chart, vtkChart::BAR, x, far, okabe_ito::kVermillion, 1.0f, "beyond 3 σ");
+  AddLine(chart, {-0.5, hi}, {3.0, 3.0}, okabe_ito::kVermillion, style.line_width,
+          vtkPen::DASH_LINE, "3 σ");
+  return chart;
 }
 
 DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& style,

@@ -17,6 +17,7 @@
 
 #include "core/calibration.h"
 #include "core/session.h"
+#include "core/verify.h"
 #include "views/style.h"
 
 namespace spherecal {
@@ -122,6 +123,10 @@ struct ProfileChart {
 ProfileChart BuildProfileChart(const Session& session, const CalibrationResult& result, int sample,
                                const ChartStyle& style,
                                double inlier_threshold_mm = ArcFitOptions().inlier_threshold_mm);
+
+// spherecal verify: per used pose, how far its sphere centre lies from the common one under
+// the reference, in its 1 sigma (bars; beyond 3 sigma in vermillion), with the 3 sigma line.
+vtkSmartPointer<vtkChartXY> BuildVerifyChart(const VerifyResult& result, const ChartStyle& style);
 
 // Sets both axes of `chart` (already placed with PlaceChart in a width x height scene) so that
 // `bounds` is shown whole with one millimetre the same length on both axes.
