@@ -20,6 +20,7 @@ add_library(spherecal_core STATIC
   filestorage_guards.cc
   import_text.cc
   pose.cc
+  program_writer.cc
   result_io.cc
   result_read.cc
   session.cc
@@ -37,6 +38,7 @@ spherecal_test(spherecal_core_test
     cost_functions_test.cc hand_eye_test.cc methods_test.cc review_io_test.cc signs_test.cc verdict_test.cc
     simulator_test.cc import_test.cc
     verify_test.cc
+    program_writer_test.cc
   LIBS spherecal_core)
 
 if(SPHERECAL_BUILD_BENCHMARKS)
