@@ -10,6 +10,7 @@ add_library(spherecal_cli STATIC
   import_command.cc
   simulate_command.cc
   verify_command.cc
+  plan_command.cc
 )
 target_include_directories(spherecal_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(spherecal_cli PUBLIC spherecal_core CLI11::CLI11)

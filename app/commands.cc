@@ -15,6 +15,7 @@
 #include "app/check_command.h"
 #include "app/cli_common.h"
 #include "app/import_command.h"
+#include "app/plan_command.h"
 #include "app/simulate_command.h"
 #include "app/verify_command.h"
 
@@ -54,6 +55,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddImportOptions(import, &import_options);
   AddLimitOptions(import, &limits);
 
+  PlanCommandOptions plan_options;
+  CLI::App* plan = app.add_subcommand(
+      "plan", "Choose flange poses for an accurate calibration and write them as a robot program");
+  AddPlanOptions(plan, &plan_options);
+
   VerifyCommandOptions verify_options;
   CLI::App* verify = app.add_subcommand(
       "verify", "Check that a hand-eye is still right with a few poses (exit 4 when not)");
@@ -74,6 +80,7 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
         if (report->parsed() || gui->parsed()) {
           throw std::logic_error("report and gui run in spherecal-render (StartRenderer)");
         }
+        if (plan->parsed()) return RunPlanCommand(plan_options, out);
         if (verify->parsed()) {
           verify_options.read = read;
           return RunVerifyCommand(verify_options, out);

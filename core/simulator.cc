@@ -1,6 +1,8 @@
 #include "core/simulator.h"
 
 #include <cmath>
+#include <map>
+#include <optional>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -36,6 +38,13 @@ Eigen::Matrix3d SessionFromCanonical(const std::array<int, 2>& axes) {
   return p;
 }
 
+// Nominal sensor orientation (canonical axes) in the base frame: looking down (-z_B), laser
+// plane normal near +x_B, tilted so that no axis is aligned with the base.
+Eigen::Matrix3d NominalSensorOrientation() {
+  return (Eigen::Matrix3d() << 1, 0, 0, 0, -1, 0, 0, 0, -1).finished() *
+         Rot(Eigen::Vector3d::UnitX(), 8.0) * Rot(Eigen::Vector3d::UnitY(), -12.0);
+}
+
 struct Hit {
   bool ok = false;
   double t = 0.0;
@@ -69,8 +78,13 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (preset != "paper" && preset != "near-centre" && preset != "verify") {
-    return fail("preset: '" + preset + "' is unknown; expected 'paper', 'near-centre' or 'verify'");
+  if (preset != "paper" && preset != "near-centre" && preset != "verify" && preset != "given") {
+    return fail("preset: '" + preset +
+                "' is unknown; expected 'paper', 'near-centre', 'verify' or 'given'");
+  }
+  if (preset == "given" && (given_poses.empty() || given_ids.size() != given_poses.size() ||
+                            given_groups.size() != given_poses.size())) {
+    return fail("given poses: expected one or more, each with an id and a group");
   }
   if (!(std::abs(radius_error) <= 0.5 && std::abs(profile_scale_error) <= 0.5)) {
     return fail("radius and profile scale errors: expected fractions in [-0.5, 0.5]");
@@ -106,6 +120,17 @@ bool SimulatorOptions::IsValid(std::string* error) const {
     return fail("steps per group: expected 2 to 10000");
   }
   return true;
+}
+
+Eigen::Vector3d SimulatedSphereCenter() { return kPaperSphereCenter; }
+double SimulatedSphereRadius() { return kPaperSphereRadius; }
+
+Eigen::Isometry3d SimulatedStartPose() {
+  Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
+  base_from_sensor.linear() = NominalSensorOrientation();
+  base_from_sensor.translation() =
+      kPaperSphereCenter - base_from_sensor.linear() * Eigen::Vector3d(0, 0, kStandoffMm);
+  return base_from_sensor * PaperHandEye().inverse();
 }
 
 Eigen::Isometry3d PaperHandEye() {
@@ -176,9 +201,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
 
   // Nominal sensor orientation (canonical axes) in the base frame: looking down (-z_B), laser
   // plane normal near +x_B, tilted so that no axis is aligned with the base.
-  const Eigen::Matrix3d nominal = (Eigen::Matrix3d() << 1, 0, 0, 0, -1, 0, 0, 0, -1).finished() *
-                                  Rot(Eigen::Vector3d::UnitX(), 8.0) *
-                                  Rot(Eigen::Vector3d::UnitY(), -12.0);
+  const Eigen::Matrix3d nominal = NominalSensorOrientation();
 
   // Smooth pose-dependent robot error: a sinusoid in position per axis, wavelength ~0.6 m.
   Eigen::Vector3d phase, wave;
@@ -199,6 +222,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     Eigen::Matrix3d base_from_sensor_rot;  // Canonical sensor axes.
     Eigen::Vector3d center_in_sensor;      // Designed sphere centre in the canonical sensor frame.
     int orientation;                       // Index of the flange orientation.
+    std::optional<Eigen::Isometry3d> commanded;  // Given: the commanded flange pose.
   };
   std::vector<Planned> plan;
   // Three orientations that differ by wrist rotations of 20-25 deg about two non-parallel
@@ -215,7 +239,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
   const Eigen::Vector3d sweep[] = {{1.0, 0.25, 0.1}, {1.0, -0.2, 0.3}, {1.0, 0.1, -0.3}};
   const int steps = o.steps_per_group;
   int orientations = 0;
-  const bool verify = o.preset == "verify";
+  const bool verify = o.preset == "verify" || o.preset == "given";  // No swept groups.
   for (int g = 0; g < (verify ? 0 : near_centre ? 1 : 3); ++g, ++orientations) {
     for (int j = 0; j < steps; ++j) {
       // near-centre: |x| <= 0.14 R keeps r/R >= 0.99.
@@ -261,6 +285,19 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     p.orientation = orientations;
     plan.push_back(p);
   }
+  if (o.preset == "given") {
+    std::map<std::string, int> group_index;
+    for (size_t k = 0; k < o.given_poses.size(); ++k) {
+      Planned p;
+      p.id = o.given_ids[k];
+      p.group = o.given_groups[k];
+      auto [it, inserted] = group_index.emplace(p.group, orientations);
+      if (inserted) ++orientations;
+      p.orientation = it->second;
+      p.commanded = o.given_poses[k];
+      plan.push_back(p);
+    }
+  }
   std::vector<Eigen::Vector3d> orientation_offset(orientations);
   for (auto& v : orientation_offset) v = random_unit() * (0.5 * o.robot_error_mm * noise);
   // The bumped hand-eye of the second half of the samples (drawn only when asked for, so that
@@ -297,7 +334,8 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     Eigen::Isometry3d base_from_sensor = Eigen::Isometry3d::Identity();
     base_from_sensor.linear() = p.base_from_sensor_rot;
     base_from_sensor.translation() = center - p.base_from_sensor_rot * p.center_in_sensor;
-    const Eigen::Isometry3d commanded = base_from_sensor * sensor_from_flange;
+    const Eigen::Isometry3d commanded =
+        p.commanded ? *p.commanded : base_from_sensor * sensor_from_flange;
 
     // Actual pose: the commanded one plus the robot's errors.
     Eigen::Isometry3d actual = commanded;

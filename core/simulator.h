@@ -19,7 +19,8 @@ struct SimulatorOptions {
   // centre plus nine single poses at other orientations with the plane 0.05-0.4 R from the
   // centre; with steps_per_group 6 and robot_error_mm 0.5 it is issue 15's FANUC cell) or
   // "verify" (a check of a hand-eye: only the extra_orientations single poses, tilted 20-45
-  // deg from the nominal orientation about random axes). Default "paper".
+  // deg from the nominal orientation about random axes) or "given" (the commanded flange poses
+  // below, e.g. a plan's). Default "paper".
   std::string preset = "paper";
   unsigned int seed = 1;    // Random seed; the same seed gives the same bytes. Default 1.
   bool noise_free = false;  // Zero every noise term below. Default false.
@@ -49,6 +50,11 @@ struct SimulatorOptions {
   // truth is the moved hand-eye. Default 0, 0.
   double move_mm = 0.0;
   double move_deg = 0.0;
+  // The "given" preset's commanded flange poses (base_from_flange, mm), their ids and groups
+  // (one group: one flange orientation, sharing the robot's per-orientation offset). Default
+  // none.
+  std::vector<Eigen::Isometry3d> given_poses;
+  std::vector<std::string> given_ids, given_groups;
 
   bool IsValid(std::string* error) const;
 };
@@ -81,6 +87,12 @@ struct SensorModel {
 // Simulates a session. Throws InputError if the options are invalid.
 SimulatedSession Simulate(const SimulatorOptions& options,
                           const SensorModel& sensor = SensorModel());
+
+// The simulated cell's sphere (base frame, mm; radius mm) and the flange pose of the paper's
+// first orientation with the sensor seeing the sphere centre 260 mm ahead (a plan's start).
+Eigen::Vector3d SimulatedSphereCenter();
+double SimulatedSphereRadius();
+Eigen::Isometry3d SimulatedStartPose();
 
 // The paper's printed hand-eye result, orthonormalised (flange_from_sensor, canonical sensor
 // axes: laser plane x = 0).

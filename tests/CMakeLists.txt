@@ -44,3 +44,7 @@ target_link_libraries(spherecal_verdict_study PRIVATE spherecal_core)
 # The study behind the README's verify table: spherecal_verify_study [SEEDS] [POSES] [v] [sphere-moved]
 add_executable(spherecal_verify_study verify_study.cc)
 target_link_libraries(spherecal_verify_study PRIVATE spherecal_core)
+
+# The study behind the README's plan table: spherecal_plan_study [SEEDS] [SAMPLES] [FIRST_SEED] [v]
+add_executable(spherecal_plan_study plan_study.cc)
+target_link_libraries(spherecal_plan_study PRIVATE spherecal_core)

@@ -424,6 +424,49 @@ TEST_F(CliTest, VerifyTellsStillValidFromMovedByExitStatus) {
   fs::remove_all(far);
 }
 
+// plan: the sample cell's plan as a KUKA program and plan.json; bad input exit 2, limits that
+// leave too few poses exit 3, both one line and nothing written.
+TEST_F(CliTest, PlanWritesTheProgramAndPlanJson) {
+  const std::string cell =
+      "plan --sphere 1253.6,-12.5,599.7 --radius 34.75 --hand-eye "
+      "2.371,-0.824,107.518,-42.49,6.28,-4.60 --start "
+      "1339.1761,-69.5088,952.0712,-42.0399,21.9130,176.8667 --convention kuka_xyzabc";
+  const fs::path dir = root_ / "plan";
+  const Outcome r = Spherecal(cell + " --samples 30 --format kuka --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("predicted 1 sigma:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the paper's plan (30 poses):"), std::string::npos) << r.out;
+  nlohmann::json j;
+  std::ifstream(dir / "plan.json") >> j;
+  EXPECT_EQ(j["format"], "spherecal-plan/1");
+  EXPECT_EQ(j["pose_convention"], "kuka_xyzabc");
+  ASSERT_EQ(j["poses"].size(), 30u);
+  EXPECT_EQ(j["poses"][0]["pose"].size(), 6u);
+  EXPECT_GT(j["poses"][0]["r_over_R"].get<double>(), 0.3);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(j["predicted_std"]["translation_mm"][k].get<double>(),
+              j["paper_plan_std"]["translation_mm"][k].get<double>());
+  }
+  EXPECT_TRUE(fs::exists(dir / "spherecal_plan.src"));
+  EXPECT_TRUE(fs::exists(dir / "spherecal_plan.dat"));
+  for (const std::string& args :
+       {cell + " --format robot --out " + (root_ / "p2").string(),
+        cell + " --format abb --samples 2 --out " + (root_ / "p2").string(),
+        "plan --sphere 1,2 --radius 34.75 --hand-eye 0,0,100,0,0,0 --start 0,0,0,0,0,0 "
+        "--convention kuka_xyzabc --format ur --out " +
+            (root_ / "p2").string()}) {
+    const Outcome bad = Spherecal(args);
+    EXPECT_EQ(bad.status, 2) << args << "\n" << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  }
+  const Outcome boxed =
+      Spherecal(cell + " --format abb --box 0,0,0,1,1,1 --out " + (root_ / "p2").string());
+  EXPECT_EQ(boxed.status, 3) << boxed.err;
+  EXPECT_NE(boxed.err.find("--box"), std::string::npos) << boxed.err;
+  EXPECT_FALSE(fs::exists(root_ / "p2"));
+  fs::remove_all(dir);
+}
+
 // report and gui run in spherecal-render beside spherecal (app/render_cli.h), with the same
 // flags, messages and exit statuses; without it, one line and exit 1.
 TEST_F(CliTest, RenderCommandsRunInTheRendererBesideIt) {
