@@ -41,11 +41,6 @@ RobustLoss RobustLossFlag(const std::string& name) {
   return *loss;
 }
 
-bool HasSample(const Session& session, const std::string& id) {
-  return std::any_of(session.samples.begin(), session.samples.end(),
-                     [&](const Sample& s) { return s.id == id; });
-}
-
 }  // namespace
 
 bool CalibrationFlags::Empty() const {
@@ -126,22 +121,8 @@ CalibrationOptions ApplyCalibrationFlags(const CalibrationFlags& f, const Sessio
     if (!o.IsValid(&error)) throw InputError(f.review + ": " + error);
   }
   ApplyValueFlags(f, &o);
-  for (const std::string& id : SplitIds(f.reject)) {
-    if (!HasSample(session, id)) {
-      throw InputError("--reject: no sample '" + id + "' in " + session.folder.string());
-    }
-    o.operator_rejected.insert(id);
-  }
-  for (const std::string& item : SplitIds(f.sides)) {
-    const size_t eq = item.rfind('=');
-    const std::string id = eq == std::string::npos ? item : item.substr(0, eq);
-    const std::string side = eq == std::string::npos ? "" : item.substr(eq + 1);
-    if (side != "+" && side != "-") throw InputError("--side: '" + item + "' is not ID=+ or ID=-");
-    if (!HasSample(session, id)) {
-      throw InputError("--side: no sample '" + id + "' in " + session.folder.string());
-    }
-    o.side_overrides[id] = side == "+" ? 1 : -1;
-  }
+  for (const std::string& id : ParseRejected(f.reject, session)) o.operator_rejected.insert(id);
+  for (const auto& [id, side] : ParseSides(f.sides, session)) o.side_overrides[id] = side;
   // Flags that do not go together (e.g. --estimate-radius with a review.json's paper method).
   if (!o.IsValid(&error)) throw InputError("--" + error);
   return o;

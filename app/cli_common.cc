@@ -164,4 +164,64 @@ int RunGuarded(const std::function<int()>& command, std::ostream& err) {
   }
 }
 
+std::vector<double> ParseNumbers(const std::string& flag, const std::string& text, size_t count,
+                                 const std::string& what) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && item[used] == ' ') ++used;
+    if (item.empty() || used != item.size() || !std::isfinite(v)) {
+      throw InputError(flag + ": '" + OneLine(item) + "' is not a number; expected " + what);
+    }
+    values.push_back(v);
+  }
+  if (count > 0 && values.size() != count) {
+    throw InputError(flag + ": " + std::to_string(values.size()) + " numbers; expected " + what);
+  }
+  return values;
+}
+
+namespace {
+bool HasSampleId(const Session& session, const std::string& id) {
+  return std::any_of(session.samples.begin(), session.samples.end(),
+                     [&](const Sample& s) { return s.id == id; });
+}
+}  // namespace
+
+std::set<std::string> ParseRejected(const std::string& text, const Session& session) {
+  std::set<std::string> ids;
+  for (const std::string& id : SplitIds(text)) {
+    if (!HasSampleId(session, id)) {
+      throw InputError("--reject: no sample '" + OneLine(id) + "' in " + session.folder.string());
+    }
+    ids.insert(id);
+  }
+  return ids;
+}
+
+std::map<std::string, int> ParseSides(const std::string& text, const Session& session) {
+  std::map<std::string, int> sides;
+  for (const std::string& item : SplitIds(text)) {
+    const size_t eq = item.rfind('=');
+    const std::string id = eq == std::string::npos ? item : item.substr(0, eq);
+    const std::string side = eq == std::string::npos ? "" : item.substr(eq + 1);
+    if (side != "+" && side != "-") {
+      throw InputError("--side: '" + OneLine(item) + "' is not ID=+ or ID=-");
+    }
+    if (!HasSampleId(session, id)) {
+      throw InputError("--side: no sample '" + OneLine(id) + "' in " + session.folder.string());
+    }
+    sides[id] = side == "+" ? 1 : -1;
+  }
+  return sides;
+}
+
 }  // namespace spherecal

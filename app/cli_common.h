@@ -3,12 +3,15 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <ostream>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/session.h"
 #include "core/session_io.h"
 
 namespace CLI {
@@ -45,6 +48,16 @@ std::vector<std::string> SplitIds(const std::string& text);
 // naming `flag` with `example` otherwise.
 std::pair<double, double> ParseMmDeg(const std::string& flag, const std::string& text,
                                      bool zero_allowed, const std::string& example);
+
+// "1.5,-2,3" -> {1.5, -2, 3}: finite numbers separated by commas; `count` of them unless 0.
+// InputError "FLAG: 'x' is not a number; expected WHAT" (or the count) otherwise.
+std::vector<double> ParseNumbers(const std::string& flag, const std::string& text, size_t count,
+                                 const std::string& what);
+
+// The ids of --reject ("ID,ID") and the sides of --side ("ID=+,ID=-"), each a sample of
+// `session`; InputError naming the flag and the item otherwise.
+std::set<std::string> ParseRejected(const std::string& text, const Session& session);
+std::map<std::string, int> ParseSides(const std::string& text, const Session& session);
 
 // Parses argv into `app`. Returns the exit status when the command line ends here (help,
 // version: 0; a parse error: 2, one line on `err`), nullopt when a subcommand is to run.

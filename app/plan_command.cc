@@ -13,39 +13,16 @@
 #include "core/plan.h"
 #include "core/pose.h"
 #include "core/session_io.h"
+#include "core/verify.h"
 
 namespace spherecal {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<double> Numbers(const std::string& flag, const std::string& text, size_t count,
-                            const std::string& what) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (item.empty() || used != item.size() || !std::isfinite(v)) {
-      throw InputError(flag + ": '" + OneLine(item) + "' is not a number; expected " + what);
-    }
-    values.push_back(v);
-  }
-  if (count > 0 && values.size() != count) {
-    throw InputError(flag + ": " + std::to_string(values.size()) + " numbers; expected " + what);
-  }
-  return values;
-}
-
 Eigen::Isometry3d Pose(const std::string& flag, const std::string& text, PoseConvention convention,
                        double to_mm) {
-  const std::vector<double> v = Numbers(
+  const std::vector<double> v = ParseNumbers(
       flag, text, static_cast<size_t>(PoseValueCount(convention)),
       std::to_string(PoseValueCount(convention)) + " values of " + PoseConventionName(convention));
   Eigen::Isometry3d pose;
@@ -123,40 +100,20 @@ int RunPlanCommand(const PlanCommandOptions& o, std::ostream& out) {
     throw InputError("--radius: expected a radius in mm (0 to 1000)");
   }
   PlanCell cell;
-  const std::vector<double> c = Numbers("--sphere", o.sphere, 3, "X,Y,Z");
+  const std::vector<double> c = ParseNumbers("--sphere", o.sphere, 3, "X,Y,Z");
   cell.sphere_center = Eigen::Vector3d(c[0], c[1], c[2]) * to_mm;
   cell.sphere_radius_mm = o.radius_mm;
   cell.start = Pose("--start", o.start, *convention, to_mm);
   if (!o.hand_eye.empty()) {
     cell.flange_from_sensor = Pose("--hand-eye", o.hand_eye, *convention, to_mm);
   } else {
-    const nlohmann::json r = ReadJsonFile(o.from_result);
-    const std::string where = o.from_result + ": ";
-    if (!r.contains("format") || r["format"] != "spherecal-result/1") {
-      throw InputError(where + "format: expected \"spherecal-result/1\"");
+    const ResultHandEye he = ReadResultHandEye(ReadJsonFile(o.from_result), o.from_result);
+    if (he.profile_axes && *he.profile_axes != std::array<int, 2>{1, 2}) {
+      throw InputError(o.from_result +
+                       ": profile_axes: plan models a sensor whose profiles are its y, z "
+                       "(laser plane x = 0); give --hand-eye in those axes");
     }
-    const double file_to_mm = r.value("units", "mm") == "m" ? 1000.0 : 1.0;
-    const nlohmann::json* m =
-        r.contains("hand_eye") && r["hand_eye"].is_object() && r["hand_eye"].contains("matrix")
-            ? &r["hand_eye"]["matrix"]
-            : nullptr;
-    if (!m || !m->is_array() || m->size() != 4) {
-      throw InputError(where + "hand_eye.matrix: expected 4 rows of 4 numbers");
-    }
-    Eigen::Matrix4d mm;
-    for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) {
-        const nlohmann::json& v =
-            (*m)[i].is_array() && (*m)[i].size() == 4 ? (*m)[i][j] : nlohmann::json();
-        if (!v.is_number())
-          throw InputError(where + "hand_eye.matrix: expected 4 rows of 4 numbers");
-        mm(i, j) = v.get<double>();
-      }
-    }
-    cell.flange_from_sensor.linear() = Eigen::Quaterniond(Eigen::Matrix3d(mm.topLeftCorner<3, 3>()))
-                                           .normalized()
-                                           .toRotationMatrix();
-    cell.flange_from_sensor.translation() = mm.topRightCorner<3, 1>() * file_to_mm;
+    cell.flange_from_sensor = he.flange_from_sensor;
   }
   PlanOptions po;
   po.samples = o.samples;
@@ -164,11 +121,11 @@ int RunPlanCommand(const PlanCommandOptions& o, std::ostream& out) {
   po.fov_width_mm = o.fov_width_mm;
   po.seed = o.seed;
   if (!o.depth.empty()) {
-    const std::vector<double> d = Numbers("--depth", o.depth, 2, "MIN,MAX in mm");
+    const std::vector<double> d = ParseNumbers("--depth", o.depth, 2, "MIN,MAX in mm");
     po.depth = std::array<double, 2>{d[0], d[1]};
   }
   if (!o.box.empty()) {
-    const std::vector<double> b = Numbers("--box", o.box, 6, "X0,Y0,Z0,X1,Y1,Z1");
+    const std::vector<double> b = ParseNumbers("--box", o.box, 6, "X0,Y0,Z0,X1,Y1,Z1");
     po.box = Eigen::AlignedBox3d(Eigen::Vector3d(b[0], b[1], b[2]) * to_mm,
                                  Eigen::Vector3d(b[3], b[4], b[5]) * to_mm);
     if (po.box->isEmpty()) throw InputError("--box: expected X0 <= X1, Y0 <= Y1, Z0 <= Z1");
@@ -179,6 +136,10 @@ int RunPlanCommand(const PlanCommandOptions& o, std::ostream& out) {
     std::error_code ec;
     if (fs::exists(o.out, ec) && !fs::is_directory(o.out, ec)) {
       throw InputError("--out: '" + o.out + "' is a file; expected a folder");
+    }
+    if (fs::exists(fs::path(o.out) / "session.json", ec)) {
+      throw InputError("--out: '" + o.out +
+                       "' holds a session (session.json); spherecal never writes into its input");
     }
     const fs::path parent = fs::absolute(o.out, ec).parent_path();
     if (!fs::is_directory(parent, ec)) {
@@ -208,12 +169,18 @@ int RunPlanCommand(const PlanCommandOptions& o, std::ostream& out) {
       {"program", {{"format", ProgramFormatName(*format)}, {"files", files}}},
   };
   std::error_code ec;
+  const bool created = !fs::exists(o.out, ec);
   fs::create_directories(o.out, ec);
   if (ec) throw InputError("--out: cannot create '" + o.out + "': " + ec.message());
   OutputSet outputs;
   outputs.Add(fs::path(o.out) / "plan.json", json.dump(2) + "\n");
   for (const ProgramFile& f : program) outputs.Add(fs::path(o.out) / f.name, f.text);
-  outputs.Commit();
+  try {
+    outputs.Commit();
+  } catch (...) {
+    if (created) fs::remove(o.out, ec);  // Only if still empty.
+    throw;
+  }
   int groups = 0;
   std::string last;
   for (const PlannedPose& p : plan.poses) {

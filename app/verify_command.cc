@@ -15,34 +15,6 @@
 namespace spherecal {
 namespace {
 
-bool HasSample(const Session& session, const std::string& id) {
-  for (const Sample& s : session.samples) {
-    if (s.id == id) return true;
-  }
-  return false;
-}
-
-std::vector<double> ParseValues(const std::string& flag, const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && item[used] == ' ') ++used;
-    if (item.empty() || used != item.size() || !std::isfinite(v)) {
-      throw InputError(flag + ": '" + OneLine(item) + "' is not a number (expected V1,V2,...)");
-    }
-    values.push_back(v);
-  }
-  return values;
-}
-
 nlohmann::json ToJson(const VerifyResult& r, const Session& session) {
   const double s = 1.0 / session.LengthToMm();
   auto vec = [](const Eigen::Vector3d& v, double f) {
@@ -147,24 +119,10 @@ int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out,
     throw InputError("--units: '" + OneLine(o.units) + "': expected mm or m");
   }
   const std::vector<double> tcp_values =
-      o.tcp.empty() ? std::vector<double>() : ParseValues("--tcp", o.tcp);
+      o.tcp.empty() ? std::vector<double>() : ParseNumbers("--tcp", o.tcp, 0, "V1,V2,...");
   const Session session = ReadSession(o.session, o.read);
-  for (const std::string& id : SplitIds(o.reject)) {
-    if (!HasSample(session, id)) {
-      throw InputError("--reject: no sample '" + id + "' in " + session.folder.string());
-    }
-    options.rejected.insert(id);
-  }
-  for (const std::string& item : SplitIds(o.sides)) {
-    const size_t eq = item.rfind('=');
-    const std::string id = eq == std::string::npos ? item : item.substr(0, eq);
-    const std::string side = eq == std::string::npos ? "" : item.substr(eq + 1);
-    if (side != "+" && side != "-") throw InputError("--side: '" + item + "' is not ID=+ or ID=-");
-    if (!HasSample(session, id)) {
-      throw InputError("--side: no sample '" + id + "' in " + session.folder.string());
-    }
-    options.side_overrides[id] = side == "+" ? 1 : -1;
-  }
+  options.rejected = ParseRejected(o.reject, session);
+  options.side_overrides = ParseSides(o.sides, session);
   options.sphere_moved = o.sphere_moved;
   const ReferenceHandEye reference =
       o.result.empty()
@@ -178,8 +136,11 @@ int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out,
   outputs.Commit();
   out << r.BriefReport();
   if (!o.report.empty()) out << "wrote " << o.report << "\n";
-  if (reference.covariance.isZero() && !o.tcp.empty()) {
-    out << "note: the --tcp hand-eye is taken as exact; give --tcp-std MM,DEG for its 1 sigma\n";
+  if (reference.covariance.topLeftCorner<6, 6>().isZero()) {
+    out << (o.tcp.empty()
+                ? "note: " + o.result + " has no 1 sigma of its hand-eye: it is taken as exact\n"
+                : std::string("note: the --tcp hand-eye is taken as exact; give "
+                              "--tcp-std MM,DEG for its 1 sigma\n"));
   }
   return r.level == VerifyLevel::kStillValid ? kExitOk : kExitVerdictFail;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <set>
 
 #include "core/error.h"
 #include "core/hand_eye.h"
@@ -35,7 +36,12 @@ std::optional<CenterObservation> Observe(const PlanCell& cell, const PlanOptions
   const double lo = o.depth ? (*o.depth)[0] : cell.sensor.min_range_mm;
   const double hi = o.depth ? (*o.depth)[1] : cell.sensor.max_range_mm;
   double half = cell.sensor.half_angle_deg * kDeg;
-  if (o.fov_width_mm > 0 && q.z() > 0) half = std::atan(0.5 * o.fov_width_mm / q.z());
+  if (o.fov_width_mm > 0) {
+    // The width is the profile's at the start's distance to the sphere: the fan's angle.
+    const double z0 =
+        (cell.start * cell.flange_from_sensor).inverse().operator*(cell.sphere_center).z();
+    if (z0 > 0) half = std::atan(0.5 * o.fov_width_mm / z0);
+  }
   const Eigen::Vector2d c(q.y(), q.z());
   Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
   int hits = 0;
@@ -305,6 +311,16 @@ Plan MakePlan(const PlanCell& cell, const PlanOptions& o) {
     for (const PlannedPose& p : kept) {
       plan.poses.push_back(p);
       plan.r_over_R.push_back(*ExpectedRatio(cell, o, p.base_from_flange));
+    }
+  }
+  {
+    std::set<std::string> names;
+    for (const PlannedPose& p : plan.poses) names.insert(p.group);
+    if (names.size() < 2) {
+      throw CalibrationError(
+          "plan: the limits leave " + std::to_string(names.size()) +
+          " translation group(s) (the paper's method needs 2): allow a larger --max-tilt or "
+          "--box, or start where the sensor sees the sphere from its middle distance");
     }
   }
   // The singles: random orientations within the tilt limit, the sphere anywhere in the fan.

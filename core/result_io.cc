@@ -67,6 +67,8 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
   if (result.has_std) {
     hand_eye["std"] = {{"translation", Vec(result.std_translation_mm, s)},
                        {"rotation_deg", Vec(result.std_rotation_deg)}};
+    sphere["std"] = Vec(result.std_center_mm, s);
+    if (result.std_radius_mm > 0) sphere["radius_std"] = Num(result.std_radius_mm * s);
   } else {
     hand_eye["std"] = nullptr;
   }
@@ -136,6 +138,9 @@ json ResultToJson(const Session& session, const CalibrationResult& result) {
       {"method", result.method},
       {"units", session.units},
       {"pose_convention", PoseConventionName(session.convention)},
+      {"profile_axes",
+       {std::string(1, "xyz"[session.profile_axes[0]]),
+        std::string(1, "xyz"[session.profile_axes[1]])}},
       {"hand_eye", hand_eye},
       {"sphere", sphere},
       {"covariance", covariance},

@@ -219,9 +219,11 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
 
   struct Planned {
     std::string id, group;
-    Eigen::Matrix3d base_from_sensor_rot;  // Canonical sensor axes.
-    Eigen::Vector3d center_in_sensor;      // Designed sphere centre in the canonical sensor frame.
-    int orientation;                       // Index of the flange orientation.
+    // Canonical sensor axes.
+    Eigen::Matrix3d base_from_sensor_rot = Eigen::Matrix3d::Identity();
+    // Designed sphere centre in the canonical sensor frame.
+    Eigen::Vector3d center_in_sensor = Eigen::Vector3d::Zero();
+    int orientation = 0;                         // Index of the flange orientation.
     std::optional<Eigen::Isometry3d> commanded;  // Given: the commanded flange pose.
   };
   std::vector<Planned> plan;

@@ -18,7 +18,7 @@ struct SimulatorOptions {
   // "near-centre" (a real cell's program: one orientation swept within r/R >= 0.99 of the
   // centre plus nine single poses at other orientations with the plane 0.05-0.4 R from the
   // centre; with steps_per_group 6 and robot_error_mm 0.5 it is issue 15's FANUC cell) or
-  // "verify" (a check of a hand-eye: only the extra_orientations single poses, tilted 20-45
+  // "verify" (a check of a hand-eye: only the extra_orientations single poses, tilted 30-60
   // deg from the nominal orientation about random axes) or "given" (the commanded flange poses
   // below, e.g. a plan's). Default "paper".
   std::string preset = "paper";

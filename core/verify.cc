@@ -192,8 +192,8 @@ ReferenceHandEye ReadReferenceResult(const std::filesystem::path& path, const Se
   return ref;
 }
 
-ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& session,
-                                   const std::string& file) {
+ResultHandEye ReadResultHandEye(const nlohmann::json& root, const std::string& file) {
+  if (!root.is_object()) throw InputError(file + ": expected a JSON object (a result.json)");
   const nlohmann::json& format = Field(root, "format", file);
   if (!format.is_string() || format.get<std::string>() != "spherecal-result/1") {
     throw InputError(file +
@@ -204,23 +204,30 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
   if (!units.is_string() || (units != "mm" && units != "m")) {
     throw InputError(file + ": units: expected \"mm\" or \"m\"");
   }
-  if (units.get<std::string>() != session.units) {
-    throw InputError(file + ": units: the result is in " + units.get<std::string>() +
-                     " but the session in " + session.units +
-                     "; record the check in the calibration's units, or give the hand-eye "
-                     "with --tcp and --units");
-  }
+  ResultHandEye out;
+  out.units = units.get<std::string>();
+  const double to_mm = out.units == "m" ? 1000.0 : 1.0;
   if (root.contains("pose_convention")) {
     const nlohmann::json& pc = root.at("pose_convention");
-    if (!pc.is_string() || pc.get<std::string>() != PoseConventionName(session.convention)) {
-      throw InputError(file + ": pose_convention: the result's is " +
-                       (pc.is_string() ? "'" + pc.get<std::string>() + "'" : pc.dump()) +
-                       " but the session's '" + PoseConventionName(session.convention) +
-                       "'; record the check with the calibration's program, or give the "
-                       "hand-eye with --tcp and --convention");
+    if (!pc.is_string() || !ParsePoseConvention(pc.get<std::string>())) {
+      throw InputError(file + ": pose_convention: expected a pose convention name");
     }
+    out.convention = pc.get<std::string>();
   }
-  const double to_mm = session.LengthToMm();
+  if (root.contains("profile_axes")) {
+    const nlohmann::json& pa = root.at("profile_axes");
+    auto axis = [&](const nlohmann::json& v) {
+      if (!v.is_string() || v.get<std::string>().size() != 1 ||
+          std::string("xyz").find(v.get<std::string>()[0]) == std::string::npos) {
+        throw InputError(file + ": profile_axes: expected two of \"x\", \"y\", \"z\"");
+      }
+      return static_cast<int>(std::string("xyz").find(v.get<std::string>()[0]));
+    };
+    if (!pa.is_array() || pa.size() != 2) {
+      throw InputError(file + ": profile_axes: expected two of \"x\", \"y\", \"z\"");
+    }
+    out.profile_axes = std::array<int, 2>{axis(pa[0]), axis(pa[1])};
+  }
   const nlohmann::json& he = Field(root, "hand_eye", file);
   const nlohmann::json& matrix = Field(he, "matrix", file + ": hand_eye");
   Eigen::Matrix4d m;
@@ -246,9 +253,39 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
                      ": hand_eye.matrix: expected a rigid transform (an orthonormal "
                      "rotation, last row 0 0 0 1)");
   }
+  if (!((m.topRightCorner<3, 1>() * to_mm).cwiseAbs().maxCoeff() <= 1e7)) {
+    throw InputError(file + ": hand_eye.matrix: a translation beyond 10 km");
+  }
+  out.flange_from_sensor.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
+  out.flange_from_sensor.translation() = m.topRightCorner<3, 1>() * to_mm;
+  return out;
+}
+
+ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& session,
+                                   const std::string& file) {
+  const ResultHandEye he_read = ReadResultHandEye(root, file);
+  if (he_read.units != session.units) {
+    throw InputError(file + ": units: the result is in " + he_read.units + " but the session in " +
+                     session.units +
+                     "; record the check in the calibration's units, or give the hand-eye "
+                     "with --tcp and --units");
+  }
+  if (!he_read.convention.empty() && he_read.convention != PoseConventionName(session.convention)) {
+    throw InputError(file + ": pose_convention: the result's is '" + he_read.convention +
+                     "' but the session's '" + PoseConventionName(session.convention) +
+                     "'; record the check with the calibration's program, or give the "
+                     "hand-eye with --tcp and --convention");
+  }
+  if (he_read.profile_axes && *he_read.profile_axes != session.profile_axes) {
+    throw InputError(file +
+                     ": profile_axes: the result's sensor axes are not the session's; the "
+                     "hand-eye would be applied to the wrong axes: record the check with the "
+                     "calibration's profile_axes");
+  }
+  const double to_mm = session.LengthToMm();
+  const nlohmann::json& he = root.at("hand_eye");
   ReferenceHandEye ref;
-  ref.flange_from_sensor.linear() = Eigen::Quaterniond(rot).normalized().toRotationMatrix();
-  ref.flange_from_sensor.translation() = m.topRightCorner<3, 1>() * to_mm;
+  ref.flange_from_sensor = he_read.flange_from_sensor;
   const std::string method = root.contains("method") && root["method"].is_string()
                                  ? root["method"].get<std::string>()
                                  : "";
@@ -257,13 +294,25 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
   // The sphere (optional: a hand-eye alone is checked with the centre free).
   const nlohmann::json* sphere =
       root.contains("sphere") && root["sphere"].is_object() ? &root["sphere"] : nullptr;
-  if (sphere && sphere->contains("center") && (*sphere)["center"].is_array()) {
+  if (root.contains("sphere") && !root["sphere"].is_object() && !root["sphere"].is_null()) {
+    throw InputError(file + ": sphere: expected an object");
+  }
+  if (sphere && sphere->contains("center") && !(*sphere)["center"].is_null()) {
     const nlohmann::json& c = (*sphere)["center"];
-    if (c.size() != 3) throw InputError(file + ": sphere.center: expected 3 numbers");
+    if (!c.is_array() || c.size() != 3) {
+      throw InputError(file + ": sphere.center: expected 3 numbers");
+    }
     for (int k = 0; k < 3; ++k) {
       ref.sphere_center[k] = Number(c[k], file + ": sphere.center") * to_mm;
     }
+    if (!(ref.sphere_center.cwiseAbs().maxCoeff() <= 1e7)) {
+      throw InputError(file + ": sphere.center: beyond 10 km");
+    }
     ref.has_sphere = true;
+  }
+  if (root.contains("covariance") && !root["covariance"].is_null() &&
+      !root["covariance"].is_object()) {
+    throw InputError(file + ": covariance: expected an object with a 9x9 matrix");
   }
   if (root.contains("covariance") && root["covariance"].is_object()) {
     const nlohmann::json& cm = Field(root["covariance"], "matrix", file + ": covariance");
@@ -278,6 +327,15 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
       }
     }
     ref.covariance = 0.5 * (ref.covariance + ref.covariance.transpose()).eval();
+    // At most (10 km)^2 and (360 deg)^2: beyond, the numbers are not a calibration's.
+    for (int k = 0; k < 9; ++k) {
+      const double limit = k < 3 ? std::pow(360.0 * kDeg, 2) : 1e14;
+      if (!(std::abs(ref.covariance(k, k)) <= limit) || !ref.covariance.allFinite()) {
+        throw InputError(file +
+                         ": covariance.matrix: expected a covariance (finite, at most "
+                         "(360 deg)^2 and (10 km)^2 on the diagonal)");
+      }
+    }
     const Eigen::SelfAdjointEigenSolver<Matrix9d> eig(ref.covariance);
     if (eig.eigenvalues().minCoeff() < -1e-9 * std::max(1e-12, eig.eigenvalues().maxCoeff())) {
       throw InputError(file +
@@ -285,6 +343,9 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
                        "semi-definite)");
     }
   } else {
+    if (he.contains("std") && !he["std"].is_null() && !he["std"].is_object()) {
+      throw InputError(file + ": hand_eye.std: expected translation and rotation_deg");
+    }
     if (he.contains("std") && he["std"].is_object()) {
       const nlohmann::json& st = he["std"];
       const nlohmann::json& t = Field(st, "translation", file + ": hand_eye.std");
@@ -297,6 +358,9 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
       for (int k = 0; k < 3; ++k) {
         const double sr = Number(r[k], file + ": hand_eye.std.rotation_deg") * kDeg;
         const double stt = Number(t[k], file + ": hand_eye.std.translation") * to_mm;
+        if (!(sr >= 0 && sr <= 360.0 * kDeg && stt >= 0 && stt <= 1e7)) {
+          throw InputError(file + ": hand_eye.std: expected sigmas of 0 to 360 deg and 10 km");
+        }
         ref.covariance(k, k) = sr * sr;
         ref.covariance(3 + k, 3 + k) = stt * stt;
       }
@@ -305,6 +369,9 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
         (*sphere)["std"].size() == 3) {
       for (int k = 0; k < 3; ++k) {
         const double sc = Number((*sphere)["std"][k], file + ": sphere.std") * to_mm;
+        if (!(sc >= 0 && sc <= 1e7)) {
+          throw InputError(file + ": sphere.std: expected sigmas of 0 to 10 km");
+        }
         ref.covariance(6 + k, 6 + k) = sc * sc;
       }
     }
@@ -312,7 +379,10 @@ ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& se
   if (root.contains("diagnostics") && root["diagnostics"].is_object()) {
     const nlohmann::json& d = root["diagnostics"];
     if (d.contains("robot_sigma_from_data") && d["robot_sigma_from_data"].is_number()) {
-      ref.robot_sigma_mm = std::max(0.0, d["robot_sigma_from_data"].get<double>() * to_mm);
+      ref.robot_sigma_mm = d["robot_sigma_from_data"].get<double>() * to_mm;
+      if (!(ref.robot_sigma_mm >= 0 && ref.robot_sigma_mm <= 100)) {
+        throw InputError(file + ": diagnostics.robot_sigma_from_data: expected 0 to 100 mm");
+      }
     }
   }
   return ref;
@@ -407,7 +477,7 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
     throw CalibrationError(
         "verify needs 3 or more poses whose arc fits (" + std::to_string(used.size()) + " of " +
         std::to_string(n) +
-        " do): measure at least 3, better 5, poses at orientations 20-45 deg apart");
+        " do): measure at least 3, better 5, poses at orientations 30-60 deg apart");
   }
 
   // The sides: the pattern with the smallest chi^2 under the reference, exhaustively over up to
@@ -539,7 +609,7 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
   solver_options.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
-  if (summary.termination_type != ceres::CONVERGENCE) {
+  if (!summary.IsSolutionUsable()) {
     throw CalibrationError("verify: the change estimate did not converge (" + summary.message +
                            ")");
   }
@@ -572,6 +642,13 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
   }
   result.change =
       MoveOf(reference.flange_from_sensor, result.flange_from_sensor, result.change_sigma);
+
+  if (!std::isfinite(result.chi2) || !std::isfinite(result.power) ||
+      !result.change_sigma.allFinite() || !result.flange_from_sensor.matrix().allFinite()) {
+    throw CalibrationError(
+        "verify: the test is not finite (a numerical fault in the poses or the reference): "
+        "check the session's poses and the reference's numbers");
+  }
 
   // The verdict.
   const double t_move = result.change.translation_mm.norm();
@@ -638,8 +715,9 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
                       stats + ")";
     result.reasons.push_back(
         "estimated change " + Fmt("%.3f mm, %.4f deg", t_move, r_move) +
-        Fmt(", within its 1 sigma of up to %.3f mm, %.4f deg per axis",
-            result.change_sigma.tail<3>().maxCoeff(), result.change_sigma.head<3>().maxCoeff()) +
+        Fmt(" (%.1f sigma", result.change.sigmas) +
+        Fmt("; 1 sigma up to %.3f mm, %.4f deg per axis)", result.change_sigma.tail<3>().maxCoeff(),
+            result.change_sigma.head<3>().maxCoeff()) +
         " (a turn of the sensor about the sphere's centre is barely seen from one standoff)");
   }
   return result;

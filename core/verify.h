@@ -6,8 +6,10 @@
 // prior on how far a sensor may move) estimates the change with its 1 sigma.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -49,6 +51,17 @@ ReferenceHandEye ReadReferenceResult(const std::filesystem::path& path, const Se
 // The same from parsed JSON; `display_name` names the file in messages.
 ReferenceHandEye ReferenceFromJson(const nlohmann::json& root, const Session& session,
                                    const std::string& display_name);
+
+// The hand-eye of a result.json, checked: format spherecal-result/1, units mm or m, a rigid
+// hand_eye.matrix within 10 km (converted to mm), and the pose convention and profile axes it
+// names (empty / nullopt when the file has none). Throws InputError naming the file and field.
+struct ResultHandEye {
+  Eigen::Isometry3d flange_from_sensor = Eigen::Isometry3d::Identity();  // mm.
+  std::string units;                                                     // "mm" or "m".
+  std::string convention;                          // The result's pose_convention, if any.
+  std::optional<std::array<int, 2>> profile_axes;  // The session's profile axes, if written.
+};
+ResultHandEye ReadResultHandEye(const nlohmann::json& root, const std::string& display_name);
 
 // A reference typed as the controller shows the tool frame: six (or the convention's count of)
 // values in `convention` and `units` ("mm" or "m"), with an optional 1 sigma (translation mm

@@ -161,6 +161,23 @@ TEST(VerifyTest, FewerThanThreePosesAndBadReferencesAreRefused) {
             std::string::npos)
       << message(bad);
   bad = j;
+  bad["covariance"]["matrix"][4][4] = std::nan("");
+  EXPECT_NE(message(bad).find("old.json: covariance.matrix"), std::string::npos) << message(bad);
+  bad = j;
+  bad["diagnostics"]["robot_sigma_from_data"] = 1e200;
+  EXPECT_NE(message(bad).find("old.json: diagnostics.robot_sigma_from_data"), std::string::npos)
+      << message(bad);
+  bad = j;
+  bad["profile_axes"] = {"z", "y"};
+  EXPECT_NE(message(bad).find("old.json: profile_axes"), std::string::npos) << message(bad);
+  bad = j;
+  bad["hand_eye"]["matrix"][0][3] = 1e12;
+  EXPECT_NE(message(bad).find("old.json: hand_eye.matrix: a translation beyond"), std::string::npos)
+      << message(bad);
+  bad = j;
+  bad["sphere"]["center"] = "here";
+  EXPECT_NE(message(bad).find("old.json: sphere.center"), std::string::npos) << message(bad);
+  bad = j;
   bad["hand_eye"].erase("matrix");
   EXPECT_NE(message(bad).find("old.json: hand_eye: missing field 'matrix'"), std::string::npos)
       << message(bad);

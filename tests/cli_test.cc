@@ -100,6 +100,14 @@ TEST_F(CliTest, CalibrateWritesEveryOutputAndLeavesTheSessionUnchanged) {
   const auto j = nlohmann::json::parse(files.at("result.json"));
   EXPECT_EQ(j["format"], "spherecal-result/1");
   EXPECT_EQ(j["samples"].size(), 30u);
+  // The sphere's 1 sigma, the 9x9 covariance verify reads, the sensor axes.
+  EXPECT_EQ(j["sphere"]["std"].size(), 3u);
+  EXPECT_GT(j["sphere"]["std"][0].get<double>(), 0.0);
+  ASSERT_EQ(j["covariance"]["matrix"].size(), 9u);
+  EXPECT_EQ(j["covariance"]["matrix"][8].size(), 9u);
+  EXPECT_NEAR(std::sqrt(j["covariance"]["matrix"][3][3].get<double>()),
+              j["hand_eye"]["std"]["translation"][0].get<double>(), 1e-9);
+  EXPECT_EQ(j["profile_axes"], nlohmann::json({"y", "z"}));
   EXPECT_NE(files.at("he.yaml").find("R_cam2gripper"), std::string::npos);
   EXPECT_NE(files.at("he.yaml").find("%YAML:1.0"), std::string::npos);
   EXPECT_EQ(std::count(files.at("samples.csv").begin(), files.at("samples.csv").end(), '\n'), 31);
