@@ -12,7 +12,11 @@
 namespace spherecal {
 namespace {
 
-using Matrix9d = Eigen::Matrix<double, 9, 9>;
+// The parameters the model is scored over: hand-eye rotation (rad) and translation (mm), the
+// sphere centre (mm) and the robot's error gradient over the workspace (9, mm per mm).
+constexpr int kParams = 18;
+using Matrix9d = Eigen::Matrix<double, kParams, kParams>;
+using Jacobian = Eigen::Matrix<double, 3, kParams>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 constexpr int kRays = 96;  // Rays cast per candidate (the sensor's columns are scaled to).
@@ -80,8 +84,8 @@ std::optional<CenterObservation> Observe(const PlanCell& cell, const PlanOptions
 
 // One observation's Jacobian of x_i - c in [w (rad), T (mm), c (mm)] and its covariance (the
 // arc fit's, propagated, plus the robot's per-pose error), at the cell's hand-eye.
-void Term(const PlanCell& cell, const PlanOptions& o, const CenterObservation& obs,
-          Eigen::Matrix<double, 3, 9>* j, Eigen::Matrix3d* cov) {
+void Term(const PlanCell& cell, const PlanOptions& o, const CenterObservation& obs, Jacobian* j,
+          Eigen::Matrix3d* cov) {
   const double radius = cell.sphere_radius_mm;
   const Eigen::Matrix3d& rm = obs.base_from_flange.linear();
   const Eigen::Matrix3d& r0 = cell.flange_from_sensor.linear();
@@ -89,7 +93,11 @@ void Term(const PlanCell& cell, const PlanOptions& o, const CenterObservation& o
   const Eigen::Vector3d lever = rp + cell.flange_from_sensor.translation();
   j->leftCols<3>() = -rm * Skew(rp);
   j->middleCols<3>(3) = rm;
-  j->rightCols<3>() = -Eigen::Matrix3d::Identity();
+  j->middleCols<3>(6) = -Eigen::Matrix3d::Identity();
+  // The robot's error G d, d the flange's travel from the start (row-major G).
+  const Eigen::Vector3d d = obs.base_from_flange.translation() - cell.start.translation();
+  j->rightCols<9>().setZero();
+  for (int r = 0; r < 3; ++r) j->block<1, 3>(r, 9 + 3 * r) = d.transpose();
   const double sp = o.robot_repeatability_mm, sr = o.robot_orientation_deg * kDeg;
   *cov = rm * r0 * obs.SensorCenterCovariance(radius) * r0.transpose() * rm.transpose() +
          Eigen::Matrix3d::Identity() * (sp * sp) +
@@ -101,11 +109,11 @@ void Term(const PlanCell& cell, const PlanOptions& o, const CenterObservation& o
 Matrix9d GroupInformation(const PlanCell& cell, const PlanOptions& o,
                           const std::vector<CenterObservation>& group) {
   const int k = static_cast<int>(group.size());
-  Eigen::MatrixXd j(3 * k, 9);
+  Eigen::MatrixXd j(3 * k, kParams);
   Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(3 * k, 3 * k);
   const double offset = o.robot_offset_mm;
   for (int a = 0; a < k; ++a) {
-    Eigen::Matrix<double, 3, 9> ja;
+    Jacobian ja;
     Eigen::Matrix3d ca;
     Term(cell, o, group[a], &ja, &ca);
     j.middleRows<3>(3 * a) = ja;
@@ -117,14 +125,25 @@ Matrix9d GroupInformation(const PlanCell& cell, const PlanOptions& o,
   return j.transpose() * cov.ldlt().solve(j);
 }
 
-// A scalar of the predicted covariance to minimise: the translation variances plus the
-// rotation variances as displacements at 600 mm (mm^2; a tool or a measurement that far from
-// the flange: chosen on the simulator, where it gave the best plan of 250, 400 and 600 mm).
-double Objective(const Matrix9d& information) {
-  const Eigen::FullPivLU<Matrix9d> lu(information);
-  if (!lu.isInvertible()) return INFINITY;
-  const Matrix9d cov = lu.inverse();
-  return cov.block<3, 3>(3, 3).trace() + 600.0 * 600.0 * cov.block<3, 3>(0, 0).trace();
+// The priors of the model: the robot's gradient (robot_gradient per component) and, so that the
+// information is invertible from the start, 1 rad, 1 m and 1 m on the rest (no information in
+// effect).
+Matrix9d PriorInformation(const PlanOptions& o) {
+  Matrix9d p = Matrix9d::Zero();
+  for (int k = 0; k < 3; ++k) p(k, k) = 1.0;
+  for (int k = 3; k < 9; ++k) p(k, k) = 1e-6;
+  for (int k = 9; k < kParams; ++k) p(k, k) = 1.0 / (o.robot_gradient * o.robot_gradient);
+  return p;
+}
+
+// The weights of the scalar minimised: the translation variances plus the rotation variances
+// as displacements at 600 mm (mm^2; a tool or a measurement that far from the flange: chosen on
+// the simulator, where it gave the best plan of 250, 400 and 600 mm).
+Eigen::Matrix<double, kParams, 1> ObjectiveWeights() {
+  Eigen::Matrix<double, kParams, 1> d = Eigen::Matrix<double, kParams, 1>::Zero();
+  for (int k = 0; k < 3; ++k) d[k] = 600.0 * 600.0;
+  for (int k = 3; k < 6; ++k) d[k] = 1.0;
+  return d;
 }
 
 Vector6d StdOf(const Matrix9d& information) {
@@ -227,7 +246,7 @@ std::optional<double> ExpectedRatio(const PlanCell& cell, const PlanOptions& opt
 Eigen::Matrix<double, 6, 1> PredictStd(const PlanCell& cell, const PlanOptions& options,
                                        const std::vector<PlannedPose>& poses) {
   std::map<std::string, std::vector<CenterObservation>> groups;
-  Matrix9d info = Matrix9d::Zero();
+  Matrix9d info = PriorInformation(options);
   for (size_t i = 0; i < poses.size(); ++i) {
     const auto obs = Observe(cell, options, poses[i].base_from_flange);
     if (!obs) continue;
@@ -284,7 +303,7 @@ Plan MakePlan(const PlanCell& cell, const PlanOptions& o) {
   // The groups: the start's orientation, then turns of 0.6 x the largest tilt about the
   // sensor's y and x axes (and more, about axes between, for more groups).
   const int per_group = std::max(3, o.samples / 15);
-  Matrix9d info = Matrix9d::Zero();
+  Matrix9d info = PriorInformation(o);
   const char* names = "abcdefghij";
   for (int g = 0; g < o.groups && static_cast<int>(plan.poses.size()) + per_group <= o.samples;
        ++g) {
@@ -330,7 +349,8 @@ Plan MakePlan(const PlanCell& cell, const PlanOptions& o) {
   struct Candidate {
     PlannedPose pose;
     double ratio;
-    Matrix9d info;
+    Jacobian j;           // Of its centre in the parameters.
+    Eigen::Matrix3d cov;  // Its centre's covariance, with the offset of its orientation.
   };
   std::vector<Candidate> candidates;
   const double lo = o.depth ? (*o.depth)[0] : cell.sensor.min_range_mm;
@@ -353,9 +373,11 @@ Plan MakePlan(const PlanCell& cell, const PlanOptions& o) {
     if (!Allowed(cell, o, pose)) continue;
     const auto ob = Observe(cell, o, pose);
     if (!ob) continue;
-    candidates.push_back({{"", "", pose},
-                          ob->circle_radius / cell.sphere_radius_mm,
-                          GroupInformation(cell, o, {*ob})});
+    Candidate cand{
+        {"", "", pose}, ob->circle_radius / cell.sphere_radius_mm, Jacobian(), Eigen::Matrix3d()};
+    Term(cell, o, *ob, &cand.j, &cand.cov);
+    cand.cov += Eigen::Matrix3d::Identity() * (o.robot_offset_mm * o.robot_offset_mm);
+    candidates.push_back(cand);
   }
   plan.feasible_candidates = static_cast<int>(candidates.size());
   const int singles = o.samples - static_cast<int>(plan.poses.size());
@@ -366,28 +388,35 @@ Plan MakePlan(const PlanCell& cell, const PlanOptions& o) {
         " are needed: allow a larger --max-tilt, a larger --box or --depth, "
         "or ask for fewer --samples");
   }
+  // Greedy: each round the candidate that lowers the weighted trace of the covariance most. With
+  // P = H^-1 and a candidate's J (3 rows), W^-1 (its covariance): the trace falls by
+  // tr(S^-1 M D M^T), M = J P, S = W^-1 + M J^T (Woodbury), without inverting H + J^T W J.
+  const Eigen::Matrix<double, kParams, 1> weights = ObjectiveWeights();
   std::vector<bool> taken(candidates.size(), false);
   for (int n = 0; n < singles; ++n) {
-    double best = INFINITY;
+    const Matrix9d p = info.ldlt().solve(Matrix9d::Identity());
+    double best = -INFINITY;
     int pick = -1;
     for (size_t c = 0; c < candidates.size(); ++c) {
       if (taken[c]) continue;
-      const double v = Objective(info + candidates[c].info);
-      if (v < best) {
+      const Jacobian m = candidates[c].j * p;
+      const Eigen::Matrix3d sm = candidates[c].cov + m * candidates[c].j.transpose();
+      const Eigen::Matrix3d q = m * weights.asDiagonal() * m.transpose();
+      const double v = sm.ldlt().solve(q).trace();
+      if (v > best) {
         best = v;
         pick = static_cast<int>(c);
       }
     }
-    if (pick < 0)
-      pick = static_cast<int>(std::find(taken.begin(), taken.end(), false) - taken.begin());
+    if (pick < 0) break;
     taken[pick] = true;
-    info += candidates[pick].info;
-    PlannedPose p = candidates[pick].pose;
+    info += candidates[pick].j.transpose() * candidates[pick].cov.inverse() * candidates[pick].j;
+    PlannedPose pose = candidates[pick].pose;
     char id[32];
     std::snprintf(id, sizeof(id), "s%02d", n + 1);
-    p.id = id;
-    p.group = id;  // Alone at its orientation.
-    plan.poses.push_back(p);
+    pose.id = id;
+    pose.group = id;  // Alone at its orientation.
+    plan.poses.push_back(pose);
     plan.r_over_R.push_back(candidates[pick].ratio);
   }
   plan.predicted_std = StdOf(info);

@@ -52,6 +52,10 @@ struct PlanOptions {
   double robot_repeatability_mm = 0.02;
   double robot_orientation_deg = 0.005;
   double robot_offset_mm = 0.06;
+  // How much the robot's pose-dependent error changes per mm of flange travel (a gradient over
+  // the workspace, 1 sigma per component, shared by all poses: it mimics a hand-eye error and
+  // does not average out). Default 3e-4 (0.03 mm per 100 mm).
+  double robot_gradient = 3e-4;
 
   bool IsValid(std::string* error) const;
 };
