@@ -718,6 +718,19 @@ bool Consensus(const Workspace& w, double t, double r_min, double r_max,
   return found;
 }
 
+// Covariance of the circle (cx, cy, r) fitted to the m points: sigma^2 (J^T J)^-1 at c with
+// sigma^2 = rms^2 m / (m - 3), rms floored at 1e-6 mm; 100 I when singular.
+Eigen::Matrix3d CircleCovariance(const double* x, const double* y, int m, const Circle& c,
+                                 double rms) {
+  NormalEquations ne;
+  Accumulate(x, y, m, c, &ne);
+  const double floored = std::max(rms, 1e-6);
+  const double sigma2 = floored * floored * m / std::max(1, m - 3);
+  Eigen::Matrix3d cov = ne.jtj.ldlt().solve(Eigen::Matrix3d::Identity()) * sigma2;
+  if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity() * 1e2;
+  return cov;
+}
+
 struct Refined {
   Circle c;
   double cost = 0.0;  // Σ e² over the inliers, w.cur
@@ -986,6 +999,7 @@ ArcFit FitArc(const std::vector<Eigen::Vector2d>& points, double sphere_radius_m
     } else {
       f->ok = true;
       f->reason.clear();
+      f->covariance = CircleCovariance(in.x, in.y, count, c, f->rms);
       return kOk;
     }
     return kFailed;

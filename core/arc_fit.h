@@ -53,6 +53,11 @@ struct ArcFit {
   double rms = 0.0;                                  // RMS of the inliers' geometric residuals, mm.
   double span_deg = 0.0;     // Angle the inliers span around the centre, degrees.
   std::vector<int> inliers;  // Indices into the input of the final inliers, ascending.
+  // Covariance of (centre x, centre y, r) when ok, mm^2: sigma^2 (J^T J)^-1 with J the
+  // Jacobian of the inliers' geometric residuals at the final circle (the fit's own normal
+  // equations) and sigma^2 = rms^2 n / (n - 3), rms floored at 1e-6 mm (a noise-free fit must
+  // not get an infinite weight); 100 I when J^T J is singular or the fit failed.
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e2;
 };
 
 // Fits the sphere's arc in `points` (mm, in the laser plane). sphere_radius_mm is the certified

@@ -232,6 +232,63 @@ TEST(ArcFit, NoisyArcMatchesCramerRaoBound) {
   EXPECT_NEAR(rms_sum / runs, sigma, 0.05 * sigma);
 }
 
+TEST(ArcFit, CovarianceIsTheCramerRaoBoundAndMatchesTheScatter) {
+  // ArcFit::covariance is sigma_hat^2 (J^T J)^-1 at the fitted circle: against the bound at the
+  // true circle and sigma (each standard deviation within 15%: sigma_hat from 300 points has
+  // a relative sd of 1/sqrt(2 (n - 3)) = 4%, and J moves with the fitted circle), its
+  // correlations within 0.05 of the bound's, and against the
+  // fits' own scatter over 200 noise draws (the sample covariance's entries, as correlations
+  // and standard deviations: within 3.5 (1 - rho^2) / sqrt(runs) + 0.02, the sampling error of
+  // a correlation rho, and [0.8, 1.25]).
+  const Circle k{{-6.0, 95.0}, 22.0};
+  const double sigma = 0.03;
+  const int n = 300, runs = 200;
+  const Points clean = Arc(k, 20.0, 80.0, n);
+  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector2d& p : clean) {
+    const Eigen::Vector2d u = (p - k.c).normalized();
+    const Eigen::Vector3d j(-u.x(), -u.y(), -1.0);
+    jtj += j * j.transpose();
+  }
+  const Eigen::Matrix3d bound = sigma * sigma * jtj.inverse();
+  auto correlation = [](const Eigen::Matrix3d& c, int a, int b) {
+    return c(a, b) / std::sqrt(c(a, a) * c(b, b));
+  };
+  std::vector<Eigen::Vector3d> estimates;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int run = 0; run < runs; ++run) {
+    const ArcFit f = FitArc(Arc(k, 20.0, 80.0, n, sigma, 500 + run), kR);
+    ASSERT_TRUE(f.ok) << f.reason;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(std::sqrt(f.covariance(i, i)), std::sqrt(bound(i, i)),
+                  0.15 * std::sqrt(bound(i, i)))
+          << "run " << run << " parameter " << i;
+    }
+    EXPECT_NEAR(correlation(f.covariance, 0, 1), correlation(bound, 0, 1), 0.05);
+    EXPECT_NEAR(correlation(f.covariance, 1, 2), correlation(bound, 1, 2), 0.05);
+    estimates.emplace_back(f.center.x(), f.center.y(), f.radius);
+    mean += estimates.back() / runs;
+  }
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& e : estimates) scatter += (e - mean) * (e - mean).transpose();
+  scatter /= runs - 1;
+  const ArcFit one = FitArc(Arc(k, 20.0, 80.0, n, sigma, 500), kR);
+  for (int i = 0; i < 3; ++i) {
+    const double ratio = std::sqrt(scatter(i, i) / one.covariance(i, i));
+    EXPECT_GT(ratio, 0.8) << i;
+    EXPECT_LT(ratio, 1.25) << i;
+  }
+  for (const auto& [a, b] : {std::pair{0, 1}, std::pair{0, 2}, std::pair{1, 2}}) {
+    const double rho = correlation(one.covariance, a, b);
+    EXPECT_NEAR(correlation(scatter, a, b), rho, 3.5 * (1 - rho * rho) / std::sqrt(runs) + 0.02)
+        << a << "," << b;
+  }
+  // A failed fit carries no information: 100 mm^2 on the diagonal.
+  const ArcFit failed = FitArc(Arc(k, 50.0, 5.0, 40), kR);
+  ASSERT_FALSE(failed.ok);
+  EXPECT_EQ(failed.covariance, Eigen::Matrix3d::Identity() * 1e2);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Robustness: outliers, a table plane, both sides.
 

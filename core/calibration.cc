@@ -58,26 +58,6 @@ double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * kRadToDeg;
 }
 
-// Covariance of the circle parameters (u, v, r) of a geometric fit: sigma^2 (J^T J)^-1 with
-// J_k = [-(p_k - c)^T / |p_k - c|, -1] over the inliers, sigma from the fit's RMS.
-Eigen::Matrix3d CircleCovariance(const std::vector<Eigen::Vector2d>& points, const ArcFit& fit) {
-  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
-  for (int idx : fit.inliers) {
-    const Eigen::Vector2d d = points[idx] - fit.center;
-    const double n = d.norm();
-    if (n < 1e-12) continue;
-    const Eigen::Vector3d j(-d.x() / n, -d.y() / n, -1.0);
-    jtj += j * j.transpose();
-  }
-  const int n = static_cast<int>(fit.inliers.size());
-  // A floor on sigma: a noise-free fit must not get an infinite weight.
-  const double rms = std::max(fit.rms, 1e-6);
-  const double sigma2 = rms * rms * n / std::max(1, n - 3);
-  Eigen::Matrix3d cov = jtj.ldlt().solve(Eigen::Matrix3d::Identity()) * sigma2;
-  if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity() * 1e2;
-  return cov;
-}
-
 struct Prepared {
   std::vector<CenterObservation> obs;
   std::vector<double> weights;  // 0 for samples not used.
@@ -363,9 +343,9 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   if (m == Method::kJoint) {
     PointFitOptions po;
     po.estimate_radius = options.estimate_radius;
-    po.cancel = options.cancel;
-    po.iterations = options.iterations;
-    if (options.max_iterations > 0) po.max_iterations = options.max_iterations;
+    po.refine.cancel = options.cancel;
+    po.refine.iterations = options.iterations;
+    if (options.max_iterations > 0) po.refine.max_iterations = options.max_iterations;
     if (options.robust_loss) po.loss = *options.robust_loss;
     if (options.robust_scale_sigma > 0) {
       po.loss_scale_mm = options.robust_scale_sigma * po.point_sigma_mm;
@@ -376,9 +356,9 @@ HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOpti
   eo.robot_position_sigma_mm = options.robot_accuracy_mm;
   eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
   eo.estimate_radius = options.estimate_radius;
-  eo.cancel = options.cancel;
-  eo.iterations = options.iterations;
-  if (options.max_iterations > 0) eo.max_iterations = options.max_iterations;
+  eo.refine.cancel = options.cancel;
+  eo.refine.iterations = options.iterations;
+  if (options.max_iterations > 0) eo.refine.max_iterations = options.max_iterations;
   if (options.robust_loss) eo.loss = *options.robust_loss;
   if (options.robust_scale_sigma > 0) eo.loss_scale = options.robust_scale_sigma;
   return SolveEiv(prep.obs, prep.weights, radius, start, eo);
@@ -707,7 +687,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
       eo.robot_position_sigma_mm = options.robot_accuracy_mm;
       eo.robot_orientation_sigma_deg = options.robot_accuracy_deg;
       eo.estimate_radius = true;
-      eo.cancel = options.cancel;
+      eo.refine.cancel = options.cancel;
       if (info.method == Method::kEiv && result->solution.variance_factor > 0) {
         // At the robot scale the solve found, one re-linearisation: the radius and its sigma
         // agree with a full variance-component solve to 1e-5 mm, in a third of the iterations
@@ -912,8 +892,8 @@ std::vector<std::string> EffectiveGroups(const Session& session, double toleranc
   return names;
 }
 
-Eigen::Matrix3d SampleCircleCovariance(const Session& session, size_t i, const ArcFit& fit) {
-  Eigen::Matrix3d cov = CircleCovariance(session.samples[i].profile, fit);
+Eigen::Matrix3d SampleCircleCovariance(const Session& session, const ArcFit& fit) {
+  Eigen::Matrix3d cov = fit.covariance;
   if (session.profile_axes[0] > session.profile_axes[1]) {
     Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
     p(0, 1) = p(1, 0) = p(2, 2) = 1.0;
@@ -1190,7 +1170,7 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
     o.circle_radius = fit.radius;
     // The arc fit's covariance is in profile-column order; the model wants increasing axis
     // order of the two in-plane axes.
-    const Eigen::Matrix3d cov = SampleCircleCovariance(session, i, fit);
+    const Eigen::Matrix3d cov = SampleCircleCovariance(session, fit);
     if (!cov.allFinite()) {
       sr.arc.ok = false;
       sr.arc.reason = "arc fit failed: its covariance is not finite (numerical fault)";

@@ -181,9 +181,10 @@ struct CalibrationResult {
 // orientation within tolerance_deg (named "g1", "g2", ...).
 std::vector<std::string> EffectiveGroups(const Session& session, double tolerance_deg);
 
-// The covariance of sample i's arc fit (circle centre u, v and radius r, mm^2), with u, v along
-// the two in-plane sensor axes in increasing axis order (CenterObservation::circle_covariance).
-Eigen::Matrix3d SampleCircleCovariance(const Session& session, size_t i, const ArcFit& fit);
+// The covariance of an arc fit of `session` (circle centre u, v and radius r, mm^2;
+// ArcFit::covariance), with u, v along the two in-plane sensor axes in increasing axis order
+// (CenterObservation::circle_covariance).
+Eigen::Matrix3d SampleCircleCovariance(const Session& session, const ArcFit& fit);
 
 // Stage 1, cached by the window: one arc fit per sample.
 std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options);

@@ -14,77 +14,10 @@
 
 #include "core/cost_functions.h"
 #include "core/error.h"
+#include "core/refine.h"
 
 namespace spherecal {
 namespace {
-
-// Counts a Ceres solve's iterations and stops it when another thread sets the flag
-// (EivOptions::cancel and ::iterations; either may be null).
-class CancelCallback : public ceres::IterationCallback {
- public:
-  CancelCallback(const std::atomic<bool>* flag, std::atomic<int>* iterations)
-      : flag_(flag), iterations_(iterations) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-    if (iterations_ != nullptr) ++*iterations_;
-    return flag_ != nullptr && flag_->load() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
-  }
-
- private:
-  const std::atomic<bool>* flag_;
-  std::atomic<int>* iterations_;
-};
-
-// The loss at `scale` (nullptr: plain least squares).
-ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
-  if (!(scale > 0)) return nullptr;
-  switch (loss) {
-    case RobustLoss::kNone:
-      return nullptr;
-    case RobustLoss::kHuber:
-      return new ceres::HuberLoss(scale);
-    case RobustLoss::kCauchy:
-      return new ceres::CauchyLoss(scale);
-  }
-  return nullptr;
-}
-
-// Problem options for one loss shared by many residual blocks, owned by the caller.
-ceres::Problem::Options ProblemSharingLosses() {
-  ceres::Problem::Options o;
-  o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  return o;
-}
-
-void ThrowIfCancelled(const std::atomic<bool>* flag) {
-  if (flag != nullptr && flag->load()) throw SolveCancelled();
-}
-
-// A solve that failed, or stopped at its iteration cap while still moving, is no solution: its
-// covariance and residuals would describe a point that is not a minimum. Ceres' tolerances
-// here are strict (1e-12 and below), so a solve that reaches the cap with the cost changing by
-// less than 1e-6 of itself per iteration (over the last three) is at its minimum for every
-// purpose of a calibration and is accepted.
-void ThrowUnlessConverged(const ceres::Solver::Summary& summary, const std::string& what,
-                          int max_iterations) {
-  if (!summary.IsSolutionUsable()) {
-    throw CalibrationError(what + " failed: " + summary.message);
-  }
-  if (summary.termination_type != ceres::NO_CONVERGENCE) return;
-  double change = 0.0;
-  const auto& it = summary.iterations;
-  for (size_t k = it.size() > 3 ? it.size() - 3 : 0; k < it.size(); ++k) {
-    if (it[k].cost > 0) change = std::max(change, std::abs(it[k].cost_change) / it[k].cost);
-  }
-  if (it.size() <= 1) change = 1.0;  // Not a single step taken.
-  if (change < 1e-6) return;
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.2g%%", 100.0 * change);
-  throw CalibrationError(what + " did not converge within " + std::to_string(max_iterations) +
-                         (max_iterations == 1 ? " iteration" : " iterations") +
-                         " (the cost still changed by " + buffer +
-                         " per iteration); raise --max-iterations, or check the poses' "
-                         "convention and the sphere radius");
-}
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
@@ -453,6 +386,15 @@ void ApplyRotationCorrection(double* w, Eigen::Matrix3d* r0) {
   w[0] = w[1] = w[2] = 0.0;
 }
 
+// The refined parameters into *sol: the rotation exp([w]x) r0, the translation, the sphere.
+void StoreEstimate(const Eigen::Matrix3d& r0, const double* w, const Eigen::Vector3d& tt,
+                   const Eigen::Vector3d& c, double radius, HandEyeSolution* sol) {
+  sol->flange_from_sensor.linear() = ExpSO3(Eigen::Vector3d(w[0], w[1], w[2])) * r0;
+  sol->flange_from_sensor.translation() = tt;
+  sol->sphere_center = c;
+  sol->sphere_radius = radius;
+}
+
 }  // namespace
 
 HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
@@ -530,19 +472,8 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
                                 block.data());
     }
     if (!options.estimate_radius) problem->SetParameterBlockConstant(&radius);
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_SCHUR;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.function_tolerance = 1e-12;
-    solver_options.parameter_tolerance = 1e-12;
-    solver_options.gradient_tolerance = 1e-14;
-    solver_options.num_threads = 1;
-    CancelCallback cancel(options.cancel, options.iterations);
-    solver_options.callbacks.push_back(&cancel);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, problem.get(), &summary);
-    ThrowIfCancelled(options.cancel);
-    ThrowUnlessConverged(summary, "the errors-in-variables solve", options.max_iterations);
+    const ceres::Solver::Summary summary =
+        Refine(problem.get(), ceres::DENSE_SCHUR, options.refine, "the errors-in-variables solve");
     sol.iterations += static_cast<int>(summary.iterations.size());
     if (outer == options.outer_iterations || !options.estimate_variance) break;
     // Variance-component step: scale the robot's error so that chi^2 / dof = 1, counting the
@@ -567,11 +498,7 @@ HandEyeSolution SolveEiv(const std::vector<CenterObservation>& obs,
                                               options.estimate_radius, &cov)
                             : SchurCovariance(problem.get(), w, tt.data(), c.data(), &radius,
                                               options.estimate_radius, group_blocks, &cov);
-  ApplyRotationCorrection(w, &r0);
-  sol.flange_from_sensor.linear() = r0;
-  sol.flange_from_sensor.translation() = tt;
-  sol.sphere_center = c;
-  sol.sphere_radius = radius;
+  StoreEstimate(r0, w, tt, c, radius, &sol);
   if (have_cov) {
     sol.covariance = cov;
   } else {
@@ -607,25 +534,12 @@ HandEyeSolution SolvePointFit(const std::vector<CenterObservation>& obs,
     }
     if (count < 10) throw CalibrationError("point fit: too few points");
     if (!options.estimate_radius) problem->SetParameterBlockConstant(&radius);
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.function_tolerance = 1e-14;
-    solver_options.parameter_tolerance = 1e-14;
-    solver_options.gradient_tolerance = 1e-16;
-    CancelCallback cancel(options.cancel, options.iterations);
-    solver_options.callbacks.push_back(&cancel);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, problem.get(), &summary);
-    ThrowIfCancelled(options.cancel);
-    ThrowUnlessConverged(summary, "the joint point fit", options.max_iterations);
+    const ceres::Solver::Summary summary =
+        Refine(problem.get(), ceres::DENSE_QR, options.refine, "the joint point fit");
     sol.iterations += static_cast<int>(summary.iterations.size());
     ApplyRotationCorrection(w, &r0);
   }
-  sol.flange_from_sensor.linear() = r0;
-  sol.flange_from_sensor.translation() = tt;
-  sol.sphere_center = c;
-  sol.sphere_radius = radius;
+  StoreEstimate(r0, w, tt, c, radius, &sol);
   // The point residuals' own scale: sigma^2 = sum e^2 / (n - p).
   double sum_sq = 0.0;
   for (size_t i = 0; i < obs.size(); ++i) {

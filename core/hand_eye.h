@@ -103,6 +103,26 @@ HandEyeSolution SolveClosedForm(const std::vector<CenterObservation>& obs,
 double ClosedFormResidual(const std::vector<CenterObservation>& obs,
                           const std::vector<double>& weights, double sphere_radius);
 
+// How one Ceres refinement runs and when it counts as converged; SolveEiv, SolvePointFit and
+// Verify's change estimate run their problems through one routine with these
+// (core/refine.h).
+struct RefineOptions {
+  // Ceres iterations allowed per solve; a solve that has not converged by then throws
+  // CalibrationError (its residual would be a guess). Default 50.
+  int max_iterations = 50;
+  double function_tolerance = 1e-12;   // Ceres' relative cost change to stop. Default 1e-12.
+  double parameter_tolerance = 1e-12;  // Ceres' relative step size to stop. Default 1e-12.
+  double gradient_tolerance = 1e-14;   // Ceres' max-norm of the gradient to stop. Default 1e-14.
+  // When set, another thread may store true to stop the solve at the next Ceres iteration;
+  // the solve then throws SolveCancelled. Default none.
+  const std::atomic<bool>* cancel = nullptr;
+  // When set, incremented at every Ceres iteration (progress for a UI). Default none.
+  std::atomic<int>* iterations = nullptr;
+
+  // True if every field is in range; otherwise false with *error naming the field.
+  bool IsValid(std::string* error) const;
+};
+
 struct EivOptions {
   double robot_position_sigma_mm = 0.05;      // Prior robot position error, mm. Default 0.05.
   double robot_orientation_sigma_deg = 0.01;  // Prior robot orientation error, deg. Default 0.01.
@@ -112,9 +132,6 @@ struct EivOptions {
   RobustLoss loss = RobustLoss::kHuber;
   double loss_scale = 3.0;   // Where the loss starts to down-weight, sigmas. Default 3.
   int outer_iterations = 3;  // Re-linearisations of the weights. Default 3.
-  // Ceres iterations allowed in each re-linearisation; a solve that has not converged by then
-  // throws CalibrationError (the residual would be a guess). Default 50.
-  int max_iterations = 50;
   // The robot's error at one flange orientation is modelled to first order, as an offset b_g
   // plus a gradient J_g over the group's positions, with priors tied to the estimated per-pose
   // position sigma: sigma_b = offset_prior_factor * sigma, sigma_J = gradient_prior_factor *
@@ -129,11 +146,9 @@ struct EivOptions {
   // the sample session's 30: 13 M instructions, a tenth of the whole calibrate). Default 0:
   // always the Schur complement.
   int dense_covariance_max_parameters = 0;
-  // When set, another thread may store true to stop the solve at the next Ceres iteration;
-  // SolveEiv then throws SolveCancelled. Default none.
-  const std::atomic<bool>* cancel = nullptr;
-  // When set, incremented at every Ceres iteration (progress for a UI). Default none.
-  std::atomic<int>* iterations = nullptr;
+  // How each re-linearisation's Ceres solve runs and stops. Default: RefineOptions' defaults
+  // (50 iterations, tolerances 1e-12 / 1e-12 / 1e-14).
+  RefineOptions refine;
 };
 
 // The default method: errors-in-variables weighted least squares on the sphere-centre
@@ -153,12 +168,9 @@ struct PointFitOptions {
   // Robust loss on the point residuals. Default cauchy.
   RobustLoss loss = RobustLoss::kCauchy;
   double loss_scale_mm = 0.1;  // Where the loss starts to down-weight, mm. Default 0.1.
-  // Ceres iterations allowed in each of the two passes; a solve that has not converged by then
-  // throws CalibrationError. Default 100.
-  int max_iterations = 100;
-  // As EivOptions::cancel (SolvePointFit throws SolveCancelled). Default none.
-  const std::atomic<bool>* cancel = nullptr;
-  std::atomic<int>* iterations = nullptr;  // As EivOptions::iterations. Default none.
+  // How each of the two passes' Ceres solve runs and stops: 100 iterations, tolerances
+  // 1e-14 / 1e-14 / 1e-16 (the point residuals are many and small). Default those.
+  RefineOptions refine = {100, 1e-14, 1e-14, 1e-16, nullptr, nullptr};
 };
 
 // Joint refinement over raw points (METHOD.md section 6): minimises sum rho(e_ij^2),

@@ -33,7 +33,7 @@ const std::vector<MethodInfo>& Methods() {
     m[0].label = "eiv (errors in variables, default)";
     m[0].default_loss = eiv.loss;
     m[0].default_loss_scale_sigma = eiv.loss_scale;
-    m[0].default_max_iterations = eiv.max_iterations;
+    m[0].default_max_iterations = eiv.refine.max_iterations;
     m[0].calibrated_sigma = true;
     m[0].uses_robot_accuracy = true;
     m[0].can_estimate_radius = true;
@@ -47,7 +47,7 @@ const std::vector<MethodInfo>& Methods() {
     m[2].label = "joint (point-level fit)";
     m[2].default_loss = joint.loss;
     m[2].default_loss_scale_sigma = joint.loss_scale_mm / joint.point_sigma_mm;
-    m[2].default_max_iterations = joint.max_iterations;
+    m[2].default_max_iterations = joint.refine.max_iterations;
     m[2].can_estimate_radius = true;
     m[3].method = Method::kClosedForm;
     m[3].name = "closed_form";

@@ -32,7 +32,7 @@ TEST(MethodsTest, EveryMethodOnceTheDefaultFirst) {
 // be estimated, the unknown name refused with the list.
 TEST(MethodsTest, TableMatchesWhatEachMethodDoes) {
   EXPECT_EQ(FindMethod("eiv")->default_loss, EivOptions().loss);
-  EXPECT_EQ(FindMethod("eiv")->default_max_iterations, EivOptions().max_iterations);
+  EXPECT_EQ(FindMethod("eiv")->default_max_iterations, EivOptions().refine.max_iterations);
   EXPECT_EQ(FindMethod("joint")->default_loss, PointFitOptions().loss);
   EXPECT_DOUBLE_EQ(FindMethod("joint")->default_loss_scale_sigma, 5.0);  // 0.1 mm / 0.02 mm.
   const SimulatedSession s = Simulate(SimulatorOptions());

@@ -14,6 +14,7 @@
 #include "core/cost_functions.h"
 #include "core/error.h"
 #include "core/hand_eye.h"
+#include "core/refine.h"
 #include "core/verdict.h"
 
 namespace spherecal {
@@ -183,6 +184,7 @@ bool VerifyOptions::IsValid(std::string* error) const {
   for (const auto& [id, side] : side_overrides) {
     if (side != 1 && side != -1) return fail("side of " + id + ": expected + or -");
   }
+  if (!refine.IsValid(error)) return false;
   return true;
 }
 
@@ -448,7 +450,7 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
     o.normal_axis = session.NormalAxis();
     o.circle_center = session.SensorPoint(fit.center);
     o.circle_radius = fit.radius;
-    o.circle_covariance = SampleCircleCovariance(session, i, fit);
+    o.circle_covariance = SampleCircleCovariance(session, fit);
     if (!o.circle_center.allFinite() || !std::isfinite(o.circle_radius) ||
         !o.circle_covariance.allFinite()) {
       vs.reason = "arc fit failed: not finite (numerical fault)";
@@ -600,19 +602,7 @@ VerifyResult Verify(const Session& session, const ReferenceHandEye& reference,
       nullptr, w, tt.data(), c.data());
   problem.SetParameterBlockConstant(&radius_block);
   problem.SetParameterBlockConstant(zero_group.data());
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = 50;
-  solver_options.function_tolerance = 1e-12;
-  solver_options.parameter_tolerance = 1e-12;
-  solver_options.gradient_tolerance = 1e-14;
-  solver_options.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-  if (!summary.IsSolutionUsable()) {
-    throw CalibrationError("verify: the change estimate did not converge (" + summary.message +
-                           ")");
-  }
+  Refine(&problem, ceres::DENSE_QR, options.refine, "verify: the change estimate");
   result.flange_from_sensor.linear() = ExpSO3(Eigen::Vector3d(w[0], w[1], w[2])) * r0;
   result.flange_from_sensor.translation() = tt;
   double data_chi2 = 0.0;

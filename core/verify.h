@@ -98,6 +98,9 @@ struct VerifyOptions {
   std::set<std::string> rejected;             // Sample ids left out. Default none.
   std::map<std::string, int> side_overrides;  // Sides by id (+1 / -1). Default none.
   ArcFitOptions arc;                          // Arc fitting. Defaults of ArcFitOptions.
+  // The change estimate's Ceres solve (a small problem held by its priors: it converges in a
+  // few tens of iterations). Default RefineOptions' defaults with 100 iterations.
+  RefineOptions refine = {100, 1e-12, 1e-12, 1e-14, nullptr, nullptr};
 
   // True if every field is in range; otherwise false and *error names the field.
   bool IsValid(std::string* error) const;
