@@ -122,6 +122,35 @@ bool SimulatorOptions::IsValid(std::string* error) const {
   return true;
 }
 
+RobotErrorModel SimulatedRobotError(const SimulatorOptions& o) {
+  const double noise = o.noise_free ? 0.0 : 1.0;
+  RobotErrorModel m;
+  m.repeatability_mm = o.robot_repeatability_mm * noise;
+  m.orientation_deg = o.robot_orientation_error_deg * noise;
+  m.offset_mm = 0.5 * o.robot_error_mm * noise;
+  m.smooth_mm = o.robot_error_mm * noise;
+  return m;
+}
+
+Eigen::Matrix3d RobotErrorModel::SmoothCovariance(const Eigen::Vector3d& a,
+                                                  const Eigen::Vector3d& b) const {
+  // E over the wavelength (uniform) by the midpoint rule: 32 nodes, within 2e-4 smooth_mm^2 / 2
+  // of the integral for positions up to 1 m apart.
+  constexpr int kNodes = 32;
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    const double delta = a[smooth_axis[k]] - b[smooth_axis[k]];
+    double sum = 0.0;
+    for (int n = 0; n < kNodes; ++n) {
+      const double lambda =
+          wavelength_mm[0] + (wavelength_mm[1] - wavelength_mm[0]) * (n + 0.5) / kNodes;
+      sum += std::cos(2.0 * kPi * delta / lambda);
+    }
+    c(k, k) = 0.5 * smooth_mm * smooth_mm * sum / kNodes;
+  }
+  return c;
+}
+
 Eigen::Vector3d SimulatedSphereCenter() { return kPaperSphereCenter; }
 double SimulatedSphereRadius() { return kPaperSphereRadius; }
 
@@ -203,17 +232,22 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
   // plane normal near +x_B, tilted so that no axis is aligned with the base.
   const Eigen::Matrix3d nominal = NominalSensorOrientation();
 
-  // Smooth pose-dependent robot error: a sinusoid in position per axis, wavelength ~0.6 m.
+  // The robot's error (RobotErrorModel). Smooth pose-dependent error: a sinusoid in position
+  // per axis, wavelength ~0.6 m.
+  const RobotErrorModel robot = SimulatedRobotError(o);
+  const double lambda0 = robot.wavelength_mm[0];
+  const double lambda_span = robot.wavelength_mm[1] - robot.wavelength_mm[0];
   Eigen::Vector3d phase, wave;
   for (int k = 0; k < 3; ++k) {
     phase[k] = 2.0 * kPi * uniform(rng);
-    wave[k] = 2.0 * kPi / (500.0 + 200.0 * uniform(rng));
+    wave[k] = 2.0 * kPi / (lambda0 + lambda_span * uniform(rng));
   }
   auto smooth_error = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
-    const double amplitude = o.robot_error_mm * noise;
-    return Eigen::Vector3d(amplitude * std::sin(wave[0] * p[1] + phase[0]),
-                           amplitude * std::sin(wave[1] * p[2] + phase[1]),
-                           amplitude * std::sin(wave[2] * p[0] + phase[2]));
+    Eigen::Vector3d e;
+    for (int k = 0; k < 3; ++k) {
+      e[k] = robot.smooth_mm * std::sin(wave[k] * p[robot.smooth_axis[k]] + phase[k]);
+    }
+    return e;
   };
   auto random_unit = [&]() { return gauss3().normalized(); };
 
@@ -301,7 +335,7 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     }
   }
   std::vector<Eigen::Vector3d> orientation_offset(orientations);
-  for (auto& v : orientation_offset) v = random_unit() * (0.5 * o.robot_error_mm * noise);
+  for (auto& v : orientation_offset) v = random_unit() * robot.offset_mm;
   // The bumped hand-eye of the second half of the samples (drawn only when asked for, so that
   // sessions without a bump keep their bytes).
   Eigen::Isometry3d bump = Eigen::Isometry3d::Identity();
@@ -342,10 +376,10 @@ SimulatedSession Simulate(const SimulatorOptions& o, const SensorModel& sensor) 
     // Actual pose: the commanded one plus the robot's errors.
     Eigen::Isometry3d actual = commanded;
     const Eigen::Vector3d smooth = smooth_error(commanded.translation());
-    const Eigen::Vector3d repeat = gauss3() * (o.robot_repeatability_mm * noise);
+    const Eigen::Vector3d repeat = gauss3() * robot.repeatability_mm;
     const Eigen::Vector3d position_error = smooth + orientation_offset[p.orientation] + repeat;
     actual.translation() = commanded.translation() + position_error;
-    const Eigen::Vector3d dtheta = gauss3() * (o.robot_orientation_error_deg * kDeg * noise);
+    const Eigen::Vector3d dtheta = gauss3() * (robot.orientation_deg * kDeg);
     if (dtheta.norm() > 0) {
       actual.linear() = actual.linear() *
                         Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();

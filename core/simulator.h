@@ -84,6 +84,28 @@ struct SensorModel {
   double max_range_mm = 420.0;   // Farthest measurable distance along a ray, mm. Default 420.
 };
 
+// The simulator's robot error, by its second moments (what a planner predicts with; mm, deg):
+// at every pose an independent position error (repeatability, 1 sigma per base axis) and
+// orientation error (1 sigma about each flange axis); an offset per flange orientation (shared
+// by the poses of a translation group: offset_mm in a random direction); and an error smooth in
+// position, component k = smooth_mm sin(2 pi p[smooth_axis[k]] / lambda_k + phi_k) of the
+// commanded flange position p (base frame), lambda_k uniform in wavelength_mm, phi_k uniform.
+struct RobotErrorModel {
+  double repeatability_mm = 0.015;  // Default 0.015 (SimulatorOptions).
+  double orientation_deg = 0.005;   // Default 0.005 (SimulatorOptions).
+  double offset_mm = 0.04;          // Length of the offset per orientation. Default 0.04.
+  double smooth_mm = 0.08;          // Amplitude of the smooth error. Default 0.08.
+  std::array<double, 2> wavelength_mm = {500.0, 700.0};  // Default 500 to 700 mm.
+  std::array<int, 3> smooth_axis = {1, 2, 0};  // The x error varies with y, y with z, z with x.
+
+  // Covariance of the smooth error at flange positions a and b (base frame, mm^2): diagonal,
+  // smooth_mm^2 / 2 E[cos(2 pi (a - b)[smooth_axis[k]] / lambda)] on component k.
+  Eigen::Matrix3d SmoothCovariance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+};
+
+// The robot error Simulate(options) makes (none when noise_free).
+RobotErrorModel SimulatedRobotError(const SimulatorOptions& options);
+
 // Simulates a session. Throws InputError if the options are invalid.
 SimulatedSession Simulate(const SimulatorOptions& options,
                           const SensorModel& sensor = SensorModel());

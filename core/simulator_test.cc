@@ -13,6 +13,8 @@ namespace spherecal {
 namespace {
 namespace fs = std::filesystem;
 
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
 fs::path TempDir(const std::string& name) {
   const fs::path p =
       fs::temp_directory_path() / ("spherecal_sim_test_" + name + "_" + std::to_string(::getpid()));
@@ -156,6 +158,76 @@ TEST(SimulatorTest, NoiseMovesPointsOffTheSphereByAboutSigma) {
   }
   // Radial component of isotropic 2D noise in the plane: sigma.
   EXPECT_NEAR(std::sqrt(sum / n), 0.05, 0.005);
+}
+
+// The robot's errors the simulator makes have RobotErrorModel's second moments (what a planner
+// predicts with): per pose, per flange orientation (group a's two poses share it) and smooth in
+// position (the x error varies with y: positions 300 mm apart in y anti-correlate it).
+TEST(SimulatorTest, RobotErrorsHaveTheModelsSecondMoments) {
+  const Eigen::Isometry3d start = SimulatedStartPose();
+  const Eigen::Vector3d moves[] = {{0, 0, 0}, {0, 300, 0}, {0, 0, 200}, {250, 0, 0}};
+  const char* groups[] = {"a", "a", "b", "c"};
+  SimulatorOptions o;
+  o.preset = "given";
+  for (int k = 0; k < 4; ++k) {
+    Eigen::Isometry3d p = start;
+    p.translation() += moves[k];
+    o.given_poses.push_back(p);
+    o.given_ids.push_back("p" + std::to_string(k));
+    o.given_groups.push_back(groups[k]);
+  }
+  const RobotErrorModel model = SimulatedRobotError(o);
+  EXPECT_EQ(SimulatedRobotError(SimulatorOptions()).smooth_mm, RobotErrorModel().smooth_mm);
+  EXPECT_EQ(SimulatedRobotError(SimulatorOptions()).offset_mm, RobotErrorModel().offset_mm);
+  EXPECT_EQ(SimulatedRobotError(SimulatorOptions()).repeatability_mm,
+            RobotErrorModel().repeatability_mm);
+  EXPECT_EQ(SimulatedRobotError(NoiseFree()).smooth_mm, 0.0);
+  const int seeds = 20000;
+  Eigen::Matrix<double, 12, 12> position = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix3d orientation = Eigen::Matrix3d::Zero();
+  for (int seed = 0; seed < seeds; ++seed) {
+    o.seed = 5001 + static_cast<unsigned>(seed);
+    const SimulatedSession s = Simulate(o, SensorModel{8, 14.0, 120.0, 420.0});
+    Eigen::Matrix<double, 12, 1> e;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Isometry3d& actual = s.truth.actual_base_from_flange[k];
+      e.segment<3>(3 * k) = actual.translation() - o.given_poses[k].translation();
+      const Eigen::AngleAxisd turn(o.given_poses[k].linear().transpose() * actual.linear());
+      const Eigen::Vector3d w = turn.angle() * turn.axis() / kDegToRad;
+      orientation += w * w.transpose();
+    }
+    position += e * e.transpose();
+  }
+  position /= seeds;
+  orientation /= 4.0 * seeds;
+  const double smooth = 0.5 * model.smooth_mm * model.smooth_mm;
+  // 20000 seeds: an entry's sampling error is about 1% of smooth_mm^2 / 2.
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 4; ++b) {
+      Eigen::Matrix3d want =
+          model.SmoothCovariance(o.given_poses[a].translation(), o.given_poses[b].translation());
+      if (std::string(groups[a]) == groups[b]) {
+        want += Eigen::Matrix3d::Identity() * (model.offset_mm * model.offset_mm / 3.0);
+      }
+      if (a == b) want += Eigen::Matrix3d::Identity() * std::pow(model.repeatability_mm, 2);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          EXPECT_NEAR(position(3 * a + r, 3 * b + c), want(r, c), 0.06 * smooth)
+              << "poses " << a << ", " << b << " components " << r << ", " << c;
+        }
+      }
+    }
+  }
+  // The signature of the smooth error: the x error 300 mm apart in y anti-correlated.
+  EXPECT_LT(position(0, 3), -0.6 * smooth);  // With the offset they share: -0.79.
+  EXPECT_LT(model.SmoothCovariance(moves[0], moves[1])(0, 0), -0.9 * smooth);
+  EXPECT_NEAR(model.SmoothCovariance(moves[0], moves[1])(1, 1), smooth, 1e-12);
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(orientation(r, c), r == c ? std::pow(model.orientation_deg, 2) : 0.0,
+                  0.1 * std::pow(model.orientation_deg, 2));
+    }
+  }
 }
 
 TEST(SimulatorTest, BackgroundAddsTablePointsAndExtraOrientationsAddSamples) {
