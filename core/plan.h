@@ -1,11 +1,13 @@
 // Guided acquisition (issue 18, `spherecal plan`): flange poses that make the calibration
 // accurate. Every candidate pose is observed through the sensor model (the laser fan cast at
-// the sphere: the arc must be in the field of view, at a usable r/R) and scored by the default
-// model's predicted covariance of the hand-eye: the sphere-centre observations of the
-// errors-in-variables model (arc fit noise propagated through eq. 5, the robot's per-pose error
-// and its offset per flange orientation). The plan keeps pure-translation groups, so that the
-// paper's method still runs on it, and adds single poses at other orientations greedily, each
-// the candidate that lowers the predicted uncertainty most.
+// the sphere: the arc must be in the field of view, at a usable r/R) and scored by the
+// covariance of the hand-eye from the sphere-centre observations (arc fit noise propagated
+// through eq. 5) under the robot's error model (RobotErrorModel, the simulator's: per pose, an
+// offset per flange orientation, and an error smooth over the workspace that all poses share).
+// The plan keeps pure-translation groups, so that the paper's method still runs on it, and adds
+// single poses at other orientations greedily, each the candidate that lowers the uncertainty
+// most. The 1 sigma it reports is that of the default method (which weighs the centres by its
+// own, simpler model of the robot) under the error model.
 #pragma once
 
 #include <array>
@@ -44,18 +46,11 @@ struct PlanOptions {
   int candidates = 10000;  // Random candidate poses for the single-pose part. Default 10^4.
   unsigned seed = 1;       // Of the candidates. Default 1.
   int groups = 3;          // Pure-translation groups (the paper's method needs 2). Default 3.
-  // The model the plan is scored with: point noise (mm), the robot's error at each pose
-  // (repeatability, mm; orientation, deg) and its offset per flange orientation (the pose-
-  // dependent accuracy: one error shared by the poses of a translation group, mm per axis).
-  // Defaults 0.02 mm, 0.02 mm, 0.005 deg, 0.06 mm.
+  // The error model the plan is scored and predicted with: point noise (mm) and the robot's
+  // error (second moments: per pose, per flange orientation and smooth over the workspace).
+  // Defaults: the simulator's, 0.02 mm and SimulatedRobotError(SimulatorOptions()).
   double sensor_noise_mm = 0.02;
-  double robot_repeatability_mm = 0.02;
-  double robot_orientation_deg = 0.005;
-  double robot_offset_mm = 0.06;
-  // How much the robot's pose-dependent error changes per mm of flange travel (a gradient over
-  // the workspace, 1 sigma per component, shared by all poses: it mimics a hand-eye error and
-  // does not average out). Default 3e-4 (0.03 mm per 100 mm).
-  double robot_gradient = 3e-4;
+  RobotErrorModel robot;
 
   bool IsValid(std::string* error) const;
 };
@@ -71,14 +66,21 @@ struct Plan {
   int feasible_candidates = 0;  // Candidates whose arc the sensor sees.
 };
 
+// The simulated paper cell (core/simulator.h): its sphere, its start pose, and the true
+// hand-eye as the approximate one.
+PlanCell SimulatedPlanCell();
+
 // The expected arc of `base_from_flange`: r / R, or nullopt when the sensor would not see a
 // usable arc (the plane misses the sphere, too few points in the fan and the depth range, an
 // arc of less than 60 deg, r/R outside [0.3, 0.97]).
 std::optional<double> ExpectedRatio(const PlanCell& cell, const PlanOptions& options,
                                     const Eigen::Isometry3d& base_from_flange);
 
-// Predicted 1 sigma of the hand-eye (rotation deg, translation mm) for `poses` (a group shares
-// the robot's per-orientation offset). Infinite where the poses do not determine it.
+// Predicted 1 sigma of the hand-eye (rotation deg, translation mm) calibrated from `poses` by
+// the default method (eiv at CalibrationOptions' robot accuracy, which weighs the centres by its
+// own model of the robot) when the errors are those of `options` (a group shares the robot's
+// per-orientation offset; the smooth error is shared by all poses). Infinite where the poses do
+// not determine it.
 Eigen::Matrix<double, 6, 1> PredictStd(const PlanCell& cell, const PlanOptions& options,
                                        const std::vector<PlannedPose>& poses);
 

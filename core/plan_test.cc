@@ -16,17 +16,8 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-PlanCell SimulatedCell() {
-  PlanCell cell;
-  cell.sphere_center = SimulatedSphereCenter();
-  cell.sphere_radius_mm = SimulatedSphereRadius();
-  cell.flange_from_sensor = PaperHandEye();
-  cell.start = SimulatedStartPose();
-  return cell;
-}
-
 TEST(PlanTest, PosesAreSeenWithinTheLimitsAndKeepTranslationGroups) {
-  const PlanCell cell = SimulatedCell();
+  const PlanCell cell = SimulatedPlanCell();
   PlanOptions o;
   o.samples = 24;
   o.max_tilt_deg = 35;
@@ -72,7 +63,7 @@ TEST(PlanTest, PosesAreSeenWithinTheLimitsAndKeepTranslationGroups) {
 // Simulated calibrations from the plan against the truth: more accurate than the paper's plan
 // with as many poses, and the predicted 1 sigma of the right size (README: 100 seeds).
 TEST(PlanTest, CalibrationsFromThePlanBeatThePaperPlanAgainstTheTruth) {
-  const PlanCell cell = SimulatedCell();
+  const PlanCell cell = SimulatedPlanCell();
   PlanOptions o;
   o.samples = 30;
   const Plan plan = MakePlan(cell, o);
@@ -107,8 +98,59 @@ TEST(PlanTest, CalibrationsFromThePlanBeatThePaperPlanAgainstTheTruth) {
   EXPECT_LT(plan.predicted_std.head<3>().norm(), 2.0 * rms_r);
 }
 
+// The RMS error per component of calibrations (default method) from `poses` against the
+// simulator's truth over `seeds` seeds: rotation deg, translation mm.
+Eigen::Matrix<double, 6, 1> AchievedRms(const std::vector<PlannedPose>& poses, unsigned first,
+                                        int seeds) {
+  Eigen::Matrix<double, 6, 1> sq = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int k = 0; k < seeds; ++k) {
+    SimulatorOptions so;
+    so.preset = "given";
+    so.seed = first + static_cast<unsigned>(k);
+    for (const PlannedPose& p : poses) {
+      so.given_poses.push_back(p.base_from_flange);
+      so.given_ids.push_back(p.id);
+      so.given_groups.push_back(p.group);
+    }
+    const SimulatedSession s = Simulate(so);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    const HandEyeMove e = MoveOf(s.truth.flange_from_sensor, r.solution.flange_from_sensor,
+                                 Eigen::Matrix<double, 6, 1>::Ones());
+    sq.head<3>() += e.rotation_deg.cwiseAbs2();
+    sq.tail<3>() += e.translation_mm.cwiseAbs2();
+  }
+  return (sq / seeds).cwiseSqrt();
+}
+
+// The predicted 1 sigma per component (the default method's, under the simulator's error
+// model) against the achieved RMS error per component over 200 seeds not used elsewhere: within
+// +-25% for the plans of 30 and 12 poses and for the paper's plan of 30 (here 0.89-1.11; over
+// 100 seeds the RMS itself scatters by 7-10%: README, 0.80-1.26 over seven ranges of 100; the
+// earlier model, an isotropic gradient on the optimal estimator's information, predicted tz
+// 2.1x and rx 0.72x the achieved).
+TEST(PlanTest, PredictedSigmaIsTheAchievedErrorPerComponent) {
+  const PlanCell cell = SimulatedPlanCell();
+  const char* names[] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+  for (const int samples : {30, 12}) {
+    PlanOptions o;
+    o.samples = samples;
+    const Plan plan = MakePlan(cell, o);
+    const Eigen::Matrix<double, 6, 1> achieved = AchievedRms(plan.poses, 60001, 200);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_GT(plan.predicted_std[k], 0.75 * achieved[k]) << "N = " << samples << " " << names[k];
+      EXPECT_LT(plan.predicted_std[k], 1.25 * achieved[k]) << "N = " << samples << " " << names[k];
+    }
+    if (samples != 30) continue;
+    const Eigen::Matrix<double, 6, 1> paper = AchievedRms(PaperPlan(cell, o, 30), 60001, 200);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_GT(plan.paper_plan_std[k], 0.75 * paper[k]) << "paper's plan " << names[k];
+      EXPECT_LT(plan.paper_plan_std[k], 1.25 * paper[k]) << "paper's plan " << names[k];
+    }
+  }
+}
+
 TEST(PlanTest, EveryProgramReadsBackAsThePlan) {
-  const PlanCell cell = SimulatedCell();
+  const PlanCell cell = SimulatedPlanCell();
   PlanOptions o;
   o.samples = 12;
   o.candidates = 1000;
@@ -131,7 +173,7 @@ TEST(PlanTest, EveryProgramReadsBackAsThePlan) {
 }
 
 TEST(PlanTest, ImpossibleLimitsAndBadOptionsAreRefusedWithWhatToChange) {
-  const PlanCell cell = SimulatedCell();
+  const PlanCell cell = SimulatedPlanCell();
   PlanOptions o;
   o.candidates = 500;
   o.box = Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1, 1));

@@ -21,11 +21,7 @@ int main(int argc, char** argv) {
   const int samples = argc > 2 ? std::atoi(argv[2]) : 30;
   const unsigned first_seed = argc > 3 ? static_cast<unsigned>(std::atoi(argv[3])) : 7001;
   const bool verbose = argc > 4;
-  PlanCell cell;
-  cell.sphere_center = SimulatedSphereCenter();
-  cell.sphere_radius_mm = SimulatedSphereRadius();
-  cell.flange_from_sensor = PaperHandEye();
-  cell.start = SimulatedStartPose();
+  const PlanCell cell = SimulatedPlanCell();
   PlanOptions po;
   po.samples = samples;
   const auto t0 = std::chrono::steady_clock::now();
