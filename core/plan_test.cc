@@ -125,7 +125,7 @@ Eigen::Matrix<double, 6, 1> AchievedRms(const std::vector<PlannedPose>& poses, u
 // The predicted 1 sigma per component (the default method's, under the simulator's error
 // model) against the achieved RMS error per component over 200 seeds not used elsewhere: within
 // +-25% for the plans of 30 and 12 poses and for the paper's plan of 30 (here 0.89-1.11; over
-// 100 seeds the RMS itself scatters by 7-10%: README, 0.80-1.26 over seven ranges of 100; the
+// 100 seeds the RMS itself scatters by 7-10%: README, 0.80-1.26 over six ranges of 100; the
 // earlier model, an isotropic gradient on the optimal estimator's information, predicted tz
 // 2.1x and rx 0.72x the achieved).
 TEST(PlanTest, PredictedSigmaIsTheAchievedErrorPerComponent) {
