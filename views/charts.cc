@@ -150,10 +150,15 @@ void SetUpSampleAxis(SampleChart* c, const CalibrationResult& result, const Char
 }
 
 // Used samples as one line a group, rejected ones as markers per status; values above y_max
-// are drawn at y_max.
+// are drawn just inside the top edge (so their markers show whole) and listed as off-scale.
 void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
                      const std::vector<std::optional<double>>& values, const ChartStyle& style) {
   vtkChartXY* chart = c->chart;
+  const double top = c->y_max - 0.015 * (c->y_max - c->y_min);
+  auto drawn = [&](int i) {
+    if (*values[i] > top) c->off_scale_points.push_back({i, *values[i], result.samples[i].status});
+    return std::min(*values[i], top);
+  };
   bool first_used = true;
   size_t k = 0;
   for (size_t g = 0; g < c->axis.groups.size(); ++g) {
@@ -163,7 +168,7 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
       const int i = c->axis.order[k];
       if (result.samples[i].status != SampleStatus::kUsed || !values[i]) continue;
       x.push_back(c->axis.x[i]);
-      y.push_back(std::min(*values[i], c->y_max));
+      y.push_back(drawn(i));
     }
     if (x.empty()) continue;
     // A line needs two points (vtkContext2D complains otherwise): a lone sample is a marker.
@@ -187,10 +192,7 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
     for (int i : c->axis.order) {
       if (result.samples[i].status != status || !values[i]) continue;
       x.push_back(c->axis.x[i]);
-      // Off-scale values just inside the top edge, so their markers show whole.
-      const double top = c->y_max - 0.015 * (c->y_max - c->y_min);
-      c->off_scale += *values[i] > top;
-      y.push_back(std::min(*values[i], top));
+      y.push_back(drawn(i));
     }
     if (x.empty()) continue;
     vtkPlot* plot = AddPoints(chart, x, y, StatusColor(status), marker, style.marker_size * 1.4f,
@@ -202,9 +204,11 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
                                                             : "■";
     c->legend.push_back({symbol, StatusColor(status), StatusLabel(status)});
   }
+  c->off_scale = static_cast<int>(c->off_scale_points.size());
   if (c->off_scale > off_scale_before) {
     c->legend.push_back(
-        {"↑", kMutedTextColor, Format("%d above the top edge", c->off_scale - off_scale_before)});
+        {"↑", kMutedTextColor,
+         Format("%d above the axis (value shown)", c->off_scale - off_scale_before)});
   }
 }
 
@@ -325,8 +329,10 @@ vtkSmartPointer<vtkChartXY> BuildVerifyChart(const VerifyResult& result, const C
   return chart;
 }
 
+std::string OffScaleLabel(double value) { return Format("↑%.3g", value); }
+
 DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& style,
-                             std::optional<double> threshold_mm) {
+                             std::optional<double> threshold_mm, std::optional<double> y_max) {
   DeltaDChart c;
   c.chart = NewChart("Centre deviation per sample, ΔD (paper eq. 13): consistency", style);
   c.axis = MakeSampleAxis(result);
@@ -345,7 +351,7 @@ DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& 
   }
   if (!(top > 0)) top = 0.1;
   c.y_min = 0.0;
-  c.y_max = top * 1.12;
+  c.y_max = y_max && *y_max > 0 ? *y_max : top * 1.12;
   vtkAxis* left = c.chart->GetAxis(vtkAxis::LEFT);
   StyleAxis(left, "ΔD (mm)", style);
   SetRange(left, c.y_min, c.y_max);
@@ -366,7 +372,11 @@ DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& 
 
 RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& style) {
   RatioChart c;
-  c.chart = NewChart("Arc radius over sphere radius, r/R", style);
+  // The R of every r/R: the estimated one (with its 1 sigma) when the radius was estimated.
+  c.chart = NewChart(result.std_radius_mm > 0 ? Format("r/R, R estimated %.4f ± %.4f mm",
+                                                       result.ratio_radius_mm, result.std_radius_mm)
+                                              : std::string("Arc radius over sphere radius, r/R"),
+                     style);
   c.axis = MakeSampleAxis(result);
   c.window_applied = result.window.has_value();
   c.window_bounds = result.window.value_or(std::array<double, 2>{0.6, 0.92});

@@ -78,7 +78,15 @@ struct SampleChart {
   std::map<SampleStatus, vtkPlot*> rejected;  // Rejected samples with a value, per status.
   std::vector<vtkPlot*> separators;           // Vertical lines between groups.
   double y_min = 0.0, y_max = 1.0;            // Fixed y range.
-  int off_scale = 0;                          // Rejected values above y_max, drawn at the top edge.
+  // Values above y_max (used or rejected): drawn just inside the top edge, marked by the page
+  // with an arrow and their value (OffScaleLabel), never pinned silently.
+  struct OffScale {
+    int sample = 0;  // Session order.
+    double value = 0.0;
+    SampleStatus status = SampleStatus::kUsed;
+  };
+  std::vector<OffScale> off_scale_points;
+  int off_scale = 0;  // off_scale_points.size().
   std::vector<LegendEntry> legend;
 };
 
@@ -88,8 +96,14 @@ struct DeltaDChart : SampleChart {
   vtkPlot* threshold = nullptr;
   double threshold_mm = 0.0;
 };
+// `y_max`: the top of the ΔD axis, mm (the window keeps its first for a session, so that
+// solves compare); default 1.12 times the largest used sample's ΔD or the threshold.
 DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& style,
-                             std::optional<double> threshold_mm = std::nullopt);
+                             std::optional<double> threshold_mm = std::nullopt,
+                             std::optional<double> y_max = std::nullopt);
+
+// The mark of an off-scale value at the top edge: "↑0.665" (3 significant decimals).
+std::string OffScaleLabel(double value);
 
 // r/R of each sample with the r/R window shaded: the calibration's window, or the paper's
 // [0.6, 0.92] (lighter, labelled "not applied") when none was applied.

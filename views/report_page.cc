@@ -1,6 +1,7 @@
 #include "views/report_page.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -83,6 +84,22 @@ void LayOutSampleChart(vtkRenderWindow* window, const Box& box, SampleChart* cha
       ->GetTextProperty()
       ->SetJustificationToCentered();
   DrawLegend(*renderer, lines, m.left + 0.5 * plot_w, legend_y, f);
+  // Values above the axis: an arrow and the value beside each marker at the top edge, in rows
+  // where neighbours would overlap (dropped beyond three: the legend counts them).
+  const double axes_top = box.h - m.top, span = chart->axis.max - chart->axis.min;
+  std::array<double, 3> row_end = {-1e9, -1e9, -1e9};
+  for (const SampleChart::OffScale& p : chart->off_scale_points) {
+    const double x = m.left + (chart->axis.x[p.sample] - chart->axis.min) / span * plot_w + 0.6 * f;
+    const std::string label = OffScaleLabel(p.value);
+    const double w = 0.6 * f * static_cast<double>(label.size() - 2);  // "↑" is 3 bytes.
+    for (size_t row = 0; row < row_end.size(); ++row) {
+      if (x < row_end[row]) continue;
+      Text(*renderer, label, x, axes_top - 0.3 * f - row * 1.2 * f, FontFace::kSans, f,
+           StatusColor(p.status), false, true);
+      row_end[row] = x + w + 0.3 * f;
+      break;
+    }
+  }
 }
 
 std::string Num(double v, int decimals) {
