@@ -962,6 +962,7 @@ std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arc
   std::sort(candidates.begin(), candidates.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   CalibrationOptions trial = options;
+  trial.iterations = nullptr;  // Progress counts the solve asked for, not these trials.
   int attempts = 0;
   for (const auto& [width, window] : candidates) {
     if (++attempts > 40) break;
@@ -1003,6 +1004,7 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
       ThrowIfCancelled(options);
       CalibrationOptions trial = options;
       trial.window = moved;
+      trial.iterations = nullptr;  // The window's probes are not the solve's iterations.
       CalibrationResult r;
       try {
         r = CalibrateImpl(session, arcs, trial, false, false, ratio_radius);

@@ -34,6 +34,7 @@ void BackgroundSolver::Start(std::shared_ptr<const Session> session,
     }
     outcome.milliseconds =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    outcome.iterations = job->iterations.load();
     std::lock_guard<std::mutex> lock(job->mutex);
     job->outcome = std::move(outcome);
     job->done = true;

@@ -23,6 +23,8 @@ struct SolveOutcome {
   std::unique_ptr<CalibrationResult> result;  // Null on error.
   std::string error;                          // CalibrationError / InputError text.
   double milliseconds = 0.0;                  // Wall time of CalibrateFromArcs.
+  // Iterations of the refining solver in the solve (not in the r/R window's stability probes).
+  int iterations = 0;
 };
 
 class BackgroundSolver {

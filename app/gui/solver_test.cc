@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -320,6 +321,26 @@ TEST_F(BackgroundSolverTest, SeveralSolversInParallelThreads) {
     });
   }
   for (std::thread& thread : threads) thread.join();
+}
+
+// Issue 15 leftover: the iterations the window shows are the solve's, not those of the r/R
+// window's stability probes (four more solves): the same count as the solve without probes.
+TEST_F(BackgroundSolverTest, IterationsCountTheSolveNotTheWindowProbes) {
+  CalibrationOptions probed = Options("eiv", std::array<double, 2>{0.3, 0.95});
+  ASSERT_GT(probed.window_probe, 0.0);
+  CalibrationOptions bare = probed;
+  bare.window_probe = 0.0;
+  std::atomic<int> counted_bare{0};
+  bare.iterations = &counted_bare;
+  const CalibrationResult unprobed = CalibrateFromArcs(*session_, *arcs_, bare);
+  ASSERT_GT(counted_bare.load(), 0);
+  ASSERT_LT(unprobed.window_shift_sigma, 0.0) << "no probes without window_probe";
+  BackgroundSolver solver;
+  solver.Start(session_, arcs_, probed);
+  const SolveOutcome outcome = WaitFor(&solver, 50.0);
+  ASSERT_NE(outcome.result, nullptr) << outcome.error;
+  EXPECT_GE(outcome.result->window_shift_sigma, 0.0) << "the probes ran";
+  EXPECT_EQ(outcome.iterations, counted_bare.load());
 }
 
 }  // namespace
