@@ -33,14 +33,14 @@ target_sources(spherecal_app PRIVATE
   gui_command.cc window_present.cc
   gui/app_state.cc gui/export.cc gui/gui_frame.cc gui/gui_views.cc gui/imgui_draw.cc gui/layout.cc
   gui/panels.cc
-  gui/recent.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
+  gui/recent.cc gui/result_change.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)
 # The background solver thread alone: it depends only on core (the tsan preset builds this test
 # by itself, from the top-level CMakeLists.txt, and runs it under ThreadSanitizer).
 spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
   LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
-  SOURCES gui/app_state_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
+  SOURCES gui/app_state_test.cc gui/gui_app_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
     glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)

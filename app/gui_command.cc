@@ -80,9 +80,9 @@ void ApplyStartOptions(const GuiCommandOptions& o, GuiApp* app) {
                                          CalibrationOptions(state->decisions())));
   }
   if (!o.select.empty()) {
-    state->selected = state->IndexOf(o.select);
-    if (state->selected < 0)
-      throw InputError("--select: no sample '" + o.select + "' in the session");
+    const int index = state->IndexOf(o.select);
+    if (index < 0) throw InputError("--select: no sample '" + o.select + "' in the session");
+    app->Select(index);  // Framed in 3D with its sensor frame, as N frames it in the window.
   }
 }
 

@@ -170,10 +170,12 @@ void AppState::StartSolve(bool live) {
   if (!options.IsValid(&error)) {
     solver_.Cancel();
     result_.reset();
+    change_ = ResultChange();
     solve_error_ = "invalid option: " + error;
     ++generation_;
     return;
   }
+  solving_decisions_ = current_;
   solver_.Start(session_, arcs_, options);
 }
 
@@ -181,9 +183,21 @@ void AppState::Poll(double wait_ms) {
   std::optional<SolveOutcome> outcome = solver_.Poll(wait_ms);
   if (!outcome) return;
   last_solve_ms_ = outcome->milliseconds;
+  last_solve_iterations_ = outcome->iterations;
   solve_error_ = outcome->error;
   result_ = std::move(outcome->result);
-  if (result_) last_good_ = result_;
+  change_ = ResultChange();
+  if (result_) {
+    last_good_ = result_;
+    if (baseline_) {
+      change_ = CompareResults(*baseline_, *result_);
+      change_.decision = DescribeChange(baseline_decisions_, solving_decisions_);
+    }
+    if (!live_solve_) {
+      baseline_ = result_;
+      baseline_decisions_ = solving_decisions_;
+    }
+  }
   ++generation_;
 }
 

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/gui/result_change.h"
 #include "app/gui/solver.h"
 #include "core/calibration.h"
 #include "core/review_io.h"
@@ -76,8 +77,15 @@ class AppState {
   double solving_seconds() const { return solver_.busy_seconds(); }
   int solving_iterations() const { return solver_.iterations(); }
   double last_solve_ms() const { return last_solve_ms_; }
+  // Iterations of the last finished solve (not its window probes).
+  int last_solve_iterations() const { return last_solve_iterations_; }
   // Changes every time result() or solve_error() changes (for views that cache).
   unsigned long result_generation() const { return generation_; }
+  // What the latest result changed against the result of the decisions before (the last
+  // committed ones that solved; a live preview is compared with them too): the decisions, the
+  // hand-eye's move in that result's 1 sigma and the inferred sides that changed. Empty
+  // (nothing to announce) for the first result, after a failed solve and while none.
+  const ResultChange& last_change() const { return change_; }
   // Picks up a finished solve, waiting up to wait_ms for it.
   void Poll(double wait_ms = 0.0);
   void WaitForSolve() { Poll(1e9); }
@@ -109,10 +117,16 @@ class AppState {
   Decisions committed_, current_;
   std::vector<Decisions> undo_, redo_;
   std::shared_ptr<const CalibrationResult> result_, last_good_;
+  // The last committed decisions' result and those decisions (what a new result is compared
+  // with), the decisions of the solve running, and what the latest result changed.
+  std::shared_ptr<const CalibrationResult> baseline_;
+  Decisions baseline_decisions_, solving_decisions_;
+  ResultChange change_;
   std::string solve_error_;
   std::string save_error_;
   int saves_ = 0;
   double last_solve_ms_ = 0.0;
+  int last_solve_iterations_ = 0;
   bool live_solve_ = false;  // The latest solve started was a live preview's.
   unsigned long generation_ = 0;
   BackgroundSolver solver_;

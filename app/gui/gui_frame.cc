@@ -32,6 +32,7 @@ enum Key {
   kKeyP = 80,
   kKeyQ = 81,
   kKeyR = 82,
+  kKeyS = 83,
   kKeyY = 89,
   kKeyZ = 90,
   kKeyEscape = 256,
@@ -156,6 +157,8 @@ bool GuiApp::Open(const std::string& folder) {
     state_ = std::move(s);
     redraw_all_ = true;  // New views: none of their images is on screen.
     started_ = false;
+    announced_generation_ = ~0ul;
+    framed_.clear();
     frame_ms_ = shown_frame_ms_ = 0.0;
     views_ = std::make_unique<GuiViews>(window_);
     views_->SetStillDelay(options_.still_delay_s);
@@ -173,6 +176,12 @@ bool GuiApp::Open(const std::string& folder) {
   }
 }
 
+void GuiApp::Select(int index) {
+  if (!state_) return;
+  state_->selected = index;
+  ctx_.frame_selection = index >= 0;
+}
+
 void GuiApp::Frame(int width, int height) {
   width_ = width;
   height_ = height;
@@ -184,7 +193,14 @@ void GuiApp::Frame(int width, int height) {
   layout_.Rect("view.delta_d", f.views.delta_d);
   layout_.Rect("view.ratio", f.views.ratio);
 
-  if (state_) state_->Poll(0.0);
+  if (state_) {
+    state_->Poll(0.0);
+    // A new result that moved the hand-eye beyond 3 sigma or changed an inferred side says so.
+    if (state_->result_generation() != announced_generation_) {
+      announced_generation_ = state_->result_generation();
+      if (state_->last_change().announce()) ctx_.status = "⚠ " + state_->last_change().Text();
+    }
+  }
 
   if (!ctx_.open_request.empty()) {
     const std::string folder = ctx_.open_request;
@@ -236,7 +252,9 @@ void GuiApp::Frame(int width, int height) {
   if (ctx_.frame_selection) {
     views_->FrameSample(*state_, state_->selected);
     ctx_.frame_selection = false;
+    framed_ = state_->selected >= 0 ? state_->session().samples[state_->selected].id : "";
   }
+  layout_.Value("view3d.framed", framed_);
   Overlays();
   if (help_) HelpOverlay();
   layout_.Value("perf.frame_ms", Format("%.2f", frame_ms_));
@@ -363,6 +381,10 @@ void GuiApp::Shortcuts() {
     if (k.key == kKeyN) StepSelection(*state_, ctx_, +1);
     if (k.key == kKeyP) StepSelection(*state_, ctx_, -1);
     if (k.key == kKeyR) views_->ResetCamera();
+    if (k.key == kKeyS) {
+      views_->Rescale();
+      ctx_.status = "views rescaled to this result";
+    }
     if (k.key == kKeyL) views_->LookAlongLaserPlane(*state_);
     if (k.key == kKeyF) views_->FaceLaserPlane(*state_);
     if (k.key == kKeyEscape) state_->selected = -1;
@@ -410,15 +432,18 @@ void GuiApp::Overlays() {
     dl->AddText(ImVec2(x, y), U32(kTextColor), "3D view, robot base frame (mm)");
     if (const Scene* sc = views_->scene()) {
       dl->AddText(ImVec2(x, y + lh + 2), U32(kMutedTextColor),
-                  Format("centre observations: deviation drawn ×%g   drag: rotate · right: "
-                         "zoom · middle: pan · R reset · L along plane · F face plane",
+                  Format("centre observations: deviation drawn ×%g (scales kept for the session: "
+                         "S rescales)",
                          sc->center_exaggeration)
                       .c_str());
+      dl->AddText(
+          ImVec2(x, y + 2 * (lh + 2)), U32(kMutedTextColor),
+          "drag: rotate · right: zoom · middle: pan · R reset · L along plane · F face plane");
     }
     if (r != nullptr) {
       std::map<SampleStatus, int> counts;
       for (const SampleResult& s : r->samples) ++counts[s.status];
-      float yy = y + 2 * (lh + 2) + 4;
+      float yy = y + 3 * (lh + 2) + 4;
       for (SampleStatus st :
            {SampleStatus::kUsed, SampleStatus::kOutsideWindow, SampleStatus::kOperator,
             SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
@@ -484,6 +509,29 @@ void GuiApp::Overlays() {
     const PixelRect& a = frame->axes;
     dl->AddText(ImVec2(boxes[k]->x + 8, boxes[k]->y + 4), U32(kTextColor), titles[k]->c_str());
     DrawLegend(dl, chart->legend, boxes[k]->x + 8, boxes[k]->y + 6 + lh, a.x + a.w);
+    // Values above the axis (the scale is the session's): an arrow and the value beside each
+    // marker at the top edge, in up to three rows where neighbours would overlap.
+    std::string listed;
+    float row_end[3] = {-1e9f, -1e9f, -1e9f};
+    for (const SampleChart::OffScale& p : chart->off_scale_points) {
+      if (p.sample < 0 || p.sample >= static_cast<int>(chart->axis.x.size())) continue;
+      const std::string label = OffScaleLabel(p.value);
+      const ImVec2 ts = ImGui::CalcTextSize(label.c_str());
+      const float px = frame->XToPixel(chart->axis.x[p.sample]) + 5;
+      const std::string& id = state_->session().samples[p.sample].id;
+      listed += (listed.empty() ? "" : " ") + id + "=" + Format("%.3g", p.value);
+      for (int row = 0; row < 3; ++row) {
+        if (px < row_end[row]) continue;
+        // Below the markers at the edge, so that no label hides a neighbour's marker.
+        const ImVec2 at(px, a.y + 6 + row * lh);
+        dl->AddText(at, U32(StatusColor(p.status)), label.c_str());
+        layout_.Rect(std::string(k == 0 ? "delta_d" : "ratio") + ".off_scale." + id,
+                     {at.x, at.y, ts.x, ts.y});
+        row_end[row] = px + ts.x + 4;
+        break;
+      }
+    }
+    layout_.Value(std::string(k == 0 ? "delta_d" : "ratio") + ".off_scale", listed);
     for (int i : {state_->selected, hovered_}) {
       if (i < 0 || i >= static_cast<int>(chart->axis.x.size())) continue;
       const float px0 = frame->XToPixel(chart->axis.x[i] - 0.45);
@@ -527,6 +575,7 @@ void GuiApp::StatusBar(const PixelRect& rect) {
   ImGui::Text(state_ ? "F1 help · Ctrl+Z undo · Ctrl+Shift+Z redo · N/P next/previous"
                      : "F1 help · Ctrl+Q quit");
   layout_.Value("status.hints", state_ ? "session" : "no session");
+  layout_.Value("status.text", ctx_.status);
   if (state_) {
     ImGui::SameLine();
     // No frame time until one was measured after the session's start (see ReportFrameTime).
@@ -534,8 +583,13 @@ void GuiApp::StatusBar(const PixelRect& rect) {
                               : shown_frame_ms_ > 0.0
                                   ? Format("  |  frame %.1f ms", shown_frame_ms_)
                                   : "";
-    ImGui::TextDisabled("  |  undo %zu%s  |  solve %.1f ms", state_->undo_depth(), frame.c_str(),
-                        state_->last_solve_ms());
+    // The refining solver's iterations (none for the linear methods), not the window's probes.
+    const int iterations = state_->last_solve_iterations();
+    const std::string solve = Format("solve %.1f ms", state_->last_solve_ms()) +
+                              (iterations > 0 ? Format(", %d iterations", iterations) : "");
+    ImGui::TextDisabled("  |  undo %zu%s  |  %s", state_->undo_depth(), frame.c_str(),
+                        solve.c_str());
+    layout_.Value("status.solve", solve);
   }
   if (!ctx_.status.empty()) {
     ImGui::SameLine();
@@ -559,6 +613,7 @@ void GuiApp::HelpOverlay() {
       {"N / P", "next / previous sample in the Review order (frames it in 3D)"},
       {"Esc", "clear the selection"},
       {"R", "reset the 3D camera"},
+      {"S", "rescale the views (ΔD axis, glyph exaggeration, colour bar) to this result"},
       {"L", "look along the selected sample's laser plane (edge-on)"},
       {"F", "face the selected sample's laser plane (the arc as a circle)"},
       {"left drag / right drag / middle drag / wheel", "rotate / zoom / pan / zoom the 3D view"},

@@ -74,6 +74,9 @@ class GuiApp {
   // Opens a session folder; false and the reason shown in the session panel on failure.
   bool Open(const std::string& folder);
   AppState* state() { return state_.get(); }
+  // Selects sample `index` (session order) as N does in the window: everywhere, and the 3D view
+  // frames it at the next frame (with its fan and sensor frame).
+  void Select(int index);
   GuiViews& views() { return *views_; }
 
   // A key press seen by the platform since the last frame (GLFW key code and modifiers).
@@ -129,6 +132,8 @@ class GuiApp {
   bool help_ = false;
   double frame_ms_ = 0.0, shown_frame_ms_ = 0.0;
   bool started_ = false;  // The session's views have settled once since Open().
+  unsigned long announced_generation_ = ~0ul;  // The result whose change the status bar took.
+  std::string framed_;                         // The sample the 3D view framed last.
   std::chrono::steady_clock::time_point frame_ms_shown_at_;
   bool press_in_views_ = false;
   int hovered_ = -1;

@@ -292,10 +292,20 @@ void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result)
   // Geometry and numbers only: live_ draws them (ApplySelection, which follows, updates it and
   // the selection's props).
   scene_ = BuildScene(state.session(), result, SceneOptionsFor(-1, false));
+  // The first result's scales are the session's (until Rescale).
+  if (!(scales_.residual_max_mm > 0)) scales_.residual_max_mm = scene_->residual_max_mm;
+  if (!(scales_.center_exaggeration > 0)) scales_.center_exaggeration = scene_->center_exaggeration;
 }
 
-SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) {
+void GuiViews::Rescale() {
+  scales_ = ViewScales();
+  built_for_ = nullptr;  // The next Update rebuilds the scene and the charts at new scales.
+}
+
+SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) const {
   SceneOptions so;
+  so.residual_max_mm = scales_.residual_max_mm;
+  so.center_exaggeration = scales_.center_exaggeration;
   so.selected_sample = selected;
   so.only_selected = only_selected;
   so.font_px = 14;
@@ -404,7 +414,10 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
       DefaultMargins(chart_style_, 0.62 * static_cast<double>(std::min<size_t>(longest, 12)), true);
   // The window draws each chart's title and legend itself (ImGui, above the group names).
   m.top += 2 * chart_style_.font_px + 6;
-  delta_d_ = BuildDeltaDChart(result, chart_style_);
+  delta_d_ = BuildDeltaDChart(
+      result, chart_style_, std::nullopt,
+      scales_.delta_d_top_mm > 0 ? std::optional<double>(scales_.delta_d_top_mm) : std::nullopt);
+  scales_.delta_d_top_mm = delta_d_->y_max;
   delta_d_title_ = delta_d_->chart->GetTitle();
   delta_d_->chart->SetTitle("");
   PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h), m);

@@ -84,6 +84,20 @@ struct ChartFrame {
   double PixelToX(float px) const { return x_min + (px - axes.x) / axes.w * (x_max - x_min); }
 };
 
+// The scales the views keep for a session, so that one solve compares with the next (issue 19
+// #6: the glyphs' exaggeration and the residual colour bar changed on every solve): taken from
+// the first result drawn, kept until the operator rescales (GuiViews::Rescale). 0: not yet.
+struct ViewScales {
+  double delta_d_top_mm = 0.0;       // Top of the ΔD axis.
+  double residual_max_mm = 0.0;      // Top of the arc points' residual colour scale.
+  double center_exaggeration = 0.0;  // The centre observations' deviations drawn ×k.
+  bool operator==(const ViewScales& o) const {
+    return delta_d_top_mm == o.delta_d_top_mm && residual_max_mm == o.residual_max_mm &&
+           center_exaggeration == o.center_exaggeration;
+  }
+  bool operator!=(const ViewScales& o) const { return !(*this == o); }
+};
+
 class GuiViews {
  public:
   explicit GuiViews(vtkRenderWindow* window);
@@ -157,6 +171,10 @@ class GuiViews {
   double last_render_ms() const { return last_render_ms_; }
   vtkRenderer* renderer3d() const { return view3d_; }
 
+  const ViewScales& scales() const { return scales_; }
+  // Takes the scales anew from the result shown (the operator's S key): the views rebuild.
+  void Rescale();
+
   // Camera.
   void ResetCamera();
   void LookAlongLaserPlane(const AppState& state);  // Edge-on: the plane of the selection.
@@ -176,6 +194,8 @@ class GuiViews {
   int SampleAt(const AppState& state, float x, float y, bool exact);
 
   const Scene* scene() const { return scene_ ? &*scene_ : nullptr; }
+  // The selected sample's own scene (its whole fan and sensor frame); null without a selection.
+  const Scene* selection() const { return selection_ ? &*selection_ : nullptr; }
   const ChartFrame& delta_d_frame() const { return delta_d_frame_; }
   const ChartFrame& ratio_frame() const { return ratio_frame_; }
   const DeltaDChart* delta_d() const { return delta_d_ ? &*delta_d_ : nullptr; }
@@ -191,7 +211,8 @@ class GuiViews {
   // The selected sample's fan and sensor frame over the scene (which is built unselected).
   // `new_scene`: scene_ was rebuilt (live_ takes all of it, else only the patches).
   void ApplySelection(const AppState& state, const CalibrationResult& result, bool new_scene);
-  static SceneOptions SceneOptionsFor(int selected, bool only_selected);
+  // With the session's scales (scales_) where they are set.
+  SceneOptions SceneOptionsFor(int selected, bool only_selected) const;
   void RebuildCharts(const AppState& state, const CalibrationResult& result);
   void RebuildProfile(const AppState& state, const CalibrationResult& result);
   void PlaceViewports();
@@ -272,6 +293,7 @@ class GuiViews {
   ViewLayout layout_;
   // Every sample, none selected: geometry and numbers, drawn by live_.
   std::optional<Scene> scene_;
+  ViewScales scales_;
   LiveScene live_{SceneOptionsFor(-1, false)};  // scene_ but the selected sample's patch.
   std::optional<Scene> selection_;  // The selected sample only (its fan and frame are shown).
   int selection_hidden_ = -1;       // The sample whose patch live_ leaves out.

@@ -11,6 +11,26 @@ namespace spherecal {
 void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   BeginPanel("Review", rect);
   ctx.layout->Window("panel.review");
+  // What the last change did to the result, when the operator must know: the hand-eye moved
+  // beyond 3 sigma of the result before, or the search changed a side (each selectable).
+  const ResultChange& change = state.last_change();
+  ctx.layout->Value("review.change", change.Text());
+  if (change.announce()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
+    ImGui::TextWrapped("⚠ %s", change.Text().c_str());
+    ImGui::PopStyleColor();
+    ctx.layout->Item("review.change");
+    for (size_t k = 0; k < change.sides.size() && k < 8; ++k) {
+      if (k > 0) ImGui::SameLine();
+      ImGui::PushID(static_cast<int>(k));
+      if (ImGui::SmallButton(change.sides[k].id.c_str())) {
+        state.selected = change.sides[k].index;
+        ctx.frame_selection = true;
+      }
+      ctx.layout->Item("review.change_side." + change.sides[k].id);
+      ImGui::PopID();
+    }
+  }
   const char* orders[] = {"by ΔD, largest first", "by status, rejected first"};
   ImGui::SetNextItemWidth(-120);
   ImGui::Combo("step order", &ctx.review_order, orders, 2);
@@ -20,6 +40,10 @@ void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
   ImGui::SameLine();
   if (ImGui::Button("next (N) ▶")) StepSelection(state, ctx, +1);
   ctx.layout->Item("review.next");
+  ImGui::SameLine();
+  // The views keep their scales for the session (before/after compare) until this.
+  if (ImGui::Button("rescale views (S)") && ctx.views != nullptr) ctx.views->Rescale();
+  ctx.layout->Item("review.rescale");
   const CalibrationResult* r = state.last_good();
   const int i = state.selected;
   if (r == nullptr || i < 0 || i >= static_cast<int>(r->samples.size())) {

@@ -165,7 +165,10 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     ImGui::TableNextColumn();
     ImGui::TextUnformatted(s.group.c_str());
     ImGui::TableNextColumn();
-    if (s.arc.ok) ImGui::Text("%.3f", s.r_over_R);
+    if (s.arc.ok) {
+      ImGui::Text("%.3f", s.r_over_R);
+      ctx.layout->Value("samples.ratio." + sample.id, Format("%.3f", s.r_over_R));
+    }
     ImGui::TableNextColumn();
     if (s.arc.ok) ImGui::Text("%.4f", s.delta_d);
     ImGui::TableNextColumn();

@@ -145,6 +145,8 @@ TEST_F(GuiScreenshotTest, RendersACompleteFrameWithoutDisplay) {
   }
   EXPECT_EQ(j["values"]["selected"], "x04");
   EXPECT_EQ(j["values"]["review.selected"], "x04");
+  // Issue 19 #9: framed in 3D, as N frames a sample in the window.
+  EXPECT_EQ(j["values"]["view3d.framed"], "x04");
   EXPECT_GT(std::stoi(j["values"]["window.outside"].get<std::string>()), 0);
   EXPECT_FALSE(fs::exists(dir_ / "session" / "review.json")) << "a screenshot decides nothing";
 }

@@ -44,8 +44,20 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
   const double u = s.LengthToMm();
   ImGui::TextWrapped("%s", s.name.empty() ? s.folder.filename().c_str() : s.name.c_str());
   ImGui::TextDisabled("%s", s.folder.c_str());
-  ImGui::Text("sphere R %.*f %s, units %s", PoseValueDecimals(s.units), s.sphere_radius_mm / u,
-              s.units.c_str(), s.units.c_str());
+  // The radius of every r/R shown (table, review, charts): the estimated one with its 1 sigma
+  // in place of the certified one when the radius is estimated.
+  const CalibrationResult* r = state->result();
+  if (r != nullptr && r->std_radius_mm > 0) {
+    const int d = PoseValueDecimals(s.units) + 1;
+    const std::string text =
+        Format("R %.*f ± %.*f %s estimated (certified %.*f)", d, r->solution.sphere_radius / u, d,
+               r->std_radius_mm / u, s.units.c_str(), d - 1, s.sphere_radius_mm / u);
+    ImGui::TextUnformatted(text.c_str());
+    ctx.layout->Value("session.estimated_radius", text);
+  } else {
+    ImGui::Text("certified R %.*f %s, units %s", PoseValueDecimals(s.units), s.sphere_radius_mm / u,
+                s.units.c_str(), s.units.c_str());
+  }
   ImGui::Text("poses %s, profile axes %s,%s", PoseConventionName(s.convention).c_str(),
               AxisName(s.profile_axes[0]).c_str(), AxisName(s.profile_axes[1]).c_str());
   int fit_ok = 0;
@@ -56,16 +68,10 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
   for (const auto& g : groups) ++per_group[g];
   ImGui::Text("%zu samples, %zu groups, %d arcs fitted", s.samples.size(), per_group.size(),
               fit_ok);
-  if (const CalibrationResult* r = state->result()) {
+  if (r != nullptr) {
     ImGui::Text("used %d, rejected %d (operator %zu)", r->used,
                 static_cast<int>(r->samples.size()) - r->used,
                 state->decisions().operator_rejected.size());
-    if (r->std_radius_mm > 0) {
-      // The estimated radius is the R of every r/R shown (table, review, charts).
-      const int d = PoseValueDecimals(s.units) + 1;
-      ImGui::Text("estimated R %.*f ± %.*f %s (r/R uses it)", d, r->solution.sphere_radius / u, d,
-                  r->std_radius_mm / u, s.units.c_str());
-    }
   }
   // Warnings: review.json, saving, arc fits.
   const ReviewLoad& review = state->review();

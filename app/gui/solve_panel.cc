@@ -280,7 +280,14 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   }
   ctx.layout->Value("solve.pending_export", ctx.pending_export);  // After the question's frame.
   ImGui::Separator();
-  ImGui::Text("sphere R %.4f mm, %d used", r->solution.sphere_radius, r->used);
+  // The radius r/R is taken against: the estimated one with its 1 sigma, else the certified.
+  const std::string radius =
+      r->std_radius_mm > 0
+          ? Format("sphere R %.4f ± %.4f mm (estimated), %d used", r->solution.sphere_radius,
+                   r->std_radius_mm, r->used)
+          : Format("sphere R %.4f mm (certified), %d used", r->solution.sphere_radius, r->used);
+  ImGui::TextUnformatted(radius.c_str());
+  ctx.layout->Value("solve.radius", radius);
   ImGui::TextUnformatted("consistency (paper eq. 12-13, not accuracy):");
   // Summaries, not lists: translation groups, single-pose samples counted, the 3 worst pairs.
   std::map<std::string, bool> is_group;

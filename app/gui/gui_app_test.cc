@@ -1,0 +1,395 @@
+// The operator's window (GuiApp) off-screen (EGL), driven as an operator drives it: decisions,
+// keys and selections, then the frames, checked on the window's state, the layout it records
+// and its pixels (issue 19: a jump of the result and a changed side announced, scales kept for a
+// session, off-scale values marked, the estimated radius carried through, a selection framed).
+#include "app/gui/gui_frame.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <GL/gl.h>
+
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vtkCamera.h>
+#include <vtkTable.h>
+
+#include "app/gui/app_state.h"
+#include "app/gui/result_change.h"
+#include "app/gui/test_pixels.h"
+#include "app/offscreen_window.h"
+#include "core/session_io.h"
+#include "core/simulator.h"
+#include "views/scene.h"
+
+namespace spherecal {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr int kKeyS = 83;  // GLFW's key code.
+
+class GuiAppTest : public ::testing::Test {
+ protected:
+  static constexpr int kWidth = 1600, kHeight = 1000;
+
+  void SetUp() override {
+    std::string error;
+    window_ = OffscreenWindow::Create(kWidth, kHeight, &error);
+    if (!window_) GTEST_SKIP() << "no EGL: " << error;
+    dir_ = fs::temp_directory_path() /
+           ("spherecal_gui_app_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    SetUpImGuiStyle();
+    ImGui_ImplOpenGL3_Init("#version 150");
+    GuiAppOptions o;
+    o.persist = false;
+    o.measured_frames = false;
+    o.still_delay_s = 0.0;
+    o.final_in_strips = false;
+    app_ = std::make_unique<GuiApp>(window_->render_window(), o);
+  }
+  void TearDown() override {
+    if (!window_) return;
+    app_.reset();
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext();
+    window_.reset();
+    fs::remove_all(dir_);
+  }
+
+  // A simulated session (the paper's cell, seed 3) changed by `change`, opened in the window.
+  void OpenSimulated(void (*change)(SimulatorOptions*)) {
+    SimulatorOptions sim;
+    sim.seed = 3;
+    if (change != nullptr) change(&sim);
+    WriteSession(Simulate(sim).session, dir_ / "session", false);
+    ASSERT_NO_THROW(ReadSession(dir_ / "session"));
+    ASSERT_TRUE(app_->Open((dir_ / "session").string()));
+    state().WaitForSolve();
+  }
+  AppState& state() { return *app_->state(); }
+  // `n` frames as the headless screenshot draws them; the last one's RGB pixels (rows bottom
+  // up, GL's order).
+  std::vector<unsigned char> Frames(int n) {
+    for (int i = 0; i < n; ++i) {
+      NewHeadlessImGuiFrame(kWidth, kHeight);
+      app_->Frame(kWidth, kHeight);
+      ImGui::Render();
+      EXPECT_TRUE(window_->MakeCurrentAndBind());
+      app_->RenderVtk();
+      app_->DrawImGui();
+    }
+    return testing_util::ReadRgb(0, 0, kWidth, kHeight);
+  }
+  // A decision, its solve and the frames that show it.
+  void CommitAndShow(const Decisions& d) {
+    state().Commit(d);
+    state().WaitForSolve();
+    Frames(6);
+  }
+  std::string Value(const std::string& name) {
+    const auto& v = app_->layout().values();
+    const auto it = v.find(name);
+    return it == v.end() ? "<none>" : it->second;
+  }
+  // Pixels within `r` (window pixels, top left origin) of `p` close to `c`.
+  static int CountColor(const std::vector<unsigned char>& p, const PixelRect& r, const Rgb& c) {
+    int n = 0;
+    for (int y = static_cast<int>(r.y); y < static_cast<int>(r.y + r.h); ++y) {
+      for (int x = static_cast<int>(r.x); x < static_cast<int>(r.x + r.w); ++x) {
+        const size_t i = 3 * (static_cast<size_t>(kHeight - 1 - y) * kWidth + x);
+        bool near = true;
+        for (int k = 0; k < 3; ++k) near &= std::abs(p[i + k] - c[k] * 255.0) < 40;
+        n += near;
+      }
+    }
+    return n;
+  }
+  // The operator sets every sample of the first sample's group to the side opposite the one
+  // the search found: that group's centres mirror, and the hand-eye moves by tens of sigma.
+  Decisions FlipFirstGroup() {
+    const CalibrationResult& r = *state().result();
+    Decisions d = state().decisions();
+    for (const SampleResult& s : r.samples) {
+      if (s.group == r.samples[0].group && s.side != 0) d.side_overrides[s.id] = -s.side;
+    }
+    return d;
+  }
+
+  std::unique_ptr<OffscreenWindow> window_;
+  std::unique_ptr<GuiApp> app_;
+  fs::path dir_;
+};
+
+// Issue 19 #2: a decision that moves the hand-eye beyond 3 sigma of the result before is said
+// in the status bar and the Review panel (in vermillion); a small one is not.
+TEST_F(GuiAppTest, AJumpOfTheResultIsAnnounced) {
+  OpenSimulated(nullptr);
+  Frames(6);
+  EXPECT_EQ(Value("review.change"), "") << "the first result is compared with nothing";
+  const CalibrationResult before = *state().result();
+  CommitAndShow(FlipFirstGroup());
+  ASSERT_NE(state().result(), nullptr) << state().solve_error();
+  const ResultChange& change = state().last_change();
+  EXPECT_TRUE(change.jumped()) << change.shift_sigma;
+  EXPECT_TRUE(change.sides.empty()) << "the sides changed are the operator's";
+  const ResultChange direct = CompareResults(before, *state().result());
+  EXPECT_DOUBLE_EQ(change.shift_sigma, direct.shift_sigma);
+  const std::string text = Value("review.change");
+  EXPECT_NE(text.find("the hand-eye moved"), std::string::npos) << text;
+  EXPECT_NE(text.find(" side "), std::string::npos) << "says which decision: " << text;
+  EXPECT_EQ(Value("status.text"), "⚠ " + text);
+  const std::vector<unsigned char> pixels = Frames(1);
+  ASSERT_EQ(app_->layout().rects().count("review.change"), 1u);
+  EXPECT_GT(CountColor(pixels, app_->layout().rects().at("review.change"), okabe_ito::kVermillion),
+            30)
+      << "the Review panel says it in vermillion";
+  // Undone: the sides go back to the search's (within the forced result's large sigma, so no
+  // jump), which is announced, with what was undone.
+  app_->QueueKey(90, true, false);  // Ctrl+Z.
+  Frames(1);
+  state().WaitForSolve();
+  Frames(3);
+  EXPECT_TRUE(state().decisions().side_overrides.empty());
+  EXPECT_FALSE(state().last_change().sides.empty());
+  EXPECT_NE(Value("review.change").find("found by the search"), std::string::npos)
+      << Value("review.change");
+  // One sample rejected: nothing announced.
+  const std::string said = Value("status.text");
+  Decisions d = state().decisions();
+  d.operator_rejected.insert(state().session().samples[4].id);
+  CommitAndShow(d);
+  EXPECT_FALSE(state().last_change().jumped()) << state().last_change().shift_sigma;
+  EXPECT_GE(state().last_change().shift_sigma, 0.0) << "judged";
+  EXPECT_FALSE(state().last_change().announce());
+  EXPECT_EQ(Value("review.change"), "");
+  EXPECT_EQ(Value("status.text"), said) << "no new announcement";
+  EXPECT_EQ(
+      CountColor(Frames(1), app_->layout().rects().at("panel.review"), okabe_ito::kVermillion), 0)
+      << "nothing said in vermillion";
+}
+
+// Issue 19 #2: CompareResults names every used sample whose side the search changed (not one
+// the operator set) and measures the move in the previous result's 1 sigma.
+TEST_F(GuiAppTest, CompareResultsNamesChangedSidesAndMeasuresInSigma) {
+  OpenSimulated(nullptr);
+  const CalibrationResult& a = *state().result();
+  ASSERT_TRUE(a.has_std);
+  CalibrationResult b = a;
+  int flipped = -1;
+  for (size_t i = 0; i < b.samples.size() && flipped < 0; ++i) {
+    if (b.samples[i].status == SampleStatus::kUsed && b.samples[i].side != 0) {
+      flipped = static_cast<int>(i);
+    }
+  }
+  ASSERT_GE(flipped, 0);
+  b.samples[flipped].side = -b.samples[flipped].side;
+  Eigen::Matrix<double, 6, 1> sigma = a.judged_sigma;
+  if (a.sigma_includes_robot || !(sigma.minCoeff() > 0)) {
+    sigma << a.std_rotation_deg, a.std_translation_mm;
+  }
+  b.solution.flange_from_sensor.translation().x() += 2.0 * sigma[3];
+  ResultChange c = CompareResults(a, b);
+  ASSERT_EQ(c.sides.size(), 1u);
+  EXPECT_EQ(c.sides[0].id, a.samples[flipped].id);
+  EXPECT_EQ(c.sides[0].before, a.samples[flipped].side);
+  EXPECT_NEAR(c.shift_sigma, 2.0, 1e-6);
+  EXPECT_FALSE(c.jumped());
+  EXPECT_TRUE(c.announce()) << "a changed side alone is announced";
+  EXPECT_NE(c.Text().find("inferred side changed: " + a.samples[flipped].id), std::string::npos)
+      << c.Text();
+  b.solution.flange_from_sensor.translation().x() += 2.0 * sigma[3];
+  c = CompareResults(a, b);
+  EXPECT_NEAR(c.shift_sigma, 4.0, 1e-6);
+  EXPECT_TRUE(c.jumped());
+  // The operator's own side is no surprise.
+  b.samples[flipped].side_from_operator = true;
+  EXPECT_TRUE(CompareResults(a, b).sides.empty());
+}
+
+// Issue 19 #2, in the window: an inferred side that changes is announced with a button that
+// selects the sample.
+TEST_F(GuiAppTest, AChangedSideIsAnnouncedAndSelectable) {
+  // A sensor bumped by 1 mm half-way: forcing one group's sides makes the search flip others.
+  OpenSimulated([](SimulatorOptions* s) { s->bump_mm = 1.0; });
+  Frames(6);
+  const CalibrationResult before = *state().result();
+  CommitAndShow(FlipFirstGroup());
+  ASSERT_NE(state().result(), nullptr) << state().solve_error();
+  const ResultChange& change = state().last_change();
+  ASSERT_FALSE(change.sides.empty());
+  const ResultChange direct = CompareResults(before, *state().result());
+  ASSERT_EQ(change.sides.size(), direct.sides.size());
+  const std::string text = Value("review.change");
+  EXPECT_NE(text.find("inferred sides changed: " + change.sides[0].id), std::string::npos) << text;
+  EXPECT_NE(Value("status.text").find(change.sides[0].id), std::string::npos);
+  for (size_t k = 0; k < change.sides.size() && k < 8; ++k) {
+    const std::string& id = change.sides[k].id;
+    EXPECT_EQ(before.samples[change.sides[k].index].id, id);
+    EXPECT_NE(before.samples[change.sides[k].index].side,
+              state().result()->samples[change.sides[k].index].side);
+    EXPECT_EQ(app_->layout().rects().count("review.change_side." + id), 1u) << id;
+  }
+  // Its button selects the sample (and frames it).
+  const std::string first = change.sides[0].id;
+  const PixelRect b = app_->layout().rects().at("review.change_side." + first);
+  for (int press = 0; press < 2; ++press) {
+    ImGuiIO& io = ImGui::GetIO();
+    NewHeadlessImGuiFrame(kWidth, kHeight, b.x + 0.5f * b.w, b.y + 0.5f * b.h);
+    io.MouseDown[0] = press == 0;
+    app_->Frame(kWidth, kHeight);
+    ImGui::Render();
+    ASSERT_TRUE(window_->MakeCurrentAndBind());
+    app_->RenderVtk();
+    app_->DrawImGui();
+  }
+  Frames(2);
+  EXPECT_EQ(Value("selected"), first);
+  EXPECT_EQ(Value("view3d.framed"), first);
+}
+
+// Issue 19 #6: the ΔD axis, the glyphs' exaggeration and the residual colour bar keep the
+// session's first scales across solves, so that before and after compare; S rescales. Values
+// above the kept ΔD axis are marked with an arrow and their value, not pinned silently.
+TEST_F(GuiAppTest, ScalesAreKeptForTheSessionAndOffScaleValuesAreMarked) {
+  OpenSimulated(nullptr);
+  Frames(8);
+  const ViewScales first = app_->views().scales();
+  ASSERT_GT(first.delta_d_top_mm, 0.0);
+  ASSERT_GT(first.residual_max_mm, 0.0);
+  ASSERT_GT(first.center_exaggeration, 0.0);
+  // One group's sides forced wrong: its centres are millimetres off.
+  CommitAndShow(FlipFirstGroup());
+  ASSERT_NE(state().result(), nullptr) << state().solve_error();
+  const std::vector<unsigned char> pixels = Frames(2);
+  EXPECT_EQ(app_->views().scales(), first) << "kept";
+  ASSERT_NE(app_->views().delta_d(), nullptr);
+  const DeltaDChart& chart = *app_->views().delta_d();
+  EXPECT_DOUBLE_EQ(chart.y_max, first.delta_d_top_mm);
+  EXPECT_DOUBLE_EQ(app_->views().scene()->center_exaggeration, first.center_exaggeration);
+  EXPECT_DOUBLE_EQ(app_->views().scene()->residual_max_mm, first.residual_max_mm);
+  // Every value above the axis is listed with its value, and its label is drawn.
+  const CalibrationResult& r = *state().result();
+  int above = 0;
+  for (const SampleResult& s : r.samples) above += s.arc.ok && s.delta_d > chart.y_max;
+  ASSERT_GT(above, 0) << "the test needs values above the kept axis";
+  EXPECT_EQ(static_cast<int>(chart.off_scale_points.size()), above);
+  const std::string listed = Value("delta_d.off_scale");
+  int labels = 0;
+  for (const SampleChart::OffScale& p : chart.off_scale_points) {
+    const std::string& id = r.samples[p.sample].id;
+    EXPECT_NE(listed.find(id + "=" + Format("%.3g", r.samples[p.sample].delta_d)),
+              std::string::npos)
+        << id << " in " << listed;
+    const auto it = app_->layout().rects().find("delta_d.off_scale." + id);
+    if (it == app_->layout().rects().end()) continue;  // Crowded out (three rows full).
+    ++labels;
+    EXPECT_GT(CountColor(pixels, it->second, StatusColor(p.status)), 3) << id << " label drawn";
+  }
+  EXPECT_GE(labels, std::min(above, 3));
+  // Drawn inside the axes: no marker beyond the top edge.
+  for (vtkPlot* plot : chart.used) {
+    vtkTable* t = plot->GetInput();
+    for (vtkIdType k = 0; k < t->GetNumberOfRows(); ++k) {
+      EXPECT_LE(t->GetValue(k, 1).ToDouble(), chart.y_max);
+    }
+  }
+  // S: the scales of this result.
+  app_->QueueKey(kKeyS, false, false);
+  Frames(8);
+  EXPECT_NE(app_->views().scales(), first);
+  EXPECT_DOUBLE_EQ(app_->views().scales().delta_d_top_mm,
+                   BuildDeltaDChart(*state().result(), ChartStyle()).y_max)
+      << "this result's own ΔD axis";
+  EXPECT_DOUBLE_EQ(app_->views().delta_d()->y_max, app_->views().scales().delta_d_top_mm);
+  EXPECT_EQ(Value("status.text"), "views rescaled to this result");
+}
+
+// Issue 19 #7: with the radius estimated, every r/R (the table, the chart's title) is taken
+// against the estimated R, which the Session and Solve panels show with its 1 sigma.
+TEST_F(GuiAppTest, TheEstimatedRadiusIsCarriedThrough) {
+  // A certified radius 1% off: the estimate differs from it.
+  OpenSimulated([](SimulatorOptions* s) { s->radius_error = 0.01; });
+  Frames(6);
+  Decisions d = state().decisions();
+  d.estimate_radius = true;
+  CommitAndShow(d);
+  const CalibrationResult& r = *state().result();
+  ASSERT_GT(r.std_radius_mm, 0.0);
+  const double certified = state().session().sphere_radius_mm;
+  ASSERT_GT(std::abs(r.ratio_radius_mm - certified), 0.002 * certified);
+  int differs = 0;
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const SampleResult& s = r.samples[i];
+    if (!s.arc.ok) continue;
+    const std::string shown = Value("samples.ratio." + s.id);
+    EXPECT_EQ(shown, Format("%.3f", s.arc.radius / r.ratio_radius_mm)) << s.id;
+    differs += shown != Format("%.3f", s.arc.radius / certified);
+  }
+  EXPECT_GT(differs, 0) << "the table's r/R is not the certified radius's";
+  EXPECT_NE(Value("session.estimated_radius").find(Format("± %.5f", r.std_radius_mm)),
+            std::string::npos)
+      << Value("session.estimated_radius");
+  EXPECT_NE(Value("solve.radius").find("estimated"), std::string::npos) << Value("solve.radius");
+  EXPECT_NE(
+      Value("solve.radius").find(Format("%.4f ± %.4f", r.solution.sphere_radius, r.std_radius_mm)),
+      std::string::npos)
+      << Value("solve.radius");
+  EXPECT_NE(app_->views().ratio_title().find("R estimated"), std::string::npos)
+      << app_->views().ratio_title();
+}
+
+// Issue 19 #9: selecting a sample as --select does frames it in 3D with its sensor frame, as N
+// does in the window.
+TEST_F(GuiAppTest, SelectFramesTheSampleWithItsSensorFrame) {
+  OpenSimulated(nullptr);
+  Frames(6);
+  const int i = 4;
+  app_->Select(i);
+  Frames(6);
+  EXPECT_EQ(Value("view3d.framed"), state().session().samples[i].id);
+  ASSERT_NE(app_->views().selection(), nullptr);
+  EXPECT_FALSE(app_->views().selection()->sensor_frame.empty());
+  // The camera looks at the sample's arc.
+  const CalibrationResult& r = *state().result();
+  const Eigen::Vector3d arc = BaseFromSensor(state().session(), r, i) *
+                              state().session().SensorPoint(r.samples[i].arc.center);
+  double focal[3];
+  app_->views().renderer3d()->GetActiveCamera()->GetFocalPoint(focal);
+  EXPECT_LT((Eigen::Vector3d(focal[0], focal[1], focal[2]) - arc).norm(), 1e-6);
+}
+
+// Issue 15 leftover: the iterations shown are the solve's, not those of the r/R window's
+// stability probes.
+TEST_F(GuiAppTest, TheIterationCountIsTheSolvesOnly) {
+  OpenSimulated(nullptr);
+  Decisions d = state().decisions();
+  d.window = std::array<double, 2>{0.3, 0.95};
+  CommitAndShow(d);
+  ASSERT_NE(state().result(), nullptr);
+  ASSERT_GE(state().result()->window_shift_sigma, 0.0) << "the probes ran";
+  CalibrationOptions bare(d);
+  bare.window_probe = 0.0;
+  std::atomic<int> counted{0};
+  bare.iterations = &counted;
+  CalibrateFromArcs(state().session(), state().arcs(), bare);
+  ASSERT_GT(counted.load(), 0);
+  EXPECT_EQ(state().last_solve_iterations(), counted.load());
+  EXPECT_NE(Value("status.solve").find(Format(", %d iterations", counted.load())),
+            std::string::npos)
+      << Value("status.solve");
+}
+
+}  // namespace
+}  // namespace spherecal
