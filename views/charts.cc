@@ -201,6 +201,7 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
     c->rejected[status] = plot;
     const char* symbol = marker == vtkPlotPoints::CROSS     ? "×"
                          : marker == vtkPlotPoints::DIAMOND ? "◆"
+                         : marker == vtkPlotPoints::PLUS    ? "+"
                                                             : "■";
     c->legend.push_back({symbol, StatusColor(status), StatusLabel(status)});
   }

@@ -94,7 +94,8 @@ void LayOutSampleChart(vtkRenderWindow* window, const Box& box, SampleChart* cha
     const double w = 0.6 * f * static_cast<double>(label.size() - 2);  // "↑" is 3 bytes.
     for (size_t row = 0; row < row_end.size(); ++row) {
       if (x < row_end[row]) continue;
-      Text(*renderer, label, x, axes_top - 0.3 * f - row * 1.2 * f, FontFace::kSans, f,
+      // Below the markers at the edge, so that no label hides a neighbour's marker.
+      Text(*renderer, label, x, axes_top - 0.6 * f - row * 1.15 * f, FontFace::kSans, f,
            StatusColor(p.status), false, true);
       row_end[row] = x + w + 0.3 * f;
       break;

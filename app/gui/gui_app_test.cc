@@ -391,5 +391,33 @@ TEST_F(GuiAppTest, TheIterationCountIsTheSolvesOnly) {
       << Value("status.solve");
 }
 
+// Issue 19 #9: a sample the r/R window leaves out keeps the operator's tick (it is not
+// rejected by the operator) but the tick is greyed, unlike a used sample's.
+TEST_F(GuiAppTest, TicksOfSamplesOutsideTheWindowAreGreyed) {
+  OpenSimulated(nullptr);
+  Decisions d = state().decisions();
+  d.window = std::array<double, 2>{0.6, 0.92};
+  CommitAndShow(d);
+  int outside = -1, used = -1;
+  for (int i = 0; i < 10; ++i) {  // Rows in view.
+    const SampleStatus st = state().DecidedStatus(i);
+    if (st == SampleStatus::kOutsideWindow && outside < 0) outside = i;
+    if (st == SampleStatus::kUsed && used < 0) used = i;
+  }
+  ASSERT_GE(outside, 0);
+  ASSERT_GE(used, 0);
+  const std::vector<unsigned char> pixels = Frames(1);
+  const ImVec4 mark = ImGui::GetStyle().Colors[ImGuiCol_CheckMark];
+  const Rgb tick = {mark.x, mark.y, mark.z};
+  auto ticked = [&](int i) {
+    const std::string name = "samples.use." + state().session().samples[i].id;
+    EXPECT_EQ(app_->layout().rects().count(name), 1u) << name;
+    return CountColor(pixels, app_->layout().rects().at(name), tick);
+  };
+  EXPECT_GT(ticked(used), 10) << "a used sample's tick in the check mark's colour";
+  EXPECT_LT(ticked(outside), ticked(used) / 3) << "the tick of a sample outside the window greys";
+  EXPECT_EQ(state().decisions().operator_rejected.count(state().session().samples[outside].id), 0u);
+}
+
 }  // namespace
 }  // namespace spherecal
