@@ -165,6 +165,7 @@ TEST_F(GuiAppTest, AJumpOfTheResultIsAnnounced) {
   EXPECT_FALSE(state().last_change().sides.empty());
   EXPECT_NE(Value("review.change").find("found by the search"), std::string::npos)
       << Value("review.change");
+  EXPECT_EQ(Value("status.text"), "⚠ undone: " + Value("review.change"));
   // One sample rejected: nothing announced.
   const std::string said = Value("status.text");
   Decisions d = state().decisions();

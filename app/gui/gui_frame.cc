@@ -198,7 +198,12 @@ void GuiApp::Frame(int width, int height) {
     // A new result that moved the hand-eye beyond 3 sigma or changed an inferred side says so.
     if (state_->result_generation() != announced_generation_) {
       announced_generation_ = state_->result_generation();
-      if (state_->last_change().announce()) ctx_.status = "⚠ " + state_->last_change().Text();
+      // "⚠ undone: x03 used again: the hand-eye moved ..." after Ctrl+Z.
+      if (state_->last_change().announce()) {
+        ctx_.status =
+            "⚠ " + (undo_word_.empty() ? "" : undo_word_ + ": ") + state_->last_change().Text();
+      }
+      if (!state_->solving()) undo_word_.clear();
     }
   }
 
@@ -368,6 +373,7 @@ void GuiApp::Shortcuts() {
     const Decisions before = state_->decisions();
     auto said = [&](const char* done) {
       const std::string what = DescribeChange(before, state_->decisions());
+      undo_word_ = done;  // For the announcement of what the result then did.
       return std::string(done) + (what.empty() ? "" : ": " + what);
     };
     if (k.ctrl && k.key == kKeyZ && k.shift) {

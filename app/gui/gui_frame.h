@@ -134,6 +134,7 @@ class GuiApp {
   bool started_ = false;  // The session's views have settled once since Open().
   unsigned long announced_generation_ = ~0ul;  // The result whose change the status bar took.
   std::string framed_;                         // The sample the 3D view framed last.
+  std::string undo_word_;  // "undone" / "redone" while that solve's result is awaited.
   std::chrono::steady_clock::time_point frame_ms_shown_at_;
   bool press_in_views_ = false;
   int hovered_ = -1;
