@@ -89,9 +89,11 @@ void LayOutSampleChart(vtkRenderWindow* window, const Box& box, SampleChart* cha
   const double axes_top = box.h - m.top, span = chart->axis.max - chart->axis.min;
   std::array<double, 3> row_end = {-1e9, -1e9, -1e9};
   for (const SampleChart::OffScale& p : chart->off_scale_points) {
-    const double x = m.left + (chart->axis.x[p.sample] - chart->axis.min) / span * plot_w + 0.6 * f;
     const std::string label = OffScaleLabel(p.value);
     const double w = 0.6 * f * static_cast<double>(label.size() - 2);  // "↑" is 3 bytes.
+    // Right of the marker, or left of it where the label would leave the chart.
+    double x = m.left + (chart->axis.x[p.sample] - chart->axis.min) / span * plot_w + 0.6 * f;
+    if (x + w > m.left + plot_w) x -= w + 1.2 * f;
     for (size_t row = 0; row < row_end.size(); ++row) {
       if (x < row_end[row]) continue;
       // Below the markers at the edge, so that no label hides a neighbour's marker.

@@ -523,7 +523,9 @@ void GuiApp::Overlays() {
       if (p.sample < 0 || p.sample >= static_cast<int>(chart->axis.x.size())) continue;
       const std::string label = OffScaleLabel(p.value);
       const ImVec2 ts = ImGui::CalcTextSize(label.c_str());
-      const float px = frame->XToPixel(chart->axis.x[p.sample]) + 5;
+      // Right of the marker, or left of it where the label would leave the chart.
+      float px = frame->XToPixel(chart->axis.x[p.sample]) + 5;
+      if (px + ts.x > a.x + a.w) px -= ts.x + 10;
       const std::string& id = state_->session().samples[p.sample].id;
       listed += (listed.empty() ? "" : " ") + id + "=" + Format("%.3g", p.value);
       for (int row = 0; row < 3; ++row) {
