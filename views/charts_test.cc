@@ -111,6 +111,33 @@ TEST(ChartsTest, DeltaDThresholdCanBeGivenAndOffScaleValuesClamp) {
   EXPECT_GE(top, 0.98 * c.y_max) << "drawn at the top edge";
 }
 
+// Issue 19 #6: with the axis top given (the window keeps one per session), used values above it
+// are listed with their values and drawn inside the axes, never pinned silently.
+TEST(ChartsTest, DeltaDAxisTopCanBeKeptAndValuesAboveItAreListed) {
+  const SimulatedSession& sim = DefaultSimulation();
+  const CalibrationResult result = TruthResult(sim, std::nullopt);
+  const DeltaDChart automatic = BuildDeltaDChart(result, ChartStyle());
+  EXPECT_TRUE(automatic.off_scale_points.empty()) << "the automatic axis shows every used value";
+  const double top = 0.5 * automatic.y_max;
+  const DeltaDChart kept = BuildDeltaDChart(result, ChartStyle(), std::nullopt, top);
+  EXPECT_DOUBLE_EQ(kept.y_max, top);
+  EXPECT_DOUBLE_EQ(kept.chart->GetAxis(vtkAxis::LEFT)->GetMaximum(), top);
+  size_t above = 0;
+  for (const SampleResult& s : result.samples) above += s.arc.ok && s.delta_d > 0.985 * top;
+  ASSERT_GT(above, 0u);
+  EXPECT_EQ(kept.off_scale_points.size(), above);
+  EXPECT_EQ(kept.off_scale, static_cast<int>(above));
+  for (const SampleChart::OffScale& p : kept.off_scale_points) {
+    EXPECT_DOUBLE_EQ(p.value, result.samples[p.sample].delta_d);
+    EXPECT_EQ(p.status, result.samples[p.sample].status);
+  }
+  for (vtkPlot* p : kept.used) {
+    for (vtkIdType k = 0; k < Rows(p); ++k) EXPECT_LT(Value(p, k, 1), top) << "inside the axes";
+  }
+  EXPECT_EQ(kept.legend.back().symbol, "↑");
+  EXPECT_EQ(OffScaleLabel(0.66512), "↑0.665");
+}
+
 TEST(ChartsTest, RatioChartShadesTheWindow) {
   const SimulatedSession& sim = DefaultSimulation();
   const RatioChart applied =
