@@ -5,8 +5,10 @@
 
 #include <algorithm>
 
+#include <vtkActor2DCollection.h>
 #include <vtkRenderWindow.h>
 #include <vtkRendererCollection.h>
+#include <vtkTextActor.h>
 
 #include "views/test_util.h"
 
@@ -141,6 +143,43 @@ TEST(ReportPageTest, MainPageTilesTheWindow) {
   EXPECT_EQ(page.overview_scene.samples.size(), 1u);
   EXPECT_GE(page.font_px, 14) << "readable at 1080 lines";
   EXPECT_FALSE(page.text.empty());
+}
+
+// Issue 19 #6: a value above the ΔD axis is marked at the top edge with an arrow and its value,
+// inside the chart, not pinned there silently.
+TEST(ReportPageTest, OffScaleValuesAreLabelledWithTheirValue) {
+  const SimulatedSession& sim = DefaultSimulation();
+  CalibrationResult result = TruthResult(sim, std::array<double, 2>{0.6, 0.92});
+  int far = -1;
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    if (result.samples[i].status == SampleStatus::kOutsideWindow) far = static_cast<int>(i);
+  }
+  ASSERT_GE(far, 0);
+  result.samples[far].delta_d = 0.665 * 100;
+  vtkNew<vtkRenderWindow> window;
+  window->SetSize(1920, 1080);
+  ReportInput input;
+  input.session = &sim.session;
+  input.result = &result;
+  input.date = "2026-12-01 14:03";
+  const ReportPage page = BuildReportPage(input, window);
+  ASSERT_TRUE(std::any_of(page.delta_d.off_scale_points.begin(),
+                          page.delta_d.off_scale_points.end(),
+                          [&](const SampleChart::OffScale& p) { return p.sample == far; }));
+  const auto dd = Pixels(page.delta_d_view, 1920, 1080);
+  vtkActor2DCollection* actors = page.delta_d_view->GetActors2D();
+  actors->InitTraversal();
+  int found = 0;
+  while (vtkActor2D* a = actors->GetNextActor2D()) {
+    auto* t = vtkTextActor::SafeDownCast(a);
+    if (t == nullptr || std::string(t->GetInput()) != "↑66.5") continue;
+    ++found;
+    const double* pos = t->GetPosition();
+    EXPECT_GT(pos[0], 0);
+    EXPECT_LT(pos[0], dd[2] - dd[0]) << "inside the chart";
+    EXPECT_GT(pos[1], 0.5 * (dd[3] - dd[1])) << "at the top";
+  }
+  EXPECT_EQ(found, 1);
 }
 
 TEST(ReportPageTest, FontsScaleWithThePage) {
