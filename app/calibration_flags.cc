@@ -51,7 +51,8 @@ bool CalibrationFlags::Empty() const {
 
 void AddCalibrationOptions(CLI::App* app, CalibrationFlags* f) {
   const CalibrationOptions defaults;
-  app->add_option("--method", f->method, MethodNames() + " (default " + defaults.method + ")");
+  app->add_option("--method", f->method,
+                  MethodNames() + " (default " + MethodName(defaults.method) + ")");
   app->add_option("--window", f->window,
                   "Hard r/R window: LO,HI, paper (0.6,0.92) or none (default none)");
   app->add_flag("--estimate-radius", f->estimate_radius, "Estimate the sphere radius too");
@@ -88,7 +89,7 @@ namespace {
 
 // The flags that need no session, applied to *o (parsed; InputError naming the flag).
 void ApplyValueFlags(const CalibrationFlags& f, CalibrationOptions* o) {
-  if (!f.method.empty()) o->method = f.method;
+  if (!f.method.empty()) o->method = ParseMethod(f.method, "--method");
   if (!f.window.empty()) o->window = ParseWindowSpec(f.window);
   if (f.estimate_radius) o->estimate_radius = true;
   if (!f.robot_accuracy.empty()) {

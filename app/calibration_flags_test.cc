@@ -49,7 +49,7 @@ std::string ErrorOf(const CalibrationFlags& flags, const CalibrationOptions& bas
 
 TEST(CalibrationFlagsTest, GivenFlagsApplyAndOthersKeepTheBase) {
   CalibrationOptions base;
-  base.method = "joint";
+  base.method = Method::kJoint;
   base.window = std::array<double, 2>{0.5, 0.9};
   base.operator_rejected = {"p02"};
   base.group_tolerance_deg = 1.5;
@@ -63,7 +63,7 @@ TEST(CalibrationFlagsTest, GivenFlagsApplyAndOthersKeepTheBase) {
              "p02=-", "--target", "0.5,0.1", "--max-iterations", "7"});
   EXPECT_FALSE(f.Empty());
   const CalibrationOptions o = ApplyCalibrationFlags(f, TwoSamples(), base);
-  EXPECT_EQ(o.method, "joint");  // Not given: the base's.
+  EXPECT_EQ(o.method, Method::kJoint);  // Not given: the base's.
   ASSERT_TRUE(o.window.has_value());
   EXPECT_EQ((*o.window)[1], 0.92);
   EXPECT_EQ(o.robot_accuracy_mm, 0.2);
@@ -89,7 +89,7 @@ TEST(CalibrationFlagsTest, BadFlagsAreNamed) {
   EXPECT_NE(ErrorOf(Parse({"--method", "paper", "--estimate-radius"})).find("estimate-radius"),
             std::string::npos);
   CalibrationOptions paper;
-  paper.method = "paper";
+  paper.method = Method::kPaper;
   EXPECT_NE(ErrorOf(Parse({"--estimate-radius"}), paper).find("estimate-radius"),
             std::string::npos);
   // CheckCalibrationFlags: before any file is read.
@@ -106,7 +106,7 @@ TEST(CalibrationFlagsTest, ReviewThenTheFlagsItAllows) {
                             "window": [0.6, 0.92], "rejected": ["p01"]})";
   const CalibrationOptions o = ApplyCalibrationFlags(
       Parse({"--review", path, "--side", "p02=+", "--target", "1,0.2"}), TwoSamples(), {});
-  EXPECT_EQ(o.method, "paper");
+  EXPECT_EQ(o.method, Method::kPaper);
   EXPECT_EQ(o.operator_rejected.count("p01"), 1u);
   EXPECT_EQ(o.side_overrides.at("p02"), 1);
   EXPECT_EQ(o.target_deg, 0.2);

@@ -45,8 +45,8 @@ std::string OutsideWindowReason(double r_over_R, const std::array<double, 2>& wi
 
 // What Solve() uses as its robust loss, for people: "huber at 3 sigma", "none".
 std::string LossDescription(const CalibrationOptions& o) {
-  const MethodInfo* m = FindMethod(o.method);
-  if (m == nullptr || !m->default_loss) return "";
+  const MethodInfo* m = &InfoOf(o.method);
+  if (!m->default_loss) return "";
   const std::string loss = RobustLossName(o.robust_loss ? *o.robust_loss : *m->default_loss);
   if (loss == "none") return "none";
   const double scale =
@@ -147,8 +147,8 @@ void CheckGrossInconsistency(const CalibrationResult& result, double radius) {
 }
 
 // Weak-motion checks before solving: names the motion to add.
-void CheckMotion(const Prepared& prep, const std::string& method,
-                 std::vector<std::string>* warnings, const std::string& why_unused = "") {
+void CheckMotion(const Prepared& prep, Method method, std::vector<std::string>* warnings,
+                 const std::string& why_unused = "") {
   std::vector<Eigen::Matrix3d> orientations;
   int used = 0;
   for (size_t i = 0; i < prep.obs.size(); ++i) {
@@ -212,8 +212,8 @@ void CheckMotion(const Prepared& prep, const std::string& method,
             "position is weakly determined; rotations of >= 15 deg are recommended",
             max_angle));
   }
-  const MethodInfo* info = FindMethod(method);
-  if (info != nullptr && info->needs_translation_groups) {
+  const MethodInfo* info = &InfoOf(method);
+  if (info->needs_translation_groups) {
     bool any_group = false;
     std::map<int, int> counts;
     for (size_t i = 0; i < prep.obs.size(); ++i) {
@@ -318,7 +318,7 @@ HandEyeSolution StartSolution(const Prepared& prep, double radius,
     try {
       Prepared trimmed = prep;
       trimmed.weights = next;
-      CheckMotion(trimmed, "eiv", nullptr);
+      CheckMotion(trimmed, Method::kEiv, nullptr);
       start = LinearStart(trimmed, radius);
     } catch (const CalibrationError&) {
       break;
@@ -336,7 +336,7 @@ HandEyeSolution StartSolution(const Prepared& prep, double radius,
 }
 
 HandEyeSolution Solve(const Prepared& prep, double radius, const CalibrationOptions& options) {
-  const Method m = FindMethod(options.method)->method;  // Validated by IsValid.
+  const Method m = options.method;
   if (m == Method::kPaper) return SolvePaper(prep.obs, prep.weights, radius);
   const HandEyeSolution start = StartSolution(prep, radius);
   if (m == Method::kClosedForm) return SolveClosedForm(prep.obs, prep.weights, radius);
@@ -488,7 +488,7 @@ void Assess(const Prepared& prep, double radius, const CalibrationOptions& optio
   const VerdictOptions& vo = options.verdict;
   Verdict& v = result->verdict;
   const size_t n = prep.obs.size();
-  const MethodInfo& info = *FindMethod(result->method);  // Validated by IsValid.
+  const MethodInfo& info = InfoOf(options.method);
   result->sigma_includes_robot = info.calibrated_sigma && result->has_std;
   // The centre model at the robot scale the residuals show.
   CentreModelOptions mo = SearchOptions(options).model;
@@ -800,10 +800,7 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  const MethodInfo* info = FindMethod(method);
-  if (info == nullptr) {
-    return fail("method: '" + method + "' is unknown; expected " + MethodNames());
-  }
+  const MethodInfo* info = &InfoOf(method);
   if (window) {
     const auto& w = *window;
     if (!(w[0] >= 0.0 && w[1] <= 1.0 && w[0] < w[1])) {
@@ -821,7 +818,7 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (!(max_iterations >= 0 && max_iterations <= 100000))
     return fail("max-iterations: expected 0 (the method's own) to 100000");
   if (estimate_radius && !info->can_estimate_radius)
-    return fail("estimate-radius: not available with the " + method + " method");
+    return fail("estimate-radius: not available with the " + info->name + " method");
   if (!(window_probe >= 0 && window_probe <= 0.5))
     return fail("window probe: expected 0 (none) to 0.5 of r/R");
   if (!(target_mm >= 0 && target_mm < 1000 && target_deg >= 0 && target_deg < 90)) {
@@ -1120,11 +1117,11 @@ CalibrationResult CalibrateImpl(const Session& session, const std::vector<ArcFit
                                 double ratio_radius_mm) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError("options: " + error);
-  const bool as_published = FindMethod(options.method)->as_published;  // Valid: a method.
+  const bool as_published = InfoOf(options.method).as_published;
   const double radius = session.sphere_radius_mm;
   const double ratio_radius = ratio_radius_mm > 0 ? ratio_radius_mm : radius;
   CalibrationResult result;
-  result.method = options.method;
+  result.method = MethodName(options.method);
   result.robust_loss = LossDescription(options);
   result.window = options.window;
   result.ratio_radius_mm = ratio_radius;

@@ -25,10 +25,10 @@ namespace spherecal {
 // What the operator decides: the calibrate flags, the window's controls and review.json
 // (core/review_io.h) are these fields; CalibrationOptions adds how the pipeline runs.
 struct Decisions {
-  // "eiv" (default: errors-in-variables on sphere centres, see README), "paper" (the paper's
-  // two-stage method), "joint" (point-level fit, METHOD.md section 6), "closed_form"
-  // (METHOD.md section 7, no refinement); core/methods.h. Default "eiv".
-  std::string method = "eiv";
+  // The solver (core/methods.h): eiv (errors-in-variables on sphere centres, see README),
+  // paper (the paper's two-stage method), joint (point-level fit, METHOD.md section 6),
+  // closed_form (METHOD.md section 7, no refinement). Default eiv.
+  Method method = Method::kEiv;
   // Hard r/R window [lo, hi]: samples outside are rejected. Default none (samples are weighted
   // by their sensitivity instead).
   std::optional<std::array<double, 2>> window;

@@ -41,7 +41,7 @@ BENCHMARK(BM_FitArcs30Profiles)->Unit(benchmark::kMicrosecond);
 void BM_CalibrateFromArcs(benchmark::State& state, const std::string& method) {
   const Prepared& p = Session(static_cast<int>(state.range(0)));
   CalibrationOptions options;
-  options.method = method;
+  options.method = ParseMethod(method, "method");
   for (auto _ : state) benchmark::DoNotOptimize(CalibrateFromArcs(p.sim.session, p.arcs, options));
   state.SetComplexityN(3 * state.range(0));
 }

@@ -44,7 +44,7 @@ SimulatorOptions NoiseFree() {
 
 CalibrationOptions Method(const std::string& m) {
   CalibrationOptions c;
-  c.method = m;
+  c.method = ParseMethod(m, "method");
   return c;
 }
 
@@ -367,7 +367,7 @@ TEST(CalibrationTest, WindowStabilityIsMeasuredAndSmallOnAGoodCell) {
     EXPECT_NEAR(read.window_shift_sigma, r.window_shift_sigma, 1e-9);
     EXPECT_EQ(read.window_shift, r.window_shift);
     // joint's sigma is the sensor noise only: its moves are judged in the centre model's.
-    c.method = "joint";
+    c.method = Method::kJoint;
     const CalibrationResult joint = Calibrate(s.session, c);
     EXPECT_GE(joint.window_shift_sigma, 0.0);
     EXPECT_LT(joint.window_shift_sigma, 2.0) << joint.window_shift;
@@ -535,7 +535,7 @@ TEST(CalibrationTest, CancelFlagStopsTheSolve) {
   const SimulatedSession cell = Simulate(sim);
   const std::vector<ArcFit> arcs = FitArcs(cell.session, ArcFitOptions());
   CalibrationOptions o;
-  o.method = "joint";
+  o.method = Method::kJoint;
   std::atomic<bool> cancel{true};
   o.cancel = &cancel;
   EXPECT_THROW(CalibrateFromArcs(cell.session, arcs, o), SolveCancelled);
@@ -553,7 +553,7 @@ TEST(CalibrationTest, CancelFlagStopsTheSolve) {
 
   // Unset, or never set: the same call solves, counting its solver iterations.
   cancel = false;
-  o.method = "eiv";
+  o.method = Method::kEiv;
   std::atomic<int> iterations{0};
   o.iterations = &iterations;
   const CalibrationResult r = CalibrateFromArcs(cell.session, arcs, o);
@@ -576,9 +576,9 @@ TEST(CalibrationTest, RobustLossOptions) {
   const std::vector<ArcFit> arcs = FitArcs(cell.session, ArcFitOptions());
   CalibrationOptions o;
   EXPECT_EQ(CalibrateFromArcs(cell.session, arcs, o).robust_loss, "huber at 3 sigma");
-  o.method = "paper";
+  o.method = Method::kPaper;
   EXPECT_EQ(CalibrateFromArcs(cell.session, arcs, o).robust_loss, "");
-  o.method = "joint";
+  o.method = Method::kJoint;
   const CalibrationResult joint_default = CalibrateFromArcs(cell.session, arcs, o);
   EXPECT_EQ(joint_default.robust_loss, "cauchy at 5 sigma");
   o.robust_loss = RobustLoss::kNone;
@@ -590,7 +590,7 @@ TEST(CalibrationTest, RobustLossOptions) {
   const double err_ls = (joint_ls.solution.flange_from_sensor.translation() - truth).norm();
   EXPECT_NE(err_robust, err_ls) << "the loss must reach the solver";
   EXPECT_LT(err_robust, 2.0);
-  o.method = "eiv";
+  o.method = Method::kEiv;
   o.robust_loss = RobustLoss::kCauchy;
   o.robust_scale_sigma = 2.0;
   const CalibrationResult eiv_cauchy = CalibrateFromArcs(cell.session, arcs, o);

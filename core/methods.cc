@@ -1,5 +1,6 @@
 #include "core/methods.h"
 
+#include "core/error.h"
 #include "core/hand_eye.h"
 
 namespace spherecal {
@@ -69,6 +70,14 @@ const MethodInfo& InfoOf(Method method) {
     if (m.method == method) return m;
   }
   return Methods().front();  // Unreachable: every Method has a row.
+}
+
+Method ParseMethod(const std::string& name, const std::string& field) {
+  const MethodInfo* m = FindMethod(name);
+  if (m == nullptr) {
+    throw InputError(field + ": '" + name + "' is unknown; expected " + MethodNames());
+  }
+  return m->method;
 }
 
 std::string MethodNames() {

@@ -59,6 +59,13 @@ const MethodInfo* FindMethod(const std::string& name);
 // The method's row; `method` is always in the table.
 const MethodInfo& InfoOf(Method method);
 
+// The method's name, as in --method and the files: "eiv".
+inline const std::string& MethodName(Method method) { return InfoOf(method).name; }
+
+// The method called `name`; otherwise throws InputError "<field>: '<name>' is unknown; expected
+// eiv, paper, joint or closed_form" (field: "--method", "review.json: method").
+Method ParseMethod(const std::string& name, const std::string& field);
+
 // "eiv, paper, joint or closed_form": the names for a message or a help text.
 std::string MethodNames();
 

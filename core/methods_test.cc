@@ -2,10 +2,12 @@
 #include "core/methods.h"
 
 #include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "core/calibration.h"
+#include "core/error.h"
 #include "core/hand_eye.h"
 #include "core/simulator.h"
 
@@ -22,7 +24,7 @@ TEST(MethodsTest, EveryMethodOnceTheDefaultFirst) {
     EXPECT_EQ(FindMethod(m.name), &m);
   }
   EXPECT_EQ(seen.size(), 4u);
-  EXPECT_EQ(Methods().front().name, CalibrationOptions().method);
+  EXPECT_EQ(Methods().front().method, CalibrationOptions().method);
   EXPECT_EQ(FindMethod("EIV"), nullptr);
   EXPECT_EQ(MethodNames(), "eiv, paper, joint or closed_form");
 }
@@ -38,7 +40,7 @@ TEST(MethodsTest, TableMatchesWhatEachMethodDoes) {
   const SimulatedSession s = Simulate(SimulatorOptions());
   for (const MethodInfo& m : Methods()) {
     CalibrationOptions o;
-    o.method = m.name;
+    o.method = m.method;
     const CalibrationResult r = Calibrate(s.session, o);
     EXPECT_EQ(r.method, m.name);
     if (!m.default_loss) {
@@ -54,11 +56,18 @@ TEST(MethodsTest, TableMatchesWhatEachMethodDoes) {
     std::string error;
     EXPECT_EQ(o.IsValid(&error), m.can_estimate_radius) << m.name << ": " << error;
   }
-  CalibrationOptions unknown;
-  unknown.method = "ransac";
-  std::string error;
-  EXPECT_FALSE(unknown.IsValid(&error));
-  EXPECT_NE(error.find("expected eiv, paper, joint or closed_form"), std::string::npos) << error;
+  // A name not in the table is refused where it enters (the flag, review.json), naming it.
+  try {
+    ParseMethod("ransac", "--method");
+    FAIL() << "an unknown method was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--method: 'ransac' is unknown; expected eiv, paper, joint or closed_form");
+  }
+  for (const MethodInfo& m : Methods()) {
+    EXPECT_EQ(ParseMethod(m.name, "--method"), m.method);
+    EXPECT_EQ(MethodName(m.method), m.name);
+  }
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ nlohmann::json DecisionsToJson(const Decisions& d) {
   j["format"] = kReviewFormat;
   j["window"] =
       d.window ? nlohmann::json::array({(*d.window)[0], (*d.window)[1]}) : nlohmann::json(nullptr);
-  j["method"] = d.method;
+  j["method"] = MethodName(d.method);
   j["estimate_radius"] = d.estimate_radius;
   j["robot_accuracy"] = {{"mm", d.robot_accuracy_mm}, {"deg", d.robot_accuracy_deg}};
   j["robust_loss"] =
@@ -63,7 +63,7 @@ Decisions DecisionsFromJson(const nlohmann::json& j, const Session& session,
   }
   if (j.contains("method")) {
     if (!j["method"].is_string()) throw InputError("review.json: method: expected a string");
-    d.method = j["method"].get<std::string>();
+    d.method = ParseMethod(j["method"].get<std::string>(), "review.json: method");
   }
   if (j.contains("estimate_radius")) {
     if (!j["estimate_radius"].is_boolean()) {
@@ -152,7 +152,7 @@ ReviewLoad LoadReview(const Session& session, bool keep_aside) {
     // What the file holds, not what follows from it (the window rejects more once solved).
     const Decisions& d = load.decisions;
     load.message =
-        "restored review.json: method " + d.method + ", r/R window " +
+        "restored review.json: method " + MethodName(d.method) + ", r/R window " +
         (d.window ? "[" + FormatDouble((*d.window)[0]) + ", " + FormatDouble((*d.window)[1]) + "]"
                   : std::string("none")) +
         ", " + std::to_string(d.operator_rejected.size()) + " rejected by the operator, " +

@@ -26,7 +26,7 @@ Session TwoSamples() {
 
 TEST(ReviewIoTest, DecisionsRoundTrip) {
   Decisions d;
-  d.method = "joint";
+  d.method = Method::kJoint;
   d.window = std::array<double, 2>{0.55, 0.95};
   d.estimate_radius = true;
   d.robust_loss = RobustLoss::kCauchy;
@@ -46,7 +46,7 @@ TEST(ReviewIoTest, DecisionsRoundTrip) {
   EXPECT_TRUE(dropped.empty());
   // The operator's decisions are the options' fields: nothing else of them changes.
   const CalibrationOptions o(back);
-  EXPECT_EQ(o.method, "joint");
+  EXPECT_EQ(o.method, Method::kJoint);
   EXPECT_EQ(o.target_mm, 0.5);
   EXPECT_EQ(o.group_tolerance_deg, CalibrationOptions().group_tolerance_deg);
 }
@@ -57,7 +57,7 @@ TEST(ReviewIoTest, VersionOneFilesWithoutSidesOrTargetsRead) {
           "rejected": ["p01", "x99"]})");
   std::vector<std::string> dropped;
   const Decisions d = DecisionsFromJson(j, TwoSamples(), &dropped);
-  EXPECT_EQ(d.method, "paper");
+  EXPECT_EQ(d.method, Method::kPaper);
   ASSERT_TRUE(d.window.has_value());
   EXPECT_EQ((*d.window)[1], 0.92);
   EXPECT_EQ(d.operator_rejected, std::set<std::string>{"p01"});
@@ -70,6 +70,8 @@ TEST(ReviewIoTest, BadFieldsAreNamed) {
   const char* cases[][2] = {
       {R"({"format": "spherecal-review/2"})", "review.json: format"},
       {R"({"format": "spherecal-review/1", "method": 3})", "review.json: method"},
+      {R"({"format": "spherecal-review/1", "method": "ransac"})",
+       "review.json: method: 'ransac' is unknown; expected eiv, paper, joint or closed_form"},
       {R"({"format": "spherecal-review/1", "robust_loss": "magic"})", "review.json: robust_loss"},
       {R"({"format": "spherecal-review/1", "window": [0.6]})", "review.json: window"},
       {R"({"format": "spherecal-review/1", "sides": {"p01": "up"}})", "review.json: sides: p01"},
@@ -97,7 +99,7 @@ TEST(ReviewIoTest, ReviewOptionsAreStrictAndKeepThePipelineOptions) {
   std::ofstream(path)
       << R"({"format": "spherecal-review/1", "method": "paper", "rejected": ["p02"]})";
   const CalibrationOptions o = ReviewOptions(path.string(), TwoSamples(), base);
-  EXPECT_EQ(o.method, "paper");
+  EXPECT_EQ(o.method, Method::kPaper);
   EXPECT_EQ(o.operator_rejected.count("p02"), 1u);
   EXPECT_EQ(o.group_tolerance_deg, 2.0);
   EXPECT_EQ(o.arc.inlier_threshold_mm, 0.45);

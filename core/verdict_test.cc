@@ -344,7 +344,7 @@ TEST(VerdictTest, MethodsWithoutCalibratedSigmaSayIt) {
   const Session session = Simulate(o).session;
   for (const char* method : {"joint", "closed_form", "paper"}) {
     CalibrationOptions options;
-    options.method = method;
+    options.method = ParseMethod(method, "method");
     const CalibrationResult r = Calibrate(session, options);
     EXPECT_NE(r.verdict.level, VerdictLevel::kPass) << method;
     EXPECT_FALSE(r.sigma_includes_robot) << method;

@@ -50,7 +50,7 @@ inline StudyResult RunStudy(const NoiseRegime& g, const std::string& method, int
     o.extra_orientations = g.extra_orientations;
     const SimulatedSession s = Simulate(o);
     CalibrationOptions c;
-    c.method = method;
+    c.method = ParseMethod(method, "method");
     CalibrationResult r;
     try {
       r = Calibrate(s.session, c);

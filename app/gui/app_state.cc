@@ -65,7 +65,7 @@ std::string DescribeChange(const Decisions& before, const Decisions& after) {
     parts.push_back("r/R window " + window(before.window) + " -> " + window(after.window));
   }
   if (before.method != after.method)
-    parts.push_back("method " + before.method + " -> " + after.method);
+    parts.push_back("method " + MethodName(before.method) + " -> " + MethodName(after.method));
   if (before.estimate_radius != after.estimate_radius) {
     parts.push_back(after.estimate_radius ? "radius estimated" : "radius certified");
   }

@@ -61,11 +61,11 @@ TEST_F(AppStateTest, UndoRedoEveryDecision) {
   state->Commit(d);
   d.window = std::array<double, 2>{0.6, 0.92};
   state->Commit(d);
-  d.method = "paper";
+  d.method = Method::kPaper;
   state->Commit(d);
   EXPECT_EQ(state->undo_depth(), 3u);
   ASSERT_TRUE(state->Undo());
-  EXPECT_EQ(state->decisions().method, "eiv");
+  EXPECT_EQ(state->decisions().method, Method::kEiv);
   EXPECT_TRUE(state->decisions().window.has_value());
   ASSERT_TRUE(state->Undo());
   EXPECT_FALSE(state->decisions().window.has_value());
@@ -115,7 +115,7 @@ TEST_F(AppStateTest, ReviewJsonRoundTripOnReopen) {
     d = state->decisions();
     d.operator_rejected = {state->session().samples[0].id, state->session().samples[5].id};
     d.window = std::array<double, 2>{0.61, 0.9};
-    d.method = "joint";
+    d.method = Method::kJoint;
     d.estimate_radius = true;
     d.robot_accuracy_mm = 0.07;
     d.robot_accuracy_deg = 0.02;
@@ -188,7 +188,7 @@ TEST_F(AppStateTest, OperatorSideIsAnUndoableDecision) {
 TEST_F(AppStateTest, ReadOnlyNeverWrites) {
   auto state = AppState::Open(session_, false);
   Decisions d = state->decisions();
-  d.method = "paper";
+  d.method = Method::kPaper;
   state->Commit(d);
   EXPECT_FALSE(fs::exists(ReviewPath(session_)));
 }
@@ -271,7 +271,7 @@ TEST(DescribeChangeTest, NamesWhatChanged) {
   EXPECT_EQ(DescribeChange(b, a),
             "r/R window [0.6, 0.92] -> none; x03 used again; y01 side found by the search");
   Decisions c = a;
-  c.method = "joint";
+  c.method = Method::kJoint;
   c.target_mm = 0.5;
   c.target_deg = 0.1;
   EXPECT_EQ(DescribeChange(a, c), "method eiv -> joint; target 0.5 mm, 0.1 deg");

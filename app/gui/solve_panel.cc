@@ -78,13 +78,12 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   }
   Decisions d = state.decisions();
   const std::vector<MethodInfo>& methods = Methods();
-  const MethodInfo* info = FindMethod(d.method);
-  if (info == nullptr) info = &methods.front();
+  const MethodInfo* info = &InfoOf(d.method);
   ImGui::SetNextItemWidth(-70);
   if (ImGui::BeginCombo("method", info->label.c_str())) {
     for (const MethodInfo& m : methods) {
       if (ImGui::Selectable(m.label.c_str(), &m == info) && &m != info) {
-        d.method = m.name;
+        d.method = m.method;
         // Options the new method does not have are dropped, not kept hidden.
         if (!m.can_estimate_radius) d.estimate_radius = false;
         state.Commit(d);
@@ -169,7 +168,8 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
 
   if (state.solving()) {
     ImGui::TextColored(ToImColor(okabe_ito::kBlue), "solving %s … %.1f s, %d iterations",
-                       d.method.c_str(), state.solving_seconds(), state.solving_iterations());
+                       MethodName(d.method).c_str(), state.solving_seconds(),
+                       state.solving_iterations());
     ImGui::SameLine();
     if (ImGui::SmallButton("cancel")) state.CancelSolve();
   }

@@ -35,7 +35,7 @@ constexpr double kDeadlineSeconds = 120.0;
 CalibrationOptions Options(const std::string& method,
                            std::optional<std::array<double, 2>> window = std::nullopt) {
   CalibrationOptions o;
-  o.method = method;
+  o.method = ParseMethod(method, "method");
   o.window = window;
   return o;
 }
@@ -133,8 +133,9 @@ TEST_F(BackgroundSolverTest, SynchronousReferencesAreCloseToTheTruth) {
     const Eigen::Vector3d error = (*references_)[i].solution.flange_from_sensor.translation() -
                                   truth_->flange_from_sensor.translation();
     EXPECT_LT(error.norm(), 2.0) << "request " << i << ": " << error.transpose();
-    std::printf("request %zu (%s%s): translation error %.3f mm\n", i, Requests()[i].method.c_str(),
-                Requests()[i].window ? ", window" : "", error.norm());
+    std::printf("request %zu (%s%s): translation error %.3f mm\n", i,
+                MethodName(Requests()[i].method).c_str(), Requests()[i].window ? ", window" : "",
+                error.norm());
   }
   // The default method, as the README's accuracy table: well below a millimetre.
   EXPECT_LT(((*references_)[0].solution.flange_from_sensor.translation() -
@@ -242,12 +243,13 @@ TEST_F(BackgroundSolverTest, DestroyedWhileJobsRun) {
 
 TEST_F(BackgroundSolverTest, ErrorsAreDeliveredAsText) {
   BackgroundSolver solver;
-  const CalibrationOptions bad = Options("no_such_method");
+  CalibrationOptions bad = Options("eiv");
+  bad.robot_accuracy_mm = -1.0;  // Options the pipeline refuses.
   EXPECT_THROW(CalibrateFromArcs(*session_, *arcs_, bad), InputError);
   Start(&solver, bad);
   SolveOutcome outcome = WaitFor(&solver, 20.0);
   EXPECT_EQ(outcome.result, nullptr);
-  EXPECT_NE(outcome.error.find("no_such_method"), std::string::npos) << outcome.error;
+  EXPECT_NE(outcome.error.find("robot-accuracy"), std::string::npos) << outcome.error;
 
   // A window no sample fits: the data cannot be calibrated.
   const CalibrationOptions empty = Options("eiv", std::array<double, 2>{0.0, 0.01});
