@@ -61,10 +61,7 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddPlanOptions(plan, &plan_options);
 
   VerifyCommandOptions verify_options;
-  CLI::App* verify = app.add_subcommand(
-      "verify", "Check that a hand-eye is still right with a few poses (exit 4 when not)");
-  AddVerifyOptions(verify, &verify_options);
-  AddLimitOptions(verify, &limits);
+  CLI::App* verify = AddVerifySubcommand(&app, &verify_options, &limits);
 
   if (const std::optional<int> done = ParseCommandLine(app, argc, argv, out, err)) return *done;
   return RunGuarded(

@@ -60,7 +60,9 @@ nlohmann::json ToJson(const VerifyResult& r, const Session& session) {
 
 }  // namespace
 
-void AddVerifyOptions(CLI::App* app, VerifyCommandOptions* o) {
+CLI::App* AddVerifySubcommand(CLI::App* parent, VerifyCommandOptions* o, LimitFlags* limits) {
+  CLI::App* app = parent->add_subcommand(
+      "verify", "Check that a hand-eye is still right with a few poses (exit 4 when not)");
   app->add_option("SESSION", o->session, "Session folder of the check poses (3 or more)")
       ->required();
   CLI::Option* result =
@@ -80,6 +82,8 @@ void AddVerifyOptions(CLI::App* app, VerifyCommandOptions* o) {
   app->add_option("--side", o->sides, "Set poses' sides: ID=+,ID=-,...");
   app->add_option("--json", o->json, "Also write the outcome as JSON (spherecal-verify/1)");
   app->add_option("--report", o->report, "Also write a one-page PNG of the check (1600x1000)");
+  AddLimitOptions(app, limits);
+  return app;
 }
 
 int RunVerifyCommand(const VerifyCommandOptions& o, std::ostream& out,

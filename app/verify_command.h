@@ -35,7 +35,11 @@ struct VerifyCommandOptions {
   SessionReadOptions read;     // Read limits (set by the caller from the --max-* flags).
 };
 
-void AddVerifyOptions(CLI::App* app, VerifyCommandOptions* o);
+struct LimitFlags;
+
+// Adds the `verify` subcommand to `app` with its flags and the read limits' (spherecal and
+// spherecal-render register it the same way); returns it.
+CLI::App* AddVerifySubcommand(CLI::App* app, VerifyCommandOptions* o, LimitFlags* limits);
 
 // The one-page PNG of a check (app/render_cli.cc gives it; spherecal_cli renders nothing):
 // PNG bytes from the session, the result and the reference's name.
