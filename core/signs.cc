@@ -279,40 +279,55 @@ SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservati
     h -= g.wj.transpose() * g.m_inv * g.wj;
     g_theta -= g.wj.transpose() * g.m_inv * g.we;
   }
-  // Backward pass: the later part's sums at each split scanned.
-  std::vector<M9> a(at.size()), b(at.size());
-  std::vector<V9> gs(at.size());
-  M9 ad = M9::Zero(), full = M9::Zero();
-  V9 gd = V9::Zero(), full_g = V9::Zero();
-  size_t next = at.size();
-  for (size_t k = n; k-- > 0;) {
-    const CentreModel::Term& t = model.terms[used[k]];
-    const Eigen::Matrix<double, 9, 3> jw = t.j.transpose() * w[k];
-    ad += jw * t.j;
-    gd += jw * t.e;
-    if (group_of[k] >= 0 && groups[group_of[k]].first == k) {
-      const Group& g = groups[group_of[k]];
-      full += g.wj.transpose() * g.m_inv * g.wj;
-      full_g += g.wj.transpose() * g.m_inv * g.we;
-    }
-    if (next > 0 && at[next - 1] == k) {
-      --next;
-      a[next] = ad - full;
-      b[next] = ad - full;
-      gs[next] = gd - full_g;
-      // Groups the split cuts: only their later members move with the later part.
-      for (const Group& g : groups) {
-        if (!(g.first < k && k <= g.last)) continue;
-        M39 later = M39::Zero();
-        for (size_t p : g.members) {
-          if (p >= k) later += model.terms[used[p]].w * model.terms[used[p]].j;
+  // The later part's sums at each split of `positions` (increasing), by one backward pass: A
+  // (= B before the cut groups), the score, and for every group its later members' sum of
+  // W_i J_i, kept up as the pass goes (a split costs the groups it cuts, not their members).
+  std::vector<M39> later(groups.size(), M39::Zero());
+  M9 ad = M9::Zero();
+  V9 gd = V9::Zero();
+  const auto later_sums = [&](const std::vector<size_t>& positions, std::vector<M9>* a,
+                              std::vector<M9>* b, std::vector<V9>* gs) {
+    a->assign(positions.size(), M9::Zero());
+    b->assign(positions.size(), M9::Zero());
+    gs->assign(positions.size(), V9::Zero());
+    for (M39& l : later) l.setZero();
+    ad.setZero();
+    gd.setZero();
+    M9 full = M9::Zero();
+    V9 full_g = V9::Zero();
+    size_t next = positions.size();
+    for (size_t k = n; k-- > 0;) {
+      const CentreModel::Term& t = model.terms[used[k]];
+      const Eigen::Matrix<double, 9, 3> jw = t.j.transpose() * w[k];
+      ad += jw * t.j;
+      gd += jw * t.e;
+      if (group_of[k] >= 0) {
+        later[group_of[k]] += t.w * t.j;
+        const Group& g = groups[group_of[k]];
+        if (g.first == k) {
+          full += g.wj.transpose() * g.m_inv * g.wj;
+          full_g += g.wj.transpose() * g.m_inv * g.we;
         }
-        a[next] -= later.transpose() * g.m_inv * later;
-        b[next] -= later.transpose() * g.m_inv * g.wj;
-        gs[next] -= later.transpose() * g.m_inv * g.we;
+      }
+      if (next > 0 && positions[next - 1] == k) {
+        --next;
+        (*a)[next] = ad - full;
+        (*b)[next] = ad - full;
+        (*gs)[next] = gd - full_g;
+        // Groups the split cuts: only their later members move with the later part.
+        for (size_t gi = 0; gi < groups.size(); ++gi) {
+          const Group& g = groups[gi];
+          if (!(g.first < k && k <= g.last)) continue;
+          (*a)[next] -= later[gi].transpose() * g.m_inv * later[gi];
+          (*b)[next] -= later[gi].transpose() * g.m_inv * g.wj;
+          (*gs)[next] -= later[gi].transpose() * g.m_inv * g.we;
+        }
       }
     }
-  }
+  };
+  std::vector<M9> a, b;
+  std::vector<V9> gs;
+  later_sums(at, &a, &b, &gs);
   h += ad;
   g_theta += gd;
   // Rotations (rad) and lengths (mm) differ in scale: work on the problem normalised by the
@@ -337,49 +352,83 @@ SplitTest TestSplits(const CentreModel& model, const std::vector<CenterObservati
   out.splits = static_cast<int>(at.size());
   out.family = family;
   out.moves = moves;
+  // The statistic at each split of `positions` from its sums; the one of the largest
+  // chi2 / limit goes to *best (with its index in `positions`) when above *best_ratio.
+  const auto scan = [&](const std::vector<size_t>& positions, const std::vector<M9>& a,
+                        const std::vector<M9>& b, const std::vector<V9>& gs, SplitTest* best,
+                        double* best_ratio, size_t* best_index) {
+    for (size_t s = 0; s < positions.size(); ++s) {
+      const M9 an = d.asDiagonal() * a[s] * d.asDiagonal();
+      const M9 bn = d.asDiagonal() * b[s] * d.asDiagonal();
+      M9 vn = an - bn * hn_pinv * bn.transpose();
+      vn = 0.5 * (vn + vn.transpose()).eval();
+      // The efficient score: the part of the later samples' gradient theta cannot absorb.
+      V9 gn = d.asDiagonal() * gs[s] - bn * (hn_pinv * gtn);
+      // Only the parameters that may move: the others' rows and columns of V are dropped (the
+      // block of V over a subset is that subset's efficient information).
+      for (int e = 0; e < 9; ++e) {
+        const bool moves_here =
+            moves == SplitMoves::kAll || (moves == SplitMoves::kHandEye ? e < 6 : e >= 6);
+        if (moves_here) continue;
+        vn.row(e).setZero();
+        vn.col(e).setZero();
+        gn[e] = 0.0;
+      }
+      const Eigen::SelfAdjointEigenSolver<M9> eig(vn);
+      if (eig.info() != Eigen::Success) continue;
+      const double top = eig.eigenvalues().maxCoeff();
+      if (!(top > 0)) continue;
+      double chi2 = 0.0;
+      int rank = 0;
+      V9 delta_n = V9::Zero();
+      for (int e = 0; e < 9; ++e) {
+        const double lambda = eig.eigenvalues()[e];
+        if (!(lambda > 1e-3 * top)) continue;
+        const double u = eig.eigenvectors().col(e).dot(gn);
+        chi2 += u * u / lambda;
+        delta_n -= eig.eigenvectors().col(e) * (u / lambda);
+        ++rank;
+      }
+      SplitTest candidate = out;
+      candidate.first_later = used[positions[s]];
+      candidate.chi2 = chi2;
+      candidate.peak_chi2 = chi2;
+      candidate.dof = rank;
+      candidate.delta = d.asDiagonal() * delta_n;
+      candidate.limit = candidate.LimitAt(level);
+      candidate.ok = true;
+      if (chi2 / candidate.limit > *best_ratio) {
+        *best_ratio = chi2 / candidate.limit;
+        *best = candidate;
+        *best_index = s;
+      }
+    }
+  };
   double best = -1.0;
-  for (size_t s = 0; s < at.size(); ++s) {
-    const M9 an = d.asDiagonal() * a[s] * d.asDiagonal();
-    const M9 bn = d.asDiagonal() * b[s] * d.asDiagonal();
-    M9 vn = an - bn * hn_pinv * bn.transpose();
-    vn = 0.5 * (vn + vn.transpose()).eval();
-    // The efficient score: the part of the later samples' gradient theta cannot absorb.
-    V9 gn = d.asDiagonal() * gs[s] - bn * (hn_pinv * gtn);
-    // Only the parameters that may move: the others' rows and columns of V are dropped (the
-    // block of V over a subset is that subset's efficient information).
-    for (int e = 0; e < 9; ++e) {
-      const bool moves_here =
-          moves == SplitMoves::kAll || (moves == SplitMoves::kHandEye ? e < 6 : e >= 6);
-      if (moves_here) continue;
-      vn.row(e).setZero();
-      vn.col(e).setZero();
-      gn[e] = 0.0;
+  size_t best_at = 0;
+  scan(at, a, b, gs, &out, &best, &best_at);
+  // With more splits than scanned (beyond about 80 samples), the split named is refined to where
+  // the statistic peaks between the scanned neighbours of the best one; the test stays the one
+  // over the splits scanned (chi2, limit), the peak's statistic and move are the named split's.
+  if (out.ok && at.size() > 1 && at.size() < span) {
+    std::vector<size_t> around;
+    const size_t from = best_at > 0 ? at[best_at - 1] + 1 : min_side;
+    const size_t to = best_at + 1 < at.size() ? at[best_at + 1] : n - min_side + 1;
+    for (size_t k = from; k < to; ++k) {
+      if (k != at[best_at]) around.push_back(k);
     }
-    const Eigen::SelfAdjointEigenSolver<M9> eig(vn);
-    if (eig.info() != Eigen::Success) continue;
-    const double top = eig.eigenvalues().maxCoeff();
-    if (!(top > 0)) continue;
-    double chi2 = 0.0;
-    int rank = 0;
-    V9 delta_n = V9::Zero();
-    for (int e = 0; e < 9; ++e) {
-      const double lambda = eig.eigenvalues()[e];
-      if (!(lambda > 1e-3 * top)) continue;
-      const double u = eig.eigenvectors().col(e).dot(gn);
-      chi2 += u * u / lambda;
-      delta_n -= eig.eigenvectors().col(e) * (u / lambda);
-      ++rank;
-    }
-    SplitTest candidate = out;
-    candidate.first_later = used[at[s]];
-    candidate.chi2 = chi2;
-    candidate.dof = rank;
-    candidate.delta = d.asDiagonal() * delta_n;
-    candidate.limit = candidate.LimitAt(level);
-    candidate.ok = true;
-    if (chi2 / candidate.limit > best) {
-      best = chi2 / candidate.limit;
-      out = candidate;
+    if (!around.empty()) {
+      later_sums(around, &a, &b, &gs);
+      SplitTest peak = out;
+      double peak_ratio = best;
+      size_t peak_at = 0;
+      scan(around, a, b, gs, &peak, &peak_ratio, &peak_at);
+      if (peak_ratio > best) {
+        peak.chi2 = out.chi2;
+        peak.limit = out.limit;
+        peak.dof = out.dof;
+        out = peak;
+      }
     }
   }
   return out;

@@ -84,22 +84,28 @@ CentreModel FitCentreModelAtDataScale(const std::vector<CenterObservation>& obs,
 //   delta = -V^+ g'  (the later part's parameters minus the earlier part's, linearised),
 // V^+ (and H^+) the pseudo-inverses over the directions the data determine. The splits scanned
 // leave at least a tenth of the used samples (and 4) on each side, at most `max_splits` of them
-// evenly spaced; the limit is Bonferroni-corrected over them.
+// evenly spaced; the limit is Bonferroni-corrected over them. When there are more splits than
+// that, the split reported is refined to where the statistic peaks between the scanned
+// neighbours of the best scanned one (every split there evaluated; with max_splits 1 the middle
+// split alone); the test (chi2 against limit) stays the one over the splits scanned.
 // What the later part may change: everything (9), the hand-eye only (6: a sensor bumped, the
 // sphere where it was), the sphere centre only (3: the sphere knocked).
 enum class SplitMoves { kAll, kHandEye, kSphere };
 
 struct SplitTest {
-  bool ok = false;         // False when too few samples or no model.
-  size_t first_later = 0;  // Index of the first observation of the later part.
-  double chi2 = 0.0;       // The statistic at the split with the largest chi2 / limit.
+  bool ok = false;  // False when too few samples or no model.
+  // Index of the first observation of the later part, at the split where the statistic peaks
+  // (refined between the scanned splits, see above).
+  size_t first_later = 0;
+  double chi2 = 0.0;  // The largest chi2 / limit over the splits scanned: the test's statistic.
+  double peak_chi2 = 0.0;  // The statistic at first_later (>= chi2; equal without refinement).
   int dof = 0;             // Its degrees of freedom (9 unless a part lacks orientations).
   double limit = 0.0;      // chi^2 quantile at the level asked, over the splits scanned.
   int splits = 0;          // Splits scanned.
   int family = 1;          // Tests sharing the level with this one (Bonferroni, with the splits).
   SplitMoves moves = SplitMoves::kAll;  // What the later part was let change.
-  // Later minus earlier: hand-eye rotation (rad, about the flange axes), translation (mm),
-  // sphere centre (mm).
+  // Later minus earlier at first_later: hand-eye rotation (rad, about the flange axes),
+  // translation (mm), sphere centre (mm).
   Eigen::Matrix<double, 9, 1> delta = Eigen::Matrix<double, 9, 1>::Zero();
   // The limit at `level` for this split's dof, the splits scanned and the family.
   double LimitAt(double level) const;

@@ -249,6 +249,51 @@ TEST(SignsTest, SplitTestOfOneCauseIsNestedAndFindsTheBump) {
   EXPECT_EQ(quiet, 6);
 }
 
+// Beyond about 80 samples the split test scans 64 of the splits; the split it names is where
+// the statistic peaks (refined between the scanned neighbours), not the nearest scanned one. A
+// 160-sample session (3 orientations of 50 steps and 10 single poses) bumped 1 mm / 0.2 deg
+// from its sample 80 on (simulator truth: the samples from half-way on): 80 is not among the
+// 64 scanned (16 + floor(j 128 / 63): ..., 78, 81, ...), the named split is 80 and the one a
+// scan of every split peaks at; the test itself is the scanned one's (chi2 <= peak_chi2).
+TEST(SignsTest, SplitTestNamesTheSplitWhereItPeaksBeyondTheScannedSplits) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    SimulatorOptions so;
+    so.seed = 700 + seed;
+    so.steps_per_group = 50;
+    so.extra_orientations = 10;
+    so.bump_mm = 1.0;
+    so.bump_deg = 0.2;
+    const SimulatedSession s = Simulate(so);
+    ASSERT_EQ(s.session.samples.size(), 160u);
+    const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+    std::vector<double> weights;
+    const std::vector<CenterObservation> obs = ObservationsOf(s, r, 1, 4e-4, &weights);
+    for (size_t i = 0; i < obs.size(); ++i) ASSERT_GT(weights[i], 0.0) << "sample " << i;
+    CentreModelOptions mo;
+    const CentreModel m =
+        FitCentreModelAtDataScale(obs, weights, s.session.sphere_radius_mm, r.solution, &mo);
+    ASSERT_TRUE(m.ok);
+    const SplitTest t = TestSplits(m, obs, weights, INFINITY, 0.99, 64, SplitMoves::kHandEye);
+    const SplitTest every = TestSplits(m, obs, weights, INFINITY, 0.99, 1000, SplitMoves::kHandEye);
+    ASSERT_TRUE(t.ok && every.ok);
+    EXPECT_EQ(t.splits, 64);
+    EXPECT_EQ(every.splits, 160 - 2 * 16 + 1);
+    EXPECT_GT(t.chi2, t.limit) << "seed " << so.seed;
+    EXPECT_EQ(t.first_later, 80u) << "seed " << so.seed;
+    EXPECT_EQ(t.first_later, every.first_later) << "seed " << so.seed;
+    EXPECT_NEAR(t.peak_chi2, every.chi2, 1e-6 * every.chi2);
+    EXPECT_LE(t.chi2, t.peak_chi2);
+    // The verdict names that split by its samples' ids.
+    bool named = false;
+    for (const std::string& reason : r.verdict.reasons) {
+      named = named ||
+              reason.find("the samples from " + s.session.samples[80].id + " on and those up to " +
+                          s.session.samples[79].id + " ") != std::string::npos;
+    }
+    EXPECT_TRUE(named) << "seed " << so.seed << ": " << r.verdict.Headline();
+  }
+}
+
 // Sides from session.json and from the operator are never changed, even when wrong; the
 // operator's override wins over session.json's.
 TEST(SignsTest, GivenSidesAreNeverChanged) {
