@@ -957,15 +957,39 @@ std::string SuggestWindow(const Session& session, const std::vector<ArcFit>& arc
   return "no wider window keeps it solvable; try --window none";
 }
 
+}  // namespace
+
+Eigen::Matrix<double, 6, 1> WindowDifferenceSigma(const Eigen::Matrix<double, 6, 1>& sigma,
+                                                  int used, int probe_used, int common) {
+  // Samples of equal weight: one sample's variance is used * sigma^2, and the difference of the
+  // estimates from sets A and B has (1/|A| + 1/|B| - 2 |A and B| / (|A| |B|)) times it (for
+  // A inside B: 1/|A| - 1/|B|, Cov_small - Cov_large).
+  const double a = std::max(1, used), b = std::max(1, probe_used);
+  const double c = std::clamp(common, 0, std::min(used, probe_used));
+  const double factor = 1.0 / a + 1.0 / b - 2.0 * c / (a * b);
+  // The floor: the difference one sample of the larger set makes, 1 / (n (n - 1)).
+  const double n = std::max(a, b);
+  const double floor = 1.0 / (n * std::max(1.0, n - 1.0));
+  return sigma * std::sqrt(a * std::max(factor, floor));
+}
+
+double WindowShiftLimitSigma(double level, int probes) {
+  const int m = 6 * std::max(probes, 1);
+  return NormalQuantile(1.0 - (1.0 - level) / (2.0 * m));
+}
+
+namespace {
+
 // The result's stability under the r/R window (issue 15: moving the upper bound from 0.92 to
 // 0.97 moved a hand-eye by 65 mm and flipped a side, unannounced): each bound moved by
 // options.window_probe up and down and the result re-solved; the largest move of the hand-eye
-// in its 1 sigma goes to the result and, above the influence limits, to the verdict.
+// in the 1 sigma of the difference of the two (nested) solves goes to the result and, above
+// its limit, to the verdict.
 void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
                   const CalibrationOptions& options, CalibrationResult* result) {
   const double ratio_radius = result->ratio_radius_mm;
-  // In the result's 1 sigma where it includes the robot's error (eiv), else in the centre
-  // model's (a sensor-noise-only sigma would make every move look large).
+  // The result's 1 sigma where it includes the robot's error (eiv), else the centre model's (a
+  // sensor-noise-only sigma would make every move look large).
   Eigen::Matrix<double, 6, 1> sigma = result->judged_sigma;
   if (result->sigma_includes_robot) sigma << result->std_rotation_deg, result->std_translation_mm;
   if (!options.window || !(options.window_probe > 0) || !sigma.allFinite() ||
@@ -973,7 +997,8 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
     return;
   const std::array<double, 2> window = *options.window;
   const Eigen::Isometry3d& base = result->solution.flange_from_sensor;
-  double worst = 0.0;
+  double worst = 0.0, worst_in_result = 0.0;
+  int solved = 0;
   std::string what;
   std::vector<std::string> unsolvable;  // Probes with too few samples to solve.
   for (int b = 0; b < 2; ++b) {
@@ -996,8 +1021,21 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
                              Fmt(" bound %.3f", moved[b]) + (narrows ? "" : " (adds samples)"));
         continue;
       }
-      const HandEyeMove move = MoveOf(base, r.solution.flange_from_sensor, sigma);
+      ++solved;
+      // The move's yardstick: the difference of the two sample sets at the result's scale (a
+      // probe's own sigma would grow with the samples it admits that do not fit).
+      int probe_used = 0, common = 0;
+      for (size_t i = 0; i < r.samples.size() && i < result->samples.size(); ++i) {
+        const bool in_probe = r.samples[i].status == SampleStatus::kUsed;
+        probe_used += in_probe;
+        common += in_probe && result->samples[i].status == SampleStatus::kUsed;
+      }
+      const Eigen::Matrix<double, 6, 1> difference =
+          WindowDifferenceSigma(sigma, result->used, probe_used, common);
+      const HandEyeMove move = MoveOf(base, r.solution.flange_from_sensor, difference);
       const double shift = move.sigmas;
+      worst_in_result =
+          std::max(worst_in_result, MoveOf(base, r.solution.flange_from_sensor, sigma).sigmas);
       const Eigen::Vector3d& dw = move.rotation_deg;
       const Eigen::Vector3d& dt = move.translation_mm;
       int sides = 0;
@@ -1010,7 +1048,8 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
         worst = shift;
         what = std::string(b == 0 ? "lower" : "upper") +
                Fmt(" bound %.3f -> %.3f: %.2f mm / ", window[b], moved[b], dt.norm()) +
-               Fmt("%.3f deg", dw.norm()) +
+               Fmt("%.3f deg", dw.norm()) + Fmt(", %d samples in, ", probe_used - common) +
+               Fmt("%d out", result->used - common) +
                (sides > 0
                     ? ", " + std::to_string(sides) + (sides > 1 ? " sides change" : " side changes")
                     : std::string());
@@ -1028,6 +1067,7 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
   }
   result->checks.push_back("r/R window");
   result->window_shift_sigma = std::min(worst, 1e6);
+  result->window_shift_result_sigma = std::min(worst_in_result, 1e6);
   result->window_shift = what;
   if (!unsolvable.empty()) {
     std::string list;
@@ -1039,15 +1079,25 @@ void AssessWindow(const Session& session, const std::vector<ArcFit>& arcs,
                             " no solve succeeds: the result rests on the samples near that "
                             "bound; widen the window or add samples inside it");
   }
+  // Each of the six parameters of each probe is a normal deviate of the difference when the
+  // window does not matter: the limits are the verdict's levels (fail at chi2_level, warn at
+  // 99%), Bonferroni-corrected over the 6 x probes compared.
   const VerdictOptions& vo = options.verdict;
-  if (worst > vo.influence_warn_sigma) {
+  const double warn_limit = WindowShiftLimitSigma(0.99, solved);
+  const double fail_limit = WindowShiftLimitSigma(vo.chi2_level, solved);
+  if (worst > warn_limit) {
+    const bool fail = worst > fail_limit;
     result->verdict.Add(
-        worst > vo.influence_fail_sigma ? VerdictLevel::kFail : VerdictLevel::kWarn,
-        Fmt("moving the r/R window's bound by %.2f moves the hand-eye by %.1f sigma (",
+        fail ? VerdictLevel::kFail : VerdictLevel::kWarn,
+        Fmt("moving the r/R window's bound by %.2f moves the hand-eye by %.1f sigma of the "
+            "difference (",
             options.window_probe, worst) +
             what +
-            "): the result depends on the window; use no window (the default weighting), or "
-            "add samples with planes well inside it");
+            Fmt("; %.1f sigma at the limit of %.1f%% over ", fail ? fail_limit : warn_limit,
+                100.0 * (fail ? vo.chi2_level : 0.99)) +
+            std::to_string(6 * solved) +
+            " parameter moves): the result depends on the window; use no window (the default "
+            "weighting), or add samples with planes well inside it");
   }
 }
 
@@ -1505,7 +1555,8 @@ std::string CalibrationResult::BriefReport(PoseConvention convention,
   out << "samples: " << used << " used, " << rejected << " rejected\n";
   if (window && window_shift_sigma >= 0) {
     out << Fmt("r/R window [%.2f, %.2f]: ", (*window)[0], (*window)[1])
-        << Fmt("moving a bound moves the hand-eye by at most %.1f sigma (", window_shift_sigma)
+        << Fmt("moving a bound moves the hand-eye by at most %.1f sigma of the difference (",
+               window_shift_sigma)
         << window_shift << ")\n";
   }
   out << "consistency (paper eq. 12-13; not accuracy):\n";

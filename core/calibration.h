@@ -159,12 +159,16 @@ struct CalibrationResult {
   // translation mm; the result's, or the centre model's at the data's robot scale where larger.
   // Zero when not assessed.
   Eigen::Matrix<double, 6, 1> judged_sigma = Eigen::Matrix<double, 6, 1>::Zero();
-  // With a window: the largest move of the hand-eye (max over the six parameters), in its 1
-  // sigma (judged_sigma for a method whose sigma is the sensor noise only), when one bound of
-  // the window moves by window_probe, and that move (e.g. "upper bound 0.920 -> 0.970: 0.41 mm
-  // / 0.052 deg, 1 side changes"); -1 when not judged.
+  // With a window: the largest move of the hand-eye (max over the six parameters) when one
+  // bound of the window moves by window_probe, in the 1 sigma of the difference between the two
+  // solves (WindowDifferenceSigma: they share most samples), and that move (e.g. "upper bound
+  // 0.920 -> 0.970: 0.41 mm / 0.052 deg, 3 samples in, 0 out, 1 side changes"); -1 when not
+  // judged.
   double window_shift_sigma = -1.0;
   std::string window_shift;
+  // The same largest move in the result's own 1 sigma (judged_sigma for a method whose sigma is
+  // the sensor noise only); -1 when not judged. Not written to result.json.
+  double window_shift_result_sigma = -1.0;
   // The verdict's checks that ran (e.g. "influence", "chi^2", "split", "radius", "1 sigma",
   // "r/R window"): a check lacking here could not be made (too few samples, no model).
   std::vector<std::string> checks;
@@ -185,6 +189,21 @@ std::vector<std::string> EffectiveGroups(const Session& session, double toleranc
 // ArcFit::covariance), with u, v along the two in-plane sensor axes in increasing axis order
 // (CenterObservation::circle_covariance).
 Eigen::Matrix3d SampleCircleCovariance(const Session& session, const ArcFit& fit);
+
+// The 1 sigma of the difference between an estimate of 1 sigma `sigma` from `used` samples and
+// one from `probe_used` samples, `common` of them shared, per parameter, at the same scale:
+// sigma * sqrt(used (1/used + 1/probe_used - 2 common / (used probe_used))), samples counted
+// alike (for one set inside the other: Cov_small - Cov_large). Never below the difference one
+// sample of the larger set makes, n of them: sigma * sqrt(used / (n (n - 1))) (for the result
+// with one sample fewer: sigma / sqrt(used - 1)); a floor where the two sets are the same and
+// only a side or the solver moved.
+Eigen::Matrix<double, 6, 1> WindowDifferenceSigma(const Eigen::Matrix<double, 6, 1>& sigma,
+                                                  int used, int probe_used, int common);
+
+// The limit of the window's stability (window_shift_sigma) at `level` when `probes` moved
+// windows were solved: the two-sided normal quantile Bonferroni-corrected over the 6 x probes
+// parameter moves compared, e.g. 3.53 at 99% and 4.10 at 99.9% for 4 probes.
+double WindowShiftLimitSigma(double level, int probes);
 
 // Stage 1, cached by the window: one arc fit per sample.
 std::vector<ArcFit> FitArcs(const Session& session, const ArcFitOptions& options);

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #include "core/error.h"
 #include "core/result_io.h"
 #include "core/result_read.h"
+#include "core/signs.h"
 #include "core/simulator.h"
 
 namespace spherecal {
@@ -356,7 +358,8 @@ TEST(CalibrationTest, WindowStabilityIsMeasuredAndSmallOnAGoodCell) {
     c.window = ParseWindowSpec("paper");
     const CalibrationResult r = Calibrate(s.session, c);
     EXPECT_GE(r.window_shift_sigma, 0.0);
-    EXPECT_LT(r.window_shift_sigma, 2.0) << r.window_shift;
+    EXPECT_LT(r.window_shift_result_sigma, 2.0) << r.window_shift;
+    EXPECT_LT(r.window_shift_sigma, WindowShiftLimitSigma(0.99, 4)) << r.window_shift;
     EXPECT_NE(r.window_shift.find(" bound 0."), std::string::npos) << r.window_shift;
     for (const std::string& reason : r.verdict.reasons) {
       EXPECT_EQ(reason.find("r/R window"), std::string::npos) << reason;
@@ -370,8 +373,135 @@ TEST(CalibrationTest, WindowStabilityIsMeasuredAndSmallOnAGoodCell) {
     c.method = "joint";
     const CalibrationResult joint = Calibrate(s.session, c);
     EXPECT_GE(joint.window_shift_sigma, 0.0);
-    EXPECT_LT(joint.window_shift_sigma, 2.0) << joint.window_shift;
+    EXPECT_LT(joint.window_shift_result_sigma, 2.0) << joint.window_shift;
+    EXPECT_LT(joint.window_shift_sigma, WindowShiftLimitSigma(0.99, 4)) << joint.window_shift;
   }
+}
+
+// The window's probes share most samples with the result, so a move is judged in the 1 sigma
+// of the difference of the two solves (for nested sets Cov_small - Cov_large), floored at one
+// sample's; hand-computed values, and the limits the normal quantile gives.
+TEST(CalibrationTest, WindowDifferenceSigmaIsThatOfTheSampleSets) {
+  Eigen::Matrix<double, 6, 1> sigma;
+  sigma << 0.02, 0.02, 0.02, 0.2, 0.2, 0.3;  // From 30 samples.
+  // 20 of the 30: 30 (1/20 - 1/30) = 0.5.
+  EXPECT_TRUE(WindowDifferenceSigma(sigma, 30, 20, 20).isApprox(sigma * std::sqrt(0.5), 1e-12));
+  // The 30 and 6 more: 30 (1/30 + 1/36 - 2 * 30 / (30 * 36)) = 30 (1/30 - 1/36) = 1/6.
+  EXPECT_TRUE(
+      WindowDifferenceSigma(sigma, 30, 36, 30).isApprox(sigma * std::sqrt(1.0 / 6.0), 1e-12));
+  // 2 out and 2 others in (28 shared): 30 (2/30 - 2 * 28 / 900) = 4/30.
+  EXPECT_TRUE(
+      WindowDifferenceSigma(sigma, 30, 30, 28).isApprox(sigma * std::sqrt(4.0 / 30.0), 1e-12));
+  // The same set (only a side or the solver moved): the floor, one sample out of 30.
+  EXPECT_TRUE(WindowDifferenceSigma(sigma, 30, 30, 30).isApprox(sigma / std::sqrt(29.0), 1e-12));
+  EXPECT_TRUE(WindowDifferenceSigma(sigma, 30, 29, 29).isApprox(sigma / std::sqrt(29.0), 1e-12));
+  // Two-sided normal quantiles at 0.01 and 0.001 over 24 parameter moves, 1 - 0.01 / 48 and
+  // 1 - 0.001 / 48: 3.52930 and 4.09804 (Python's statistics.NormalDist().inv_cdf).
+  EXPECT_NEAR(WindowShiftLimitSigma(0.99, 4), 3.52930, 1e-4);
+  EXPECT_NEAR(WindowShiftLimitSigma(0.999, 4), 4.09804, 1e-4);
+  EXPECT_NEAR(WindowShiftLimitSigma(0.99, 1), NormalQuantile(1.0 - 0.01 / 12), 1e-12);
+}
+
+// On good simulated cells (truth: nothing depends on the window) the move of the hand-eye when
+// a bound moves by 0.05 scatters over the seeds within the 1 sigma of the difference (RMS of
+// move / that sigma below 1.6 and above 0.25), where in the result's own 1 sigma it is well
+// below that (the old yardstick made a dependence look smaller); the result reports the
+// largest such move over its probes, in that sigma.
+TEST(CalibrationTest, WindowMoveScattersAsTheSigmaOfTheDifference) {
+  double sum_difference = 0.0, sum_result = 0.0;
+  int count = 0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    SimulatorOptions o;
+    o.seed = 300 + seed;
+    const SimulatedSession s = Simulate(o);
+    CalibrationOptions c;
+    c.window = ParseWindowSpec("paper");
+    const CalibrationResult r = Calibrate(s.session, c);
+    c.window_probe = 0.0;
+    for (const std::array<double, 2> w :
+         {std::array<double, 2>{0.55, 0.92}, {0.65, 0.92}, {0.6, 0.87}, {0.6, 0.97}}) {
+      c.window = w;
+      const CalibrationResult probe = Calibrate(s.session, c);
+      int common = 0;
+      for (size_t i = 0; i < r.samples.size(); ++i) {
+        common += r.samples[i].status == SampleStatus::kUsed &&
+                  probe.samples[i].status == SampleStatus::kUsed;
+      }
+      if (common == r.used && common == probe.used) continue;  // No plane crossed.
+      Eigen::Matrix<double, 6, 1> sr;
+      sr << r.std_rotation_deg, r.std_translation_mm;
+      const Eigen::Matrix<double, 6, 1> d = WindowDifferenceSigma(sr, r.used, probe.used, common);
+      const HandEyeMove move =
+          MoveOf(r.solution.flange_from_sensor, probe.solution.flange_from_sensor, sr);
+      Eigen::Matrix<double, 6, 1> m;
+      m << move.rotation_deg, move.translation_mm;
+      for (int k = 0; k < 6; ++k) {
+        sum_difference += (m[k] / d[k]) * (m[k] / d[k]);
+        sum_result += (m[k] / sr[k]) * (m[k] / sr[k]);
+        ++count;
+      }
+      EXPECT_GE(
+          r.window_shift_sigma,
+          MoveOf(r.solution.flange_from_sensor, probe.solution.flange_from_sensor, d).sigmas - 1e-9)
+          << "seed " << o.seed << ": the largest probe's move";
+    }
+    EXPECT_GE(r.window_shift_sigma, r.window_shift_result_sigma);
+  }
+  ASSERT_GE(count, 6 * 6);
+  const double rms_difference = std::sqrt(sum_difference / count);
+  const double rms_result = std::sqrt(sum_result / count);
+  std::printf("window moves: RMS %.2f sigma of the difference, %.2f of the result's (%d)\n",
+              rms_difference, rms_result, count);
+  // Measured: 0.38 and 0.22 (72 moves): eiv's sigma is conservative here, so is the yardstick.
+  EXPECT_GT(rms_difference, 0.25);
+  EXPECT_LT(rms_difference, 1.6);
+  EXPECT_LT(rms_result, 0.7 * rms_difference);
+}
+
+// With --estimate-radius every r/R is taken against the estimated R, the reasons that explain
+// the samples left out too: a radius written 1% too large (simulator: the true one is the
+// written one / 1.01) puts the r/R of every sample 1% low at the certified R; the reasons of the
+// samples outside the window quote the r/R at the true radius (within 0.002) and at the radius
+// the result takes them against, not the certified one's.
+TEST(CalibrationTest, ReasonsOfUnusedSamplesQuoteTheEstimatedRadius) {
+  int checked = 0, distinct = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    o.radius_error = 0.01;
+    const SimulatedSession s = Simulate(o);
+    CalibrationOptions c;
+    c.window = ParseWindowSpec("paper");
+    c.estimate_radius = true;
+    const CalibrationResult r = Calibrate(s.session, c);
+    ASSERT_NEAR(r.ratio_radius_mm, s.truth.sphere_radius_mm, 0.05) << "seed " << seed;
+    for (const SampleResult& sr : r.samples) {
+      if (sr.status != SampleStatus::kOutsideWindow) continue;
+      const double at_truth = sr.arc.radius / s.truth.sphere_radius_mm;
+      const double at_certified = sr.arc.radius / s.session.sphere_radius_mm;
+      distinct += std::abs(at_truth - at_certified) > 0.005;  // The two are told apart.
+      double quoted = 0.0;
+      ASSERT_EQ(std::sscanf(sr.reason.c_str(), "r/R %lf outside", &quoted), 1) << sr.reason;
+      EXPECT_NEAR(quoted, at_truth, 0.002) << sr.id << ": " << sr.reason;
+      EXPECT_NEAR(quoted, sr.arc.radius / r.ratio_radius_mm, 0.0005) << sr.reason;
+      EXPECT_NEAR(quoted, sr.r_over_R, 0.0005) << sr.reason;
+      ++checked;
+    }
+    // The window's probes and the warnings quote no r/R at the certified radius either.
+    for (const std::string& w : r.warnings) {
+      for (const SampleResult& sr : r.samples) {
+        if (!sr.arc.ok) continue;
+        char certified[32];
+        std::snprintf(certified, sizeof(certified), "r/R %.3f",
+                      sr.arc.radius / s.session.sphere_radius_mm);
+        if (std::abs(sr.arc.radius / s.session.sphere_radius_mm - sr.r_over_R) > 0.0006) {
+          EXPECT_EQ(w.find(certified), std::string::npos) << w;
+        }
+      }
+    }
+  }
+  EXPECT_GE(checked, 8);
+  EXPECT_GE(distinct, 4);
 }
 
 // Samples just outside the window whose profiles are 1 mm off (a sensor's edge region, a
@@ -394,7 +524,9 @@ TEST(CalibrationTest, WindowThatDecidesTheResultFailsTheVerdict) {
     }
     ASSERT_GE(moved, 3) << "seed " << seed;
     const CalibrationResult r = Calibrate(s.session, c);
-    EXPECT_GT(r.window_shift_sigma, c.verdict.influence_fail_sigma) << r.window_shift;
+    EXPECT_GT(r.window_shift_result_sigma, c.verdict.influence_fail_sigma) << r.window_shift;
+    EXPECT_GT(r.window_shift_sigma, WindowShiftLimitSigma(c.verdict.chi2_level, 4))
+        << r.window_shift;
     EXPECT_EQ(r.verdict.level, VerdictLevel::kFail);
     bool said = false;
     for (const std::string& reason : r.verdict.reasons) {

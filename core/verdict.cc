@@ -54,9 +54,8 @@ bool VerdictOptions::IsValid(std::string* error) const {
   return true;
 }
 
-double Chi2Quantile(double dof, double level) {
-  // Normal quantile by Acklam's rational approximation's central/tail forms (|error| < 1e-8).
-  const double p = level;
+double NormalQuantile(double p) {
+  // Acklam's rational approximation's central and tail forms (|error| < 1e-8).
   double z;
   {
     static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
@@ -74,12 +73,21 @@ double Chi2Quantile(double dof, double level) {
       const double q = std::sqrt(-2 * std::log(1 - p));
       z = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+    } else if (p < 0.02425) {
+      const double q = std::sqrt(-2 * std::log(p));
+      z = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+          ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
     } else {
       const double q = p - 0.5, r = q * q;
       z = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
           (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
     }
   }
+  return z;
+}
+
+double Chi2Quantile(double dof, double level) {
+  const double z = NormalQuantile(level);
   const double k = 2.0 / (9.0 * dof);
   const double t = 1.0 - k + z * std::sqrt(k);
   return dof * t * t * t;

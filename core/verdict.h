@@ -41,6 +41,10 @@ struct VerdictOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Quantile of the standard normal distribution at probability p in (0, 1) (Acklam's rational
+// approximation, relative error below 1.2e-9).
+double NormalQuantile(double p);
+
 // Upper quantile of chi^2 with `dof` degrees of freedom at probability `level` (Wilson-Hilferty;
 // within 1% for dof >= 3 at the levels used here).
 double Chi2Quantile(double dof, double level);

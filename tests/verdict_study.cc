@@ -1,6 +1,7 @@
 // Prints the README's verdict table: per simulated cell, good or faulty, how often the verdict
 // is pass / warn / fail, and the worst translation error a result that did not fail had.
-// Usage: spherecal_verdict_study [SEEDS=20] [v: one line per seed]
+// Usage: spherecal_verdict_study [SEEDS=20] [v: one line per seed | w: with the paper's r/R
+// window, and the window's stability (window_shift_sigma) per cell]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -16,7 +17,8 @@ struct Case {
 };
 int main(int argc, char** argv) {
   int n = argc > 1 ? atoi(argv[1]) : 20;
-  bool verbose = argc > 2;
+  const bool windowed = argc > 2 && std::string(argv[2]) == "w";
+  bool verbose = argc > 2 && !windowed;
   std::vector<Case> cases;
   auto add = [&](std::string name, bool good, auto f, int ws = 0) {
     Case c;
@@ -77,6 +79,7 @@ int main(int argc, char** argv) {
     double worst = 0;
     std::vector<double> errs;
     std::map<std::string, int> reasons;
+    std::vector<double> shifts, in_result;
     for (int seed = 1; seed <= n; ++seed) {
       SimulatorOptions o = c.o;
       o.seed = 1000 + seed;
@@ -88,7 +91,11 @@ int main(int argc, char** argv) {
         }
       }
       try {
-        CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+        CalibrationOptions options;
+        if (windowed) options.window = ParseWindowSpec("paper");
+        CalibrationResult r = Calibrate(s.session, options);
+        if (r.window_shift_sigma >= 0) shifts.push_back(r.window_shift_sigma);
+        if (r.window_shift_result_sigma >= 0) in_result.push_back(r.window_shift_result_sigma);
         double e =
             (r.solution.flange_from_sensor.translation() - s.truth.flange_from_sensor.translation())
                 .norm();
@@ -110,6 +117,15 @@ int main(int argc, char** argv) {
     std::sort(errs.begin(), errs.end());
     printf("| %s | %d | %d | %d | %d | %d | %.2f | %.2f |\n", c.name.c_str(), n, levels["pass"],
            levels["warn"], levels["fail"], errors, errs.empty() ? 0 : errs[errs.size() / 2], worst);
+    if (!shifts.empty()) {
+      std::sort(shifts.begin(), shifts.end());
+      std::sort(in_result.begin(), in_result.end());
+      printf(
+          "      window shift, sigma of the difference: median %.2f, max %.2f; in the result's "
+          "sigma: median %.2f, max %.2f\n",
+          shifts[shifts.size() / 2], shifts.back(), in_result[in_result.size() / 2],
+          in_result.back());
+    }
     for (auto& [r, k] : reasons) printf("      %3d  %s\n", k, r.c_str());
   }
 }

@@ -137,12 +137,13 @@ void BuildTitleBar(vtkRenderer* r, const Box& b, const ReportInput& in, const st
   Text(r, in.date, b.w - pad, b.h - 0.55 * big, FontFace::kSansBold, big, white, true, true);
   const std::string folder = s.folder.empty() ? "" : "session " + s.folder.string() + " · ";
   const std::string window =
-      res.window ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1]) +
-                       (res.window_shift_sigma >= 0
-                            ? Format(", a bound moved shifts the hand-eye ≤ %.1f σ",
-                                     res.window_shift_sigma)
-                            : std::string())
-                 : "no r/R window";
+      res.window
+          ? Format("r/R window [%.2f, %.2f]", (*res.window)[0], (*res.window)[1]) +
+                (res.window_shift_sigma >= 0
+                     ? Format(", a bound moved shifts the hand-eye ≤ %.1f σ of the difference",
+                              res.window_shift_sigma)
+                     : std::string())
+          : "no r/R window";
   const std::string rest = std::to_string(s.samples.size()) + " samples · method " + res.method +
                            " · " + window + (in.source.empty() ? "" : " · " + in.source);
   const double version_w = TextWidth(in.version, FontFace::kSans, small);
