@@ -8,6 +8,7 @@
 
 #include "core/arc_fit.h"
 #include "core/calibration.h"
+#include "core/plan.h"
 #include "core/result_io.h"
 #include "core/simulator.h"
 #include "core/verify.h"
@@ -113,6 +114,17 @@ void BM_Verify(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(Verify(check.session, reference));
 }
 BENCHMARK(BM_Verify)->Arg(5)->Arg(12)->Arg(30)->Unit(benchmark::kMillisecond);
+
+// spherecal plan in-process (issue 18: N = 30 from 10^4 candidates <= 2 s): the simulated paper
+// cell, N poses (casting every candidate through the sensor model, the greedy design and the
+// predicted 1 sigma).
+void BM_Plan(benchmark::State& state) {
+  const PlanCell cell = SimulatedPlanCell();
+  PlanOptions o;
+  o.samples = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(MakePlan(cell, o));
+}
+BENCHMARK(BM_Plan)->Arg(12)->Arg(30)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace spherecal
