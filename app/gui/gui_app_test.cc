@@ -351,6 +351,25 @@ TEST_F(GuiAppTest, TheEstimatedRadiusIsCarriedThrough) {
       << app_->views().ratio_title();
 }
 
+// Issue 15 #5: the joint method's 1 sigma is the sensor noise only, and the Solve panel says so
+// where it shows it; eiv's includes the robot's error and is not so labelled.
+TEST_F(GuiAppTest, ASigmaWithoutTheRobotsErrorIsLabelledSo) {
+  OpenSimulated(nullptr);
+  Frames(6);
+  ASSERT_TRUE(state().result()->sigma_includes_robot);
+  EXPECT_EQ(Value("solve.rotation_sigma").find("sensor noise only"), std::string::npos)
+      << Value("solve.rotation_sigma");
+  Decisions d = state().decisions();
+  d.method = Method::kJoint;
+  CommitAndShow(d);
+  ASSERT_TRUE(state().result()->has_std);
+  ASSERT_FALSE(state().result()->sigma_includes_robot);
+  EXPECT_NE(Value("solve.rotation_sigma").find("sensor noise only"), std::string::npos)
+      << Value("solve.rotation_sigma");
+  EXPECT_NE(Value("solve.sigma_note").find("sensor noise only"), std::string::npos)
+      << "the translation's ± in the table above";
+}
+
 // Issue 19 #9: selecting a sample as --select does frames it in 3D with its sensor frame, as N
 // does in the window.
 TEST_F(GuiAppTest, SelectFramesTheSampleWithItsSensorFrame) {

@@ -217,8 +217,21 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
                            r->solution.flange_from_sensor.translation().y(),
                            r->solution.flange_from_sensor.translation().z()));
   if (r->has_std) {
-    ImGui::Text("rotation ± %.4f %.4f %.4f deg (1σ, flange x y z)", r->std_rotation_deg[0],
-                r->std_rotation_deg[1], r->std_rotation_deg[2]);
+    // Issue 15 #5: a 1 sigma without the robot's error says so wherever it is shown.
+    const std::string sigma =
+        r->sigma_includes_robot ? "1σ" : "1σ, sensor noise only, not the robot's error";
+    const std::string rotation =
+        Format("rotation ± %.4f %.4f %.4f deg (%s, flange x y z)", r->std_rotation_deg[0],
+               r->std_rotation_deg[1], r->std_rotation_deg[2], sigma.c_str());
+    ImGui::TextWrapped("%s", rotation.c_str());
+    ctx.layout->Value("solve.rotation_sigma", rotation);
+    if (!r->sigma_includes_robot) {
+      const char* note = "the ± above are the sensor noise only (eiv's include the robot's error)";
+      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+      ImGui::TextWrapped("%s", note);
+      ImGui::PopStyleColor();
+      ctx.layout->Value("solve.sigma_note", note);
+    }
   } else {
     ImGui::TextDisabled("this method reports no uncertainty (eiv does)");
   }
