@@ -37,6 +37,10 @@ constexpr double kOutlineWidth = 1.0, kSelectedOutlineWidth = 1.5;
 constexpr double kGlyphSpecular = 0.3;
 constexpr double kGlyphRadius = 0.03;  // Of the sphere's radius.
 constexpr int kGlyphTheta = 16, kGlyphPhi = 12;
+// The selected arc: its colour (the selection's, as the 3D view's ring and the charts' band)
+// and its width in the arcs' line widths.
+constexpr Rgb kSelectedArcColor = {0.08, 0.08, 0.10};
+constexpr double kSelectedArcWidth = 4.5;
 
 // Largest 1, 2 or 5 times a power of ten not above v (v > 0).
 double NiceFloor(double v) {
@@ -232,8 +236,8 @@ vtkSmartPointer<vtkScalarBarActor> ResidualBar(vtkLookupTable* lut, double max_m
 
 void Scene::AddTo(vtkRenderer* renderer) const {
   for (const SampleProps& s : samples) {
-    for (vtkActor* a :
-         {s.points.Get(), s.arc.Get(), s.center.Get(), s.patch_outline.Get(), s.patch.Get()}) {
+    for (vtkActor* a : {s.points.Get(), s.arc_highlight.Get(), s.arc.Get(), s.center.Get(),
+                        s.patch_outline.Get(), s.patch.Get()}) {
       if (a != nullptr) renderer->AddActor(a);
     }
   }
@@ -491,6 +495,42 @@ std::vector<Eigen::Vector3d> FanOutline(const Session& session, double near_mm, 
   return out;
 }
 
+std::vector<Eigen::Vector3d> DiscOutline(const Session& session, double cu, double cv,
+                                         double radius_mm, int steps) {
+  // As FanOutline's: a lower half circle from left to right, then the upper one back, so
+  // that the quads between the two (AddFanQuads) fill the disc.
+  std::vector<Eigen::Vector3d> out;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int i = 0; i <= steps; ++i) {
+      const int j = pass == 0 ? i : steps - i;
+      const double a = kPi * j / steps;
+      const double u = cu - radius_mm * std::cos(a);
+      const double v = cv + (pass == 0 ? -1.0 : 1.0) * radius_mm * std::sin(a);
+      out.push_back(session.SensorPoint(Eigen::Vector2d(u, v)));
+    }
+  }
+  return out;
+}
+
+bool FanHoldsProfile(const std::vector<Eigen::Vector2d>& profile, const ArcFit& arc, double cu,
+                     double cv, double margin_mm, const SensorModel& sensor) {
+  auto inside = [&](const Eigen::Vector2d& p, double slack_mm) {
+    const double range = p.norm();
+    const double angle = std::abs(std::atan2(p.x(), p.y())) * 180.0 / kPi;
+    return p.y() > 0 && range >= sensor.min_range_mm - slack_mm &&
+           range <= sensor.max_range_mm + slack_mm &&
+           angle <= sensor.half_angle_deg + std::atan2(slack_mm, range) * 180.0 / kPi;
+  };
+  if (!arc.ok || arc.inliers.empty()) {
+    // No arc: the sphere's neighbourhood must reach into the fan.
+    return inside(Eigen::Vector2d(cu, cv), margin_mm);
+  }
+  // Up to 2% of the arc's points (or 1 mm) outside the fan: a model that holds the profile.
+  size_t outside = 0;
+  for (int idx : arc.inliers) outside += !inside(profile[idx], 1.0);
+  return outside <= arc.inliers.size() / 50;
+}
+
 Scene BuildScene(const Session& session, const CalibrationResult& result, const SceneOptions& o) {
   Scene scene;
   const Eigen::Vector3d c = result.solution.sphere_center;
@@ -509,6 +549,7 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
     scene.frame_points.push_back(
         c + radius * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1));
   }
+  scene.focus_points = scene.frame_points;
 
   // Residuals of every arc point against the calibrated sphere, for the colour scale.
   std::vector<std::vector<Eigen::Vector3d>> arc_points(n);
@@ -567,14 +608,19 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
 
     const bool selected = i == o.selected_sample;
     if (o.only_selected && !selected) continue;
-    // Patch: the part of the fan within patch_margin * R of the sphere centre.
+    // Patch: the part of the fan within patch_margin * R of the sphere centre, or, where the
+    // sensor model's fan does not hold the sample's profile (a real sensor whose ranges or
+    // origin differ from the model's), the disc of that radius around the sphere centre in
+    // the plane: never a fragment of the model's fan far from the sphere.
     const double half = o.sensor.half_angle_deg;
     double near = o.sensor.min_range_mm, far = o.sensor.max_range_mm, from = -half, to = half;
-    if (!selected) {
-      const Eigen::Vector3d cs = pose.inverse() * c;
-      const double cu = cs[session.profile_axes[0]], cv = cs[session.profile_axes[1]];
+    const Eigen::Vector3d cs = pose.inverse() * c;
+    const double cu = cs[session.profile_axes[0]], cv = cs[session.profile_axes[1]];
+    const bool clipped = !selected || o.selected_patch_margin > 0;
+    const double m = (selected && clipped ? o.selected_patch_margin : o.patch_margin) * radius;
+    props.fan_fits = FanHoldsProfile(session.samples[i].profile, r.arc, cu, cv, m, o.sensor);
+    if (clipped && props.fan_fits) {
       const double rho = std::hypot(cu, cv);
-      const double m = o.patch_margin * radius;
       near = std::clamp(rho - m, o.sensor.min_range_mm, o.sensor.max_range_mm);
       far = std::clamp(rho + m, o.sensor.min_range_mm, o.sensor.max_range_mm);
       if (far - near < 1.0) far = std::min(o.sensor.max_range_mm, near + 1.0);
@@ -585,7 +631,8 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       if (to - from < 0.5) to = std::min(half, from + 0.5);
     }
     props.color = color;
-    props.outline = FanOutline(session, near, far, from, to, 24);
+    props.outline = props.fan_fits ? FanOutline(session, near, far, from, to, 24)
+                                   : DiscOutline(session, cu, cv, m, 24);
     for (auto& p : props.outline) p = pose * p;
     for (size_t k = 0; k < props.outline.size(); k += 6) {
       scene.frame_points.push_back(props.outline[k]);
@@ -609,6 +656,10 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       Eigen::Vector3d d = (r.center_base - c) * scene.center_exaggeration;
       if (d.norm() > 0.9 * radius) d *= 0.9 * radius / d.norm();
       props.center_drawn = c + d;
+      for (size_t k = 0; k < props.arc_polyline.size(); k += 16) {
+        scene.focus_points.push_back(props.arc_polyline[k]);
+      }
+      scene.focus_points.push_back(props.arc_polyline.back());
     }
     if (o.props) {
       props.patch =
@@ -641,6 +692,16 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       props.points->GetProperty()->SetPointSize(static_cast<float>(o.point_size_px));
       props.points->GetProperty()->SetRenderPointsAsSpheres(true);
       props.arc = LineActor(props.arc_polyline, color, o.line_width_px);
+      if (selected && o.highlight_selected_arc) {
+        // The selected arc stands out: a dark line several times an arc's width, just behind
+        // the arc's own line and points (which stay on top), a dark band on either side of
+        // them. (In front of them, or as a tube, the window's final image in strips differed
+        // from the whole one.)
+        props.arc_highlight =
+            LineActor(props.arc_polyline, kSelectedArcColor, kSelectedArcWidth * o.line_width_px);
+        vtkPolyDataMapper::SafeDownCast(props.arc_highlight->GetMapper())
+            ->SetRelativeCoincidentTopologyLineOffsetParameters(0.0, 4.0);
+      }
       vtkNew<vtkSphereSource> glyph;
       glyph->SetCenter(props.center_drawn.x(), props.center_drawn.y(), props.center_drawn.z());
       glyph->SetRadius(scene.center_radius_mm);
@@ -662,10 +723,15 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
     AddAxes(pose.translation(), pose.linear(), axis_length, {"x", "y", "z"},
             o.label_sensor_frame ? "sensor " + result.samples[o.selected_sample].id : "", o.font_px,
             o.line_width_px, o.props ? &scene.sensor_frame : &unused, &scene.frame_points);
-    // The rays bounding the fan, from the sensor origin to the farthest range.
+    // The rays bounding the fan, from the sensor origin to the farthest range (not when the
+    // sensor model does not hold the profile: they would show a fan the sensor does not have).
     const Rgb color = StatusColor(result.samples[o.selected_sample].status);
+    bool fan_fits = true;
+    for (const SampleProps& s : scene.samples) {
+      if (s.index == o.selected_sample) fan_fits = s.fan_fits;
+    }
     for (double t : {-o.sensor.half_angle_deg, o.sensor.half_angle_deg}) {
-      if (!o.props) break;
+      if (!o.props || !fan_fits || !o.fan_rays) break;
       const std::vector<Eigen::Vector3d> ray =
           FanOutline(session, 0.0, o.sensor.max_range_mm, t, t, 1);
       auto line = LineActor({pose * ray[0], pose * ray[2]}, color, 1.0);
@@ -682,18 +748,14 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
   return scene;
 }
 
-void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, double free_top,
-                 double free_bottom) {
-  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d h = scene.mean_plane_normal - scene.mean_plane_normal.dot(up) * up;
-  if (h.norm() < 1e-6) h = Eigen::Vector3d::UnitX();
-  h.normalize();
-  const Eigen::Vector3d t = up.cross(h);
-  const double azimuth = 50.0 * kPi / 180.0, elevation = 28.0 * kPi / 180.0;
-  const Eigen::Vector3d to_camera =
-      (std::cos(elevation) * (std::cos(azimuth) * h + std::sin(azimuth) * t) +
-       std::sin(elevation) * up)
-          .normalized();
+namespace {
+
+// Places `renderer`'s camera looking along -to_camera with view-up `up` (orthogonal to it) so
+// that every point is inside the view of the given aspect with a small margin, the top and
+// bottom fractions left free.
+void FitCamera(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& to_camera,
+               const Eigen::Vector3d& up, double aspect, vtkRenderer* renderer, double free_top,
+               double free_bottom) {
   const Eigen::Vector3d forward = -to_camera;
   const Eigen::Vector3d right = forward.cross(up).normalized();
   const Eigen::Vector3d cam_up = right.cross(forward);
@@ -702,22 +764,25 @@ void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, doubl
   const double tan_full = std::tan(kViewAngleDeg * kPi / 360.0);
   const double tan_v = tan_full * 0.94 * std::max(0.2, 1.0 - free_top - free_bottom);
   const double tan_h = tan_full * 0.94 * aspect;
-  Eigen::Vector3d focal = scene.bounds.center();
+  Eigen::AlignedBox3d box;
+  for (const auto& p : points) box.extend(p);
+  Eigen::Vector3d focal = Eigen::Vector3d::Zero();
+  if (!points.empty()) focal = box.center();
   double distance = 1.0;
   auto fit_distance = [&]() {
     double d = 1e-3;
-    for (const auto& p : scene.frame_points) {
+    for (const auto& p : points) {
       const Eigen::Vector3d q = p - focal;
       const double w = q.dot(to_camera);
       d = std::max({d, std::abs(q.dot(right)) / tan_h + w, std::abs(q.dot(cam_up)) / tan_v + w});
     }
     return d;
   };
-  for (int pass = 0; pass < 3; ++pass) {
+  for (int pass = 0; pass < 3 && !points.empty(); ++pass) {
     distance = fit_distance();
     // Centre the projected extent.
     double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
-    for (const auto& p : scene.frame_points) {
+    for (const auto& p : points) {
       const Eigen::Vector3d q = p - focal;
       const double depth = distance - q.dot(to_camera);
       xmin = std::min(xmin, q.dot(right) / depth);
@@ -737,6 +802,41 @@ void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, doubl
   camera->SetPosition(position.data());
   camera->SetViewUp(cam_up.data());
   renderer->ResetCameraClippingRange();
+}
+
+}  // namespace
+
+void FrameCameraOn(const Scene& scene, const std::vector<Eigen::Vector3d>& points, double aspect,
+                   vtkRenderer* renderer, double free_top, double free_bottom) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d h = scene.mean_plane_normal - scene.mean_plane_normal.dot(up) * up;
+  if (h.norm() < 1e-6) h = Eigen::Vector3d::UnitX();
+  h.normalize();
+  const Eigen::Vector3d t = up.cross(h);
+  const double azimuth = 50.0 * kPi / 180.0, elevation = 28.0 * kPi / 180.0;
+  const Eigen::Vector3d to_camera =
+      (std::cos(elevation) * (std::cos(azimuth) * h + std::sin(azimuth) * t) +
+       std::sin(elevation) * up)
+          .normalized();
+  FitCamera(points, to_camera, up, aspect, renderer, free_top, free_bottom);
+}
+
+void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, double free_top,
+                 double free_bottom) {
+  FrameCameraOn(scene, scene.frame_points, aspect, renderer, free_top, free_bottom);
+}
+
+void FrameAlongView(const std::vector<Eigen::Vector3d>& points, double aspect,
+                    vtkRenderer* renderer, double free_top, double free_bottom) {
+  vtkCamera* camera = renderer->GetActiveCamera();
+  double dop[3], up[3];
+  camera->GetDirectionOfProjection(dop);
+  camera->GetViewUp(up);
+  const Eigen::Vector3d to_camera = -Eigen::Vector3d(dop[0], dop[1], dop[2]).normalized();
+  Eigen::Vector3d u(up[0], up[1], up[2]);
+  u -= u.dot(to_camera) * to_camera;
+  if (u.norm() < 1e-9) u = to_camera.unitOrthogonal();
+  FitCamera(points, to_camera, u.normalized(), aspect, renderer, free_top, free_bottom);
 }
 
 }  // namespace spherecal

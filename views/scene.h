@@ -38,10 +38,19 @@ struct SceneOptions {
   // Name the selected sample's sensor frame ("sensor ID"). Default true; the report's overview,
   // which shows only that sample, turns it off.
   bool label_sensor_frame = true;
+  // Draw the selected sample's arc as a wide dark line (SampleProps::arc_highlight), so that
+  // it stands out among the others (the window). Default false.
+  bool highlight_selected_arc = false;
   // Each sample's laser-plane patch is the part of the sensor's fan within patch_margin * R of
   // the sphere centre, in range and across (the whole fan for the selected sample).
   // Default 1.15.
   double patch_margin = 1.15;
+  // The selected sample's patch likewise within this many R of the sphere centre; 0 draws its
+  // whole fan. Default 0 (the report's overview shows where the sensor was); the window, framed
+  // on the sphere, clips it.
+  double selected_patch_margin = 0.0;
+  // The selected sample's fan rays, from its sensor to the farthest range. Default true.
+  bool fan_rays = true;
   bool residual_bar = true;  // Show the residual scalar bar. Default true.
   // Sphere-centre observations are drawn at c + k (x_i - c): k = 1 is true scale; 0 chooses a
   // round k (1, 2, 5 x 10^n) that spreads the used observations over about a quarter of R,
@@ -73,9 +82,15 @@ struct SampleProps {
   vtkSmartPointer<vtkActor> points;         // Arc inliers in base, coloured by residual.
   vtkSmartPointer<vtkActor> arc;            // Fitted arc as a polyline.
   vtkSmartPointer<vtkActor> center;         // Sphere-centre observation glyph, status colour.
-  int arc_point_count = 0;                  // Points in `points`.
+  // The selected sample's arc only: a wide dark line over its own, so that the selected arc
+  // stands out among the others.
+  vtkSmartPointer<vtkActor> arc_highlight;
+  int arc_point_count = 0;                                 // Points in `points`.
   Eigen::Vector3d center_drawn = Eigen::Vector3d::Zero();  // Where the glyph is, base, mm.
   bool has_arc = false;  // The arc fit succeeded: points, arc and centre exist.
+  // The sensor model's fan holds the sample's arc (FanHoldsProfile): its patch is a part of
+  // the fan; else a disc around the sphere centre in its plane, and no fan rays.
+  bool fan_fits = true;
   // What the actors draw, base frame, mm (also without actors): the patch outline (near arc,
   // then far arc back), the fitted arc's polyline, the arc inliers and their residuals.
   std::vector<Eigen::Vector3d> outline, arc_polyline, arc_points;
@@ -103,6 +118,9 @@ struct Scene {
   // Points whose projections the camera must contain (corners of the patches, sphere extremes,
   // axes tips).
   std::vector<Eigen::Vector3d> frame_points;
+  // What a view framed on the calibration shows: the sphere's box and points along every
+  // fitted arc (no patch, fan or sensor frame).
+  std::vector<Eigen::Vector3d> focus_points;
   Eigen::Vector3d mean_plane_normal = Eigen::Vector3d::UnitX();  // Of the laser planes, base.
 
   // Adds every prop but the base axes to `renderer`.
@@ -166,6 +184,19 @@ Eigen::Isometry3d BaseFromSensor(const Session& session, const CalibrationResult
 std::vector<Eigen::Vector3d> FanOutline(const Session& session, double near_mm, double far_mm,
                                         double from_deg, double to_deg, int steps);
 
+// Outline of a disc of `radius_mm` around (cu, cv) in the laser plane (profile coordinates),
+// in FanOutline's form (a lower half circle, then the upper one back; `steps` + 1 points each).
+// Sensor frame, mm.
+std::vector<Eigen::Vector3d> DiscOutline(const Session& session, double cu, double cv,
+                                         double radius_mm, int steps);
+
+// Whether `sensor`'s fan holds a sample's profile: all but 2% of the arc's inliers within its
+// ranges and angle (1 mm of slack); without an arc, whether the point (cu, cv) (the sphere
+// centre in the plane) is within `margin_mm` of the fan. A real sensor whose ranges or origin
+// differ from the model's does not.
+bool FanHoldsProfile(const std::vector<Eigen::Vector2d>& profile, const ArcFit& arc, double cu,
+                     double cv, double margin_mm, const SensorModel& sensor);
+
 // Angles (rad, around fit.center, counter-clockwise from profile axis 0) from the start to the
 // end of the arc the fit's inliers cover: the complement of the largest gap between them.
 // {0, 2 pi} with fewer than two inliers.
@@ -182,6 +213,13 @@ Scene BuildScene(const Session& session, const CalibrationResult& result,
 // fractions of the view free (for captions and legends).
 void FrameCamera(const Scene& scene, double aspect, vtkRenderer* renderer, double free_top = 0.0,
                  double free_bottom = 0.0);
+// The same, with the scene's 3/4 view direction, framing `points` instead of the frame points.
+void FrameCameraOn(const Scene& scene, const std::vector<Eigen::Vector3d>& points, double aspect,
+                   vtkRenderer* renderer, double free_top = 0.0, double free_bottom = 0.0);
+// Moves the camera of `renderer` along its own viewing direction (keeping it and its view-up)
+// and sideways so that every point of `points` is inside the view, as FrameCamera does.
+void FrameAlongView(const std::vector<Eigen::Vector3d>& points, double aspect,
+                    vtkRenderer* renderer, double free_top = 0.0, double free_bottom = 0.0);
 
 // Gives `triad`'s camera the viewing direction of `view`'s, looking at the origin (where
 // Scene::base_axes are), in parallel projection showing the unit axes whole.

@@ -192,6 +192,75 @@ TEST(SceneTest, PatchesLieInTheirLaserPlaneAndCoverTheArc) {
   }
 }
 
+// Issue 19 #5: a real sensor whose profile coordinates the views' sensor model (120-420 mm from
+// its origin) does not hold: every patch is a disc around the sphere in its plane, not a
+// fragment of the model's fan far away; the selected sample has no fan rays; the camera's focus
+// is the sphere and the arcs. With the model's own sensor, the patches are parts of its fan.
+TEST(SceneTest, PatchesStayNearTheSphereWhereTheSensorModelDoesNotHoldTheProfiles) {
+  SimulatedSession sim = DefaultSimulation();
+  for (const SampleProps& s : BuildScene(sim.session, TruthResult(sim)).samples) {
+    EXPECT_TRUE(s.fan_fits) << s.id;
+  }
+  // The same session with the profiles' ranges measured from 250 mm further along the beam.
+  const Eigen::Vector3d shift = sim.session.SensorPoint(Eigen::Vector2d(0.0, 250.0));
+  for (Sample& sample : sim.session.samples) {
+    for (Eigen::Vector2d& p : sample.profile) p.y() -= 250.0;
+  }
+  sim.truth.flange_from_sensor = sim.truth.flange_from_sensor * Eigen::Translation3d(shift);
+  const CalibrationResult result = TruthResult(sim);
+  const Scene scene = BuildScene(sim.session, result);
+  const double R = scene.sphere_radius_mm;
+  int with_arc = 0;
+  for (const SampleProps& s : scene.samples) {
+    EXPECT_FALSE(s.fan_fits) << s.id;
+    ASSERT_FALSE(s.outline.empty());
+    for (const Eigen::Vector3d& p : s.outline) {
+      EXPECT_LT((p - scene.sphere_center).norm(), 1.6 * R) << s.id;
+    }
+    if (!s.has_arc) continue;
+    ++with_arc;
+    // The arc is on its patch: within the disc around the sphere centre's foot in the plane.
+    const Eigen::Isometry3d pose = BaseFromSensor(sim.session, result, s.index);
+    const Eigen::Vector3d n = pose.linear().col(sim.session.NormalAxis());
+    const Eigen::Vector3d c = scene.sphere_center;
+    const Eigen::Vector3d foot = c - (c - pose.translation()).dot(n) * n;
+    for (const Eigen::Vector3d& p : s.arc_points) {
+      EXPECT_LT((p - foot).norm(), 1.15 * R + 1e-6) << s.id;
+    }
+  }
+  EXPECT_GT(with_arc, 20);
+  for (const Eigen::Vector3d& p : scene.focus_points) {
+    EXPECT_LT((p - scene.sphere_center).norm(), std::sqrt(3.0) * R + 1e-6);
+  }
+  SceneOptions o;
+  o.selected_sample = 7;
+  o.only_selected = true;
+  const Scene selected = BuildScene(sim.session, result, o);
+  const Scene own = BuildScene(DefaultSimulation().session, TruthResult(DefaultSimulation()), o);
+  EXPECT_EQ(selected.sensor_frame.size() + 2, own.sensor_frame.size()) << "no fan rays";
+  for (const Eigen::Vector3d& p : selected.samples[0].outline) {
+    EXPECT_LT((p - selected.sphere_center).norm(), 1.6 * R);
+  }
+}
+
+// Issue 19 #4: the window's selection scene draws the selected arc as a wide line.
+TEST(SceneTest, TheSelectedArcIsHighlightedWhenAsked) {
+  const SimulatedSession& sim = DefaultSimulation();
+  SceneOptions o;
+  o.selected_sample = 7;
+  o.only_selected = true;
+  EXPECT_EQ(BuildScene(sim.session, TruthResult(sim), o).samples[0].arc_highlight, nullptr)
+      << "not in the report";
+  o.highlight_selected_arc = true;
+  const Scene scene = BuildScene(sim.session, TruthResult(sim), o);
+  vtkActor* halo = scene.samples[0].arc_highlight;
+  ASSERT_NE(halo, nullptr);
+  EXPECT_GT(halo->GetProperty()->GetLineWidth(),
+            2.0 * scene.samples[0].arc->GetProperty()->GetLineWidth());
+  EXPECT_EQ(PolyOf(halo)->GetNumberOfPoints(),
+            static_cast<vtkIdType>(scene.samples[0].arc_polyline.size()));
+}
+
 TEST(SceneTest, FanOutlineFollowsTheSensorModel) {
   const Session& s = DefaultSimulation().session;
   const SensorModel sensor;

@@ -78,19 +78,18 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   window3d_ = NewPartWindow();
   window3d_final_ = NewPartWindow();
   if (auto* gl = vtkOpenGLRenderWindow::SafeDownCast(window_)) gl->SetFrameBlitModeToNoBlit();
+  // The base axes triad is the window's overlay (GuiApp draws it with ImGui from the camera):
+  // a renderer of its own here cleared a white box over the scene (issue 19 #4).
   view3d_ = NewRenderer(window3d_, true);
-  triad_ = NewRenderer(window3d_, false);
-  // The final image's renderers: the same props, cameras and background.
+  // The final image's renderer: the same props, camera and background.
   view3d_final_ = NewRenderer(window3d_final_, true);
-  triad_final_ = NewRenderer(window3d_final_, false);
   // The final image is rendered in strips (RenderView3D), each with its own projection: its
   // camera is a copy of the view's, and the residual bar (placed in its renderer's viewport)
   // is drawn over it by a renderer of its own.
+  window3d_final_->SetNumberOfLayers(2);
   final_camera_ = vtkSmartPointer<vtkCamera>::New();
   view3d_final_->SetActiveCamera(final_camera_);
-  triad_final_->SetActiveCamera(triad_->GetActiveCamera());
   view3d_final_->SetUseFXAA(true);
-  window3d_final_->SetNumberOfLayers(2);
   bar_final_ = vtkSmartPointer<vtkRenderer>::New();
   bar_final_->SetLayer(1);
   bar_final_->SetPreserveColorBuffer(1);
@@ -103,8 +102,6 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   live_.AddTo(view3d_final_);
   view3d_final_->RemoveViewProp(live_.residual_bar());
   bar_final_->AddViewProp(live_.residual_bar());
-  live_.AddTriadTo(triad_);
-  live_.AddTriadTo(triad_final_);
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -138,17 +135,13 @@ void GuiViews::SetLayout(const ViewLayout& layout) {
 
 void GuiViews::PlaceViewports() {
   const IntBox r = Rect3D();
-  const float side = std::min({130.0f, layout_.view3d.w * 0.22f, layout_.view3d.h * 0.3f});
   const float w3 = static_cast<float>(r.width()), h3 = static_cast<float>(r.height());
   for (vtkRenderer* v : {view3d_.Get(), view3d_final_.Get()})
     SetViewport(v, {0, 0, w3, h3}, r.width(), r.height());
-  for (vtkRenderer* t : {triad_.Get(), triad_final_.Get()}) {
-    SetViewport(t, {4, h3 - side - 4, side, side}, r.width(), r.height());
-  }
   SetViewport(bar_final_, {0, 0, w3, h3}, r.width(), r.height());
   // Strips at least 90 pixels high: each render of a strip pays for all the scene's geometry,
-  // so thinner ones would save little. The triad and the residual bar (renderers of their own,
-  // over the view) are drawn with the last strip, over the strips done before it.
+  // so thinner ones would save little. The residual bar (a renderer of its own, over the view)
+  // is drawn with the last strip, over the strips done before it.
   final_strips_ = std::clamp(r.height() / 90, 1, kMaxFinalStrips);
   for (ChartView* v : {&delta_view_, &ratio_view_, &profile_view_}) {
     const GlRect rect = ToGl(layout_.*(v->rect), layout_.height);
@@ -272,18 +265,23 @@ void GuiViews::Update(const AppState& state) {
     built_for_ = nullptr;
     return;
   }
+  const bool had_scene = scene_.has_value() && camera_set_;
+  const Eigen::Vector3d old_center = scene_ ? scene_->sphere_center : Eigen::Vector3d::Zero();
   if (result_changed) Rebuild3D(state, *result);
   if (result_changed || selection_changed) ApplySelection(state, *result, result_changed);
   if (result_changed || layout_changed) RebuildCharts(state, *result);
   if (result_changed || selection_changed || layout_changed) RebuildProfile(state, *result);
-  if (!camera_set_ || (layout_changed && !result_changed)) {
-    if (!camera_set_) ResetCamera();
+  if (!camera_set_) {
+    ResetCamera();
+  } else if (result_changed && had_scene) {
+    Reframe(state, scene_->sphere_center - old_center);
+  } else if (layout_changed && framing_ == Framing::kWhole) {
+    ResetCamera();
   }
   if (result_changed || selection_changed || layout_changed) rebuilt_ = true;
   built_for_ = result;
   built_selected_ = state.selected;
   built_generation_ = state.result_generation();
-  SyncTriadCamera(view3d_, triad_);  // triad_final_ has triad_'s camera.
 }
 
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {
@@ -314,6 +312,11 @@ SceneOptions GuiViews::SceneOptionsFor(int selected, bool only_selected) const {
   // The full scene is drawn by live_; the selection by its own props over it.
   so.props = only_selected;
   so.context = !only_selected;
+  so.highlight_selected_arc = only_selected;
+  // Framed on the sphere, the selection shows its fan near it (issue 19 #5: the whole fan and
+  // its rays shot off the view); the overlay points to the sensor when it is out of view.
+  so.selected_patch_margin = 1.6;
+  so.fan_rays = false;
   return so;
 }
 
@@ -323,7 +326,7 @@ namespace {
 std::vector<vtkProp*> SelectionProps(const Scene& s) {
   std::vector<vtkProp*> props;
   for (const SampleProps& p : s.samples) {
-    for (vtkActor* a : {p.patch_outline.Get(), p.patch.Get()}) {
+    for (vtkActor* a : {p.arc_highlight.Get(), p.patch_outline.Get(), p.patch.Get()}) {
       if (a != nullptr) props.push_back(a);
     }
   }
@@ -384,6 +387,7 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
     for (size_t i = 0; i < next->samples.size(); ++i) {
       next->samples[i].patch = selection_->samples[i].patch;
       next->samples[i].patch_outline = selection_->samples[i].patch_outline;
+      next->samples[i].arc_highlight = selection_->samples[i].arc_highlight;
     }
     next->sensor_frame = selection_->sensor_frame;
   } else {
@@ -559,11 +563,8 @@ bool GuiViews::RenderView3D(bool final_image, bool whole) {
   } else {
     final_camera_->UseExplicitProjectionTransformMatrixOff();
   }
-  const bool triad = triad_final_->GetDraw() != 0;
-  triad_final_->SetDraw(triad && strips_done_ == n - 1);
   bar_final_->SetDraw(strips_done_ == n - 1);
   window3d_final_->Render();
-  triad_final_->SetDraw(triad);
   bar_final_->SetDraw(1);
   if (++strips_done_ < n) return false;
   strips_done_ = 0;
@@ -747,18 +748,74 @@ void GuiViews::Compose(const std::vector<IntBox>* clip) const {
 void GuiViews::ResetCamera() {
   if (!scene_) return;
   const double aspect = layout_.view3d.h > 0 ? layout_.view3d.w / layout_.view3d.h : 1.6;
-  // Frame what is near the sphere: a selected sample's sensor and whole fan are far away and
-  // would shrink the sphere to a few pixels.
-  Scene near = *scene_;
-  near.frame_points.clear();
-  const Eigen::Vector3d c = near.sphere_center;
-  const double R = near.sphere_radius_mm;
-  for (const Eigen::Vector3d& p : scene_->frame_points) {
-    if ((p - c).norm() < 3.0 * R) near.frame_points.push_back(p);
-  }
-  if (near.frame_points.empty()) near.frame_points = scene_->frame_points;
-  FrameCamera(near, aspect, view3d_, 0.12, 0.10);
+  // Framed on the sphere and the arcs (issue 19 #5): not on the patches, a selected sample's
+  // sensor and fan, or whatever else is far away and would shrink the sphere to a few pixels.
+  FrameCameraOn(*scene_, scene_->focus_points, aspect, view3d_, FreeTop(), kFreeBottom);
   camera_set_ = true;
+  framing_ = Framing::kWhole;
+}
+
+double GuiViews::FreeTop() const {
+  if (!(layout_.view3d.h > 0)) return 0.12;
+  return std::clamp(header_px_ / layout_.view3d.h + 0.02, 0.02, 0.4);
+}
+
+void GuiViews::SetHeaderHeight(float px) {
+  if (std::abs(px - header_px_) < 0.5f) return;
+  header_px_ = px;
+  if (camera_set_ && framing_ == Framing::kWhole) ResetCamera();
+}
+
+bool GuiViews::SphereInView() const {
+  if (!scene_) return false;
+  vtkCamera* cam = view3d_->GetActiveCamera();
+  double dop[3], up[3];
+  cam->GetDirectionOfProjection(dop);
+  cam->GetViewUp(up);
+  const Eigen::Vector3d d(dop[0], dop[1], dop[2]), u0(up[0], up[1], up[2]);
+  const Eigen::Vector3d right = d.cross(u0).normalized(), u = right.cross(d).normalized();
+  const Eigen::Vector3d c = scene_->sphere_center;
+  const double R = scene_->sphere_radius_mm;
+  const PixelRect& v = layout_.view3d;
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(c), Eigen::Vector3d(c + R * right), Eigen::Vector3d(c - R * right),
+        Eigen::Vector3d(c + R * u), Eigen::Vector3d(c - R * u)}) {
+    float x = 0, y = 0;
+    if (!Project(p, &x, &y)) return false;
+    if (x < v.x || x > v.x + v.w || y < v.y + header_px_ || y > v.y + v.h) return false;
+  }
+  return true;
+}
+
+void GuiViews::Reframe(const AppState& state, const Eigen::Vector3d& moved) {
+  switch (framing_) {
+    case Framing::kWhole:
+      ResetCamera();
+      return;
+    case Framing::kSample:
+      FrameSample(state, framed_sample_);
+      return;
+    case Framing::kAlongPlane:
+      LookAlongLaserPlane(state);
+      return;
+    case Framing::kFacePlane:
+      FaceLaserPlane(state);
+      return;
+    case Framing::kOperator:
+      break;
+  }
+  // The operator's camera follows the sphere, and frames it again if it left the view.
+  vtkCamera* cam = view3d_->GetActiveCamera();
+  double f[3], p[3];
+  cam->GetFocalPoint(f);
+  cam->GetPosition(p);
+  cam->SetFocalPoint(f[0] + moved.x(), f[1] + moved.y(), f[2] + moved.z());
+  cam->SetPosition(p[0] + moved.x(), p[1] + moved.y(), p[2] + moved.z());
+  view3d_->ResetCameraClippingRange();
+  if (!SphereInView()) {
+    const double aspect = layout_.view3d.h > 0 ? layout_.view3d.w / layout_.view3d.h : 1.6;
+    FrameAlongView(scene_->focus_points, aspect, view3d_, FreeTop(), kFreeBottom);
+  }
 }
 
 namespace {
@@ -794,7 +851,13 @@ void GuiViews::LookAlongLaserPlane(const AppState& state) {
   const Eigen::Isometry3d T = BaseFromSensor(state.session(), *r, i);
   const Eigen::Vector3d beam = T.linear().col(state.session().profile_axes[1]);
   const Eigen::Vector3d normal = T.linear().col(state.session().NormalAxis());
-  PlaceCamera(view3d_, r->solution.sphere_center, beam, normal, 2.2 * r->solution.sphere_radius);
+  // The camera in the plane (issue 19 #4: looking at the sphere centre, off the plane, showed
+  // the plane as a quad): at the sphere centre's foot in the plane.
+  const Eigen::Vector3d c = r->solution.sphere_center;
+  const Eigen::Vector3d foot = c - (c - T.translation()).dot(normal) * normal;
+  PlaceCamera(view3d_, foot, beam, normal, 2.2 * r->solution.sphere_radius);
+  framing_ = Framing::kAlongPlane;
+  framed_sample_ = i;
 }
 
 void GuiViews::FaceLaserPlane(const AppState& state) {
@@ -805,6 +868,8 @@ void GuiViews::FaceLaserPlane(const AppState& state) {
   const Eigen::Vector3d beam = T.linear().col(state.session().profile_axes[1]);
   const Eigen::Vector3d normal = T.linear().col(state.session().NormalAxis());
   PlaceCamera(view3d_, r->solution.sphere_center, normal, -beam, 2.2 * r->solution.sphere_radius);
+  framing_ = Framing::kFacePlane;
+  framed_sample_ = i;
 }
 
 void GuiViews::FrameSample(const AppState& state, int sample) {
@@ -823,11 +888,14 @@ void GuiViews::FrameSample(const AppState& state, int sample) {
   cam->GetViewUp(up);
   PlaceCamera(view3d_, focal, Eigen::Vector3d(dop[0], dop[1], dop[2]),
               Eigen::Vector3d(up[0], up[1], up[2]), 1.6 * std::max(s.arc.radius, 0.5 * R));
+  framing_ = Framing::kSample;
+  framed_sample_ = sample;
 }
 
 void GuiViews::MouseDown(int button, float x, float y, bool ctrl, bool shift) {
   if (!layout_.view3d.Contains(x, y) || drag_button_ >= 0) return;
   drag_button_ = button;
+  framing_ = Framing::kOperator;
   int dx = 0, dy = 0;
   ToDisplay3D(x, y, &dx, &dy);
   interactor_->SetEventInformation(dx, dy, ctrl ? 1 : 0, shift ? 1 : 0);
@@ -860,6 +928,7 @@ void GuiViews::MouseUp(int button, float x, float y) {
 
 void GuiViews::MouseWheel(float steps, float x, float y) {
   if (!layout_.view3d.Contains(x, y) || steps == 0) return;
+  framing_ = Framing::kOperator;
   vtkCamera* cam = view3d_->GetActiveCamera();
   cam->Dolly(std::pow(1.1, steps));
   view3d_->ResetCameraClippingRange();

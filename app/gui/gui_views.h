@@ -175,11 +175,22 @@ class GuiViews {
   // Takes the scales anew from the result shown (the operator's S key): the views rebuild.
   void Rescale();
 
-  // Camera.
-  void ResetCamera();
+  // Camera. Each framing is kept when a new result moves the scene (issue 19 #4): reset, a
+  // sample (N), along or facing a laser plane (L, F) frame again on the new result; a camera
+  // the operator moved follows the sphere's move and, if the sphere then leaves the view, is
+  // framed on it and the arcs along its own direction.
+  void ResetCamera();                               // Framed on the sphere and the arcs.
   void LookAlongLaserPlane(const AppState& state);  // Edge-on: the plane of the selection.
   void FaceLaserPlane(const AppState& state);       // Face-on: the arc as a circle.
   void FrameSample(const AppState& state, int sample);
+  // The rows at the top of the 3D view that its header and legend take (window pixels): the
+  // camera frames the scene below them. Default 0.
+  void SetHeaderHeight(float px);
+  enum class Framing { kWhole, kSample, kAlongPlane, kFacePlane, kOperator };
+  Framing framing() const { return framing_; }
+  // The sphere's projected disc (window pixels, top-left origin) is inside the 3D view below
+  // its header.
+  bool SphereInView() const;
 
   // Mouse, in window pixels. A press starts a trackball drag only inside the 3D view.
   void MouseDown(int button, float x, float y, bool ctrl, bool shift);
@@ -275,11 +286,11 @@ class GuiViews {
 
   vtkRenderWindow* window_;
   // The 3D view's windows (in the same context): drafts at 1/kDraftReduction of the view's
-  // size, and final images at its size, each with its renderers for the view and the axes
-  // triad (the same props and cameras). The draft's renderer is the one the mouse, picking
-  // and Project() use.
+  // size, and final images at its size, each with its renderer for the view (the same props
+  // and cameras). The draft's renderer is the one the mouse, picking and Project() use. The
+  // base axes triad is not VTK's: the window's overlay draws it (GuiApp).
   vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_, window3d_final_;
-  vtkSmartPointer<vtkRenderer> view3d_, triad_, view3d_final_, triad_final_, bar_final_;
+  vtkSmartPointer<vtkRenderer> view3d_, view3d_final_, bar_final_;
   vtkSmartPointer<vtkCamera> final_camera_;  // view3d_final_'s, a copy of the view's.
   static constexpr int kMaxFinalStrips = 6;
   int final_strips_ = 1;  // The final image's strips, one rendered a frame.
@@ -307,6 +318,14 @@ class GuiViews {
   unsigned long built_generation_ = ~0ul;
   int built_selected_ = -2;
   bool camera_set_ = false;
+  Framing framing_ = Framing::kWhole;
+  int framed_sample_ = -1;  // Of kSample, kAlongPlane and kFacePlane.
+  float header_px_ = 0.0f;
+  // After a new result: frames again as framing_ says (see ResetCamera).
+  void Reframe(const AppState& state, const Eigen::Vector3d& sphere_moved_by);
+  // The free bands of the 3D view above and below the scene, fractions of its height.
+  double FreeTop() const;
+  static constexpr double kFreeBottom = 0.16;  // The residual colour bar, the banner.
   bool layout_dirty_ = true;
   int drag_button_ = -1;
   int rebuilds_ = 0;

@@ -21,9 +21,17 @@
 #include <vtkPropCollection.h>
 #include <vtkRenderer.h>
 
+#include <Eigen/Eigenvalues>
+#include <filesystem>
+#include <functional>
+
+#include <unistd.h>
+
 #include "app/gui/app_state.h"
 #include "app/gui/test_pixels.h"
 #include "app/offscreen_window.h"
+#include "core/session_io.h"
+#include "views/scene.h"
 
 namespace spherecal {
 namespace {
@@ -58,6 +66,7 @@ class GuiViewsTest : public ::testing::Test {
     views_.reset();
     state_.reset();
     window_.reset();
+    for (const auto& d : dirs_) std::filesystem::remove_all(d);
   }
 
   // One frame's VTK step; returns what it did.
@@ -89,6 +98,54 @@ class GuiViewsTest : public ::testing::Test {
     other->WaitForSolve();
     return other;
   }
+  // The sample session changed by `change`, written to a folder of its own and opened, solved.
+  std::unique_ptr<AppState> ChangedState(const std::string& name,
+                                         const std::function<void(Session*)>& change) {
+    Session s = ReadSession(std::string(SPHERECAL_SOURCE_DIR) + "/resources/sample-session");
+    change(&s);
+    const std::filesystem::path dir =
+        std::filesystem::temp_directory_path() /
+        ("spherecal_gui_views_" + std::to_string(getpid()) + "_" + name);
+    std::filesystem::remove_all(dir);
+    WriteSession(s, dir, false);
+    dirs_.push_back(dir);
+    auto state = AppState::Open(dir, false);
+    state->WaitForSolve();
+    return state;
+  }
+  // The sample session with every flange pose moved by `d` (base frame, mm): the sphere the
+  // solve finds moves by `d`.
+  std::unique_ptr<AppState> MovedState(const Eigen::Vector3d& d) {
+    return ChangedState("moved", [d](Session* s) {
+      for (Sample& sample : s->samples) {
+        sample.base_from_flange.pretranslate(d);
+        sample.pose_values.clear();  // Written from base_from_flange.
+      }
+    });
+  }
+  // The sample session as a real sensor reports it: profile ranges from another origin (250 mm
+  // nearer), which the views' sensor model (120-420 mm) does not hold.
+  std::unique_ptr<AppState> OtherSensorState() {
+    return ChangedState("other_sensor", [](Session* s) {
+      for (Sample& sample : s->samples) {
+        for (Eigen::Vector2d& p : sample.profile) p.y() -= 250.0;
+      }
+    });
+  }
+  // The projected sphere's diameter, window pixels (the 3D view's camera).
+  float SphereDiameterPx(const AppState& state) {
+    const CalibrationResult* r = state.last_good();
+    vtkCamera* cam = views_->renderer3d()->GetActiveCamera();
+    double up[3];
+    cam->GetViewUp(up);
+    const Eigen::Vector3d u(up[0], up[1], up[2]);
+    float x0, y0, x1, y1;
+    EXPECT_TRUE(
+        views_->Project(r->solution.sphere_center + r->solution.sphere_radius * u, &x0, &y0));
+    EXPECT_TRUE(
+        views_->Project(r->solution.sphere_center - r->solution.sphere_radius * u, &x1, &y1));
+    return std::hypot(x1 - x0, y1 - y0);
+  }
   // Sorted, with each "final" repeated for the final image's strips (one a frame).
   std::vector<std::string> Sorted(std::vector<std::string> v) {
     std::sort(v.begin(), v.end());
@@ -114,11 +171,14 @@ class GuiViewsTest : public ::testing::Test {
   // Pixels of the 3D view's images `a` and `b` (Pixels(view3d)) that differ more than 24 rows
   // from a seam of the final image's strips (see GuiViews::final_seams). A strip's projection
   // is the whole view's remapped, which moves depths in the last bits: where translucent
-  // patches overlap a few pixels come out a level or two apart (16-32 of 410 000 here).
+  // patches overlap a few pixels come out a level or two apart (16-32 of 410 000 here). The
+  // bottom left corner the axes triad's box covered (white in both images) until the triad
+  // became the window's overlay (issue 19 #4) is left out, as it was: the same pixels compared.
   size_t DifferAwayFromSeams(const std::vector<unsigned char>& a,
                              const std::vector<unsigned char>& b) {
     const PixelRect v = Layout().view3d;
     const int w = static_cast<int>(v.w), h = static_cast<int>(v.h);
+    const int side = static_cast<int>(std::min({130.0f, v.w * 0.22f, v.h * 0.3f}));
     const std::vector<int> seams = views_->final_seams();
     size_t n = 0;
     for (int row = 0; row < h; ++row) {  // From the bottom.
@@ -127,6 +187,7 @@ class GuiViewsTest : public ::testing::Test {
       for (int s : seams) near = near || std::abs(top - s) <= 24;
       if (near) continue;
       for (int x = 0; x < w; ++x) {
+        if (x >= 4 && x < 4 + side && row >= 4 && row < 4 + side) continue;  // The triad's box.
         const size_t i = 3 * (static_cast<size_t>(row) * static_cast<size_t>(w) + x);
         n += a[i] != b[i] || a[i + 1] != b[i + 1] || a[i + 2] != b[i + 2];
       }
@@ -137,6 +198,7 @@ class GuiViewsTest : public ::testing::Test {
   std::unique_ptr<OffscreenWindow> window_;
   std::unique_ptr<AppState> state_;
   std::unique_ptr<GuiViews> views_;
+  std::vector<std::filesystem::path> dirs_;
 };
 
 TEST_F(GuiViewsTest, DragRendersDraftsThenTheFinalImageAndReusesTheCharts) {
@@ -387,6 +449,182 @@ TEST_F(GuiViewsTest, ProjectionAgreesWithTheDraftAndTheFinalImage) {
   EXPECT_NEAR(dy, fy, 1.5);
   views_->MouseUp(2, v.x + 10, v.y + 10);
   EXPECT_TRUE(v.Contains(fx, fy));
+}
+
+// Issue 19 #4: a result that moves the sphere (here by 3.5 R) is framed again, below the
+// header: by default as R frames it; a camera the operator turned keeps its direction, follows
+// the sphere and is framed again along it when the sphere left the view.
+TEST_F(GuiViewsTest, TheViewFramesTheSphereAgainWhenTheResultMoves) {
+  views_->SetHeaderHeight(60);
+  FramesUntilSettled();
+  ASSERT_TRUE(views_->SphereInView());
+  const float diameter = SphereDiameterPx(*state_);
+  const double R = state_->last_good()->solution.sphere_radius;
+  const std::unique_ptr<AppState> moved = MovedState(Eigen::Vector3d(3.0 * R, -1.5 * R, R));
+  ASSERT_NE(moved->last_good(), nullptr) << moved->solve_error();
+  ASSERT_GT(
+      (moved->last_good()->solution.sphere_center - state_->last_good()->solution.sphere_center)
+          .norm(),
+      3.0 * R);
+  views_->Update(*moved);
+  FramesUntilSettled();
+  EXPECT_EQ(views_->framing(), GuiViews::Framing::kWhole);
+  EXPECT_TRUE(views_->SphereInView()) << "framed again";
+  EXPECT_NEAR(SphereDiameterPx(*moved), diameter, 0.05 * diameter) << "at the same size";
+  // Nothing the view frames is under the header.
+  const PixelRect v = Layout().view3d;
+  for (const Eigen::Vector3d& p : views_->scene()->focus_points) {
+    float x, y;
+    ASSERT_TRUE(views_->Project(p, &x, &y));
+    EXPECT_GE(y, v.y + 60) << "under the header";
+    EXPECT_TRUE(v.Contains(x, y));
+  }
+  // The operator turns the camera; the result moves back: the camera follows the sphere.
+  views_->MouseDown(0, v.x + 150, v.y + 160, false, false);
+  views_->MouseMove(v.x + 190, v.y + 170);
+  views_->MouseUp(0, v.x + 190, v.y + 170);
+  EXPECT_EQ(views_->framing(), GuiViews::Framing::kOperator);
+  double dop[3];
+  views_->renderer3d()->GetActiveCamera()->GetDirectionOfProjection(dop);
+  views_->Update(*state_);
+  FramesUntilSettled();
+  EXPECT_TRUE(views_->SphereInView());
+  double after[3];
+  views_->renderer3d()->GetActiveCamera()->GetDirectionOfProjection(after);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(after[k], dop[k], 1e-9) << "its direction kept";
+  // Turned away from the sphere, then a move: framed again along the operator's direction.
+  views_->MouseWheel(12, v.x + 20, v.y + 300);
+  views_->renderer3d()->GetActiveCamera()->SetFocalPoint(0, 0, 0);
+  views_->renderer3d()->GetActiveCamera()->GetDirectionOfProjection(dop);
+  views_->Update(*moved);
+  FramesUntilSettled();
+  EXPECT_TRUE(views_->SphereInView());
+  views_->renderer3d()->GetActiveCamera()->GetDirectionOfProjection(after);
+  EXPECT_GT(
+      Eigen::Vector3d(after[0], after[1], after[2]).dot(Eigen::Vector3d(dop[0], dop[1], dop[2])),
+      0.9);
+}
+
+// Issue 19 #5: with a sensor whose ranges the views' model does not hold, the default camera
+// frames the sphere and the arcs (not fan fragments far away): the sphere is as large in the
+// view as with the model's own sensor, and every patch is near the sphere.
+TEST_F(GuiViewsTest, TheDefaultCameraFramesTheSphereAndTheArcsOfAnySensor) {
+  FramesUntilSettled();
+  const float diameter = SphereDiameterPx(*state_);
+  EXPECT_GT(diameter, 0.4f * Layout().view3d.h);
+  const std::unique_ptr<AppState> other = OtherSensorState();
+  ASSERT_NE(other->last_good(), nullptr) << other->solve_error();
+  GuiViews fresh(window_->render_window());
+  fresh.SetLayout(Layout());
+  fresh.Update(*other);
+  views_.reset();
+  ASSERT_NE(fresh.scene(), nullptr);
+  const Scene& scene = *fresh.scene();
+  const double R = scene.sphere_radius_mm;
+  for (const SampleProps& s : scene.samples) {
+    EXPECT_FALSE(s.fan_fits) << s.id;
+    for (const Eigen::Vector3d& p : s.outline) {
+      EXPECT_LT((p - scene.sphere_center).norm(), 1.6 * R) << s.id << ": a patch far away";
+    }
+  }
+  EXPECT_TRUE(fresh.SphereInView());
+  double up[3];
+  fresh.renderer3d()->GetActiveCamera()->GetViewUp(up);
+  const Eigen::Vector3d u(up[0], up[1], up[2]);
+  float x0, y0, x1, y1;
+  ASSERT_TRUE(fresh.Project(scene.sphere_center + R * u, &x0, &y0));
+  ASSERT_TRUE(fresh.Project(scene.sphere_center - R * u, &x1, &y1));
+  EXPECT_GT(std::hypot(x1 - x0, y1 - y0), 0.9f * diameter) << "not zoomed out";
+}
+
+// Issue 19 #4: the selected arc stands out: a wide dark line along it, which no other arc has.
+TEST_F(GuiViewsTest, TheSelectedArcIsHighlighted) {
+  // A short arc (r/R 0.31), framed as N frames it: the arcs near it drawn apart.
+  state_->selected = state_->IndexOf("y01");
+  views_->Update(*state_);
+  views_->FrameSample(*state_, state_->selected);
+  FramesUntilSettled();
+  ASSERT_NE(views_->selection(), nullptr);
+  ASSERT_EQ(Frame(true), "delta_d+ratio+profile+final");
+  const PixelRect v = Layout().view3d;
+  const std::vector<unsigned char> pixels = Pixels(v);
+  const int w = static_cast<int>(v.w), h = static_cast<int>(v.h);
+  // The share of an arc's points with a dark neutral pixel within 3 pixels.
+  auto dark = [&](const std::vector<Eigen::Vector3d>& arc) {
+    int points = 0, dark = 0;
+    for (const Eigen::Vector3d& p : arc) {
+      float x, y;
+      if (!views_->Project(p, &x, &y) || !v.Contains(x, y)) continue;
+      ++points;
+      bool found = false;
+      for (int dy = -3; dy <= 3 && !found; ++dy) {
+        for (int dx = -3; dx <= 3 && !found; ++dx) {
+          const int px = static_cast<int>(x - v.x) + dx,
+                    row = h - 1 - (static_cast<int>(y - v.y) + dy);
+          if (px < 0 || px >= w || row < 0 || row >= h) continue;
+          const size_t i = 3 * (static_cast<size_t>(row) * w + px);
+          // Dark and neutral: the tube, also behind the translucent sphere (not the dark
+          // purple of low residuals, nor the status blue).
+          const int hi = std::max({pixels[i], pixels[i + 1], pixels[i + 2]});
+          const int lo = std::min({pixels[i], pixels[i + 1], pixels[i + 2]});
+          found = hi < 100 && hi - lo < 30;
+        }
+      }
+      dark += found;
+    }
+    return points > 0 ? static_cast<double>(dark) / points : 0.0;
+  };
+  const Scene& scene = *views_->scene();
+  EXPECT_GT(dark(scene.samples[state_->selected].arc_polyline), 0.8) << "the selected arc";
+  // The selected arc's pixels: other arcs that pass within 8 pixels of it may touch its line.
+  std::vector<Eigen::Vector2f> selected_px;
+  for (const Eigen::Vector3d& p : scene.samples[state_->selected].arc_polyline) {
+    float x, y;
+    if (views_->Project(p, &x, &y)) selected_px.emplace_back(x, y);
+  }
+  auto near_selected = [&](const std::vector<Eigen::Vector3d>& arc) {
+    for (const Eigen::Vector3d& p : arc) {
+      float x, y;
+      if (!views_->Project(p, &x, &y)) continue;
+      for (const Eigen::Vector2f& q : selected_px) {
+        if ((q - Eigen::Vector2f(x, y)).norm() < 8.0f) return true;
+      }
+    }
+    return false;
+  };
+  int others = 0, apart = 0;
+  for (const SampleProps& s : scene.samples) {
+    if (s.index == state_->selected || !s.has_arc || near_selected(s.arc_polyline)) continue;
+    ++apart;
+    others += dark(s.arc_polyline) > 0.5;
+  }
+  EXPECT_GT(apart, 8) << "arcs apart from the selected one";
+  EXPECT_LE(others, 1) << "other arcs are not drawn so (one may lie in a dark spot)";
+}
+
+// Issue 19 #4: L looks along the selected laser plane with the camera in it: the plane is a
+// line on screen, not a quad.
+TEST_F(GuiViewsTest, AlongThePlaneThePlaneIsALine) {
+  state_->selected = state_->IndexOf("z03");
+  views_->Update(*state_);
+  views_->LookAlongLaserPlane(*state_);
+  FramesUntilSettled();
+  ASSERT_NE(views_->selection(), nullptr);
+  const std::vector<Eigen::Vector3d>& outline = views_->selection()->samples[0].outline;
+  std::vector<Eigen::Vector2d> px;
+  for (const Eigen::Vector3d& p : outline) {
+    float x, y;
+    if (views_->Project(p, &x, &y)) px.emplace_back(x, y);
+  }
+  ASSERT_GT(px.size(), 10u);
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : px) mean += p;
+  mean /= static_cast<double>(px.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : px) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov / static_cast<double>(px.size()));
+  EXPECT_LT(std::sqrt(std::max(0.0, eig.eigenvalues()[0])), 0.5) << "pixels across the plane";
+  EXPECT_GT(std::sqrt(eig.eigenvalues()[1]), 20.0) << "along it";
 }
 
 }  // namespace
