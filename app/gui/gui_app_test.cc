@@ -21,7 +21,11 @@
 #include <vtkCamera.h>
 #include <vtkTable.h>
 
+#include <chrono>
+#include <fstream>
+
 #include "app/gui/app_state.h"
+#include "app/gui/recent.h"
 #include "app/gui/result_change.h"
 #include "app/gui/test_pixels.h"
 #include "app/offscreen_window.h"
@@ -39,6 +43,15 @@ class GuiAppTest : public ::testing::Test {
  protected:
   static constexpr int kWidth = 1600, kHeight = 1000;
 
+  // The window made anew with `o` (the fixture's options changed).
+  void Recreate(GuiAppOptions o) {
+    app_.reset();
+    o.persist = false;
+    o.measured_frames = false;
+    o.still_delay_s = 0.0;
+    o.final_in_strips = false;
+    app_ = std::make_unique<GuiApp>(window_->render_window(), o);
+  }
   void SetUp() override {
     std::string error;
     window_ = OffscreenWindow::Create(kWidth, kHeight, &error);
@@ -91,6 +104,21 @@ class GuiAppTest : public ::testing::Test {
       app_->DrawImGui();
     }
     return testing_util::ReadRgb(0, 0, kWidth, kHeight);
+  }
+  // A click on the widget the layout names `name`: a press frame and a release frame.
+  void Click(const std::string& name) {
+    ASSERT_EQ(app_->layout().rects().count(name), 1u) << name;
+    const PixelRect b = app_->layout().rects().at(name);
+    for (int press = 0; press < 2; ++press) {
+      ImGuiIO& io = ImGui::GetIO();
+      NewHeadlessImGuiFrame(kWidth, kHeight, b.x + 0.5f * b.w, b.y + 0.5f * b.h);
+      io.MouseDown[0] = press == 0;
+      app_->Frame(kWidth, kHeight);
+      ImGui::Render();
+      ASSERT_TRUE(window_->MakeCurrentAndBind());
+      app_->RenderVtk();
+      app_->DrawImGui();
+    }
   }
   // A decision, its solve and the frames that show it.
   void CommitAndShow(const Decisions& d) {
@@ -371,6 +399,61 @@ TEST_F(GuiAppTest, SelectFramesTheSampleWithItsSensorFrame) {
   EXPECT_LT((Eigen::Vector3d(focal[0], focal[1], focal[2]) - arc).norm(), 1e-6);
 }
 
+// Issue 19 #4: framed on a sample (N), its sensor is out of view: an arrow at the view's edge
+// names it (not a line through the header), below the header and inside the view.
+TEST_F(GuiAppTest, TheSensorOutOfViewIsPointedToAndNamed) {
+  OpenSimulated(nullptr);
+  Frames(6);
+  EXPECT_EQ(Value("view3d.sensor"), "") << "nothing selected";
+  app_->Select(4);
+  const std::vector<unsigned char> pixels = Frames(6);
+  EXPECT_EQ(Value("view3d.sensor"), "pointed to");
+  const auto& rects = app_->layout().rects();
+  ASSERT_EQ(rects.count("view3d.sensor_label"), 1u);
+  const PixelRect label = rects.at("view3d.sensor_label");
+  const PixelRect view = rects.at("view.3d");
+  const PixelRect header = rects.at("view3d.header");
+  EXPECT_TRUE(view.Contains(label.x, label.y) &&
+              view.Contains(label.x + label.w, label.y + label.h));
+  EXPECT_GE(label.y, header.y + header.h) << "below the header";
+  EXPECT_GT(CountColor(pixels, label, kTextColor), 20) << "drawn";
+}
+
+// Issue 19 #4: the base axes triad has no box of its own over the scene: zoomed in until the
+// sphere fills the 3D view, the triad's corners show the sphere, not white; its axes are drawn
+// in their colours.
+TEST_F(GuiAppTest, TheTriadHasNoBackgroundBox) {
+  OpenSimulated(nullptr);
+  Frames(6);
+  const CalibrationResult* r = state().last_good();
+  vtkRenderer* renderer = app_->views().renderer3d();
+  vtkCamera* cam = renderer->GetActiveCamera();
+  double dop[3];
+  cam->GetDirectionOfProjection(dop);
+  const Eigen::Vector3d c = r->solution.sphere_center;
+  const Eigen::Vector3d pos =
+      c - 1.5 * r->solution.sphere_radius * Eigen::Vector3d(dop[0], dop[1], dop[2]);
+  cam->SetFocalPoint(c.data());
+  cam->SetPosition(pos.data());
+  renderer->ResetCameraClippingRange();
+  const std::vector<unsigned char> pixels = Frames(4);
+  const auto& rects = app_->layout().rects();
+  ASSERT_EQ(rects.count("view3d.triad"), 1u);
+  const PixelRect t = rects.at("view3d.triad");
+  int white = 0;
+  for (const auto& [x, y] : {std::pair<float, float>{t.x + 2, t.y + 2},
+                             {t.x + t.w - 3, t.y + 2},
+                             {t.x + 2, t.y + t.h - 3},
+                             {t.x + t.w - 3, t.y + t.h - 3}}) {
+    const size_t i =
+        3 * (static_cast<size_t>(kHeight - 1 - static_cast<int>(y)) * kWidth + static_cast<int>(x));
+    white += pixels[i] == 255 && pixels[i + 1] == 255 && pixels[i + 2] == 255;
+  }
+  EXPECT_EQ(white, 0) << "a white box behind the triad";
+  EXPECT_GT(CountColor(pixels, t, okabe_ito::kVermillion), 10) << "X drawn";
+  EXPECT_GT(CountColor(pixels, t, okabe_ito::kBlue), 10) << "Z drawn";
+}
+
 // Issue 15 leftover: the iterations shown are the solve's, not those of the r/R window's
 // stability probes.
 TEST_F(GuiAppTest, TheIterationCountIsTheSolvesOnly) {
@@ -418,6 +501,132 @@ TEST_F(GuiAppTest, TicksOfSamplesOutsideTheWindowAreGreyed) {
   EXPECT_GT(ticked(used), 10) << "a used sample's tick in the check mark's colour";
   EXPECT_LT(ticked(outside), ticked(used) / 3) << "the tick of a sample outside the window greys";
   EXPECT_EQ(state().decisions().operator_rejected.count(state().session().samples[outside].id), 0u);
+}
+
+// Issue 19 #8: a folder that does not exist is said beside the field before any export, an
+// export into it says so once (not "export failed: export: ..."), "create" makes it, and then
+// the export writes into it.
+TEST_F(GuiAppTest, AMissingExportFolderIsSaidOnceAndCreated) {
+  GuiAppOptions o;
+  const fs::path folder = dir_ / "out" / "cell 3";
+  o.export_folder = folder.string();
+  Recreate(o);
+  OpenSimulated(nullptr);
+  Frames(3);
+  const std::string problem = "folder '" + folder.string() + "' does not exist";
+  EXPECT_EQ(Value("solve.export_folder_problem"), problem);
+  Click("solve.export_json");
+  Frames(1);
+  EXPECT_EQ(Value("status.text"), "not exported: " + problem + " (\"create\" makes it)");
+  const std::string text = Value("status.text");
+  EXPECT_EQ(text.find("export"), text.rfind("export")) << "said once: " << text;
+  EXPECT_FALSE(fs::exists(folder / "result.json"));
+  Click("solve.export_create");
+  Frames(1);
+  EXPECT_TRUE(fs::is_directory(folder));
+  EXPECT_EQ(Value("status.text"), "created folder '" + folder.string() + "'");
+  EXPECT_EQ(Value("solve.export_folder_problem"), "");
+  EXPECT_EQ(app_->layout().rects().count("solve.export_create"), 0u) << "gone once it exists";
+  Click("solve.export_json");
+  Frames(1);
+  EXPECT_EQ(Value("status.text"), "wrote " + (folder / "result.json").string());
+  EXPECT_TRUE(fs::exists(folder / "result.json"));
+}
+
+// Issue 19 #8: the sub-folders that match a folder being typed are offered, and choosing one
+// sets the field.
+TEST_F(GuiAppTest, TheExportFolderFieldOffersMatchingFolders) {
+  fs::create_directories(dir_ / "exports" / "cell-a");
+  fs::create_directories(dir_ / "exports" / "cell-b");
+  fs::create_directories(dir_ / "exports" / "other");
+  GuiAppOptions o;
+  o.export_folder = (dir_ / "exports" / "cell").string();
+  Recreate(o);
+  OpenSimulated(nullptr);
+  Frames(2);
+  ASSERT_EQ(app_->layout().rects().count("solve.export_completion.0"), 1u);
+  ASSERT_EQ(app_->layout().rects().count("solve.export_completion.1"), 1u);
+  EXPECT_EQ(app_->layout().rects().count("solve.export_completion.2"), 0u)
+      << "'other' does not match";
+  Click("solve.export_completion.1");
+  Frames(1);
+  EXPECT_EQ(Value("solve.export_folder"), (dir_ / "exports" / "cell-b").string());
+  EXPECT_EQ(Value("solve.export_folder_problem"), "");
+}
+
+// Issue 19 #8: the folder a session's results were exported to is kept with the recent
+// sessions: opening the session again (a new window) starts with it.
+TEST_F(GuiAppTest, TheExportFolderIsRestoredFromTheRecentList) {
+  const fs::path recent = dir_ / "config" / "recent.json";
+  const fs::path folder = dir_ / "exports";
+  fs::create_directories(folder);
+  GuiAppOptions o;
+  o.recent_file = recent.string();
+  o.export_folder = folder.string();
+  Recreate(o);
+  OpenSimulated(nullptr);
+  Frames(2);
+  Click("solve.export_yaml");
+  Frames(1);
+  ASSERT_EQ(Value("status.text"), "wrote " + (folder / "hand_eye.yaml").string());
+  EXPECT_EQ(RecentExportFolder(recent, (dir_ / "session").string()), folder.string());
+  // A new window, no folder given: the session's own.
+  o.export_folder.clear();
+  Recreate(o);
+  ASSERT_TRUE(app_->Open((dir_ / "session").string()));
+  state().WaitForSolve();
+  Frames(2);
+  EXPECT_EQ(Value("solve.export_folder"), folder.string());
+  EXPECT_FALSE(LoadRecent(recent).empty()) << "the recent list kept";
+  // A session without one starts beside itself.
+  fs::create_directories(dir_ / "second");
+  fs::copy(dir_ / "session", dir_ / "second" / "session", fs::copy_options::recursive);
+  ASSERT_TRUE(app_->Open((dir_ / "second" / "session").string()));
+  state().WaitForSolve();
+  Frames(2);
+  EXPECT_EQ(Value("solve.export_folder"), (dir_ / "second").string());
+}
+
+// Issue 19 #8: the report PNG renders off the UI thread: the frames go on while it renders,
+// with its progress shown, then the status says it was written.
+TEST_F(GuiAppTest, TheReportPngDoesNotBlockTheFrames) {
+  OpenSimulated(nullptr);
+  Frames(4);
+  const fs::path png = dir_ / "report.png";
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  Click("solve.export_png");
+  const double click_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  int during = 0, progress = 0;
+  double slowest_ms = 0.0;
+  while (app_->report_export().running()) {
+    const auto t = Clock::now();
+    Frames(1);
+    slowest_ms =
+        std::max(slowest_ms, std::chrono::duration<double, std::milli>(Clock::now() - t).count());
+    ++during;
+    progress += Value("solve.report_progress") == "rendering";
+    ASSERT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 60.0) << "never finished";
+  }
+  Frames(1);
+  EXPECT_EQ(Value("status.text"), "wrote " + png.string());
+  EXPECT_GE(during, 3) << "frames drawn while the report rendered";
+  EXPECT_GE(progress, during - 1) << "the progress shown";
+  EXPECT_LT(click_ms, 400.0) << "the click's frames wait for no render";
+  EXPECT_LT(slowest_ms, 400.0);
+  EXPECT_EQ(Value("solve.report_progress"), "");
+  std::ifstream in(png, std::ios::binary);
+  char head[24] = {};
+  in.read(head, 24);
+  ASSERT_TRUE(in.good());
+  auto be32 = [&](int at) -> unsigned {
+    return (static_cast<unsigned char>(head[at]) << 24) |
+           (static_cast<unsigned char>(head[at + 1]) << 16) |
+           (static_cast<unsigned char>(head[at + 2]) << 8) |
+           static_cast<unsigned char>(head[at + 3]);
+  };
+  EXPECT_EQ(be32(16), 1920u);
+  EXPECT_EQ(be32(20), 1080u);
 }
 
 }  // namespace

@@ -12,6 +12,9 @@
 #include <malloc.h>
 #endif
 
+#include <vtkCamera.h>
+#include <vtkRenderer.h>
+
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
@@ -88,6 +91,46 @@ void DrawLegend(ImDrawList* dl, const std::vector<LegendEntry>& entries, float x
   }
 }
 
+// The 3D view's header: what it shows, then the status legend in rows (a result's statuses,
+// each with its count), laid out from (x, y) within max_x.
+struct Header3D {
+  struct Entry {
+    SampleStatus status;
+    std::string text;
+    float x = 0, y = 0;
+  };
+  std::vector<Entry> legend;
+  float legend_y = 0, bottom = 0;  // Window pixels.
+};
+
+Header3D LayOutHeader3D(const CalibrationResult* r, float x, float y, float max_x) {
+  const float lh = ImGui::GetTextLineHeight();
+  Header3D h;
+  h.legend_y = y + 3 * (lh + 2) + 4;
+  h.bottom = h.legend_y;
+  if (r == nullptr) return h;
+  std::map<SampleStatus, int> counts;
+  for (const SampleResult& s : r->samples) ++counts[s.status];
+  float xx = x, yy = h.legend_y;
+  for (SampleStatus st :
+       {SampleStatus::kUsed, SampleStatus::kOutsideWindow, SampleStatus::kOperator,
+        SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
+    if (counts[st] == 0) continue;
+    Header3D::Entry e{st, Format("%s (%d)", StatusLabel(st).c_str(), counts[st])};
+    const float w = 14 + ImGui::CalcTextSize(e.text.c_str()).x;
+    if (xx > x && xx + w > max_x) {
+      xx = x;
+      yy += lh + 2;
+    }
+    e.x = xx;
+    e.y = yy;
+    h.legend.push_back(e);
+    xx += w + 18;
+  }
+  h.bottom = h.legend.empty() ? h.legend_y : yy + lh + 2;
+  return h;
+}
+
 }  // namespace
 
 void KeepFreedMemoryForFrames() {
@@ -144,12 +187,14 @@ GuiApp::GuiApp(vtkRenderWindow* window, GuiAppOptions options)
   ctx_.export_opencv_yaml = &ExportOpenCvYaml;
   ctx_.export_report_png = &ExportReportPng;
   ctx_.export_context = options_.window_context.restore ? &options_.window_context : nullptr;
+  ctx_.report = &report_;
   if (!options_.recent_file.empty()) ctx_.recent = LoadRecent(options_.recent_file);
 }
 
 GuiApp::~GuiApp() = default;
 
 bool GuiApp::Open(const std::string& folder) {
+  report_.Wait();  // It reads the session open now.
   try {
     std::unique_ptr<AppState> s = AppState::Open(folder, options_.persist, options_.read);
     // A fresh view for a fresh session (camera framed anew).
@@ -165,7 +210,15 @@ bool GuiApp::Open(const std::string& folder) {
     views_->SetFinalInStrips(options_.final_in_strips);
     ctx_.views = views_.get();
     ctx_.open_error.clear();
-    if (ctx_.export_folder.empty()) {
+    // The folder given, else the one this session's results were last exported to (kept with
+    // the recent sessions), else the session's parent.
+    const std::string kept =
+        options_.recent_file.empty() ? "" : RecentExportFolder(options_.recent_file, folder);
+    if (!options_.export_folder.empty()) {
+      ctx_.export_folder = options_.export_folder;
+    } else if (!kept.empty()) {
+      ctx_.export_folder = kept;
+    } else {
       ctx_.export_folder = std::filesystem::absolute(folder).parent_path().string();
     }
     if (!options_.recent_file.empty()) ctx_.recent = AddRecent(options_.recent_file, folder);
@@ -207,6 +260,11 @@ void GuiApp::Frame(int width, int height) {
     }
   }
 
+  // The report rendered off the UI thread says how it went when it is done.
+  if (std::string done = report_.TakeMessage(); !done.empty()) {
+    ctx_.status = done;
+    if (done.rfind("wrote ", 0) == 0) ctx_.export_folder_used = true;
+  }
   if (!ctx_.open_request.empty()) {
     const std::string folder = ctx_.open_request;
     ctx_.open_request.clear();
@@ -246,6 +304,13 @@ void GuiApp::Frame(int width, int height) {
   DrawReviewPanel(*state_, f.review, ctx_);
   StatusBar(f.status);
   end_panels();
+  if (ctx_.export_folder_used) {
+    ctx_.export_folder_used = false;
+    if (!options_.recent_file.empty()) {
+      RememberExportFolder(options_.recent_file, state_->session().folder.string(),
+                           ctx_.export_folder);
+    }
+  }
   // A solve started this frame runs in the background: its result is picked up by the next
   // frames' Poll (a fast recompute, ~2-9 ms, by the next frame). Waiting for it here would add
   // the solve to this frame's time.
@@ -253,7 +318,15 @@ void GuiApp::Frame(int width, int height) {
   // A slider held with the mouse is an interaction like a camera drag: the 3D view may render
   // at reduced resolution until it is let go.
   views_->SetInteractive(ImGui::IsAnyItemActive() && ImGui::IsMouseDown(ImGuiMouseButton_Left));
-  views_->Update(*state_);
+  // The camera frames the scene below the 3D view's header and legend.
+  views_->SetHeaderHeight(LayOutHeader3D(state_->last_good(), f.views.view3d.x + 10,
+                                         f.views.view3d.y + 8,
+                                         f.views.view3d.x + f.views.view3d.w - 10)
+                              .bottom -
+                          f.views.view3d.y);
+  // While the report renders on its thread, VTK (whose text rendering is not thread-safe) is
+  // left alone: the views keep their last images and follow when it is done.
+  if (!report_.running()) views_->Update(*state_);
   if (ctx_.frame_selection) {
     views_->FrameSample(*state_, state_->selected);
     ctx_.frame_selection = false;
@@ -305,7 +378,8 @@ void GuiApp::RenderVtk() {
     damage_ = {{0, 0, width_, height_}};
     return;
   }
-  if (state_) views_->RenderParts(options_.always_render);
+  const bool views_render = state_ && !report_.running();
+  if (views_render) views_->RenderParts(options_.always_render);
   if (!options_.retained_frame) {
     damage_ = {{0, 0, width_, height_}};
     if (state_) {
@@ -318,7 +392,7 @@ void GuiApp::RenderVtk() {
   damage_ = imgui_damage_.Update(*data);
   if (redraw_all_ || panel_rects_ != drawn_panel_rects_) {
     damage_ = {{0, 0, width_, height_}};
-  } else if (state_) {
+  } else if (views_render) {
     damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
   }
   // Within the window: a box beyond it (a modal's dimmed background is drawn a pixel past the
@@ -435,31 +509,43 @@ void GuiApp::Overlays() {
   // 3D view: what it shows, status legend, staleness.
   {
     const float x = v.view3d.x + 10, y = v.view3d.y + 8;
-    dl->AddText(ImVec2(x, y), U32(kTextColor), "3D view, robot base frame (mm)");
-    if (const Scene* sc = views_->scene()) {
-      dl->AddText(ImVec2(x, y + lh + 2), U32(kMutedTextColor),
-                  Format("centre observations: deviation drawn ×%g (scales kept for the session: "
-                         "S rescales)",
-                         sc->center_exaggeration)
-                      .c_str());
-      dl->AddText(
-          ImVec2(x, y + 2 * (lh + 2)), U32(kMutedTextColor),
-          "drag: rotate · right: zoom · middle: pan · R reset · L along plane · F face plane");
+    const Header3D header = LayOutHeader3D(r, x, y, v.view3d.x + v.view3d.w - 10);
+    const char* title = "3D view, robot base frame (mm)";
+    const std::string scales =
+        views_->scene() == nullptr
+            ? std::string()
+            : Format(
+                  "centre observations: deviation drawn ×%g (scales kept for the session: "
+                  "S rescales)",
+                  views_->scene()->center_exaggeration);
+    const char* hints =
+        "drag: rotate · right: zoom · middle: pan · R reset · L along plane · F face plane";
+    // Over whatever the operator turned under it, the header stays legible (the camera frames
+    // the scene below it): a backing of the page's colour, invisible on the page itself.
+    float right = x + ImGui::CalcTextSize(title).x;
+    if (!scales.empty()) {
+      right = std::max(
+          {right, x + ImGui::CalcTextSize(scales.c_str()).x, x + ImGui::CalcTextSize(hints).x});
     }
-    if (r != nullptr) {
-      std::map<SampleStatus, int> counts;
-      for (const SampleResult& s : r->samples) ++counts[s.status];
-      float yy = y + 3 * (lh + 2) + 4;
-      for (SampleStatus st :
-           {SampleStatus::kUsed, SampleStatus::kOutsideWindow, SampleStatus::kOperator,
-            SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
-        if (counts[st] == 0) continue;
-        dl->AddCircleFilled(ImVec2(x + 5, yy + 0.5f * lh), 5, U32(StatusColor(st)));
-        dl->AddText(ImVec2(x + 14, yy), U32(kTextColor),
-                    Format("%s (%d)", StatusLabel(st).c_str(), counts[st]).c_str());
-        yy += lh + 2;
-      }
+    for (const Header3D::Entry& e : header.legend) {
+      right = std::max(right, e.x + 14 + ImGui::CalcTextSize(e.text.c_str()).x);
     }
+    right = std::min(right + 6, v.view3d.x + v.view3d.w - 2);
+    dl->AddRectFilled(ImVec2(x - 6, y - 4), ImVec2(right, header.bottom + 2),
+                      U32(kPageBackground, 0.85f), 3.0f);
+    layout_.Rect("view3d.header", {x - 6, y - 4, right - x + 6, header.bottom + 6 - y});
+    dl->AddText(ImVec2(x, y), U32(kTextColor), title);
+    if (!scales.empty()) {
+      dl->AddText(ImVec2(x, y + lh + 2), U32(kMutedTextColor), scales.c_str());
+      dl->AddText(ImVec2(x, y + 2 * (lh + 2)), U32(kMutedTextColor), hints);
+    }
+    for (const Header3D::Entry& e : header.legend) {
+      dl->AddCircleFilled(ImVec2(e.x + 5, e.y + 0.5f * lh), 5, U32(StatusColor(e.status)));
+      dl->AddText(ImVec2(e.x + 14, e.y), U32(kTextColor), e.text.c_str());
+    }
+    SensorPointer(PixelRect{v.view3d.x, header.bottom + 4, v.view3d.w,
+                            v.view3d.y + v.view3d.h - header.bottom - 4});
+    Triad(v.view3d);
     std::string banner;
     if (state_->solving()) banner = Format("solving … %.1f s", state_->solving_seconds());
     if (!state_->solve_error().empty()) {
@@ -568,6 +654,113 @@ void GuiApp::Overlays() {
     layout_.Window("tooltip");
     ImGui::EndTooltip();
   }
+}
+
+void GuiApp::Triad(const PixelRect& view) {
+  // The base axes as the camera sees them, in the view's bottom left corner, over the scene
+  // (no box of its own), the axes pointing away drawn first.
+  const float side = std::min({130.0f, view.w * 0.22f, view.h * 0.3f});
+  const ImVec2 o(view.x + 4 + 0.5f * side, view.y + view.h - 4 - 0.5f * side);
+  const float length = 0.345f * side;
+  vtkCamera* cam = views_->renderer3d()->GetActiveCamera();
+  double dop[3], up[3];
+  cam->GetDirectionOfProjection(dop);
+  cam->GetViewUp(up);
+  const Eigen::Vector3d d(dop[0], dop[1], dop[2]);
+  const Eigen::Vector3d right = d.cross(Eigen::Vector3d(up[0], up[1], up[2])).normalized();
+  const Eigen::Vector3d u = right.cross(d).normalized();
+  static const Rgb kColors[] = {okabe_ito::kVermillion, okabe_ito::kBluishGreen, okabe_ito::kBlue};
+  static const char* const kNames[] = {"X", "Y", "Z"};
+  int order[3] = {0, 1, 2};
+  std::sort(order, order + 3, [&](int a, int b) { return d[a] > d[b]; });  // Away first.
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  for (int k : order) {
+    const ImVec2 tip(o.x + length * static_cast<float>(right[k]),
+                     o.y - length * static_cast<float>(u[k]));
+    dl->AddLine(o, tip, U32(kColors[k]), 2.5f);
+    const ImVec2 ts = ImGui::CalcTextSize(kNames[k]);
+    const ImVec2 at(o.x + 1.25f * length * static_cast<float>(right[k]) - 0.5f * ts.x,
+                    o.y - 1.25f * length * static_cast<float>(u[k]) - 0.5f * ts.y);
+    dl->AddText(at, U32(kColors[k]), kNames[k]);
+    layout_.Rect(std::string("view3d.triad.") + kNames[k], {at.x, at.y, ts.x, ts.y});
+  }
+  layout_.Rect("view3d.triad", {o.x - 0.5f * side, o.y - 0.5f * side, side, side});
+}
+
+void GuiApp::SensorPointer(const PixelRect& band) {
+  const CalibrationResult* r = state_->last_good();
+  const int i = state_->selected;
+  std::string where;
+  if (r != nullptr && i >= 0 && i < static_cast<int>(r->samples.size()) &&
+      views_->selection() != nullptr) {
+    // The selected sample's sensor frame is labelled in the view ("sensor ID") when it is in
+    // view; framed on the sphere it is not: an arrow at the view's edge points to it.
+    const Eigen::Vector3d sensor = BaseFromSensor(state_->session(), *r, i).translation();
+    const Eigen::Vector3d c = r->solution.sphere_center;
+    float sx = 0, sy = 0, cx = 0, cy = 0;
+    const bool projected = views_->Project(sensor, &sx, &sy);
+    where = projected && band.Contains(sx, sy) ? "in view" : "";
+    if (where.empty() && views_->Project(c, &cx, &cy)) {
+      // Its direction on screen from the sphere (also when the sensor is behind the camera,
+      // where its projection is meaningless).
+      vtkCamera* cam = views_->renderer3d()->GetActiveCamera();
+      double dop[3], up[3];
+      cam->GetDirectionOfProjection(dop);
+      cam->GetViewUp(up);
+      const Eigen::Vector3d d(dop[0], dop[1], dop[2]);
+      const Eigen::Vector3d right = d.cross(Eigen::Vector3d(up[0], up[1], up[2])).normalized();
+      const Eigen::Vector3d u = right.cross(d).normalized();
+      sx = cx + static_cast<float>((sensor - c).dot(right));
+      sy = cy - static_cast<float>((sensor - c).dot(u));
+      ImDrawList* dl = ImGui::GetBackgroundDrawList();
+      const float margin = 8.0f;
+      const float x0 = band.x + margin, x1 = band.x + band.w - margin;
+      const float y0 = band.y + margin, y1 = band.y + band.h - margin;
+      cx = std::clamp(cx, x0, x1);
+      cy = std::clamp(cy, y0, y1);
+      float dx = sx - cx, dy = sy - cy;
+      const float n = std::hypot(dx, dy);
+      if (n > 1e-3f) {
+        dx /= n;
+        dy /= n;
+        float t = 1e9f;
+        if (dx > 1e-6f) t = std::min(t, (x1 - cx) / dx);
+        if (dx < -1e-6f) t = std::min(t, (x0 - cx) / dx);
+        if (dy > 1e-6f) t = std::min(t, (y1 - cy) / dy);
+        if (dy < -1e-6f) t = std::min(t, (y0 - cy) / dy);
+        // The arrow's head at the view's edge, on the line from the sphere to the sensor.
+        const ImVec2 tip(cx + t * dx, cy + t * dy);
+        const ImVec2 base(tip.x - 12 * dx, tip.y - 12 * dy);
+        const ImVec2 tail(tip.x - 34 * dx, tip.y - 34 * dy);
+        const ImU32 col = U32(kTextColor);
+        dl->AddLine(tail, base, col, 3.0f);
+        dl->AddTriangleFilled(tip, ImVec2(base.x - 7 * dy, base.y + 7 * dx),
+                              ImVec2(base.x + 7 * dy, base.y - 7 * dx), col);
+        const std::string label =
+            Format("sensor %s, %.0f mm", r->samples[i].id.c_str(), (sensor - c).norm());
+        const ImVec2 ts = ImGui::CalcTextSize(label.c_str());
+        // Beside the arrow: right of it (left near the right edge) when it points up or down,
+        // below it (above near the bottom) when it points sideways.
+        const ImVec2 mid(0.5f * (tail.x + tip.x), 0.5f * (tail.y + tip.y));
+        ImVec2 at;
+        if (std::abs(dy) >= std::abs(dx)) {
+          at = ImVec2(mid.x + 14, mid.y - 0.5f * ts.y);
+          if (at.x + ts.x > band.x + band.w - 4) at.x = mid.x - 14 - ts.x;
+        } else {
+          at = ImVec2(mid.x - 0.5f * ts.x, mid.y + 12);
+          if (at.y + ts.y > band.y + band.h - 4) at.y = mid.y - 12 - ts.y;
+        }
+        at.x = std::clamp(at.x, band.x + 4, band.x + band.w - ts.x - 4);
+        at.y = std::clamp(at.y, band.y + 2, band.y + band.h - ts.y - 2);
+        dl->AddRectFilled(ImVec2(at.x - 3, at.y - 1), ImVec2(at.x + ts.x + 3, at.y + ts.y + 1),
+                          U32(kPageBackground, 0.85f), 3.0f);
+        dl->AddText(at, col, label.c_str());
+        layout_.Rect("view3d.sensor_label", {at.x, at.y, ts.x, ts.y});
+        where = "pointed to";
+      }
+    }
+  }
+  layout_.Value("view3d.sensor", where);
 }
 
 void GuiApp::StatusBar(const PixelRect& rect) {

@@ -113,11 +113,19 @@ class GuiApp {
   void ReportFrameTime(double ms);
   double frame_ms() const { return frame_ms_; }
   const LayoutRecorder& layout() const { return layout_; }
+  // The report PNG being rendered off the UI thread, if any.
+  const ReportExport& report_export() const { return report_; }
+  ReportExport& report_export() { return report_; }
 
  private:
   void Shortcuts();
   void Mouse();
   void Overlays();
+  // An arrow at the edge of `band` (the 3D view below its header) to the selected sample's
+  // sensor when it is out of view, with its name and distance from the sphere.
+  void SensorPointer(const PixelRect& band);
+  // The base axes triad in the bottom left corner of the 3D view `view`.
+  void Triad(const PixelRect& view);
   void StatusBar(const PixelRect& rect);
   void HelpOverlay();
 
@@ -125,6 +133,9 @@ class GuiApp {
   GuiAppOptions options_;
   std::unique_ptr<AppState> state_;
   std::unique_ptr<GuiViews> views_;
+  // The report PNG rendering off the UI thread (after state_: it goes first, waiting for the
+  // render, which reads the state's session). While it runs no VTK view renders.
+  ReportExport report_;
   LayoutRecorder layout_;
   PanelContext ctx_;
   int width_ = 0, height_ = 0;

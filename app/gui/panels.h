@@ -15,6 +15,7 @@ struct ImVec4;
 namespace spherecal {
 
 class AppState;
+class ReportExport;
 struct GlContextSwitch;
 
 struct PanelContext {
@@ -37,6 +38,12 @@ struct PanelContext {
   std::string (*export_report_png)(const AppState&, const std::string&,
                                    const GlContextSwitch*) = nullptr;
   const GlContextSwitch* export_context = nullptr;
+  // Renders the report PNG off the UI thread (the window's); null: export_report_png, at once.
+  ReportExport* report = nullptr;
+  bool export_folder_used = false;  // Set when an export wrote into export_folder, or created it.
+  // The sub-folders offered for export_folder while it does not exist, listed for that text.
+  std::string export_completion_for;
+  std::vector<std::string> export_completions;
 };
 
 // Rectangles are window pixels, origin top left.
@@ -45,6 +52,8 @@ void DrawWindowPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
+// The Solve panel's exports (export_panel.cc), for the result `r` shown.
+void DrawExportSection(AppState& state, const CalibrationResult& r, PanelContext& ctx);
 
 // Shared helpers of the panels (panels.cc).
 ImVec4 ToImColor(const Rgb& c, float alpha = 1.0f);

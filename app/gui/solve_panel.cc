@@ -223,62 +223,7 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     ImGui::TextDisabled("this method reports no uncertainty (eiv does)");
   }
   // Export next to the result it writes (the consistency lists below may scroll).
-  ImGui::TextUnformatted("export to folder:");
-  ImGui::SetNextItemWidth(-1);
-  ImGui::InputText("##export_folder", &ctx.export_folder);
-  ctx.layout->Item("solve.export_folder");
-  const std::string base = ctx.export_folder + "/";
-  const auto run_export = [&](const std::string& what) {
-    if (what == "result.json" && ctx.export_result_json) {
-      ctx.status = ctx.export_result_json(state, base + "result.json");
-    } else if (what == "OpenCV YAML" && ctx.export_opencv_yaml) {
-      ctx.status = ctx.export_opencv_yaml(state, base + "hand_eye.yaml");
-    } else if (what == "report PNG" && ctx.export_report_png) {
-      ctx.status = ctx.export_report_png(state, base + "report.png", ctx.export_context);
-    }
-  };
-  // A result whose verdict is "fail" is exported only when the operator confirms it (the
-  // report PNG shows why; a result.json or YAML is what gets typed into the controller).
-  const auto request_export = [&](const char* what) {
-    if (r->verdict.level == VerdictLevel::kFail) {
-      ctx.pending_export = what;
-      ImGui::OpenPopup("export a failed result?");
-    } else {
-      run_export(what);
-    }
-  };
-  if (ImGui::Button("result.json")) request_export("result.json");
-  ctx.layout->Item("solve.export_json");
-  ImGui::SameLine();
-  if (ImGui::Button("OpenCV YAML")) request_export("OpenCV YAML");
-  ctx.layout->Item("solve.export_yaml");
-  ImGui::SameLine();
-  if (ImGui::Button("report PNG")) request_export("report PNG");
-  ctx.layout->Item("solve.export_png");
-  if (ImGui::BeginPopupModal("export a failed result?", nullptr,
-                             ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoMove)) {
-    ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(VerdictColor(VerdictLevel::kFail)));
-    ImGui::TextUnformatted("The verdict is FAIL: do not type this hand-eye into the controller.");
-    ImGui::PopStyleColor();
-    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
-    ImGui::TextUnformatted(r->verdict.Headline().c_str());
-    ImGui::PopTextWrapPos();
-    if (ImGui::Button(("export the " + ctx.pending_export + " anyway").c_str())) {
-      run_export(ctx.pending_export);
-      ctx.pending_export.clear();
-      ImGui::CloseCurrentPopup();
-    }
-    ctx.layout->Item("solve.confirm_export");
-    ImGui::SameLine();
-    if (ImGui::Button("cancel") || ImGui::IsKeyPressed(ImGuiKey_Escape)) {
-      ctx.status = "not exported: the verdict is fail";
-      ctx.pending_export.clear();
-      ImGui::CloseCurrentPopup();
-    }
-    ctx.layout->Item("solve.cancel_export");
-    ImGui::EndPopup();
-  }
-  ctx.layout->Value("solve.pending_export", ctx.pending_export);  // After the question's frame.
+  DrawExportSection(state, *r, ctx);
   ImGui::Separator();
   // The radius r/R is taken against: the estimated one with its 1 sigma, else the certified.
   const std::string radius =
