@@ -37,9 +37,9 @@ constexpr double kOutlineWidth = 1.0, kSelectedOutlineWidth = 1.5;
 constexpr double kGlyphSpecular = 0.3;
 constexpr double kGlyphRadius = 0.03;  // Of the sphere's radius.
 constexpr int kGlyphTheta = 16, kGlyphPhi = 12;
-// The selected arc: its colour (the selection's, as the 3D view's ring and the charts' band)
-// and its width in the arcs' line widths.
-constexpr Rgb kSelectedArcColor = {0.08, 0.08, 0.10};
+// The selected arc's halo: white (the scene's arcs and points are dark), its width in the
+// arcs' line widths.
+constexpr Rgb kSelectedArcColor = {1.0, 1.0, 1.0};
 constexpr double kSelectedArcWidth = 4.5;
 
 // Largest 1, 2 or 5 times a power of ten not above v (v > 0).
@@ -693,8 +693,8 @@ Scene BuildScene(const Session& session, const CalibrationResult& result, const 
       props.points->GetProperty()->SetRenderPointsAsSpheres(true);
       props.arc = LineActor(props.arc_polyline, color, o.line_width_px);
       if (selected && o.highlight_selected_arc) {
-        // The selected arc stands out: a dark line several times an arc's width, just behind
-        // the arc's own line and points (which stay on top), a dark band on either side of
+        // The selected arc stands out: a white line several times an arc's width, just behind
+        // the arc's own line and points (which stay on top), a white band on either side of
         // them. (In front of them, or as a tube, the window's final image in strips differed
         // from the whole one.)
         props.arc_highlight =

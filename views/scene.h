@@ -38,8 +38,8 @@ struct SceneOptions {
   // Name the selected sample's sensor frame ("sensor ID"). Default true; the report's overview,
   // which shows only that sample, turns it off.
   bool label_sensor_frame = true;
-  // Draw the selected sample's arc as a wide dark line (SampleProps::arc_highlight), so that
-  // it stands out among the others (the window). Default false.
+  // Draw the selected sample's arc with a wide white halo (SampleProps::arc_highlight), so
+  // that it stands out among the others (the window). Default false.
   bool highlight_selected_arc = false;
   // Each sample's laser-plane patch is the part of the sensor's fan within patch_margin * R of
   // the sphere centre, in range and across (the whole fan for the selected sample).
@@ -82,8 +82,8 @@ struct SampleProps {
   vtkSmartPointer<vtkActor> points;         // Arc inliers in base, coloured by residual.
   vtkSmartPointer<vtkActor> arc;            // Fitted arc as a polyline.
   vtkSmartPointer<vtkActor> center;         // Sphere-centre observation glyph, status colour.
-  // The selected sample's arc only: a wide dark line over its own, so that the selected arc
-  // stands out among the others.
+  // The selected sample's arc only: a wide white halo behind its line and points, so that the
+  // selected arc stands out among the others.
   vtkSmartPointer<vtkActor> arc_highlight;
   int arc_point_count = 0;                                 // Points in `points`.
   Eigen::Vector3d center_drawn = Eigen::Vector3d::Zero();  // Where the glyph is, base, mm.

@@ -537,7 +537,8 @@ TEST_F(GuiViewsTest, TheDefaultCameraFramesTheSphereAndTheArcsOfAnySensor) {
   EXPECT_GT(std::hypot(x1 - x0, y1 - y0), 0.9f * diameter) << "not zoomed out";
 }
 
-// Issue 19 #4: the selected arc stands out: a wide dark line along it, which no other arc has.
+// Issue 19 #4: the selected arc stands out: along it the image changes strongly when it is
+// selected (its white halo), along the other arcs apart from it it does not.
 TEST_F(GuiViewsTest, TheSelectedArcIsHighlighted) {
   // A short arc (r/R 0.31), framed as N frames it: the arcs near it drawn apart.
   state_->selected = state_->IndexOf("y01");
@@ -547,11 +548,17 @@ TEST_F(GuiViewsTest, TheSelectedArcIsHighlighted) {
   ASSERT_NE(views_->selection(), nullptr);
   ASSERT_EQ(Frame(true), "delta_d+ratio+profile+final");
   const PixelRect v = Layout().view3d;
-  const std::vector<unsigned char> pixels = Pixels(v);
+  const std::vector<unsigned char> selected = Pixels(v);
+  const int chosen = state_->selected;
+  state_->selected = -1;  // The same camera, nothing selected.
+  views_->Update(*state_);
+  ASSERT_EQ(Frame(true), "delta_d+ratio+profile+final");
+  const std::vector<unsigned char> unselected = Pixels(v);
   const int w = static_cast<int>(v.w), h = static_cast<int>(v.h);
-  // The share of an arc's points with a dark neutral pixel within 3 pixels.
-  auto dark = [&](const std::vector<Eigen::Vector3d>& arc) {
-    int points = 0, dark = 0;
+  // The share of an arc's points with a pixel within 3 pixels that changed by more than 60
+  // levels in a channel.
+  auto changed = [&](const std::vector<Eigen::Vector3d>& arc) {
+    int points = 0, hits = 0;
     for (const Eigen::Vector3d& p : arc) {
       float x, y;
       if (!views_->Project(p, &x, &y) || !v.Contains(x, y)) continue;
@@ -563,22 +570,19 @@ TEST_F(GuiViewsTest, TheSelectedArcIsHighlighted) {
                     row = h - 1 - (static_cast<int>(y - v.y) + dy);
           if (px < 0 || px >= w || row < 0 || row >= h) continue;
           const size_t i = 3 * (static_cast<size_t>(row) * w + px);
-          // Dark and neutral: the tube, also behind the translucent sphere (not the dark
-          // purple of low residuals, nor the status blue).
-          const int hi = std::max({pixels[i], pixels[i + 1], pixels[i + 2]});
-          const int lo = std::min({pixels[i], pixels[i + 1], pixels[i + 2]});
-          found = hi < 100 && hi - lo < 30;
+          for (int k = 0; k < 3; ++k)
+            found = found || std::abs(selected[i + k] - unselected[i + k]) > 60;
         }
       }
-      dark += found;
+      hits += found;
     }
-    return points > 0 ? static_cast<double>(dark) / points : 0.0;
+    return points > 0 ? static_cast<double>(hits) / points : 0.0;
   };
   const Scene& scene = *views_->scene();
-  EXPECT_GT(dark(scene.samples[state_->selected].arc_polyline), 0.8) << "the selected arc";
-  // The selected arc's pixels: other arcs that pass within 8 pixels of it may touch its line.
+  EXPECT_GT(changed(scene.samples[chosen].arc_polyline), 0.8) << "the selected arc";
+  // Other arcs that pass within 8 pixels of it may touch its halo.
   std::vector<Eigen::Vector2f> selected_px;
-  for (const Eigen::Vector3d& p : scene.samples[state_->selected].arc_polyline) {
+  for (const Eigen::Vector3d& p : scene.samples[chosen].arc_polyline) {
     float x, y;
     if (views_->Project(p, &x, &y)) selected_px.emplace_back(x, y);
   }
@@ -594,12 +598,12 @@ TEST_F(GuiViewsTest, TheSelectedArcIsHighlighted) {
   };
   int others = 0, apart = 0;
   for (const SampleProps& s : scene.samples) {
-    if (s.index == state_->selected || !s.has_arc || near_selected(s.arc_polyline)) continue;
+    if (s.index == chosen || !s.has_arc || near_selected(s.arc_polyline)) continue;
     ++apart;
-    others += dark(s.arc_polyline) > 0.5;
+    others += changed(s.arc_polyline) > 0.5;
   }
   EXPECT_GT(apart, 8) << "arcs apart from the selected one";
-  EXPECT_LE(others, 1) << "other arcs are not drawn so (one may lie in a dark spot)";
+  EXPECT_EQ(others, 0) << "other arcs are drawn as they were";
 }
 
 // Issue 19 #4: L looks along the selected laser plane with the camera in it: the plane is a
