@@ -204,9 +204,10 @@ TEST_F(GuiAppTest, AJumpOfTheResultIsAnnounced) {
   EXPECT_FALSE(state().last_change().announce());
   EXPECT_EQ(Value("review.change"), "");
   EXPECT_EQ(Value("status.text"), said) << "no new announcement";
-  EXPECT_EQ(
-      CountColor(Frames(1), app_->layout().rects().at("panel.review"), okabe_ito::kVermillion), 0)
-      << "nothing said in vermillion";
+  // The frame first, then its layout (a frame clears the layout it records).
+  const std::vector<unsigned char> pixels = Frames(1);
+  const PixelRect review = app_->layout().rects().at("panel.review");
+  EXPECT_EQ(CountColor(pixels, review, okabe_ito::kVermillion), 0) << "nothing said in vermillion";
 }
 
 // Issue 19 #2: CompareResults names every used sample whose side the search changed (not one
