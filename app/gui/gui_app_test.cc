@@ -205,9 +205,9 @@ TEST_F(GuiAppTest, AJumpOfTheResultIsAnnounced) {
   EXPECT_EQ(Value("review.change"), "");
   EXPECT_EQ(Value("status.text"), said) << "no new announcement";
   // The frame first, then its layout (a frame clears the layout it records).
-  const std::vector<unsigned char> pixels = Frames(1);
+  const std::vector<unsigned char> after = Frames(1);
   const PixelRect review = app_->layout().rects().at("panel.review");
-  EXPECT_EQ(CountColor(pixels, review, okabe_ito::kVermillion), 0) << "nothing said in vermillion";
+  EXPECT_EQ(CountColor(after, review, okabe_ito::kVermillion), 0) << "nothing said in vermillion";
 }
 
 // Issue 19 #2: CompareResults names every used sample whose side the search changed (not one
