@@ -60,44 +60,6 @@ TEST(PlanTest, PosesAreSeenWithinTheLimitsAndKeepTranslationGroups) {
   }
 }
 
-// Simulated calibrations from the plan against the truth: more accurate than the paper's plan
-// with as many poses, and the predicted 1 sigma of the right size (README: 100 seeds).
-TEST(PlanTest, CalibrationsFromThePlanBeatThePaperPlanAgainstTheTruth) {
-  const PlanCell cell = SimulatedPlanCell();
-  PlanOptions o;
-  o.samples = 30;
-  const Plan plan = MakePlan(cell, o);
-  const std::vector<PlannedPose> paper = PaperPlan(cell, o, 30);
-  double sq[2] = {0, 0}, sq_rot[2] = {0, 0};
-  const int seeds = 8;
-  for (int which = 0; which < 2; ++which) {
-    for (int k = 0; k < seeds; ++k) {
-      SimulatorOptions so;
-      so.preset = "given";
-      so.seed = 9001 + static_cast<unsigned>(k);
-      for (const PlannedPose& p : which == 0 ? plan.poses : paper) {
-        so.given_poses.push_back(p.base_from_flange);
-        so.given_ids.push_back(p.id);
-        so.given_groups.push_back(p.group);
-      }
-      const SimulatedSession s = Simulate(so);
-      const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
-      const HandEyeMove e = MoveOf(s.truth.flange_from_sensor, r.solution.flange_from_sensor,
-                                   Eigen::Matrix<double, 6, 1>::Ones());
-      sq[which] += e.translation_mm.squaredNorm();
-      sq_rot[which] += e.rotation_deg.squaredNorm();
-    }
-  }
-  const double rms_t = std::sqrt(sq[0] / seeds), rms_r = std::sqrt(sq_rot[0] / seeds);
-  EXPECT_LT(rms_t, 0.75 * std::sqrt(sq[1] / seeds));
-  EXPECT_LT(rms_r, 0.75 * std::sqrt(sq_rot[1] / seeds));
-  // The predicted 1 sigma (norm over the axes) within a factor of 2 of the achieved RMS.
-  EXPECT_GT(plan.predicted_std.tail<3>().norm(), 0.5 * rms_t);
-  EXPECT_LT(plan.predicted_std.tail<3>().norm(), 2.0 * rms_t);
-  EXPECT_GT(plan.predicted_std.head<3>().norm(), 0.5 * rms_r);
-  EXPECT_LT(plan.predicted_std.head<3>().norm(), 2.0 * rms_r);
-}
-
 // The RMS error per component of calibrations (default method) from `poses` against the
 // simulator's truth over `seeds` seeds: rotation deg, translation mm.
 Eigen::Matrix<double, 6, 1> AchievedRms(const std::vector<PlannedPose>& poses, unsigned first,
@@ -120,6 +82,28 @@ Eigen::Matrix<double, 6, 1> AchievedRms(const std::vector<PlannedPose>& poses, u
     sq.tail<3>() += e.translation_mm.cwiseAbs2();
   }
   return (sq / seeds).cwiseSqrt();
+}
+
+// Simulated calibrations from the plan against the truth: more accurate than the paper's plan
+// with as many poses, and the predicted 1 sigma of the right size (README: 100 seeds).
+TEST(PlanTest, CalibrationsFromThePlanBeatThePaperPlanAgainstTheTruth) {
+  const PlanCell cell = SimulatedPlanCell();
+  PlanOptions o;
+  o.samples = 30;
+  const Plan plan = MakePlan(cell, o);
+  const std::vector<PlannedPose> paper = PaperPlan(cell, o, 30);
+  const int seeds = 8;
+  const Eigen::Matrix<double, 6, 1> ours = AchievedRms(plan.poses, 9001, seeds);
+  const Eigen::Matrix<double, 6, 1> theirs = AchievedRms(paper, 9001, seeds);
+  // The RMS of the error's norm: the norm of the per-component RMS.
+  const double rms_t = ours.tail<3>().norm(), rms_r = ours.head<3>().norm();
+  EXPECT_LT(rms_t, 0.75 * theirs.tail<3>().norm());
+  EXPECT_LT(rms_r, 0.75 * theirs.head<3>().norm());
+  // The predicted 1 sigma (norm over the axes) within a factor of 2 of the achieved RMS.
+  EXPECT_GT(plan.predicted_std.tail<3>().norm(), 0.5 * rms_t);
+  EXPECT_LT(plan.predicted_std.tail<3>().norm(), 2.0 * rms_t);
+  EXPECT_GT(plan.predicted_std.head<3>().norm(), 0.5 * rms_r);
+  EXPECT_LT(plan.predicted_std.head<3>().norm(), 2.0 * rms_r);
 }
 
 // The predicted 1 sigma per component (the default method's, under the simulator's error
