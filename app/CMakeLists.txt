@@ -35,6 +35,8 @@ target_sources(spherecal_app PRIVATE
   gui/panels.cc
   gui/recent.cc gui/result_change.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)
+# The A/B comparison of two solves (the Solve panel's section, its numbers).
+target_sources(spherecal_app PRIVATE gui/ab_compare.cc gui/compare_panel.cc)
 # The background solver thread alone: it depends only on core (the tsan preset builds this test
 # by itself, from the top-level CMakeLists.txt, and runs it under ThreadSanitizer).
 spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
@@ -44,6 +46,7 @@ spherecal_test(spherecal_gui_test
     glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)
+  target_sources(spherecal_gui_test PRIVATE gui/gui_compare_test.cc)  # A/B comparison.
   target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
   vtk_module_autoinit(TARGETS spherecal_gui_test MODULES ${VTK_LIBRARIES})
 endif()

@@ -213,6 +213,53 @@ void AddSampleSeries(SampleChart* c, const CalibrationResult& result,
   }
 }
 
+// The overlaid earlier result (values per session index, nullopt: none), under the series
+// added after it; returns its legend entries, for after this result's.
+std::vector<LegendEntry> AddOverlaySeries(SampleChart* c, const CalibrationResult& overlay,
+                                          const std::vector<std::optional<double>>& values,
+                                          const ChartStyle& style) {
+  const double top = c->y_max - 0.015 * (c->y_max - c->y_min);
+  std::vector<double> ux, uy, rx, ry;
+  for (int i : c->axis.order) {
+    if (i >= static_cast<int>(values.size()) || !values[i]) continue;
+    const bool used = overlay.samples[i].status == SampleStatus::kUsed;
+    c->overlay_off_scale += *values[i] > top;
+    (used ? ux : rx).push_back(c->axis.x[i]);
+    (used ? uy : ry).push_back(std::min(*values[i], top));
+  }
+  std::vector<LegendEntry> legend;
+  const std::string above =
+      c->overlay_off_scale > 0 ? Format(", %d above the axis", c->overlay_off_scale) : "";
+  if (!ux.empty()) {
+    c->overlay_used = AddPoints(c->chart, ux, uy, kOverlayColor, vtkPlotPoints::CIRCLE,
+                                style.marker_size * 1.7f, "A");
+    legend.push_back({"●", kOverlayColor, "A (pinned)" + above});
+  }
+  if (!rx.empty()) {
+    c->overlay_rejected = AddPoints(c->chart, rx, ry, kOverlayColor, vtkPlotPoints::CROSS,
+                                    style.marker_size * 1.4f, "A rejected");
+    c->overlay_rejected->SetWidth(style.line_width);
+    legend.push_back({"×", kOverlayColor, ux.empty() ? "A rejected" + above : "A rejected"});
+  }
+  return legend;
+}
+
+// The values of `overlay` when it is a result of the same session as `result` (its samples
+// in the same order); empty otherwise.
+std::vector<std::optional<double>> OverlayValues(const CalibrationResult& result,
+                                                 const CalibrationResult* overlay,
+                                                 double SampleResult::*value) {
+  std::vector<std::optional<double>> values;
+  if (overlay == nullptr || overlay->samples.size() != result.samples.size()) return values;
+  values.resize(overlay->samples.size());
+  for (size_t i = 0; i < overlay->samples.size(); ++i) {
+    const SampleResult& s = overlay->samples[i];
+    if (s.id != result.samples[i].id) return {};
+    if (s.arc.ok) values[i] = s.*value;
+  }
+  return values;
+}
+
 }  // namespace
 
 ChartMargins DefaultMargins(const ChartStyle& style, double bottom_label_lines, bool top_axis) {
@@ -333,7 +380,8 @@ vtkSmartPointer<vtkChartXY> BuildVerifyChart(const VerifyResult& result, const C
 std::string OffScaleLabel(double value) { return Format("↑%.3g", value); }
 
 DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& style,
-                             std::optional<double> threshold_mm, std::optional<double> y_max) {
+                             std::optional<double> threshold_mm, std::optional<double> y_max,
+                             const CalibrationResult* overlay) {
   DeltaDChart c;
   c.chart = NewChart("Centre deviation per sample, ΔD (paper eq. 13): consistency", style);
   c.axis = MakeSampleAxis(result);
@@ -366,12 +414,18 @@ DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& 
         {"╌╌", okabe_ito::kVermillion,
          Format(threshold_mm ? "flag %.3f mm" : "flag %.3f mm (2× pooled σ)", c.threshold_mm)});
   }
+  const std::vector<std::optional<double>> a =
+      OverlayValues(result, overlay, &SampleResult::delta_d);
+  const std::vector<LegendEntry> a_legend =
+      a.empty() ? std::vector<LegendEntry>() : AddOverlaySeries(&c, *overlay, a, style);
   AddSampleSeries(&c, result, values, style);
+  c.legend.insert(c.legend.end(), a_legend.begin(), a_legend.end());
   c.chart->SetShowLegend(false);
   return c;
 }
 
-RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& style) {
+RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& style,
+                           const CalibrationResult* overlay) {
   RatioChart c;
   // The R of every r/R: the estimated one (with its 1 sigma) when the radius was estimated.
   c.chart = NewChart(result.std_radius_mm > 0 ? Format("r/R, R estimated %.4f ± %.4f mm",
@@ -430,7 +484,12 @@ RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& st
   for (size_t i = 0; i < result.samples.size(); ++i) {
     if (result.samples[i].arc.ok) values[i] = result.samples[i].r_over_R;
   }
+  const std::vector<std::optional<double>> a =
+      OverlayValues(result, overlay, &SampleResult::r_over_R);
+  const std::vector<LegendEntry> a_legend =
+      a.empty() ? std::vector<LegendEntry>() : AddOverlaySeries(&c, *overlay, a, style);
   AddSampleSeries(&c, result, values, style);
+  c.legend.insert(c.legend.end(), a_legend.begin(), a_legend.end());
   c.chart->SetShowLegend(false);
   return c;
 }

@@ -88,7 +88,17 @@ struct SampleChart {
   std::vector<OffScale> off_scale_points;
   int off_scale = 0;  // off_scale_points.size().
   std::vector<LegendEntry> legend;
+  // An earlier result of the same session drawn under this one, for comparison (the window's
+  // pinned A): its used samples' values as grey circles larger than this result's markers (a
+  // grey ring shows where the two agree), its rejected ones as grey crosses, at this result's
+  // x; its values above y_max drawn just inside the top edge and counted. Null without one.
+  vtkPlot* overlay_used = nullptr;
+  vtkPlot* overlay_rejected = nullptr;
+  int overlay_off_scale = 0;
 };
+
+// The colour of an overlaid earlier result (SampleChart::overlay_used).
+inline constexpr Rgb kOverlayColor = {0.62, 0.62, 0.64};
 
 // Eq. 13: deviation of each sample's sphere centre from its group mean, mm, with a threshold
 // line (DefaultDeltaDThreshold unless given). Fit-failed samples have no value and leave a gap.
@@ -98,21 +108,26 @@ struct DeltaDChart : SampleChart {
 };
 // `y_max`: the top of the ΔD axis, mm (the window keeps its first for a session, so that
 // solves compare); default 1.12 times the largest used sample's ΔD or the threshold.
+// `overlay`: an earlier result of the session drawn under this one (SampleChart::overlay_used);
+// default none.
 DeltaDChart BuildDeltaDChart(const CalibrationResult& result, const ChartStyle& style,
                              std::optional<double> threshold_mm = std::nullopt,
-                             std::optional<double> y_max = std::nullopt);
+                             std::optional<double> y_max = std::nullopt,
+                             const CalibrationResult* overlay = nullptr);
 
 // The mark of an off-scale value at the top edge: "↑0.665" (3 significant decimals).
 std::string OffScaleLabel(double value);
 
 // r/R of each sample with the r/R window shaded: the calibration's window, or the paper's
-// [0.6, 0.92] (lighter, labelled "not applied") when none was applied.
+// [0.6, 0.92] (lighter, labelled "not applied") when none was applied. `overlay` as in
+// BuildDeltaDChart.
 struct RatioChart : SampleChart {
   vtkPlotArea* window = nullptr;
   std::array<double, 2> window_bounds = {0.6, 0.92};
   bool window_applied = false;
 };
-RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& style);
+RatioChart BuildRatioChart(const CalibrationResult& result, const ChartStyle& style,
+                           const CalibrationResult* overlay = nullptr);
 
 // One sample's profile in the laser plane (columns profile_axes[0], profile_axes[1], mm):
 // inliers and outliers of the arc fit, the fitted circle (solid over the arc, dashed elsewhere),

@@ -138,6 +138,63 @@ TEST(ChartsTest, DeltaDAxisTopCanBeKeptAndValuesAboveItAreListed) {
   EXPECT_EQ(OffScaleLabel(0.66512), "↑0.665");
 }
 
+// Index of `plot` in `chart`'s drawing order (-1: not in it).
+int PlotIndex(vtkChartXY* chart, vtkPlot* plot) {
+  for (vtkIdType k = 0; k < chart->GetNumberOfPlots(); ++k) {
+    if (chart->GetPlot(k) == plot) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+// Issue 19, A/B: an earlier result (A) overlaid in grey, at its own values, under this one's.
+TEST(ChartsTest, AnOverlaidResultIsDrawnGreyUnderThisOne) {
+  const SimulatedSession& sim = DefaultSimulation();
+  CalibrationResult a = TruthResult(sim, std::nullopt);
+  const CalibrationResult b = TruthResult(sim, std::array<double, 2>{0.6, 0.92});
+  for (size_t i = 0; i < a.samples.size(); ++i) a.samples[i].delta_d += 0.001 * i;
+  ASSERT_EQ(a.samples[2].status, SampleStatus::kUsed);
+  a.samples[2].status = SampleStatus::kOperator;
+  --a.used;
+  const DeltaDChart plain = BuildDeltaDChart(b, ChartStyle(), std::nullopt, 10.0);
+  EXPECT_EQ(plain.overlay_used, nullptr);
+  EXPECT_EQ(plain.overlay_rejected, nullptr);
+  const DeltaDChart c = BuildDeltaDChart(b, ChartStyle(), std::nullopt, 10.0, &a);
+  ASSERT_NE(c.overlay_used, nullptr);
+  ASSERT_NE(c.overlay_rejected, nullptr);
+  EXPECT_EQ(Rows(c.overlay_used), a.used);
+  EXPECT_EQ(Rows(c.overlay_rejected), 1);
+  for (vtkIdType k = 0; k < Rows(c.overlay_used); ++k) {
+    const int i = c.axis.order[static_cast<int>(Value(c.overlay_used, k, 0))];
+    EXPECT_EQ(a.samples[i].status, SampleStatus::kUsed);
+    EXPECT_DOUBLE_EQ(Value(c.overlay_used, k, 1), a.samples[i].delta_d) << "A's value, not B's";
+  }
+  EXPECT_DOUBLE_EQ(Value(c.overlay_rejected, 0, 0), c.axis.x[2]);
+  unsigned char rgb[3];
+  c.overlay_used->GetColor(rgb);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(rgb[k], kOverlayColor[k] * 255, 1.0);
+  for (vtkPlot* used : c.used)
+    EXPECT_LT(PlotIndex(c.chart, c.overlay_used), PlotIndex(c.chart, used));
+  for (const auto& [status, plot] : c.rejected) {
+    EXPECT_LT(PlotIndex(c.chart, c.overlay_rejected), PlotIndex(c.chart, plot));
+  }
+  EXPECT_EQ(c.legend.size(), plain.legend.size() + 2);
+  EXPECT_EQ(c.legend[c.legend.size() - 2].label, "A (pinned)");
+  // Off the kept axis: drawn inside it and counted.
+  const DeltaDChart low = BuildDeltaDChart(b, ChartStyle(), std::nullopt, 0.01, &a);
+  EXPECT_GT(low.overlay_off_scale, 0);
+  for (vtkIdType k = 0; k < Rows(low.overlay_used); ++k) {
+    EXPECT_LT(Value(low.overlay_used, k, 1), 0.01);
+  }
+  EXPECT_NE(low.legend[low.legend.size() - 2].label.find("above the axis"), std::string::npos);
+  // The r/R chart too; a result of another session (other ids) is not overlaid.
+  const RatioChart ratio = BuildRatioChart(b, ChartStyle(), &a);
+  ASSERT_NE(ratio.overlay_used, nullptr);
+  EXPECT_EQ(Rows(ratio.overlay_used), a.used);
+  CalibrationResult other = a;
+  other.samples[0].id = "foreign";
+  EXPECT_EQ(BuildRatioChart(b, ChartStyle(), &other).overlay_used, nullptr);
+}
+
 TEST(ChartsTest, RatioChartShadesTheWindow) {
   const SimulatedSession& sim = DefaultSimulation();
   const RatioChart applied =

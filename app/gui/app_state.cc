@@ -189,6 +189,7 @@ void AppState::Poll(double wait_ms) {
   change_ = ResultChange();
   if (result_) {
     last_good_ = result_;
+    result_decisions_ = solving_decisions_;
     if (baseline_) {
       change_ = CompareResults(*baseline_, *result_);
       change_.decision = DescribeChange(baseline_decisions_, solving_decisions_);
@@ -202,5 +203,24 @@ void AppState::Poll(double wait_ms) {
 }
 
 void AppState::CancelSolve() { solver_.Cancel(); }
+
+bool AppState::PinA() {
+  if (result_ == nullptr) return false;
+  pinned_a_ = result_;
+  pinned_a_decisions_ = result_decisions_;
+  ++pin_generation_;
+  return true;
+}
+
+void AppState::ClearA() {
+  if (pinned_a_ == nullptr) return;
+  pinned_a_.reset();
+  ++pin_generation_;
+}
+
+std::optional<AbComparison> AppState::Comparison() const {
+  if (pinned_a_ == nullptr || result_ == nullptr) return std::nullopt;
+  return CompareAb(*pinned_a_, pinned_a_decisions_, *result_, result_decisions_);
+}
 
 }  // namespace spherecal

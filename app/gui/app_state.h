@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/gui/ab_compare.h"
 #include "app/gui/result_change.h"
 #include "app/gui/solver.h"
 #include "core/calibration.h"
@@ -86,6 +87,22 @@ class AppState {
   // hand-eye's move in that result's 1 sigma and the inferred sides that changed. Empty
   // (nothing to announce) for the first result, after a failed solve and while none.
   const ResultChange& last_change() const { return change_; }
+  // The decisions result() was solved for (the current ones once its solve is picked up).
+  const Decisions& result_decisions() const { return result_decisions_; }
+
+  // A/B comparison (issue 19): PinA keeps result() as A (false, nothing changed, while there is
+  // none); every later result is B, compared with A by Comparison(). A is kept across undo and
+  // redo until ClearA, and is never written to review.json.
+  bool PinA();
+  void ClearA();
+  // The pinned result and the decisions it was solved for; null while none is pinned.
+  const CalibrationResult* pinned_a() const { return pinned_a_.get(); }
+  const Decisions& pinned_a_decisions() const { return pinned_a_decisions_; }
+  // Changes at every PinA and ClearA (for views that overlay A).
+  unsigned long pin_generation() const { return pin_generation_; }
+  // B (result()) against A; nullopt while either is missing.
+  std::optional<AbComparison> Comparison() const;
+
   // Picks up a finished solve, waiting up to wait_ms for it.
   void Poll(double wait_ms = 0.0);
   void WaitForSolve() { Poll(1e9); }
@@ -122,6 +139,10 @@ class AppState {
   std::shared_ptr<const CalibrationResult> baseline_;
   Decisions baseline_decisions_, solving_decisions_;
   ResultChange change_;
+  Decisions result_decisions_;
+  std::shared_ptr<const CalibrationResult> pinned_a_;
+  Decisions pinned_a_decisions_;
+  unsigned long pin_generation_ = 0;
   std::string solve_error_;
   std::string save_error_;
   int saves_ = 0;

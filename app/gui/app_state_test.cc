@@ -1,6 +1,7 @@
 // The window's state without a window: undo/redo of decisions, review.json written at every
 // decision and restored on reopening, a corrupt review.json kept aside, a window change
-// recomputing the result (and prints how fast; the target is <= 16 ms for 30 samples).
+// recomputing the result (and prints how fast; the target is <= 16 ms for 30 samples), the
+// A/B comparison of a pinned result with the current one.
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
 #include "app/gui/recent.h"
@@ -9,11 +10,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "core/session_io.h"
 #include "core/simulator.h"
+#include "views/style.h"
 
 namespace spherecal {
 namespace {
@@ -298,5 +301,153 @@ TEST_F(AppStateTest, RestoreMessageAndRecentList) {
   EXPECT_EQ(left[0], fs::weakly_canonical(session_).string());
 }
 
+// A/B comparison (issue 19). Two known results by hand: A at t = (100, 20, 50) mm, B moved by
+// (+0.3, -0.1, 0) mm and turned 0.05 deg about the flange z axis, 30 samples, B without s00.
+namespace ab {
+CalibrationResult Known(const Eigen::Vector3d& t, double turn_z_deg, const Eigen::Vector3d& std_t,
+                        const Eigen::Vector3d& std_r, int rejected) {
+  CalibrationResult r;
+  r.solution.flange_from_sensor = Eigen::Isometry3d::Identity();
+  r.solution.flange_from_sensor.linear() =
+      Eigen::AngleAxisd(turn_z_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r.solution.flange_from_sensor.translation() = t;
+  r.has_std = true;
+  r.sigma_includes_robot = true;
+  r.std_translation_mm = std_t;
+  r.std_rotation_deg = std_r;
+  for (int i = 0; i < 30; ++i) {
+    SampleResult s;
+    s.id = Format("s%02d", i);
+    s.status = i < rejected ? SampleStatus::kOperator : SampleStatus::kUsed;
+    r.samples.push_back(s);
+  }
+  return r;
+}
+}  // namespace ab
+
+TEST(AbComparisonTest, DifferenceAndItsSigmaAgainstHandComputedValues) {
+  const CalibrationResult a = ab::Known({100, 20, 50}, 0.0, {0.1, 0.2, 0.3}, {0.01, 0.02, 0.03}, 0);
+  const CalibrationResult b =
+      ab::Known({100.3, 19.9, 50}, 0.05, {0.05, 0.2, 0.4}, {0.01, 0.02, 0.04}, 1);
+  Decisions da, db;
+  db.operator_rejected = {"s00"};
+  // The same model, B's samples inside A's (29 of 30): the difference of the sample sets has
+  // A's 1 sigma x sqrt(30 (1/29 - 1/30)) = A's / sqrt(29).
+  const AbComparison nested = CompareAb(a, da, b, db);
+  EXPECT_EQ(nested.basis, DifferenceSigma::kShared);
+  EXPECT_EQ(nested.used_a, 30);
+  EXPECT_EQ(nested.used_b, 29);
+  EXPECT_EQ(nested.common, 29);
+  const double expected_delta[6] = {0, 0, 0.05, 0.3, -0.1, 0};
+  const double expected_sigma[6] = {0.01, 0.02, 0.03, 0.1, 0.2, 0.3};
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(nested.delta[k], expected_delta[k], 1e-9) << DifferenceName(k);
+    EXPECT_NEAR(nested.sigma[k], expected_sigma[k] / std::sqrt(29.0), 1e-12) << DifferenceName(k);
+  }
+  EXPECT_NEAR(nested.ratio[3], 16.1555, 1e-4);  // 0.3 / (0.1 / sqrt(29)).
+  EXPECT_NEAR(nested.ratio[2], 8.9753, 1e-4);   // 0.05 / (0.03 / sqrt(29)).
+  EXPECT_EQ(nested.largest, 3);
+  EXPECT_NEAR(nested.limit_sigma, 3.14398, 1e-4) << "99% over 6 parameters, two-sided";
+  EXPECT_TRUE(nested.significant());
+  EXPECT_EQ(nested.Summary(),
+            "significant: Δx +0.300 mm is 16.2σ (limit 3.14σ: 99% over the 6 parameters)");
+  EXPECT_NE(nested.BasisText().find("share 29 of their 30 and 29"), std::string::npos)
+      << nested.BasisText();
+
+  // Another method: A and B taken as independent, sqrt(sigma_A^2 + sigma_B^2).
+  db.method = Method::kJoint;
+  const AbComparison other = CompareAb(a, da, b, db);
+  EXPECT_EQ(other.basis, DifferenceSigma::kIndependent);
+  EXPECT_NEAR(other.sigma[3], std::sqrt(0.1 * 0.1 + 0.05 * 0.05), 1e-12);
+  EXPECT_NEAR(other.sigma[2], 0.05, 1e-12);  // sqrt(0.03^2 + 0.04^2).
+  EXPECT_NEAR(other.ratio[3], 2.68328, 1e-4);
+  EXPECT_NEAR(other.ratio[2], 1.0, 1e-9);
+  EXPECT_FALSE(other.significant()) << "2.7 sigma is below the 3.14 sigma limit";
+  EXPECT_EQ(other.Summary(), "not significant: the largest, Δx +0.300 mm, is 2.7σ (limit 3.14σ)");
+  EXPECT_NE(other.BasisText().find("independent"), std::string::npos);
+
+  // Without a 1 sigma (closed_form): the difference, no significance.
+  CalibrationResult bare = b;
+  bare.has_std = false;
+  const AbComparison none = CompareAb(a, da, bare, db);
+  EXPECT_EQ(none.basis, DifferenceSigma::kNone);
+  EXPECT_NEAR(none.delta[3], 0.3, 1e-9);
+  EXPECT_FALSE(none.significant());
+  // A sigma of the sensor noise only gives way to the one the result was judged in.
+  bare.has_std = true;
+  bare.sigma_includes_robot = false;
+  bare.judged_sigma << 1, 2, 3, 4, 5, 6;
+  EXPECT_EQ(HandEyeSigma(bare), bare.judged_sigma);
+}
+
+TEST_F(AppStateTest, PinnedAIsComparedKeptAcrossUndoRedoAndNeverSaved) {
+  auto state = AppState::Open(session_, true);
+  state->WaitForSolve();
+  EXPECT_EQ(state->pinned_a(), nullptr);
+  EXPECT_FALSE(state->Comparison().has_value());
+  const unsigned long generation = state->pin_generation();
+  ASSERT_TRUE(state->PinA());
+  EXPECT_NE(state->pin_generation(), generation);
+  const CalibrationResult* a = state->pinned_a();
+  ASSERT_EQ(a, state->result());
+  EXPECT_EQ(state->pinned_a_decisions(), Decisions());
+  EXPECT_EQ(state->saves(), 0) << "pinning is not a decision";
+  // A against itself: no difference.
+  std::optional<AbComparison> same = state->Comparison();
+  ASSERT_TRUE(same.has_value());
+  EXPECT_LT(same->delta.norm(), 1e-12);
+  EXPECT_EQ(same->common, a->used);
+  EXPECT_FALSE(same->significant());
+
+  Decisions d = state->decisions();
+  d.operator_rejected.insert(state->session().samples[4].id);
+  state->Commit(d);
+  state->WaitForSolve();
+  const CalibrationResult* b = state->result();
+  ASSERT_NE(b, nullptr);
+  ASSERT_NE(b, a);
+  EXPECT_EQ(state->pinned_a(), a) << "a later result is B";
+  const std::optional<AbComparison> c = state->Comparison();
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->used_a, a->used);
+  EXPECT_EQ(c->used_b, a->used - 1);
+  EXPECT_EQ(c->common, a->used - 1);
+  EXPECT_EQ(c->basis, DifferenceSigma::kShared);
+  const Eigen::Vector3d dt =
+      b->solution.flange_from_sensor.translation() - a->solution.flange_from_sensor.translation();
+  const Eigen::AngleAxisd turn(b->solution.flange_from_sensor.linear() *
+                               a->solution.flange_from_sensor.linear().transpose());
+  const Eigen::Vector3d dr = turn.angle() * turn.axis() * 180.0 / M_PI;
+  const HandEyeVector sigma_a = HandEyeSigma(*a);
+  ASSERT_GT(sigma_a.minCoeff(), 0.0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(c->delta[k], dr[k], 1e-12);
+    EXPECT_NEAR(c->delta[3 + k], dt[k], 1e-12);
+    // One sample fewer: A's 1 sigma / sqrt(n - 1).
+    EXPECT_NEAR(c->sigma[3 + k], sigma_a[3 + k] / std::sqrt(a->used - 1.0), 1e-12);
+  }
+  EXPECT_GT(c->delta.tail<3>().norm(), 0.0);
+
+  // Undo and redo keep A (B is the decisions' result); review.json holds the decisions only.
+  ASSERT_TRUE(state->Undo());
+  state->WaitForSolve();
+  EXPECT_EQ(state->pinned_a(), a);
+  ASSERT_TRUE(state->Comparison().has_value());
+  EXPECT_LT(state->Comparison()->delta.norm(), 1e-9) << "A's decisions solve to A again";
+  ASSERT_TRUE(state->Redo());
+  state->WaitForSolve();
+  EXPECT_EQ(state->pinned_a(), a);
+  EXPECT_EQ(state->Comparison()->used_b, a->used - 1);
+  EXPECT_EQ(ReadText(ReviewPath(session_)), DecisionsToJson(state->decisions()).dump(2) + "\n");
+
+  const unsigned long pinned = state->pin_generation();
+  state->ClearA();
+  EXPECT_EQ(state->pinned_a(), nullptr);
+  EXPECT_FALSE(state->Comparison().has_value());
+  EXPECT_NE(state->pin_generation(), pinned);
+  const unsigned long cleared = state->pin_generation();
+  state->ClearA();
+  EXPECT_EQ(state->pin_generation(), cleared) << "nothing to clear";
+}
 }  // namespace
 }  // namespace spherecal

@@ -257,6 +257,7 @@ void GuiViews::Update(const AppState& state) {
   const bool result_changed = result != built_for_;
   const bool selection_changed = state.selected != built_selected_;
   const bool layout_changed = layout_dirty_;
+  const bool pin_changed = state.pin_generation() != built_pin_generation_;  // A/B: A's overlay.
   if (layout_dirty_) {
     PlaceViewports();
     layout_dirty_ = false;
@@ -269,7 +270,7 @@ void GuiViews::Update(const AppState& state) {
   const Eigen::Vector3d old_center = scene_ ? scene_->sphere_center : Eigen::Vector3d::Zero();
   if (result_changed) Rebuild3D(state, *result);
   if (result_changed || selection_changed) ApplySelection(state, *result, result_changed);
-  if (result_changed || layout_changed) RebuildCharts(state, *result);
+  if (result_changed || layout_changed || pin_changed) RebuildCharts(state, *result);
   if (result_changed || selection_changed || layout_changed) RebuildProfile(state, *result);
   if (!camera_set_) {
     ResetCamera();
@@ -278,8 +279,9 @@ void GuiViews::Update(const AppState& state) {
   } else if (layout_changed && framing_ == Framing::kWhole) {
     ResetCamera();
   }
-  if (result_changed || selection_changed || layout_changed) rebuilt_ = true;
+  if (result_changed || selection_changed || layout_changed || pin_changed) rebuilt_ = true;
   built_for_ = result;
+  built_pin_generation_ = state.pin_generation();
   built_selected_ = state.selected;
   built_generation_ = state.result_generation();
 }
@@ -407,7 +409,7 @@ void GuiViews::ApplySelection(const AppState& state, const CalibrationResult& re
   selection_ = std::move(next);
 }
 
-void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
+void GuiViews::RebuildCharts(const AppState& state, const CalibrationResult& result) {
   ++charts_version_;
   chart_style_.font_px = 13;
   chart_style_.line_width = 1.5f;
@@ -420,13 +422,14 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
   m.top += 2 * chart_style_.font_px + 6;
   delta_d_ = BuildDeltaDChart(
       result, chart_style_, std::nullopt,
-      scales_.delta_d_top_mm > 0 ? std::optional<double>(scales_.delta_d_top_mm) : std::nullopt);
+      scales_.delta_d_top_mm > 0 ? std::optional<double>(scales_.delta_d_top_mm) : std::nullopt,
+      state.pinned_a());
   scales_.delta_d_top_mm = delta_d_->y_max;
   delta_d_title_ = delta_d_->chart->GetTitle();
   delta_d_->chart->SetTitle("");
   PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h), m);
   SetCharts(delta_view_.actor, {delta_d_->chart});
-  ratio_ = BuildRatioChart(result, chart_style_);
+  ratio_ = BuildRatioChart(result, chart_style_, state.pinned_a());
   ratio_title_ = ratio_->chart->GetTitle();
   ratio_->chart->SetTitle("");
   PlaceChart(ratio_->chart, Vtk(layout_.ratio.w), Vtk(layout_.ratio.h), m);

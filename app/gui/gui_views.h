@@ -316,6 +316,7 @@ class GuiViews {
   ChartStyle chart_style_;
   const CalibrationResult* built_for_ = nullptr;
   unsigned long built_generation_ = ~0ul;
+  unsigned long built_pin_generation_ = 0;  // AppState::pin_generation() the charts show.
   int built_selected_ = -2;
   bool camera_set_ = false;
   Framing framing_ = Framing::kWhole;

@@ -54,6 +54,9 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
 void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 // The Solve panel's exports (export_panel.cc), for the result `r` shown.
 void DrawExportSection(AppState& state, const CalibrationResult& r, PanelContext& ctx);
+// The Solve panel's A/B comparison (compare_panel.cc): "pin as A", then A beside the current
+// result (B), B − A with its 1 sigma and significance, and "clear A".
+void DrawCompareSection(AppState& state, PanelContext& ctx);
 
 // Shared helpers of the panels (panels.cc).
 ImVec4 ToImColor(const Rgb& c, float alpha = 1.0f);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "app/gui/ab_compare.h"
 #include "core/signs.h"
 #include "views/style.h"
 
@@ -12,10 +13,7 @@ ResultChange CompareResults(const CalibrationResult& before, const CalibrationRe
   // As the window's stability check (AssessWindow): in the result's 1 sigma where it includes
   // the robot's error, else in the sigma the verdict judged the result in (a sensor-noise-only
   // sigma would make every move look large).
-  Eigen::Matrix<double, 6, 1> sigma = before.judged_sigma;
-  if (before.has_std && (before.sigma_includes_robot || !(sigma.minCoeff() > 0))) {
-    sigma << before.std_rotation_deg, before.std_translation_mm;
-  }
+  const HandEyeVector sigma = HandEyeSigma(before);
   const HandEyeMove move =
       MoveOf(before.solution.flange_from_sensor, after.solution.flange_from_sensor, sigma);
   c.translation_mm = move.translation_mm.norm();

@@ -238,6 +238,8 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   // Export next to the result it writes (the consistency lists below may scroll).
   DrawExportSection(state, *r, ctx);
   ImGui::Separator();
+  DrawCompareSection(state, ctx);
+  ImGui::Separator();
   // The radius r/R is taken against: the estimated one with its 1 sigma, else the certified.
   const std::string radius =
       r->std_radius_mm > 0
