@@ -67,10 +67,10 @@ std::string AbComparison::Summary() const {
   const std::string value = Format("%s %+.*f %s", DifferenceName(largest), largest < 3 ? 4 : 3,
                                    delta[largest], DifferenceUnit(largest));
   if (significant()) {
-    return Format("significant: %s is %.1fσ (limit %.2fσ: 99%% over the 6 parameters)",
+    return Format("significant: %s is %.2fσ (limit %.2fσ: 99%% over the 6 parameters)",
                   value.c_str(), largest_ratio, limit_sigma);
   }
-  return Format("not significant: the largest, %s, is %.1fσ (limit %.2fσ)", value.c_str(),
+  return Format("not significant: the largest, %s, is %.2fσ (limit %.2fσ)", value.c_str(),
                 largest_ratio, limit_sigma);
 }
 

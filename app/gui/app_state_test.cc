@@ -350,7 +350,7 @@ TEST(AbComparisonTest, DifferenceAndItsSigmaAgainstHandComputedValues) {
   EXPECT_NEAR(nested.limit_sigma, 3.14398, 1e-4) << "99% over 6 parameters, two-sided";
   EXPECT_TRUE(nested.significant());
   EXPECT_EQ(nested.Summary(),
-            "significant: Δx +0.300 mm is 16.2σ (limit 3.14σ: 99% over the 6 parameters)");
+            "significant: Δx +0.300 mm is 16.16σ (limit 3.14σ: 99% over the 6 parameters)");
   EXPECT_NE(nested.BasisText().find("share 29 of their 30 and 29"), std::string::npos)
       << nested.BasisText();
 
@@ -363,7 +363,7 @@ TEST(AbComparisonTest, DifferenceAndItsSigmaAgainstHandComputedValues) {
   EXPECT_NEAR(other.ratio[3], 2.68328, 1e-4);
   EXPECT_NEAR(other.ratio[2], 1.0, 1e-9);
   EXPECT_FALSE(other.significant()) << "2.7 sigma is below the 3.14 sigma limit";
-  EXPECT_EQ(other.Summary(), "not significant: the largest, Δx +0.300 mm, is 2.7σ (limit 3.14σ)");
+  EXPECT_EQ(other.Summary(), "not significant: the largest, Δx +0.300 mm, is 2.68σ (limit 3.14σ)");
   EXPECT_NE(other.BasisText().find("independent"), std::string::npos);
 
   // Without a 1 sigma (closed_form): the difference, no significance.

@@ -60,6 +60,42 @@ void DrawCompareSection(AppState& state, PanelContext& ctx) {
     ctx.layout->Value("solve.ab", "no B");
     return;
   }
+  const AbComparison c = CompareAb(*a, state.pinned_a_decisions(), *b, state.result_decisions());
+  const std::string summary = c.Summary();
+  ImGui::PushStyleColor(ImGuiCol_Text, c.significant() ? ToImColor(okabe_ito::kVermillion)
+                                                       : ImGui::GetStyleColorVec4(ImGuiCol_Text));
+  ImGui::TextWrapped("%s", summary.c_str());
+  ImGui::PopStyleColor();
+  ctx.layout->Item("solve.ab.summary");
+  if (ImGui::BeginTable("ab_delta", 4, ImGuiTableFlags_SizingStretchProp)) {
+    ImGui::TableSetupColumn("B − A (flange axes)");
+    ImGui::TableSetupColumn("");
+    ImGui::TableSetupColumn("1σ");
+    ImGui::TableSetupColumn("|B − A| / σ");
+    ImGui::TableHeadersRow();
+    for (int k = 0; k < 6; ++k) {
+      const int decimals = k < 3 ? 4 : 3;
+      const bool beyond = c.basis != DifferenceSigma::kNone && c.ratio[k] > c.limit_sigma;
+      ImGui::TableNextRow();
+      ImGui::TableNextColumn();
+      ImGui::TextUnformatted(DifferenceName(k));
+      ImGui::TableNextColumn();
+      ImGui::Text("%+.*f %s", decimals, c.delta[k], DifferenceUnit(k));
+      ImGui::TableNextColumn();
+      if (c.basis != DifferenceSigma::kNone) ImGui::Text("± %.*f", decimals, c.sigma[k]);
+      ImGui::TableNextColumn();
+      if (c.basis != DifferenceSigma::kNone) {
+        if (beyond) ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
+        ImGui::Text("%.2fσ", c.ratio[k]);
+        if (beyond) ImGui::PopStyleColor();
+      }
+    }
+    ImGui::EndTable();
+  }
+  const std::string basis = c.BasisText();
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("%s", basis.c_str());
+  ImGui::PopStyleColor();
   const Session& s = state.session();
   const std::vector<double> va =
       ValuesFromPose(s.convention, a->solution.flange_from_sensor, s.LengthToMm());
@@ -84,42 +120,6 @@ void DrawCompareSection(AppState& state, PanelContext& ctx) {
     }
     ImGui::EndTable();
   }
-  const AbComparison c = CompareAb(*a, state.pinned_a_decisions(), *b, state.result_decisions());
-  if (ImGui::BeginTable("ab_delta", 4, ImGuiTableFlags_SizingStretchProp)) {
-    ImGui::TableSetupColumn("B − A (flange axes)");
-    ImGui::TableSetupColumn("");
-    ImGui::TableSetupColumn("1σ");
-    ImGui::TableSetupColumn("|B − A| / σ");
-    ImGui::TableHeadersRow();
-    for (int k = 0; k < 6; ++k) {
-      const int decimals = k < 3 ? 4 : 3;
-      const bool beyond = c.basis != DifferenceSigma::kNone && c.ratio[k] > c.limit_sigma;
-      ImGui::TableNextRow();
-      ImGui::TableNextColumn();
-      ImGui::TextUnformatted(DifferenceName(k));
-      ImGui::TableNextColumn();
-      ImGui::Text("%+.*f %s", decimals, c.delta[k], DifferenceUnit(k));
-      ImGui::TableNextColumn();
-      if (c.basis != DifferenceSigma::kNone) ImGui::Text("± %.*f", decimals, c.sigma[k]);
-      ImGui::TableNextColumn();
-      if (c.basis != DifferenceSigma::kNone) {
-        if (beyond) ImGui::PushStyleColor(ImGuiCol_Text, ToImColor(okabe_ito::kVermillion));
-        ImGui::Text("%.1fσ", c.ratio[k]);
-        if (beyond) ImGui::PopStyleColor();
-      }
-    }
-    ImGui::EndTable();
-  }
-  const std::string summary = c.Summary();
-  ImGui::PushStyleColor(ImGuiCol_Text, c.significant() ? ToImColor(okabe_ito::kVermillion)
-                                                       : ImGui::GetStyleColorVec4(ImGuiCol_Text));
-  ImGui::TextWrapped("%s", summary.c_str());
-  ImGui::PopStyleColor();
-  ctx.layout->Item("solve.ab.summary");
-  const std::string basis = c.BasisText();
-  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-  ImGui::TextWrapped("%s", basis.c_str());
-  ImGui::PopStyleColor();
   ctx.layout->Value("solve.ab", c.significant() ? "significant" : "not significant");
   ctx.layout->Value("solve.ab.summary", summary);
   ctx.layout->Value("solve.ab.basis", basis);
