@@ -52,9 +52,12 @@ void DrawCompareSection(AppState& state, PanelContext& ctx) {
       b != nullptr ? DescribeChange(state.pinned_a_decisions(), state.result_decisions())
                    : std::string();
   ImGui::SameLine();
-  ImGui::TextWrapped("A/B: B = A with %s", b == nullptr     ? "no result (see above)"
-                                           : change.empty() ? "the same decisions"
-                                                            : change.c_str());
+  if (b == nullptr) {
+    ImGui::TextWrapped("A/B: no B (no result for these decisions, see above)");
+  } else {
+    ImGui::TextWrapped("A/B: B = A with %s",
+                       change.empty() ? "the same decisions" : change.c_str());
+  }
   ctx.layout->Value("solve.ab.change", change);
   if (b == nullptr) {
     ctx.layout->Value("solve.ab", "no B");

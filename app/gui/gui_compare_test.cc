@@ -199,6 +199,19 @@ TEST_F(GuiCompareTest, PinAsACompareBThenClear) {
   EXPECT_NE(Value("solve.ab.basis").find("independent"), std::string::npos)
       << Value("solve.ab.basis");
 
+  // No result for the decisions (an invalid window): no B, A kept and still clearable.
+  d = state().decisions();
+  d.window = std::array<double, 2>{0.95, 0.6};
+  CommitAndShow(d);
+  ASSERT_EQ(state().result(), nullptr);
+  EXPECT_NE(state().pinned_a(), nullptr);
+  EXPECT_EQ(Value("solve.ab"), "no B");
+  EXPECT_EQ(app_->layout().rects().count("solve.clear_a"), 1u);
+  ASSERT_TRUE(state().Undo());
+  state().WaitForSolve();
+  Frames(6);
+  ASSERT_NE(state().result(), nullptr);
+
   Click("solve.clear_a");
   Frames(6);
   EXPECT_EQ(state().pinned_a(), nullptr);

@@ -184,6 +184,7 @@ void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
     ctx.layout->Value("solve.error", state.solve_error());
   }
   if (r == nullptr) {
+    if (state.pinned_a() != nullptr) DrawCompareSection(state, ctx);  // A can still be cleared.
     ImGui::End();
     return;
   }
