@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "core/arc_fit.h"
+#include "core/base_cloud.h"
 #include "core/calibration.h"
 #include "core/plan.h"
 #include "core/result_io.h"
@@ -125,6 +126,15 @@ void BM_Plan(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(MakePlan(cell, o));
 }
 BENCHMARK(BM_Plan)->Arg(12)->Arg(30)->Unit(benchmark::kMillisecond);
+
+// The base-frame cloud of a calibrated paper cell (30 profiles, ~9300 arc points mapped and a
+// sphere fitted to them), as the window computes it after every solve.
+void BM_BaseCloud(benchmark::State& state) {
+  const SimulatedSession s = Simulate(SimulatorOptions());
+  const CalibrationResult r = Calibrate(s.session, CalibrationOptions());
+  for (auto _ : state) benchmark::DoNotOptimize(ComputeBaseCloud(s.session, r));
+}
+BENCHMARK(BM_BaseCloud)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace spherecal

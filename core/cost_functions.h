@@ -5,7 +5,11 @@
 // (cost_functions_test.cc).
 #pragma once
 
+#include <utility>
+#include <vector>
+
 #include <ceres/autodiff_cost_function.h>
+#include <ceres/dynamic_autodiff_cost_function.h>
 #include <ceres/rotation.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -168,6 +172,42 @@ class PointCost {
  private:
   Eigen::Isometry3d base_from_flange_;
   Eigen::Vector3d r0q_;
+};
+
+// The geometric distances of n points to a sphere (FitSphere, core/base_cloud.h), one
+// residual each:
+//   e_k = ||x_k - c|| - R,
+// x_k the points (mm, fixed), c the sphere centre (mm) and R its radius (mm). The norm is taken
+// of |x_k - c|^2 + 1e-18 mm^2, finite in its derivative at x_k = c. All points in one residual
+// block: a block per point cost ~4x the time in Ceres' bookkeeping (~9000 points a fit).
+// Parameter block: (c, R) (4); n residuals (a DynamicAutoDiffCostFunction).
+class SphereDistanceCost {
+ public:
+  explicit SphereDistanceCost(std::vector<Eigen::Vector3d> points) : points_(std::move(points)) {}
+
+  template <typename T>
+  bool operator()(T const* const* params, T* residuals) const {
+    using std::sqrt;
+    const T* p = params[0];
+    const Eigen::Matrix<T, 3, 1> c(p[0], p[1], p[2]);
+    for (size_t k = 0; k < points_.size(); ++k) {
+      const Eigen::Matrix<T, 3, 1> d = points_[k].cast<T>() - c;
+      residuals[k] = sqrt(d.squaredNorm() + T(1e-18)) - p[3];
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(std::vector<Eigen::Vector3d> points) {
+    const int n = static_cast<int>(points.size());
+    auto* f = new ceres::DynamicAutoDiffCostFunction<SphereDistanceCost, 4>(
+        new SphereDistanceCost(std::move(points)));
+    f->AddParameterBlock(4);
+    f->SetNumResiduals(n);
+    return f;
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> points_;
 };
 
 }  // namespace spherecal

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include <ceres/dynamic_numeric_diff_cost_function.h>
 #include <ceres/numeric_diff_cost_function.h>
 #include <gtest/gtest.h>
 
@@ -134,6 +135,37 @@ TEST(CostFunctionsTest, PointCostAndPriorJacobiansMatchCentralDifferences) {
   Evaluate(*prior, {group}, &r, &j);
   EXPECT_DOUBLE_EQ(r[0], group[0] / 0.1);
   EXPECT_DOUBLE_EQ(r[5], group[5] / 0.002);
+}
+
+TEST(CostFunctionsTest, SphereDistanceCostJacobianMatchesCentralDifferencesAndItsValueByHand) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Eigen::Vector3d> x;
+    for (int k = 0; k < 5; ++k) {
+      x.emplace_back(1250 + 40 * u(rng), -12 + 40 * u(rng), 600 + 40 * u(rng));
+    }
+    std::unique_ptr<ceres::CostFunction> autodiff(SphereDistanceCost::Create(x));
+    ceres::DynamicNumericDiffCostFunction<SphereDistanceCost, ceres::CENTRAL> numeric(
+        new SphereDistanceCost(x));
+    numeric.AddParameterBlock(4);
+    numeric.SetNumResiduals(5);
+    const std::vector<std::vector<double>> blocks = {
+        {1253.6 + u(rng), -12.5 + u(rng), 599.7 + u(rng), 34.75 + u(rng)}};
+    EXPECT_LT(JacobianMismatch(*autodiff, numeric, blocks), 1e-6) << "trial " << trial;
+  }
+  // (3, 4, 12) from the origin is 13 mm away: 3 mm outside a sphere of 10 mm; d e / d c is
+  // minus the unit vector to the point, d e / d R is -1. (0, 0, 4) is 6 mm inside.
+  std::unique_ptr<ceres::CostFunction> f(SphereDistanceCost::Create({{3, 4, 12}, {0, 0, 4}}));
+  std::vector<double> r;
+  std::vector<std::vector<double>> j;
+  Evaluate(*f, {{0, 0, 0, 10}}, &r, &j);
+  EXPECT_NEAR(r[0], 3.0, 1e-12);
+  EXPECT_NEAR(r[1], -6.0, 1e-12);
+  EXPECT_NEAR(j[0][0], -3.0 / 13, 1e-12);
+  EXPECT_NEAR(j[0][2], -12.0 / 13, 1e-12);
+  EXPECT_DOUBLE_EQ(j[0][3], -1.0);
+  EXPECT_NEAR(j[0][4 + 2], -1.0, 1e-12);
 }
 
 TEST(CostFunctionsTest, ReferencePriorJacobianAndResidualByHand) {
