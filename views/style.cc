@@ -104,6 +104,16 @@ Rgb ResidualColor(double value, double max) {
   return c;
 }
 
+Rgb SignedDistanceColor(double value, double max) {
+  static constexpr Rgb kZero = {0.78, 0.78, 0.80};
+  const double t = max > 0 && std::isfinite(value) ? std::clamp(value / max, -1.0, 1.0) : 0.0;
+  const Rgb& end = t < 0 ? okabe_ito::kBlue : okabe_ito::kVermillion;
+  const double f = std::abs(t);
+  Rgb c;
+  for (int k = 0; k < 3; ++k) c[k] = kZero[k] * (1 - f) + end[k] * f;
+  return c;
+}
+
 std::array<unsigned char, 3> ToBytes(const Rgb& c) {
   std::array<unsigned char, 3> b;
   for (int k = 0; k < 3; ++k) {

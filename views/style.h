@@ -51,6 +51,11 @@ std::string StatusLabel(SampleStatus status);
 // light at high values): value is clamped to [0, max].
 Rgb ResidualColor(double value, double max);
 
+// Colour of signed distance `value` on the diverging map of the base-frame cloud: blue inside
+// (-max), a light grey at 0 (visible on the page and on the sphere), vermillion outside (+max);
+// clamped to [-max, max]; the grey for a NaN or max <= 0.
+Rgb SignedDistanceColor(double value, double max);
+
 // Unsigned char components of a colour.
 std::array<unsigned char, 3> ToBytes(const Rgb& c);
 

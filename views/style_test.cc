@@ -1,6 +1,8 @@
 // Palette, status colours, font scaling and text fallbacks.
 #include "views/style.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace spherecal {
@@ -46,6 +48,22 @@ TEST(StyleTest, TextIsKeptWithAUnicodeFontAndSpelledOutWithout) {
   } else {
     EXPECT_EQ(DisplayText(text), "dD +- 1sigma, r/R <= 0.92");
   }
+}
+
+TEST(StyleTest, SignedDistanceColorDivergesFromGreyToBlueInsideAndVermillionOutside) {
+  EXPECT_EQ(SignedDistanceColor(-0.1, 0.1), okabe_ito::kBlue);
+  EXPECT_EQ(SignedDistanceColor(-7.0, 0.1), okabe_ito::kBlue);
+  EXPECT_EQ(SignedDistanceColor(0.1, 0.1), okabe_ito::kVermillion);
+  const Rgb zero = SignedDistanceColor(0.0, 0.1);
+  EXPECT_EQ(SignedDistanceColor(std::nan(""), 0.1), zero);
+  EXPECT_EQ(SignedDistanceColor(0.05, 0.0), zero);
+  // Grey, light but darker than the page.
+  EXPECT_NEAR(zero[0], zero[1], 0.03);
+  EXPECT_LT(zero[0] + zero[1] + zero[2], 2.6);
+  EXPECT_GT(zero[0] + zero[1] + zero[2], 2.0);
+  // Half way: half way between the grey and the end, on either side.
+  const Rgb in = SignedDistanceColor(-0.05, 0.1);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(in[k], 0.5 * (zero[k] + okabe_ito::kBlue[k]), 1e-12);
 }
 
 }  // namespace
