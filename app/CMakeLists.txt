@@ -31,7 +31,7 @@ vtk_module_autoinit(TARGETS spherecal_app MODULES ${VTK_LIBRARIES})
 # The operator's window (`spherecal gui`): app/gui/, one file per panel.
 target_sources(spherecal_app PRIVATE
   gui_command.cc window_present.cc
-  gui/app_state.cc gui/export.cc gui/export_panel.cc gui/gui_frame.cc gui/gui_views.cc gui/imgui_draw.cc gui/layout.cc
+  gui/app_state.cc gui/cloud_panel.cc gui/cloud_view.cc gui/export.cc gui/export_panel.cc gui/gui_frame.cc gui/gui_views.cc gui/imgui_draw.cc gui/layout.cc
   gui/panels.cc
   gui/recent.cc gui/result_change.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)

@@ -127,6 +127,7 @@ int RunScreenshot(const GuiCommandOptions& o, const std::array<int, 2>& size, st
     }
     ApplyStartOptions(o, &app);
     app.set_help_visible(o.help);
+    app.views().cloud().SetShown(o.cloud);
     app.state()->WaitForSolve();
     // Frames as the window draws them, until ImGui's tables and auto-sized windows settled (4)
     // and the views did: each frame renders at most one view, so the last frame shows VTK's
@@ -312,6 +313,7 @@ int RunWindow(const GuiCommandOptions& o, const std::array<int, 2>& size, std::o
       }
     }
     app.set_help_visible(o.help);
+    app.views().cloud().SetShown(o.cloud);
     int frames = 0;
     auto last = std::chrono::steady_clock::now();
     // The frame is drawn straight into the back buffer and shown by copying what changed,
@@ -436,6 +438,8 @@ void AddGuiOptions(CLI::App* gui, GuiCommandOptions* o) {
                   "step, VTK, ImGui's draw and the swap, the pixels redrawn (thousands) and their "
                   "boxes to this file");
   gui->add_flag("--help-overlay", o->help, "Start with the F1 help overlay shown");
+  gui->add_flag("--cloud", o->cloud,
+                "Start with the base-frame cloud shown in the 3D view (the C key toggles it)");
 }
 
 int RunGuiCommand(const GuiCommandOptions& o, std::ostream& out, std::ostream& err) {

@@ -31,6 +31,7 @@ struct GuiCommandOptions {
   // what VTK did (blit, draft, final, charts, or a '+' of them). Default none.
   std::string frame_log;
   bool help = false;        // Start with the help overlay shown.
+  bool cloud = false;       // Start with the base-frame cloud shown in the 3D view (C).
   SessionReadOptions read;  // Read limits (the --max-* flags). Defaults of the struct.
 };
 

@@ -189,6 +189,7 @@ void AppState::Poll(double wait_ms) {
   change_ = ResultChange();
   if (result_) {
     last_good_ = result_;
+    cloud_ = std::move(outcome->cloud);
     if (baseline_) {
       change_ = CompareResults(*baseline_, *result_);
       change_.decision = DescribeChange(baseline_decisions_, solving_decisions_);

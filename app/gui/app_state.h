@@ -62,6 +62,9 @@ class AppState {
   // The latest successful result, possibly for earlier decisions (what the views keep showing,
   // marked as such, while result() is null after an error); nullptr before the first success.
   const CalibrationResult* last_good() const { return last_good_.get(); }
+  // The base-frame cloud of last_good() at its hand-eye (core/base_cloud.h, computed with the
+  // solve); nullptr when there is no result.
+  const BaseCloud* cloud() const { return cloud_.get(); }
   // The CalibrationError / InputError of the last solve; empty when it succeeded.
   const std::string& solve_error() const { return solve_error_; }
   // True when the current decisions have no result: their solve failed (solve_error says why).
@@ -117,6 +120,7 @@ class AppState {
   Decisions committed_, current_;
   std::vector<Decisions> undo_, redo_;
   std::shared_ptr<const CalibrationResult> result_, last_good_;
+  std::shared_ptr<const BaseCloud> cloud_;  // last_good_'s.
   // The last committed decisions' result and those decisions (what a new result is compared
   // with), the decisions of the solve running, and what the latest result changed.
   std::shared_ptr<const CalibrationResult> baseline_;

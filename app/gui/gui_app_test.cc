@@ -29,9 +29,11 @@
 #include "app/gui/result_change.h"
 #include "app/gui/test_pixels.h"
 #include "app/offscreen_window.h"
+#include "core/base_cloud.h"
 #include "core/session_io.h"
 #include "core/simulator.h"
 #include "views/scene.h"
+#include "views/style.h"
 
 namespace spherecal {
 namespace {
@@ -378,6 +380,60 @@ TEST_F(GuiAppTest, TheEstimatedRadiusIsCarriedThrough) {
       << Value("solve.radius");
   EXPECT_NE(app_->views().ratio_title().find("R estimated"), std::string::npos)
       << app_->views().ratio_title();
+}
+
+// Issue 19, what operators asked for: the hand-eye's effect on the data. The Session panel
+// shows the radius, sigma and RMS of the base-frame cloud of the result shown; C (or the
+// checkbox over the 3D view) draws the cloud in place of the arc points, coloured by its
+// signed distance on the diverging map, with its colour bar; again hides it.
+TEST_F(GuiAppTest, TheBaseFrameCloudIsShownWithItsRadius) {
+  OpenSimulated(nullptr);
+  Frames(6);
+  const BaseCloud* cloud = state().cloud();
+  ASSERT_NE(cloud, nullptr);
+  ASSERT_TRUE(cloud->fit.ok) << cloud->fit.reason;
+  // The cloud of the result shown, at its hand-eye and the decisions' robot accuracy.
+  BaseCloudOptions co;
+  co.robot_position_sigma_mm = state().decisions().robot_accuracy_mm;
+  const BaseCloud expected = ComputeBaseCloud(state().session(), *state().result(), co);
+  EXPECT_DOUBLE_EQ(cloud->fit.radius_mm, expected.fit.radius_mm);
+  EXPECT_EQ(Value("session.cloud_radius"),
+            Format("cloud R %.4f ± %.4f mm, RMS %.4f mm (%d points)", expected.fit.radius_mm,
+                   expected.fit.radius_sigma_mm, expected.fit.rms_mm, expected.fit.points));
+  // The simulated sphere, within the cloud's 4 sigma (core/base_cloud_test.cc: over seeds).
+  EXPECT_NEAR(cloud->fit.radius_mm, SimulatedSphereRadius(), 4 * cloud->fit.radius_sigma_mm);
+  EXPECT_FALSE(app_->views().cloud().shown());
+
+  // Pixels of the map's outer quarter (orange to vermillion: points well outside the sphere)
+  // in the 3D view below its header and above the triad and the colour bars.
+  const PixelRect v = app_->views().layout().view3d;
+  const PixelRect scene = {v.x + 150, v.y + 90, v.w - 300, 0.55f * v.h};
+  const double s = app_->views().cloud().scene().scale_mm();
+  ASSERT_GT(s, 0.0);
+  auto outside = [&](const std::vector<unsigned char>& p) {
+    return CountColor(p, scene, SignedDistanceColor(0.75 * s, s)) +
+           CountColor(p, scene, SignedDistanceColor(s, s));
+  };
+  const int before = outside(Frames(2));
+  app_->QueueKey(67, false, false);  // C.
+  const std::vector<unsigned char> on = Frames(6);
+  EXPECT_TRUE(app_->views().cloud().shown());
+  EXPECT_EQ(app_->views().cloud().scene().point_count(), static_cast<long>(cloud->points.size()));
+  EXPECT_GT(outside(on), before + 40) << "the cloud's points outside the sphere, drawn";
+  EXPECT_TRUE(app_->views().cloud().scene().bar()->GetVisibility());
+  ASSERT_NE(app_->views().renderer3d(), nullptr);
+  // The bar's blue end, drawn in the bottom band of the view (where the residual bar was).
+  const PixelRect band = {v.x + 0.5f * v.w, v.y + 0.8f * v.h, 0.5f * v.w, 0.2f * v.h};
+  EXPECT_GT(CountColor(on, band, okabe_ito::kBlue), 50);
+  EXPECT_GT(CountColor(on, band, okabe_ito::kVermillion), 50);
+  // The checkbox says so and hides it again.
+  ASSERT_EQ(app_->layout().rects().count("view3d.cloud"), 1u);
+  Click("view3d.cloud");
+  const std::vector<unsigned char> off = Frames(6);
+  EXPECT_FALSE(app_->views().cloud().shown());
+  EXPECT_FALSE(app_->views().cloud().scene().bar()->GetVisibility());
+  EXPECT_LT(outside(off), before + 10);
+  EXPECT_LT(CountColor(off, band, okabe_ito::kVermillion), 20) << "no cloud bar";
 }
 
 // Issue 15 #5: the joint method's 1 sigma is the sensor noise only, and the Solve panel says so

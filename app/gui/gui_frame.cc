@@ -29,6 +29,7 @@ namespace {
 // GLFW key codes, as Dear ImGui 1.86's GLFW backend stores them in io.KeysDown[]. The headless
 // path feeds none.
 enum Key {
+  kKeyC = 67,
   kKeyF = 70,
   kKeyL = 76,
   kKeyN = 78,
@@ -334,6 +335,7 @@ void GuiApp::Frame(int width, int height) {
   }
   layout_.Value("view3d.framed", framed_);
   Overlays();
+  DrawCloudToggle(f.views.view3d, ctx_);
   if (help_) HelpOverlay();
   layout_.Value("perf.frame_ms", Format("%.2f", frame_ms_));
   layout_.Value("perf.solve_ms", Format("%.2f", state_->last_solve_ms()));
@@ -467,6 +469,7 @@ void GuiApp::Shortcuts() {
     }
     if (k.key == kKeyL) views_->LookAlongLaserPlane(*state_);
     if (k.key == kKeyF) views_->FaceLaserPlane(*state_);
+    if (k.key == kKeyC) views_->cloud().SetShown(!views_->cloud().shown());
     if (k.key == kKeyEscape) state_->selected = -1;
   }
 }
@@ -817,6 +820,9 @@ void GuiApp::HelpOverlay() {
       {"S", "rescale the views (ΔD axis, glyph exaggeration, colour bar) to this result"},
       {"L", "look along the selected sample's laser plane (edge-on)"},
       {"F", "face the selected sample's laser plane (the arc as a circle)"},
+      {"C, or the checkbox \"base-frame cloud\" at the 3D view's top right",
+       "show / hide the base-frame cloud: every used arc point at this hand-eye, coloured by its "
+       "distance to the sphere fitted to them (R ± σ and RMS in the Session panel)"},
       {"left drag / right drag / middle drag / wheel", "rotate / zoom / pan / zoom the 3D view"},
       {"click a centre, an arc or a chart point", "select that sample everywhere"},
       {"Ctrl+Q", "quit (every decision is already saved in review.json)"},

@@ -102,6 +102,9 @@ GuiViews::GuiViews(vtkRenderWindow* window) : window_(window) {
   live_.AddTo(view3d_final_);
   view3d_final_->RemoveViewProp(live_.residual_bar());
   bar_final_->AddViewProp(live_.residual_bar());
+  cloud_.AddTo(view3d_, view3d_final_, bar_final_,
+               {live_.points(), live_.patches(), live_.outlines(), live_.arcs()},
+               live_.residual_bar());
   interactor_ = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
   interactor_->SetRenderWindow(window3d_);
   interactor_->EnableRenderOff();  // The frame loop renders, once a frame.
@@ -187,8 +190,9 @@ GuiViews::Drawn GuiViews::ChartView::Current(const ViewLayout& layout,
 void GuiViews::SetDraftVisibility(bool visible) {
   const bool any_patch = live_.patches()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
   const bool any_point = live_.points()->GetMapper()->GetInput()->GetNumberOfCells() > 0;
-  live_.patches()->SetVisibility(visible && any_patch);
-  live_.points()->SetVisibility(visible && any_point);
+  live_.patches()->SetVisibility(visible && any_patch && !cloud_.shown());
+  live_.points()->SetVisibility(visible && any_point && !cloud_.shown());
+  cloud_.SetDraftVisibility(visible);
   if (!selection_) return;
   for (const SampleProps& s : selection_->samples) {
     if (s.patch != nullptr) s.patch->SetVisibility(visible);
@@ -279,6 +283,7 @@ void GuiViews::Update(const AppState& state) {
     ResetCamera();
   }
   if (result_changed || selection_changed || layout_changed) rebuilt_ = true;
+  if (cloud_.Update(state)) ++scene_version_;
   built_for_ = result;
   built_selected_ = state.selected;
   built_generation_ = state.result_generation();
@@ -297,6 +302,7 @@ void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result)
 
 void GuiViews::Rescale() {
   scales_ = ViewScales();
+  cloud_.Rescale();
   built_for_ = nullptr;  // The next Update rebuilds the scene and the charts at new scales.
 }
 

@@ -20,6 +20,7 @@
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
+#include "app/gui/cloud_view.h"
 #include "views/charts.h"
 #include "views/scene.h"
 
@@ -204,6 +205,9 @@ class GuiViews {
   // projections (hover, every frame).
   int SampleAt(const AppState& state, float x, float y, bool exact);
 
+  // The base-frame cloud in the 3D view (shown with C or its checkbox).
+  CloudView& cloud() { return cloud_; }
+  const CloudView& cloud() const { return cloud_; }
   const Scene* scene() const { return scene_ ? &*scene_ : nullptr; }
   // The selected sample's own scene (its whole fan and sensor frame); null without a selection.
   const Scene* selection() const { return selection_ ? &*selection_ : nullptr; }
@@ -306,6 +310,7 @@ class GuiViews {
   std::optional<Scene> scene_;
   ViewScales scales_;
   LiveScene live_{SceneOptionsFor(-1, false)};  // scene_ but the selected sample's patch.
+  CloudView cloud_;
   std::optional<Scene> selection_;  // The selected sample only (its fan and frame are shown).
   int selection_hidden_ = -1;       // The sample whose patch live_ leaves out.
   std::optional<DeltaDChart> delta_d_;

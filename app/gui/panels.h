@@ -52,6 +52,8 @@ void DrawWindowPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 void DrawSolvePanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
 void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx);
+// The base-frame cloud's checkbox at the top right of the 3D view `view3d` (cloud_panel.cc).
+void DrawCloudToggle(const PixelRect& view3d, PanelContext& ctx);
 // The Solve panel's exports (export_panel.cc), for the result `r` shown.
 void DrawExportSection(AppState& state, const CalibrationResult& r, PanelContext& ctx);
 

@@ -32,8 +32,19 @@ void BackgroundSolver::Start(std::shared_ptr<const Session> session,
     } catch (const std::exception& e) {
       outcome.error = e.what();
     }
-    outcome.milliseconds =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const auto t1 = std::chrono::steady_clock::now();
+    outcome.milliseconds = std::chrono::duration<double, std::milli>(t1 - t0).count();
+    if (outcome.result) {
+      BaseCloudOptions co;
+      co.robot_position_sigma_mm = options.robot_accuracy_mm;
+      try {
+        outcome.cloud =
+            std::make_shared<const BaseCloud>(ComputeBaseCloud(*session, *outcome.result, co));
+      } catch (const std::exception&) {  // Not reached: the result is the session's.
+      }
+      outcome.cloud_milliseconds =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+    }
     outcome.iterations = job->iterations.load();
     std::lock_guard<std::mutex> lock(job->mutex);
     job->outcome = std::move(outcome);

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/base_cloud.h"
 #include "core/calibration.h"
 #include "core/session.h"
 
@@ -21,8 +22,12 @@ namespace spherecal {
 
 struct SolveOutcome {
   std::unique_ptr<CalibrationResult> result;  // Null on error.
-  std::string error;                          // CalibrationError / InputError text.
-  double milliseconds = 0.0;                  // Wall time of CalibrateFromArcs.
+  // The base-frame cloud of the result at its hand-eye (core/base_cloud.h), at the decisions'
+  // robot accuracy; null on error. Its time is in cloud_milliseconds, not in milliseconds.
+  std::shared_ptr<const BaseCloud> cloud;
+  double cloud_milliseconds = 0.0;
+  std::string error;          // CalibrationError / InputError text.
+  double milliseconds = 0.0;  // Wall time of CalibrateFromArcs.
   // Iterations of the refining solver in the solve (not in the r/R window's stability probes).
   int iterations = 0;
 };

@@ -1,0 +1,66 @@
+#include "app/gui/cloud_view.h"
+
+#include <utility>
+
+#include <vtkActor.h>
+#include <vtkDataSet.h>
+#include <vtkMapper.h>
+#include <vtkProp.h>
+#include <vtkRenderer.h>
+
+#include "app/gui/app_state.h"
+
+namespace spherecal {
+
+CloudView::CloudView() { ApplyVisibility(); }
+
+void CloudView::AddTo(vtkRenderer* draft, vtkRenderer* final_image, vtkRenderer* final_bar,
+                      std::vector<vtkActor*> hidden, vtkProp* residual_bar) {
+  scene_.AddTo(draft, draft);
+  scene_.AddTo(final_image, final_bar);
+  hidden_ = std::move(hidden);
+  residual_bar_ = residual_bar;
+  ApplyVisibility();
+}
+
+bool CloudView::Update(const AppState& state) {
+  const BaseCloud* cloud = state.cloud();
+  bool changed = false;
+  if (cloud != built_for_) {
+    built_for_ = cloud;
+    if (cloud != nullptr) {
+      if (!(scale_mm_ > 0)) scale_mm_ = CloudScaleFor(*cloud);
+      scene_.Update(*cloud, scale_mm_);
+    } else {
+      scene_.Clear();
+    }
+    changed = shown_;
+  }
+  changed |= shown_ != applied_;
+  // Every frame while shown: a new result or selection shows the hidden props again.
+  if (changed || shown_) ApplyVisibility();
+  return changed;
+}
+
+void CloudView::SetDraftVisibility(bool visible) {
+  draft_visible_ = visible;
+  ApplyVisibility();
+}
+
+void CloudView::Rescale() {
+  scale_mm_ = 0.0;
+  built_for_ = nullptr;
+}
+
+void CloudView::ApplyVisibility() {
+  applied_ = shown_;
+  scene_.points()->SetVisibility(shown_ && draft_visible_ && scene_.point_count() > 0);
+  scene_.bar()->SetVisibility(shown_);
+  if (residual_bar_ != nullptr) residual_bar_->SetVisibility(!shown_);
+  for (vtkActor* a : hidden_) {
+    vtkDataSet* data = vtkDataSet::SafeDownCast(a->GetMapper()->GetInputDataObject(0, 0));
+    a->SetVisibility(!shown_ && data != nullptr && data->GetNumberOfCells() > 0);
+  }
+}
+
+}  // namespace spherecal
