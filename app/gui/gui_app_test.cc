@@ -398,8 +398,8 @@ TEST_F(GuiAppTest, TheBaseFrameCloudIsShownWithItsRadius) {
   const BaseCloud expected = ComputeBaseCloud(state().session(), *state().result(), co);
   EXPECT_DOUBLE_EQ(cloud->fit.radius_mm, expected.fit.radius_mm);
   EXPECT_EQ(Value("session.cloud_radius"),
-            Format("cloud R %.4f ± %.4f mm, RMS %.4f mm (%d points)", expected.fit.radius_mm,
-                   expected.fit.radius_sigma_mm, expected.fit.rms_mm, expected.fit.points));
+            Format("cloud R %.4f ± %.4f mm, RMS %.4f mm", expected.fit.radius_mm,
+                   expected.fit.radius_sigma_mm, expected.fit.rms_mm));
   // The simulated sphere, within the cloud's 4 sigma (core/base_cloud_test.cc: over seeds).
   EXPECT_NEAR(cloud->fit.radius_mm, SimulatedSphereRadius(), 4 * cloud->fit.radius_sigma_mm);
   EXPECT_FALSE(app_->views().cloud().shown());

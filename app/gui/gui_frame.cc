@@ -820,9 +820,9 @@ void GuiApp::HelpOverlay() {
       {"S", "rescale the views (ΔD axis, glyph exaggeration, colour bar) to this result"},
       {"L", "look along the selected sample's laser plane (edge-on)"},
       {"F", "face the selected sample's laser plane (the arc as a circle)"},
-      {"C, or the checkbox \"base-frame cloud\" at the 3D view's top right",
-       "show / hide the base-frame cloud: every used arc point at this hand-eye, coloured by its "
-       "distance to the sphere fitted to them (R ± σ and RMS in the Session panel)"},
+      {"C (or the 3D view's checkbox)",
+       "show / hide the base-frame cloud: used arc points by distance"},
+      {"", "to their sphere at this hand-eye (its R ± σ, RMS: Session panel)"},
       {"left drag / right drag / middle drag / wheel", "rotate / zoom / pan / zoom the 3D view"},
       {"click a centre, an arc or a chart point", "select that sample everywhere"},
       {"Ctrl+Q", "quit (every decision is already saved in review.json)"},

@@ -61,11 +61,11 @@ void DrawSessionPanel(AppState* state, const PixelRect& rect, PanelContext& ctx)
   // The radius the base-frame cloud gives at this hand-eye (core/base_cloud.h; C shows it).
   if (const BaseCloud* c = state->cloud(); r != nullptr && c != nullptr) {
     const int d = PoseValueDecimals(s.units);
-    const std::string text =
-        c->fit.ok ? Format("cloud R %.*f ± %.*f %s, RMS %.*f %s (%d points)", d,
-                           c->fit.radius_mm / u, d, c->fit.radius_sigma_mm / u, s.units.c_str(), d,
-                           c->fit.rms_mm / u, s.units.c_str(), c->fit.points)
-                  : "cloud: " + c->fit.reason;
+    const std::string text = c->fit.ok
+                                 ? Format("cloud R %.*f ± %.*f %s, RMS %.*f %s", d,
+                                          c->fit.radius_mm / u, d, c->fit.radius_sigma_mm / u,
+                                          s.units.c_str(), d, c->fit.rms_mm / u, s.units.c_str())
+                                 : "cloud: " + c->fit.reason;
     ImGui::TextWrapped("%s", text.c_str());
     ctx.layout->Value("session.cloud_radius", text);
   }
