@@ -190,6 +190,7 @@ void AppState::Poll(double wait_ms) {
   if (result_) {
     last_good_ = result_;
     result_decisions_ = solving_decisions_;
+    cloud_ = std::move(outcome->cloud);
     if (baseline_) {
       change_ = CompareResults(*baseline_, *result_);
       change_.decision = DescribeChange(baseline_decisions_, solving_decisions_);
