@@ -32,7 +32,7 @@ vtk_module_autoinit(TARGETS spherecal_app MODULES ${VTK_LIBRARIES})
 target_sources(spherecal_app PRIVATE
   gui_command.cc window_present.cc
   gui/app_state.cc gui/export.cc gui/export_panel.cc gui/gui_frame.cc gui/gui_views.cc gui/imgui_draw.cc gui/layout.cc
-  gui/panels.cc
+  gui/overlay_layout.cc gui/panels.cc
   gui/recent.cc gui/result_change.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)
 # The background solver thread alone: it depends only on core (the tsan preset builds this test
@@ -41,10 +41,16 @@ spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
   LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
   SOURCES gui/app_state_test.cc gui/gui_app_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
-    glew_shim.cc
+    gui/gui_clip_test.cc gui/overlay_layout_test.cc glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)
   target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})
+  # gui_clip_test.cc sees every text ImGui draws: ImDrawList::AddText (both overloads) and
+  # ImGui::RenderTextEllipsis, called across libimgui.a's objects, go through its probes.
+  target_link_options(spherecal_gui_test PRIVATE
+    "LINKER:--wrap=_ZN10ImDrawList7AddTextEPK6ImFontfRK6ImVec2jPKcS7_fPK6ImVec4"
+    "LINKER:--wrap=_ZN10ImDrawList7AddTextERK6ImVec2jPKcS4_"
+    "LINKER:--wrap=_ZN5ImGui18RenderTextEllipsisEP10ImDrawListRK6ImVec2S4_ffPKcS6_PS3_")
   vtk_module_autoinit(TARGETS spherecal_gui_test MODULES ${VTK_LIBRARIES})
 endif()
 # spherecal itself loads no rendering library (VTK, GLFW, EGL, OpenGL, ImGui): the commands that

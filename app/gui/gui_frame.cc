@@ -14,12 +14,14 @@
 
 #include <vtkCamera.h>
 #include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
 
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
 
 #include "app/gui/export.h"
 #include "app/gui/imgui_draw.h"
+#include "app/gui/overlay_layout.h"
 #include "app/gui/recent.h"
 #include "core/error.h"
 
@@ -78,16 +80,15 @@ FrameLayout MakeLayout(int W, int H) {
   return f;
 }
 
+float TextWidth(const std::string& s) { return ImGui::CalcTextSize(s.c_str()).x; }
+
+// Every entry, in rows within max_x (GuiViews leaves the charts' room for them).
 void DrawLegend(ImDrawList* dl, const std::vector<LegendEntry>& entries, float x, float y,
                 float max_x) {
-  for (const LegendEntry& e : entries) {
-    const float w =
-        ImGui::CalcTextSize(e.symbol.c_str()).x + 4 + ImGui::CalcTextSize(e.label.c_str()).x + 14;
-    if (x + w > max_x) break;
-    dl->AddText(ImVec2(x, y), U32(e.color), e.symbol.c_str());
-    x += ImGui::CalcTextSize(e.symbol.c_str()).x + 4;
-    dl->AddText(ImVec2(x, y), U32(kTextColor), e.label.c_str());
-    x += ImGui::CalcTextSize(e.label.c_str()).x + 14;
+  const float row = ImGui::GetTextLineHeight() + 2;
+  for (const PlacedLegendEntry& p : LayOutLegend(entries, x, y, max_x, row, &TextWidth)) {
+    dl->AddText(ImVec2(p.x, p.y), U32(p.entry->color), p.entry->symbol.c_str());
+    dl->AddText(ImVec2(p.label_x, p.y), U32(kTextColor), p.entry->label.c_str());
   }
 }
 
@@ -324,6 +325,8 @@ void GuiApp::Frame(int width, int height) {
                                          f.views.view3d.x + f.views.view3d.w - 10)
                               .bottom -
                           f.views.view3d.y);
+  // The charts leave room for the legends the overlays draw in ImGui's font.
+  views_->SetTextMeasure(&TextWidth, ImGui::GetTextLineHeight());
   // While the report renders on its thread, VTK (whose text rendering is not thread-safe) is
   // left alone: the views keep their last images and follow when it is done.
   if (!report_.running()) views_->Update(*state_);
@@ -555,11 +558,29 @@ void GuiApp::Overlays() {
                    : "calibration impossible with these decisions — no solution to show";
     }
     if (!banner.empty()) {
-      const ImVec2 ts = ImGui::CalcTextSize(banner.c_str());
-      const ImVec2 p(v.view3d.x + 0.5f * (v.view3d.w - ts.x), v.view3d.y + v.view3d.h - lh - 12);
+      // In the bottom band the camera keeps free, between the triad and the residual colour
+      // bar (wrapped to that room), never over either.
+      const float band_left =
+          layout_.rects().at("view3d.triad").x + layout_.rects().at("view3d.triad").w + 12;
+      float band_right = v.view3d.x + v.view3d.w - 8;
+      if (vtkScalarBarActor* scalar_bar = views_->residual_bar(); scalar_bar != nullptr) {
+        const double* bar = scalar_bar->GetPosition();
+        band_right = v.view3d.x + static_cast<float>(bar[0]) * v.view3d.w - 12;
+        const double* size = scalar_bar->GetPosition2();  // Relative to its corner.
+        layout_.Rect(
+            "view3d.colour_bar",
+            {band_right + 12, v.view3d.y + v.view3d.h * static_cast<float>(1 - bar[1] - size[1]),
+             static_cast<float>(size[0]) * v.view3d.w, static_cast<float>(size[1]) * v.view3d.h});
+      }
+      const float wrap = std::max(80.0f, band_right - band_left - 16);
+      const ImVec2 ts = ImGui::CalcTextSize(banner.c_str(), nullptr, false, wrap);
+      const ImVec2 p(std::max(band_left + 8, 0.5f * (band_left + band_right - ts.x)),
+                     v.view3d.y + v.view3d.h - ts.y - 12);
       dl->AddRectFilled(ImVec2(p.x - 8, p.y - 4), ImVec2(p.x + ts.x + 8, p.y + ts.y + 4),
                         U32({1.0, 0.95, 0.85}, 0.95f), 3.0f);
-      dl->AddText(p, U32(okabe_ito::kVermillion), banner.c_str());
+      dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), p, U32(okabe_ito::kVermillion),
+                  banner.c_str(), nullptr, wrap);
+      layout_.Rect("view3d.banner", {p.x - 8, p.y - 4, ts.x + 16, ts.y + 8});
     }
   }
   // Selection and hover markers.
@@ -602,30 +623,36 @@ void GuiApp::Overlays() {
     dl->AddText(ImVec2(boxes[k]->x + 8, boxes[k]->y + 4), U32(kTextColor), titles[k]->c_str());
     DrawLegend(dl, chart->legend, boxes[k]->x + 8, boxes[k]->y + 6 + lh, a.x + a.w);
     // Values above the axis (the scale is the session's): an arrow and the value beside each
-    // marker at the top edge, in up to three rows where neighbours would overlap.
+    // marker at the top edge, in one row below the markers (no label hides a neighbour's
+    // marker); neighbours whose labels would overlap share one ("↑3 up to 15.2").
     std::string listed;
-    float row_end[3] = {-1e9f, -1e9f, -1e9f};
+    std::vector<SampleChart::OffScale> off;
+    std::vector<float> marker_x;
     for (const SampleChart::OffScale& p : chart->off_scale_points) {
       if (p.sample < 0 || p.sample >= static_cast<int>(chart->axis.x.size())) continue;
-      const std::string label = OffScaleLabel(p.value);
-      const ImVec2 ts = ImGui::CalcTextSize(label.c_str());
-      // Right of the marker, or left of it where the label would leave the chart.
-      float px = frame->XToPixel(chart->axis.x[p.sample]) + 5;
-      if (px + ts.x > a.x + a.w) px -= ts.x + 10;
-      const std::string& id = state_->session().samples[p.sample].id;
-      listed += (listed.empty() ? "" : " ") + id + "=" + Format("%.3g", p.value);
-      for (int row = 0; row < 3; ++row) {
-        if (px < row_end[row]) continue;
-        // Below the markers at the edge, so that no label hides a neighbour's marker.
-        const ImVec2 at(px, a.y + 6 + row * lh);
-        dl->AddText(at, U32(StatusColor(p.status)), label.c_str());
-        layout_.Rect(std::string(k == 0 ? "delta_d" : "ratio") + ".off_scale." + id,
-                     {at.x, at.y, ts.x, ts.y});
-        row_end[row] = px + ts.x + 4;
-        break;
-      }
+      off.push_back(p);
+      marker_x.push_back(frame->XToPixel(chart->axis.x[p.sample]));
+      listed += (listed.empty() ? "" : " ") + state_->session().samples[p.sample].id + "=" +
+                Format("%.3g", p.value);
     }
-    layout_.Value(std::string(k == 0 ? "delta_d" : "ratio") + ".off_scale", listed);
+    const std::string name = k == 0 ? "delta_d" : "ratio";
+    int labels = 0;
+    for (const OffScaleGroup& g :
+         GroupOffScaleLabels(off, marker_x, a.x + 2, a.x + a.w - 2, 6.0f, &TextWidth)) {
+      // In the colour of the value it names (the group's largest).
+      int top = g.points.front();
+      for (int p : g.points) top = off[p].value > off[top].value ? p : top;
+      const ImVec2 at(g.x, a.y + 6);
+      dl->AddText(at, U32(StatusColor(off[top].status)), g.text.c_str());
+      const PixelRect box{at.x, at.y, g.width, lh};
+      for (int p : g.points) {
+        if (off[p].status != off[top].status) continue;
+        layout_.Rect(name + ".off_scale." + state_->session().samples[off[p].sample].id, box);
+      }
+      ++labels;
+    }
+    layout_.Value(name + ".off_scale", listed);
+    layout_.Value(name + ".off_scale_labels", std::to_string(labels));
     for (int i : {state_->selected, hovered_}) {
       if (i < 0 || i >= static_cast<int>(chart->axis.x.size())) continue;
       const float px0 = frame->XToPixel(chart->axis.x[i] - 0.45);
@@ -634,6 +661,11 @@ void GuiApp::Overlays() {
                         U32(i == state_->selected ? okabe_ito::kBlack : kMutedTextColor,
                             i == state_->selected ? 0.12f : 0.07f));
     }
+  }
+  if (const ProfileChart* profile = views_->profile(); profile != nullptr && v.profile.w > 0) {
+    // Above the plot, in rows (GuiViews leaves the room; VTK's legend would cover the plot).
+    DrawLegend(dl, profile->legend, v.profile.x + 8, v.profile.y + 4,
+               v.profile.x + v.profile.w - 8);
   }
   if (state_->selected < 0 && v.profile.w > 0) {
     const char* t = "select a sample to see its profile";
@@ -794,7 +826,13 @@ void GuiApp::StatusBar(const PixelRect& rect) {
   }
   if (!ctx_.status.empty()) {
     ImGui::SameLine();
-    ImGui::TextUnformatted(("  |  " + ctx_.status).c_str());
+    // A long announcement is cut to the bar with "…" and shown whole on hover (and in the
+    // Review panel, wrapped).
+    const std::string shown = FitToWidth("  |  " + ctx_.status, ImGui::GetContentRegionAvail().x);
+    ImGui::TextUnformatted(shown.c_str());
+    if (shown.size() != ctx_.status.size() + 5 && ImGui::IsItemHovered()) {
+      ImGui::SetTooltip("%s", ctx_.status.c_str());
+    }
   }
   ImGui::End();
 }

@@ -32,6 +32,7 @@
 #include <vtkScalarBarActor.h>
 
 #include "app/gui/app_state.h"
+#include "app/gui/overlay_layout.h"
 #include "views/style.h"
 
 namespace spherecal {
@@ -418,18 +419,29 @@ void GuiViews::RebuildCharts(const AppState&, const CalibrationResult& result) {
       DefaultMargins(chart_style_, 0.62 * static_cast<double>(std::min<size_t>(longest, 12)), true);
   // The window draws each chart's title and legend itself (ImGui, above the group names).
   m.top += 2 * chart_style_.font_px + 6;
+  // Its legend's rows beyond the first (LayOutLegend from 8 px in to the axes' right end).
+  auto legend_room = [&](const SampleChart& c, float box_w) {
+    ChartMargins cm = m;
+    if (text_width_ && text_line_height_ > 0) {
+      const int rows = LegendRows(c.legend, box_w - 8 - static_cast<float>(m.right), text_width_);
+      cm.top += std::max(0, rows - 1) * Vtk(text_line_height_ + 2);
+    }
+    return cm;
+  };
   delta_d_ = BuildDeltaDChart(
       result, chart_style_, std::nullopt,
       scales_.delta_d_top_mm > 0 ? std::optional<double>(scales_.delta_d_top_mm) : std::nullopt);
   scales_.delta_d_top_mm = delta_d_->y_max;
   delta_d_title_ = delta_d_->chart->GetTitle();
   delta_d_->chart->SetTitle("");
-  PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h), m);
+  PlaceChart(delta_d_->chart, Vtk(layout_.delta_d.w), Vtk(layout_.delta_d.h),
+             legend_room(*delta_d_, layout_.delta_d.w));
   SetCharts(delta_view_.actor, {delta_d_->chart});
   ratio_ = BuildRatioChart(result, chart_style_);
   ratio_title_ = ratio_->chart->GetTitle();
   ratio_->chart->SetTitle("");
-  PlaceChart(ratio_->chart, Vtk(layout_.ratio.w), Vtk(layout_.ratio.h), m);
+  PlaceChart(ratio_->chart, Vtk(layout_.ratio.w), Vtk(layout_.ratio.h),
+             legend_room(*ratio_, layout_.ratio.w));
   SetCharts(ratio_view_.actor, {ratio_->chart});
   delta_d_frame_ = FrameOf(delta_d_->chart, layout_.delta_d);
   ratio_frame_ = FrameOf(ratio_->chart, layout_.ratio);
@@ -454,6 +466,13 @@ void GuiViews::RebuildProfile(const AppState& state, const CalibrationResult& re
   rm.top = h - base.bottom - resid_h;
   ChartMargins pm = base;
   pm.top = 2 * f;
+  if (text_width_ && text_line_height_ > 0) {
+    // The window draws the legend above the plot in rows (LayOutLegend from 8 px in), not VTK
+    // over its top.
+    profile_->profile->SetShowLegend(false);
+    const int rows = LegendRows(profile_->legend, layout_.profile.w - 16, text_width_);
+    pm.top = std::max(pm.top, Vtk(rows * (text_line_height_ + 2) + 8));
+  }
   pm.bottom = base.bottom + resid_h + f;
   PlaceChart(profile_->profile, w, h, pm);
   if (!profile_->data_bounds.isEmpty()) {

@@ -186,6 +186,13 @@ class GuiViews {
   // The rows at the top of the 3D view that its header and legend take (window pixels): the
   // camera frames the scene below them. Default 0.
   void SetHeaderHeight(float px);
+  // How the window measures its overlay text (ImGui's font): with it, the charts leave room
+  // above their axes for every row of the legends the window draws (LayOutLegend), the profile
+  // chart's legend among them (not VTK's, over the plot). Default none: one row, VTK's legend.
+  void SetTextMeasure(std::function<float(const std::string&)> width, float line_height) {
+    text_width_ = std::move(width);
+    text_line_height_ = line_height;
+  }
   enum class Framing { kWhole, kSample, kAlongPlane, kFacePlane, kOperator };
   Framing framing() const { return framing_; }
   // The sphere's projected disc (window pixels, top-left origin) is inside the 3D view below
@@ -211,6 +218,10 @@ class GuiViews {
   const ChartFrame& ratio_frame() const { return ratio_frame_; }
   const DeltaDChart* delta_d() const { return delta_d_ ? &*delta_d_ : nullptr; }
   const RatioChart* ratio() const { return ratio_ ? &*ratio_ : nullptr; }
+  // The residual colour bar drawn over the 3D view (also when no result is shown).
+  vtkScalarBarActor* residual_bar() const { return live_.residual_bar(); }
+  // The selected sample's profile chart; null without a selection.
+  const ProfileChart* profile() const { return profile_ ? &*profile_ : nullptr; }
   const std::string& delta_d_title() const { return delta_d_title_; }
   const std::string& ratio_title() const { return ratio_title_; }
   // Projection of a base-frame point to window pixels (top-left origin).
@@ -311,6 +322,8 @@ class GuiViews {
   std::optional<DeltaDChart> delta_d_;
   std::optional<RatioChart> ratio_;
   std::optional<ProfileChart> profile_;
+  std::function<float(const std::string&)> text_width_;  // SetTextMeasure.
+  float text_line_height_ = 0.0f;
   ChartFrame delta_d_frame_, ratio_frame_;
   std::string delta_d_title_, ratio_title_;
   ChartStyle chart_style_;

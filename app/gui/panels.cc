@@ -1,6 +1,7 @@
 #include "app/gui/panels.h"
 
 #include <algorithm>
+#include <string>
 
 #include <imgui.h>
 
@@ -20,6 +21,19 @@ bool BeginPanel(const char* title, const PixelRect& rect) {
                       ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                           ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings |
                           ImGuiWindowFlags_NoBringToFrontOnFocus);
+}
+
+std::string FitToWidth(const std::string& text, float width) {
+  if (ImGui::CalcTextSize(text.c_str()).x <= width) return text;
+  const float room = width - ImGui::CalcTextSize("…").x;
+  size_t end = 0;
+  for (size_t k = 1; k <= text.size(); ++k) {
+    // Whole UTF-8 characters only (a continuation byte is 10xxxxxx).
+    if (k < text.size() && (static_cast<unsigned char>(text[k]) & 0xC0) == 0x80) continue;
+    if (ImGui::CalcTextSize(text.c_str(), text.c_str() + k).x > room) break;
+    end = k;
+  }
+  return text.substr(0, end) + "…";
 }
 
 void StatusDot(const Rgb& color) {

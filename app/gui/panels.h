@@ -59,6 +59,9 @@ void DrawExportSection(AppState& state, const CalibrationResult& r, PanelContext
 ImVec4 ToImColor(const Rgb& c, float alpha = 1.0f);
 // Begins a fixed panel window at `rect`; always paired with ImGui::End().
 bool BeginPanel(const char* title, const PixelRect& rect);
+// `text` as it fits `width` pixels in ImGui's current font: whole, or cut at a character
+// boundary and ended with "…".
+std::string FitToWidth(const std::string& text, float width);
 // A coloured "●" status marker followed by the label on the same line.
 void StatusDot(const Rgb& color);
 // Toggles the operator rejection of sample `index` as one decision.

@@ -53,7 +53,10 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   const char* note = failed  ? "  (solve failed: statuses from the decisions)"
                      : stale ? "  (updating…)"
                              : "";
-  ImGui::TextDisabled("tick = used (untick rejects); click a row to select it%s", note);
+  // Wrapped: the note after a failed solve does not fit a narrow panel's line.
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("tick = used (untick rejects); click a row to select it%s", note);
+  ImGui::PopStyleColor();
   ctx.layout->Value("samples.note", note);
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_ScrollY | ImGuiTableFlags_ScrollX |
