@@ -166,7 +166,9 @@ int WorstUsedSample(const CalibrationResult& result) {
 }  // namespace
 
 std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationResult& result,
-                                      size_t wrap) {
+                                      size_t wrap, int summary) {
+  const int max_group_rows = summary >= 2 ? 4 : 8;
+  const size_t max_pairs = summary >= 2 ? 3 : 6;
   std::vector<TextLine> out;
   auto add = [&](const std::string& text, TextLine::Style style = TextLine::kBody,
                  const Rgb& color = kTextColor) {
@@ -175,7 +177,9 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
   auto add_bullet = [&](const std::string& text, const Rgb& bullet) {
     out.push_back({text, TextLine::kBody, kTextColor, bullet});
   };
-  auto gap = [&]() { add("", TextLine::kBody); };
+  auto gap = [&]() {
+    if (summary < 3) add("", TextLine::kBody);  // The headings' own space is left at 3.
+  };
   const std::string u = session.units;
   const double to_mm = session.LengthToMm();
   const int ld = PoseValueDecimals(u);  // Decimals of lengths.
@@ -308,12 +312,12 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
       singles.push_back(g.name);
       continue;
     }
-    if (++rows > 8) continue;
+    if (++rows > max_group_rows) continue;
     add(Format("  %-8s %5d/%-3d %11s", g.name.c_str(), g.used, total[g.name],
                g.used > 1 ? Num(g.sigma, 4).c_str() : "–"),
         TextLine::kMono);
   }
-  if (rows > 8) add(Format("  … and %d more groups", rows - 8));
+  if (rows > max_group_rows) add(Format("  … and %d more groups", rows - max_group_rows));
   if (!singles.empty()) {
     add(Format("  %zu single-sample group%s (%s%s%s): no σ", singles.size(),
                singles.size() > 1 ? "s" : "", singles.front().c_str(),
@@ -329,12 +333,14 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
                      [&](const BetweenGroups* x, const BetweenGroups* y) {
                        return pairs.size() > 6 && x->delta_d > y->delta_d;
                      });
-    for (size_t k = 0; k < pairs.size() && k < 6; ++k) {
+    for (size_t k = 0; k < pairs.size() && k < max_pairs; ++k) {
       add(Format("  %-8s %11s", (pairs[k]->a + "–" + pairs[k]->b).c_str(),
                  Num(pairs[k]->delta_d, 4).c_str()),
           TextLine::kMono);
     }
-    if (pairs.size() > 6) add(Format("  … %zu more pairs, the largest listed", pairs.size() - 6));
+    if (pairs.size() > max_pairs) {
+      add(Format("  … %zu more pairs, the largest listed", pairs.size() - max_pairs));
+    }
     if (!others.empty()) {
       const BetweenGroups* worst = others.front();
       for (const BetweenGroups* b : others) {
@@ -371,15 +377,40 @@ std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationR
       TextLine::kHeading);
   for (SampleStatus st : {SampleStatus::kOutsideWindow, SampleStatus::kOperator,
                           SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
-    if (counts[st] > 0)
+    if (counts[st] > 0 && summary == 0)
       add_bullet(Format("%d %s", counts[st], StatusLabel(st).c_str()), StatusColor(st));
   }
+  if (summary > 0) {
+    // By status, the ids on at most two lines; then the reasons the charts do not show.
+    for (SampleStatus st : {SampleStatus::kOutsideWindow, SampleStatus::kOperator,
+                            SampleStatus::kFitFailed, SampleStatus::kSolveRejected}) {
+      std::string ids;
+      for (const SampleResult& s : result.samples) {
+        if (s.status == st) ids += (ids.empty() ? "" : ", ") + s.id;
+      }
+      if (ids.empty()) continue;
+      std::vector<std::string> lines =
+          Wrap(Format("%d %s: ", counts[st], StatusLabel(st).c_str()) + ids, wrap - 3);
+      if (lines.size() > 2) {
+        lines.resize(2);
+        lines[1] += " …";
+      }
+      add_bullet(lines[0], StatusColor(st));
+      if (lines.size() > 1) add("   " + lines[1]);
+    }
+  }
+  const int max_listed = summary == 0 ? 6 : summary == 1 ? 3 : summary == 2 ? 1 : 0;
   int listed = 0;
   int rejected = 0;
   for (const SampleResult& s : result.samples) {
     if (s.status == SampleStatus::kUsed) continue;
+    // Summarised: only the reasons of samples the solve or the arc fit left out.
+    if (summary > 0 && s.status != SampleStatus::kSolveRejected &&
+        s.status != SampleStatus::kFitFailed) {
+      continue;
+    }
     ++rejected;
-    if (listed >= 6) continue;
+    if (listed >= max_listed) continue;
     ++listed;
     const auto lines = Wrap(s.id + ": " + s.reason, wrap - 3);
     for (size_t k = 0; k < lines.size(); ++k) {
@@ -507,18 +538,42 @@ ReportPage BuildReportPage(const ReportInput& in, vtkRenderWindow* window) {
   LayOutSampleChart(window, {delta_w, 0, left_w - delta_w, chart_h}, &page.ratio, margins, cs,
                     &page.ratio_view);
 
-  // Text panel, its font shrunk if the lines would not fit.
+  // Text panel: its font shrunk if the lines would not fit, down to a size still read at arm's
+  // length (14 px at 1080 lines), then the samples left out summarised rather than smaller.
   const Box panel{left_w, 0, panel_w, body_h};
   page.text_panel = AddRenderer(window, panel, kPanelBackground);
+  const int min_f = std::max(7, ScaledFontPx(14, H));
   int f = ScaledFontPx(18, H);
-  for (int attempt = 0; attempt < 8; ++attempt) {
-    const size_t wrap = static_cast<size_t>((panel.w - 2.2 * f) / (0.60 * f));
-    page.text = ReportTextLines(session, result, wrap);
-    double needed = 2.0 * f;
-    for (const TextLine& l : page.text) needed += (l.style == TextLine::kHeading ? 1.9 : 1.38) * f;
-    needed += 4 * 1.3 * f;  // Footer.
-    if (needed <= panel.h || f <= std::max(7, ScaledFontPx(13, H))) break;
-    f = std::max(7, static_cast<int>(f * 0.92));
+  for (int summary = 0; summary <= 3; ++summary) {
+    f = ScaledFontPx(18, H);
+    bool fits = false;
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      const size_t wrap = static_cast<size_t>((panel.w - 2.2 * f) / (0.60 * f));
+      page.text = ReportTextLines(session, result, wrap, summary);
+      double needed = 2.0 * f;
+      for (const TextLine& l : page.text) {
+        needed += (l.style == TextLine::kHeading ? 1.9 : 1.38) * f;
+      }
+      needed += 4 * 1.3 * f;  // Footer.
+      fits = needed <= panel.h;
+      if (fits || f <= min_f) break;
+      f = std::max(min_f, static_cast<int>(f * 0.92));
+    }
+    page.text_summary = summary;
+    if (fits) break;
+    // Summarised and still too long (many warnings): smaller, as a last resort.
+    for (int attempt = 0; summary == 3 && attempt < 4; ++attempt) {
+      const int next = std::min(f - 1, static_cast<int>(f * 0.92));
+      if (next < std::max(7, ScaledFontPx(13, H))) break;
+      f = next;
+      const size_t wrap = static_cast<size_t>((panel.w - 2.2 * f) / (0.60 * f));
+      page.text = ReportTextLines(session, result, wrap, summary);
+      double needed = 2.0 * f + 4 * 1.3 * f;
+      for (const TextLine& l : page.text) {
+        needed += (l.style == TextLine::kHeading ? 1.9 : 1.38) * f;
+      }
+      if (needed <= panel.h) break;
+    }
   }
   page.font_px = f;
   {

@@ -46,9 +46,14 @@ struct TextLine {
 // The lines of the main page's text panel: hand-eye (matrix, translation, rotation in the
 // session's convention, quaternion) with 1 sigma uncertainty, sphere, consistency per group and
 // between groups (paper eq. 12-13, labelled as consistency), sample counts, rejected samples,
-// warnings. Long lines are wrapped at `wrap` characters.
+// warnings. Long lines are wrapped at `wrap` characters. `summary` 0 (default) lists up to six
+// samples left out, each with its reason; 1 names the samples left out by status on at most two
+// lines each ("18 outside r/R window: x01, x04, …") and lists the reasons only of those the
+// solve or the arc fit left out (up to three); 2 as 1 with one such reason, up to four groups
+// and three group pairs; 3 as 2 with no reason (the gallery page has them) and no blank lines
+// between the sections (the page uses more summary rather than text too small to read).
 std::vector<TextLine> ReportTextLines(const Session& session, const CalibrationResult& result,
-                                      size_t wrap = 60);
+                                      size_t wrap = 60, int summary = 0);
 
 struct ReportPage {
   vtkSmartPointer<vtkRenderer> title_bar, view3d, text_panel, delta_d_view, ratio_view;
@@ -60,7 +65,9 @@ struct ReportPage {
   RatioChart ratio;
   std::vector<TextLine> text;
   int selected_sample = -1;  // The sample the inset shows: the used one of largest ΔD.
-  int font_px = 16;          // Body text size used.
+  int font_px = 16;          // Body text size used: 18 px at 1080 lines, at least 14 unless
+                             // the panel holds more than summary 3 gives at 14.
+  int text_summary = 0;      // The ReportTextLines summary level the panel needed to fit.
 };
 
 // Lays the main page out into `window` (its current size): title bar with session name and

@@ -9,6 +9,7 @@
 #include <vtkRenderWindow.h>
 #include <vtkRendererCollection.h>
 #include <vtkTextActor.h>
+#include <vtkTextProperty.h>
 
 #include "views/test_util.h"
 
@@ -180,6 +181,63 @@ TEST(ReportPageTest, OffScaleValuesAreLabelledWithTheirValue) {
     EXPECT_GT(pos[1], 0.5 * (dd[3] - dd[1])) << "at the top";
   }
   EXPECT_EQ(found, 1);
+}
+
+// Issue 19: a long list of samples left out (the paper's window, outliers with long reasons,
+// warnings) no longer shrinks the text panel below 14 px at 1080 lines: the list is summarised
+// instead, and every line still fits the panel above its footer.
+TEST(ReportPageTest, ALongSampleListIsSummarisedNotShrunk) {
+  const SimulatedSession& sim = DefaultSimulation();
+  CalibrationResult result = TruthResult(sim, std::array<double, 2>{0.6, 0.92}, {"x05"});
+  int outliers = 0;
+  for (SampleResult& s : result.samples) {
+    if (s.status != SampleStatus::kUsed || ++outliers > 2) continue;
+    s.status = SampleStatus::kSolveRejected;
+    s.reason =
+        "outlier: its sphere centre is 269 sigma from the solution (the robust solve set "
+        "it aside); re-measure it or check its pose and profile";
+  }
+  for (int k = 0; k < 1; ++k) {
+    result.warnings.push_back(
+        "a warning for the technician that takes a whole line or two of "
+        "the panel to say what to check");
+  }
+  vtkNew<vtkRenderWindow> window;
+  window->SetSize(1920, 1080);
+  ReportInput input;
+  input.session = &sim.session;
+  input.result = &result;
+  input.date = "2026-12-01 14:03";
+  const ReportPage page = BuildReportPage(input, window);
+  std::string text;
+  for (const TextLine& l : page.text) text += l.text + "\n";
+  EXPECT_GE(page.font_px, 14) << "readable at 1080 lines:\n" << text;
+  EXPECT_GT(page.text_summary, 0) << "the list had to be summarised (the test's premise)";
+  EXPECT_TRUE(HasLine(page.text, "outside r/R window: x01")) << "left-out samples by status";
+  EXPECT_TRUE(HasLine(page.text, "left out by the solve: x02")) << "the outliers named";
+  // The lines as drawn: body text (top-justified, at least font_px - 2) between the panel's top
+  // and the footer's top (bottom-justified, the smallest text).
+  const auto panel = Pixels(page.text_panel, 1920, 1080);
+  vtkActor2DCollection* actors = page.text_panel->GetActors2D();
+  double footer_top = 0, lowest_body = 1e9, highest_body = -1e9;
+  int body = 0;
+  actors->InitTraversal();
+  while (vtkActor2D* a = actors->GetNextActor2D()) {
+    auto* t = vtkTextActor::SafeDownCast(a);
+    if (t == nullptr) continue;
+    const int size = t->GetTextProperty()->GetFontSize();
+    const double y = t->GetPosition()[1];
+    if (size < page.font_px - 2) {
+      footer_top = std::max(footer_top, y + 1.3 * size);
+    } else {
+      ++body;
+      lowest_body = std::min(lowest_body, y - 1.38 * size);
+      highest_body = std::max(highest_body, y);
+    }
+  }
+  EXPECT_GT(body, 30);
+  EXPECT_GE(lowest_body, footer_top) << "the last lines run into the footer";
+  EXPECT_LE(highest_body, panel[3] - panel[1]);
 }
 
 TEST(ReportPageTest, FontsScaleWithThePage) {
