@@ -1,6 +1,7 @@
 # spherecal_views: turns core results into VTK scenes and charts. No window code.
 add_library(spherecal_views STATIC
   charts.cc
+  off_scale_labels.cc
   report_page.cc
   page_parts.cc
   verify_page.cc
@@ -12,7 +13,7 @@ target_link_libraries(spherecal_views PUBLIC spherecal_core ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS spherecal_views MODULES ${VTK_LIBRARIES})
 
 spherecal_test(spherecal_views_test
-  SOURCES charts_test.cc report_page_test.cc scene_test.cc style_test.cc
+  SOURCES charts_test.cc off_scale_labels_test.cc report_page_test.cc scene_test.cc style_test.cc
   LIBS spherecal_views)
 if(TARGET spherecal_views_test)
   vtk_module_autoinit(TARGETS spherecal_views_test MODULES ${VTK_LIBRARIES})

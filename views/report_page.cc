@@ -17,6 +17,7 @@
 #include <vtkTextRenderer.h>
 
 #include "core/pose.h"
+#include "views/off_scale_labels.h"
 #include "views/page_parts.h"
 #include "views/style.h"
 
@@ -84,24 +85,27 @@ void LayOutSampleChart(vtkRenderWindow* window, const Box& box, SampleChart* cha
       ->GetTextProperty()
       ->SetJustificationToCentered();
   DrawLegend(*renderer, lines, m.left + 0.5 * plot_w, legend_y, f);
-  // Values above the axis: an arrow and the value beside each marker at the top edge, in rows
-  // where neighbours would overlap (dropped beyond three: the legend counts them).
+  // Values above the axis: an arrow and the value beside each marker, in one row just below
+  // the top edge (no label hides a neighbour's marker); neighbours whose labels would overlap
+  // share one ("↑3 up to 15.2"), in the colour of the value it names.
   const double axes_top = box.h - m.top, span = chart->axis.max - chart->axis.min;
-  std::array<double, 3> row_end = {-1e9, -1e9, -1e9};
+  std::vector<float> marker_x;
   for (const SampleChart::OffScale& p : chart->off_scale_points) {
-    const std::string label = OffScaleLabel(p.value);
-    const double w = 0.6 * f * static_cast<double>(label.size() - 2);  // "↑" is 3 bytes.
-    // Right of the marker, or left of it where the label would leave the chart.
-    double x = m.left + (chart->axis.x[p.sample] - chart->axis.min) / span * plot_w + 0.6 * f;
-    if (x + w > m.left + plot_w) x -= w + 1.2 * f;
-    for (size_t row = 0; row < row_end.size(); ++row) {
-      if (x < row_end[row]) continue;
-      // Below the markers at the edge, so that no label hides a neighbour's marker.
-      Text(*renderer, label, x, axes_top - 0.6 * f - row * 1.15 * f, FontFace::kSans, f,
-           StatusColor(p.status), false, true);
-      row_end[row] = x + w + 0.3 * f;
-      break;
+    marker_x.push_back(
+        static_cast<float>(m.left + (chart->axis.x[p.sample] - chart->axis.min) / span * plot_w));
+  }
+  const auto width = [&](const std::string& t) {
+    return static_cast<float>(TextWidth(t, FontFace::kSans, f));
+  };
+  for (const OffScaleGroup& g :
+       GroupOffScaleLabels(chart->off_scale_points, marker_x, static_cast<float>(m.left),
+                           static_cast<float>(m.left + plot_w), 0.4f * f, width)) {
+    int top = g.points.front();
+    for (int p : g.points) {
+      top = chart->off_scale_points[p].value > chart->off_scale_points[top].value ? p : top;
     }
+    Text(*renderer, g.text, g.x, axes_top - 0.6 * f, FontFace::kSans, f,
+         StatusColor(chart->off_scale_points[top].status), false, true);
   }
 }
 

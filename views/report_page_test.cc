@@ -11,6 +11,7 @@
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 
+#include "views/page_parts.h"
 #include "views/test_util.h"
 
 namespace spherecal {
@@ -238,6 +239,53 @@ TEST(ReportPageTest, ALongSampleListIsSummarisedNotShrunk) {
   EXPECT_GT(body, 30);
   EXPECT_GE(lowest_body, footer_top) << "the last lines run into the footer";
   EXPECT_LE(highest_body, panel[3] - panel[1]);
+}
+
+// Issue 19 #6: after a big jump many neighbours are above the axis; their labels share one
+// ("↑N up to MAX") where they would overlap, and no two labels drawn overlap.
+TEST(ReportPageTest, CrowdedOffScaleLabelsDoNotOverlap) {
+  const SimulatedSession& sim = DefaultSimulation();
+  // The samples outside the paper's window (x04..x07 among them) far above the used ones.
+  CalibrationResult result = TruthResult(sim, std::array<double, 2>{0.6, 0.92});
+  int far = 0;
+  for (SampleResult& s : result.samples) {
+    if (s.status == SampleStatus::kOutsideWindow) s.delta_d = 5.0 + 7.0 * far++;
+  }
+  vtkNew<vtkRenderWindow> window;
+  window->SetSize(1920, 1080);
+  ReportInput input;
+  input.session = &sim.session;
+  input.result = &result;
+  input.date = "2026-12-01 14:03";
+  const ReportPage page = BuildReportPage(input, window);
+  ASSERT_GE(page.delta_d.off_scale_points.size(), 8u);
+  struct Label {
+    std::string text;
+    double x0, x1, y;
+  };
+  std::vector<Label> labels;
+  vtkActor2DCollection* actors = page.delta_d_view->GetActors2D();
+  actors->InitTraversal();
+  while (vtkActor2D* a = actors->GetNextActor2D()) {
+    auto* t = vtkTextActor::SafeDownCast(a);
+    if (t == nullptr || std::string(t->GetInput()).rfind("↑", 0) != 0) continue;
+    const double x = t->GetPosition()[0];
+    const int size = t->GetTextProperty()->GetFontSize();
+    labels.push_back({t->GetInput(), x, x + TextWidth(t->GetInput(), FontFace::kSans, size),
+                      t->GetPosition()[1]});
+  }
+  ASSERT_FALSE(labels.empty());
+  bool merged = false;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    merged |= labels[i].text.find(" up to ") != std::string::npos;
+    for (size_t j = i + 1; j < labels.size(); ++j) {
+      const bool apart = labels[i].x1 <= labels[j].x0 || labels[j].x1 <= labels[i].x0 ||
+                         std::abs(labels[i].y - labels[j].y) >= 14;
+      EXPECT_TRUE(apart) << "\"" << labels[i].text << "\" and \"" << labels[j].text << "\" overlap";
+    }
+  }
+  EXPECT_TRUE(merged) << "neighbours share a label";
+  EXPECT_LT(labels.size(), page.delta_d.off_scale_points.size());
 }
 
 TEST(ReportPageTest, FontsScaleWithThePage) {
