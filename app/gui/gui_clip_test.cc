@@ -45,12 +45,14 @@ namespace {
 // One text drawn by ImGui.
 struct DrawnText {
   std::string text;
-  ImRect box;             // Where its lines fall, display pixels (origin top left).
-  ImRect clip;            // What ImGui clips it to.
-  std::string where;      // "window 'Samples', column 'reason'", "overlay (background)".
-  bool overlay = false;   // On the background draw list (the views' captions and labels).
-  bool ellipsis = false;  // Cut by ImGui with "..." (RenderTextEllipsis): box is its full text.
-  ImRect view;            // The scrolling window's view (its inner clip rectangle).
+  ImRect box;              // Where its lines fall, display pixels (origin top left).
+  ImRect clip;             // What ImGui clips it to.
+  std::string where;       // "window 'Samples', column 'reason'", "overlay (background)".
+  bool overlay = false;    // On the background draw list (the views' captions and labels).
+  bool ellipsis = false;   // Cut by ImGui with "..." (RenderTextEllipsis): box is its full text.
+  ImRect view;             // The scrolling window's view (its inner clip rectangle).
+  bool in_column = false;  // In a table's cell: its column spans [column_min_x, column_max_x].
+  float column_min_x = 0, column_max_x = 0;
   bool scroll_x_left = false, scroll_x_right = false;  // The window scrolls that way.
   bool scroll_y_up = false, scroll_y_down = false;
 };
@@ -102,6 +104,9 @@ void Locate(ImDrawList* dl, DrawnText* t) {
     const char* name = ImGui::TableGetColumnName(table, table->CurrentColumn);
     t->where += std::string(", table column ") + std::to_string(table->CurrentColumn) + " '" +
                 (name != nullptr ? name : "") + "'";
+    t->in_column = true;
+    t->column_min_x = table->Columns[table->CurrentColumn].MinX;
+    t->column_max_x = table->Columns[table->CurrentColumn].MaxX;
   }
   t->view = w->InnerClipRect;
   t->scroll_x_left = w->ScrollbarX && w->Scroll.x > 0.5f;
@@ -199,9 +204,15 @@ std::string Cut(const DrawnText& t) {
     cut += (cut.empty() ? "" : ", ") + std::to_string(static_cast<int>(std::ceil(by))) +
            " px cut on the " + name;
   };
-  // An edge of a scrolling window's view (not a column's) that the window scrolls past.
-  const bool at_left = t.clip.Min.x <= t.view.Min.x + 0.5f;
-  const bool at_right = t.clip.Max.x >= t.view.Max.x - 0.5f;
+  // An edge of a scrolling window's view that the window scrolls past: in a table, a text that
+  // fits its column, the column's edge out of view (under the frozen columns or past the
+  // view's end); elsewhere the view's own edge.
+  const bool at_left = t.in_column ? t.box.Min.x >= t.column_min_x - kTolerancePx &&
+                                         t.column_min_x < t.clip.Min.x - 0.5f
+                                   : t.clip.Min.x <= t.view.Min.x + 0.5f;
+  const bool at_right = t.in_column ? t.box.Max.x <= t.column_max_x + kTolerancePx &&
+                                          t.column_max_x > t.clip.Max.x + 0.5f
+                                    : t.clip.Max.x >= t.view.Max.x - 0.5f;
   side(t.clip.Min.x - t.box.Min.x, at_left && t.scroll_x_left, "left");
   side(t.box.Max.x - t.clip.Max.x, at_right && t.scroll_x_right, "right");
   side(t.clip.Min.y - t.box.Min.y, t.scroll_y_up, "top");
@@ -270,6 +281,7 @@ enum class Hard {
   kWindowApplied,  // The paper's r/R window and two operator rejections, one sample selected.
   kSidesChanged,   // A bumped sensor: forcing one group's sides makes the search flip others.
   kHelp,           // The F1 help overlay.
+  kReasons,        // kJump with the samples table scrolled right to its reason column.
 };
 
 struct ClipCase {
@@ -279,7 +291,7 @@ struct ClipCase {
 
 std::string CaseName(const ::testing::TestParamInfo<ClipCase>& info) {
   static const char* const kNames[] = {"Sample",        "Selected",     "FailedSolve", "Jump",
-                                       "WindowApplied", "SidesChanged", "Help"};
+                                       "WindowApplied", "SidesChanged", "Help",        "Reasons"};
   return std::string(kNames[static_cast<int>(info.param.state)]) + "At" +
          std::to_string(info.param.width) + "x" + std::to_string(info.param.height);
 }
@@ -360,6 +372,7 @@ class GuiClipTest : public ::testing::TestWithParam<ClipCase> {
         ASSERT_TRUE(state().failed()) << "the window leaves no group";
         break;
       case Hard::kJump:
+      case Hard::kReasons:
       case Hard::kSidesChanged: {
         const CalibrationResult& r = *state().result();
         for (const SampleResult& s : r.samples) {
@@ -385,6 +398,24 @@ class GuiClipTest : public ::testing::TestWithParam<ClipCase> {
         break;
     }
     Frames(8);
+    if (hard == Hard::kReasons) {
+      // As the operator drags the table's scroll bar to its right end.
+      for (int k = 0; k < 2; ++k) {
+        bool found = false;
+        for (ImGuiWindow* w : GImGui->Windows) {
+          if (std::string(w->Name).rfind("Samples/samples_", 0) != 0) continue;
+          ImGui::SetScrollX(w, w->ScrollMax.x);
+          found = true;
+        }
+        ASSERT_TRUE(found) << "the samples table's scrolling window";
+        Frames(2);
+      }
+      ASSERT_TRUE(drawn_any("outlier: ")) << "the reason column in view";
+    }
+  }
+  bool drawn_any(const std::string& s) const {
+    return std::any_of(probe_.texts().begin(), probe_.texts().end(),
+                       [&](const DrawnText& t) { return t.text.find(s) != std::string::npos; });
   }
 
   int width_ = 0, height_ = 0;
@@ -453,7 +484,8 @@ INSTANTIATE_TEST_SUITE_P(
                       ClipCase{1920, 1080, Hard::kSample}, ClipCase{1920, 1080, Hard::kSelected},
                       ClipCase{1920, 1080, Hard::kFailedSolve}, ClipCase{1920, 1080, Hard::kJump},
                       ClipCase{1920, 1080, Hard::kWindowApplied},
-                      ClipCase{1920, 1080, Hard::kSidesChanged}, ClipCase{1920, 1080, Hard::kHelp}),
+                      ClipCase{1920, 1080, Hard::kSidesChanged}, ClipCase{1920, 1080, Hard::kHelp},
+                      ClipCase{1600, 1000, Hard::kReasons}, ClipCase{1920, 1080, Hard::kReasons}),
     CaseName);
 
 // The probe itself: a text wider than its window is reported as cut on the right, one that fits

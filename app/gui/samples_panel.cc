@@ -1,6 +1,7 @@
 // Samples panel: every sample in a sortable table; the checkbox rejects or restores it (one
 // decision), clicking a row selects it everywhere.
 #include <algorithm>
+#include <string>
 
 #include <imgui.h>
 
@@ -37,6 +38,13 @@ static const char* DecidedReason(SampleStatus status) {
     default:
       return "no result";
   }
+}
+
+// The reason up to its first parenthesis or semicolon ("outlier: its sphere centre is 818 sigma
+// from the solution …"), whole when it has none.
+static std::string FirstClause(const std::string& reason) {
+  const size_t cut = std::min(reason.find(" ("), reason.find("; "));
+  return cut == std::string::npos ? reason : reason.substr(0, cut) + " …";
 }
 
 void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
@@ -82,8 +90,12 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   ImGui::TableSetupColumn("status", ImGuiTableColumnFlags_WidthFixed,
                           ImGui::GetTextLineHeight() + ImGui::CalcTextSize(" rejected").x + 8,
                           kStatus);
-  ImGui::TableSetupColumn("reason", ImGuiTableColumnFlags_NoSort | ImGuiTableColumnFlags_WidthFixed,
-                          ImGui::CalcTextSize("r/R 0.000 outside [0.00, 0.00]").x + 6, kReason);
+  // As wide as its widest entry (each the reason's first clause; the row's tooltip and the
+  // Review panel give it whole), so that no reason is cut by its column.
+  ImGui::TableSetupColumn("reason",
+                          ImGuiTableColumnFlags_NoSort | ImGuiTableColumnFlags_WidthFixed |
+                              ImGuiTableColumnFlags_NoResize,
+                          0.0f, kReason);
   ImGui::TableHeadersRow();
   ctx.layout->Item("samples.header");
 
@@ -195,7 +207,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     StatusDot(StatusColor(status));
     ImGui::TextUnformatted(status == SampleStatus::kUsed ? (failed ? "—" : "used") : "rejected");
     ImGui::TableNextColumn();
-    ImGui::TextUnformatted(failed ? DecidedReason(status) : s.reason.c_str());
+    ImGui::TextUnformatted(failed ? DecidedReason(status) : FirstClause(s.reason).c_str());
     ctx.layout->Item("samples.reason." + sample.id);
     ctx.layout->Value("status." + sample.id, failed && status == SampleStatus::kUsed
                                                  ? "no result"
