@@ -1,6 +1,7 @@
 // Issue 19 #10: no text the window draws with ImGui is cut off, at 1600x1000 and 1920x1080, on
 // the sample session and on hard states (a failed solve, a long announcement of a result jump,
-// the r/R window applied with operator rejections, a selected sample, the help overlay).
+// the r/R window applied with operator rejections, a selected sample, the help overlay, the
+// samples table scrolled to its reason column).
 //
 // How: every text ImGui draws reaches ImDrawList::AddText (the panels' widgets through
 // ImGui::RenderText*, the overlays directly) or, cut with "...", ImGui::RenderTextEllipsis (table
