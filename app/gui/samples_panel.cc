@@ -1,6 +1,7 @@
 // Samples panel: every sample in a sortable table; the checkbox rejects or restores it (one
 // decision), clicking a row selects it everywhere.
 #include <algorithm>
+#include <string>
 
 #include <imgui.h>
 
@@ -39,6 +40,13 @@ static const char* DecidedReason(SampleStatus status) {
   }
 }
 
+// The reason up to its first parenthesis or semicolon ("outlier: its sphere centre is 818 sigma
+// from the solution …"), whole when it has none.
+static std::string FirstClause(const std::string& reason) {
+  const size_t cut = std::min(reason.find(" ("), reason.find("; "));
+  return cut == std::string::npos ? reason : reason.substr(0, cut) + " …";
+}
+
 void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   BeginPanel("Samples", rect);
   ctx.layout->Window("panel.samples");
@@ -53,7 +61,10 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   const char* note = failed  ? "  (solve failed: statuses from the decisions)"
                      : stale ? "  (updating…)"
                              : "";
-  ImGui::TextDisabled("tick = used (untick rejects); click a row to select it%s", note);
+  // Wrapped: the note after a failed solve does not fit a narrow panel's line.
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("tick = used (untick rejects); click a row to select it%s", note);
+  ImGui::PopStyleColor();
   ctx.layout->Value("samples.note", note);
   const ImGuiTableFlags flags = ImGuiTableFlags_Sortable | ImGuiTableFlags_RowBg |
                                 ImGuiTableFlags_ScrollY | ImGuiTableFlags_ScrollX |
@@ -79,8 +90,12 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
   ImGui::TableSetupColumn("status", ImGuiTableColumnFlags_WidthFixed,
                           ImGui::GetTextLineHeight() + ImGui::CalcTextSize(" rejected").x + 8,
                           kStatus);
-  ImGui::TableSetupColumn("reason", ImGuiTableColumnFlags_NoSort | ImGuiTableColumnFlags_WidthFixed,
-                          ImGui::CalcTextSize("r/R 0.000 outside [0.00, 0.00]").x + 6, kReason);
+  // As wide as its widest entry (each the reason's first clause; the row's tooltip and the
+  // Review panel give it whole), so that no reason is cut by its column.
+  ImGui::TableSetupColumn("reason",
+                          ImGuiTableColumnFlags_NoSort | ImGuiTableColumnFlags_WidthFixed |
+                              ImGuiTableColumnFlags_NoResize,
+                          0.0f, kReason);
   ImGui::TableHeadersRow();
   ctx.layout->Item("samples.header");
 
@@ -192,7 +207,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     StatusDot(StatusColor(status));
     ImGui::TextUnformatted(status == SampleStatus::kUsed ? (failed ? "—" : "used") : "rejected");
     ImGui::TableNextColumn();
-    ImGui::TextUnformatted(failed ? DecidedReason(status) : s.reason.c_str());
+    ImGui::TextUnformatted(failed ? DecidedReason(status) : FirstClause(s.reason).c_str());
     ctx.layout->Item("samples.reason." + sample.id);
     ctx.layout->Value("status." + sample.id, failed && status == SampleStatus::kUsed
                                                  ? "no result"
