@@ -3,6 +3,7 @@
 add_library(spherecal_core STATIC
   arc_fit.cc
   calibration.cc
+  diagnosis.cc
   methods.cc
   review_io.cc
   signs.cc
@@ -36,7 +37,7 @@ target_link_libraries(spherecal_core PUBLIC Eigen3::Eigen Ceres::ceres opencv_co
   nlohmann_json::nlohmann_json)
 
 spherecal_test(spherecal_core_test
-  SOURCES arc_fit_test.cc calibration_test.cc evaluation_test.cc file_output_test.cc pose_test.cc session_io_test.cc
+  SOURCES arc_fit_test.cc calibration_test.cc diagnosis_test.cc evaluation_test.cc file_output_test.cc pose_test.cc session_io_test.cc
     cost_functions_test.cc hand_eye_test.cc methods_test.cc refine_test.cc review_io_test.cc signs_test.cc verdict_test.cc
     simulator_test.cc import_test.cc
     verify_test.cc plan_test.cc
