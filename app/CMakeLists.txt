@@ -42,6 +42,7 @@ spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
 spherecal_test(spherecal_gui_test
   SOURCES gui/app_state_test.cc gui/gui_app_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
     glew_shim.cc
+    gui/gui_diagnosis_test.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)
   target_link_options(spherecal_gui_test PRIVATE ${SPHERECAL_GLEW_SHIM_LINK_OPTIONS})

@@ -317,13 +317,14 @@ SampleDiagnosis DiagnoseSample(const Session& session, const CalibrationResult& 
     d.flipped_q = 3.0 * flipped_offset * flipped_offset / variance;
     const std::string side = s.side > 0 ? "+" : "−";
     const std::string other = s.side > 0 ? "−" : "+";
+    const std::string from = grouped ? " off its group's median" : " off the median centre";
     // 4. Side.
     if (d.centre_q > limit && d.flipped_q < fits) {
       const std::string whose = s.side_from_operator ? "set by the operator"
                                 : s.side_inferred    ? "inferred"
                                                      : "recorded in session.json";
       return finish(DiagnosisKind::kSide,
-                    Fmt("centre %.2f mm off with its side ", offset) + side + " (" + whose +
+                    Fmt("centre %.2f mm", offset) + from + " with its side " + side + " (" + whose +
                         "); the other side " + other +
                         Fmt(" fits %.0f× better (%.3f mm off) → side problem",
                             offset / std::max(flipped_offset, 1e-6), flipped_offset),
@@ -338,9 +339,9 @@ SampleDiagnosis DiagnoseSample(const Session& session, const CalibrationResult& 
       if (q > limit && (3.0 * corrected * corrected / v < fits || corrected <= 0.5 * offset)) {
         return finish(
             DiagnosisKind::kRadius,
-            Fmt("centre %.2f mm off, %.2f mm at the radius the data give (%.3f mm, used "
-                "%.3f mm; ",
-                offset, corrected, result.radius_from_data_mm, result.solution.sphere_radius) +
+            Fmt("centre %.2f mm", offset) + from +
+                Fmt(", %.2f mm at the radius the data give (%.3f mm, used %.3f mm; ", corrected,
+                    result.radius_from_data_mm, result.solution.sphere_radius) +
                 Fmt("plane %.1f mm from the centre) → radius or sensor scale",
                     PlaneDepth(result.solution.sphere_radius, s.arc.radius)),
             true);
@@ -350,8 +351,8 @@ SampleDiagnosis DiagnoseSample(const Session& session, const CalibrationResult& 
     if (d.centre_q > limit) {
       const bool swapped = s.reason.find("swapped files?") != std::string::npos;
       return finish(DiagnosisKind::kPose,
-                    Fmt("arc fits to %.3f mm but its centre is %.2f mm off (ΔD %.2f mm, ",
-                        s.arc.rms, offset, s.delta_d) +
+                    Fmt("arc fits to %.3f mm but its centre is %.2f mm", s.arc.rms, offset) + from +
+                        Fmt(" (ΔD %.2f mm, ", s.delta_d) +
                         Fmt("%.0fσ of the centres' scatter) → ", std::sqrt(d.centre_q)) +
                         (swapped ? "its profile belongs to another pose (swapped files?)"
                                  : "pose problem (its pose, or which profile goes with it)"),

@@ -98,9 +98,9 @@ std::string DiagnosisKindName(DiagnosisKind kind);
 
 struct SampleDiagnosis {
   DiagnosisKind kind = DiagnosisKind::kNone;
-  // The line, UTF-8; empty when the sample is fine (kNone). E.g. "arc fits to 0.020 mm but
-  // ΔD 3.12 mm (41σ of the centres' scatter) → pose problem (its pose, or which profile goes
-  // with it)".
+  // The line, UTF-8; empty when the sample is fine (kNone). E.g. "arc fits to 0.020 mm but its
+  // centre is 2.97 mm off its group's median (ΔD 2.98 mm, 59σ of the centres' scatter) → pose
+  // problem (its pose, or which profile goes with it)".
   std::string text;
   // True for a problem with the data (kinds kNotOnSphere to kInfluence), false for a fine
   // sample and for a decision (window, operator) or a failed fit alone.

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "core/diagnosis.h"
 #include "core/session_io.h"
 
 namespace spherecal {
@@ -213,9 +214,17 @@ std::string ResultToSamplesCsv(const Session& session, const CalibrationResult& 
       << ",r_over_R,side,side_inferred,fit_rms_" << u << ",arc_span_deg,center_sensor_x_" << u
       << ",center_sensor_y_" << u << ",center_sensor_z_" << u << ",center_base_x_" << u
       << ",center_base_y_" << u << ",center_base_z_" << u << ",delta_d_" << u
-      << ",influence_sigma\n";
+      << ",influence_sigma,diagnosis\n";
   auto num = [](double v) { return std::isfinite(v) ? FormatDouble(v) : std::string(); };
-  for (const SampleResult& r : result.samples) {
+  // The diagnosis (core/diagnosis.h), always quoted: it holds commas, and UTF-8.
+  const std::vector<SampleDiagnosis> diagnoses = DiagnoseSamples(session, result);
+  auto quoted = [](const std::string& text) {
+    std::string q = "\"";
+    for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  for (size_t i = 0; i < result.samples.size(); ++i) {
+    const SampleResult& r = result.samples[i];
     out << CsvField(r.id) << "," << CsvField(r.group) << "," << SampleStatusName(r.status) << ","
         << CsvField(r.reason) << "," << r.arc.points << "," << r.arc.arc_points << ",";
     if (r.arc.ok) {
@@ -225,10 +234,11 @@ std::string ResultToSamplesCsv(const Session& session, const CalibrationResult& 
       for (int k = 0; k < 3; ++k) out << "," << num(r.center_sensor[k] * s);
       for (int k = 0; k < 3; ++k) out << "," << num(r.center_base[k] * s);
       out << "," << num(r.delta_d * s) << ","
-          << (r.status == SampleStatus::kUsed ? num(r.influence_sigma) : std::string()) << "\n";
+          << (r.status == SampleStatus::kUsed ? num(r.influence_sigma) : std::string());
     } else {
-      out << ",,,,,,,,,,,,,\n";
+      out << ",,,,,,,,,,,,,";
     }
+    out << "," << quoted(i < diagnoses.size() ? diagnoses[i].text : std::string()) << "\n";
   }
   return out.str();
 }

@@ -21,7 +21,8 @@ nlohmann::json ResultToJson(const Session& session, const CalibrationResult& res
 // (R_cam2gripper, t_cam2gripper), plus the sphere, method and units, as FileStorage YAML text.
 std::string ResultToOpenCvYaml(const Session& session, const CalibrationResult& result);
 
-// One line per sample: id, group, status, reason, arc statistics, centres, dD.
+// One line per sample: id, group, status, reason, arc statistics, centres, dD, influence and the
+// diagnosis (core/diagnosis.h; always quoted, UTF-8, empty when the sample is fine).
 std::string ResultToSamplesCsv(const Session& session, const CalibrationResult& result);
 
 }  // namespace spherecal

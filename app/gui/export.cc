@@ -87,6 +87,12 @@ std::string ExportOpenCvYaml(const AppState& state, const std::string& path) {
   });
 }
 
+std::string ExportSamplesCsv(const AppState& state, const std::string& path) {
+  return Guarded(state, path, [&] {
+    WriteFileAtomically(path, ResultToSamplesCsv(state.session(), *state.result()));
+  });
+}
+
 std::string ExportReportPng(const AppState& state, const std::string& path,
                             const GlContextSwitch* window_context) {
   if (window_context != nullptr && window_context->release) window_context->release();

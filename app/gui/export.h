@@ -1,6 +1,7 @@
 // Exports from the window, through the same functions as the CLI: ResultToJson,
-// ResultToOpenCvYaml, and BuildReportPage rendered off-screen. Each returns a one-line message
-// for the status bar ("wrote ..." or why not). Never writes into the session folder.
+// ResultToOpenCvYaml, ResultToSamplesCsv, and BuildReportPage rendered off-screen. Each returns a
+// one-line message for the status bar ("wrote ..." or why not). Never writes into the session
+// folder.
 #pragma once
 
 #include <atomic>
@@ -16,6 +17,8 @@ class AppState;
 
 std::string ExportResultJson(const AppState& state, const std::string& path);
 std::string ExportOpenCvYaml(const AppState& state, const std::string& path);
+// samples.csv (ResultToSamplesCsv, with the diagnosis column), as `calibrate --samples-csv`.
+std::string ExportSamplesCsv(const AppState& state, const std::string& path);
 
 // The window's GL context around the off-screen render of the report: released before it (an
 // EGL context cannot be made current while the window's GLX context is current on the same

@@ -1,7 +1,7 @@
 // The Solve panel's export section (issue 19 #8): the folder (typed, Tab completing it, the
 // matching sub-folders offered below it while it does not exist, and "create"), the exports of
-// result.json, the OpenCV YAML and the report PNG (rendered off the UI thread, its progress
-// shown), and the confirmation a result whose verdict is "fail" asks for.
+// result.json, the OpenCV YAML, samples.csv and the report PNG (rendered off the UI thread, its
+// progress shown), and the confirmation a result whose verdict is "fail" asks for.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -122,6 +122,8 @@ void DrawExportSection(AppState& state, const CalibrationResult& r, PanelContext
       said(ctx.export_result_json(state, base + "result.json"));
     } else if (what == "OpenCV YAML" && ctx.export_opencv_yaml) {
       said(ctx.export_opencv_yaml(state, base + "hand_eye.yaml"));
+    } else if (what == "samples.csv") {
+      said(ExportSamplesCsv(state, base + "samples.csv"));
     } else if (what == "report PNG" && ctx.report != nullptr) {
       ctx.status = ctx.report->Start(state, base + "report.png");  // Said when it is done.
     } else if (what == "report PNG" && ctx.export_report_png) {
@@ -138,12 +140,22 @@ void DrawExportSection(AppState& state, const CalibrationResult& r, PanelContext
       run_export(what);
     }
   };
+  // The next button on this line where it fits, else on the next.
+  const auto same_line_if_fits = [](const char* label) {
+    const ImGuiStyle& style = ImGui::GetStyle();
+    const float needed = ImGui::CalcTextSize(label).x + 2.0f * style.FramePadding.x;
+    ImGui::SameLine();
+    if (ImGui::GetContentRegionAvail().x < needed) ImGui::NewLine();
+  };
   if (ImGui::Button("result.json")) request_export("result.json");
   ctx.layout->Item("solve.export_json");
-  ImGui::SameLine();
+  same_line_if_fits("OpenCV YAML");
   if (ImGui::Button("OpenCV YAML")) request_export("OpenCV YAML");
   ctx.layout->Item("solve.export_yaml");
-  ImGui::SameLine();
+  same_line_if_fits("samples.csv");
+  if (ImGui::Button("samples.csv")) request_export("samples.csv");
+  ctx.layout->Item("solve.export_csv");
+  same_line_if_fits("report PNG");
   const bool rendering = ctx.report != nullptr && ctx.report->running();
   if (rendering) ImGui::BeginDisabled();
   if (ImGui::Button("report PNG")) request_export("report PNG");

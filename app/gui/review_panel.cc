@@ -5,6 +5,7 @@
 
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
+#include "core/diagnosis.h"
 
 namespace spherecal {
 
@@ -66,6 +67,22 @@ void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
                 s.arc.span_deg, s.side > 0 ? "+" : "−", s.side_inferred ? " (inferred)" : "");
   }
   if (!s.reason.empty()) ImGui::TextWrapped("reason: %s", s.reason.c_str());
+  // What is most likely wrong with it (core/diagnosis.h), of the current result only: a
+  // problem in vermillion like the window's other warnings, a decision muted.
+  const SampleDiagnosis diagnosis =
+      r == state.result() && !state.failed()
+          ? DiagnoseSample(state.session(), *r, ComputeDiagnosisScale(state.session(), *r),
+                           static_cast<size_t>(i))
+          : SampleDiagnosis();
+  ctx.layout->Value("review.diagnosis", diagnosis.text);
+  if (!diagnosis.text.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text,
+                          ToImColor(diagnosis.problem ? okabe_ito::kVermillion : kMutedTextColor));
+    ImGui::TextWrapped("%s%s",
+                       diagnosis.problem ? "⚠ diagnosis: " : "diagnosis: ", diagnosis.text.c_str());
+    ImGui::PopStyleColor();
+    ctx.layout->Item("review.diagnosis");
+  }
   bool use = state.decisions().operator_rejected.count(s.id) == 0;
   if (ImGui::Checkbox("use this sample", &use)) SetRejected(state, i, !use);
   ctx.layout->Item("review.use");

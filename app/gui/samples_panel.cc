@@ -6,6 +6,7 @@
 
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
+#include "core/diagnosis.h"
 
 namespace spherecal {
 
@@ -131,9 +132,30 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       state.selected = i;
       ctx.frame_selection = true;
     }
-    // The whole row: its reason in full, however narrow the panel.
-    if (r != nullptr && !r->samples[i].reason.empty() && ImGui::IsItemHovered()) {
-      ImGui::SetTooltip("%s: %s", sample.id.c_str(), r->samples[i].reason.c_str());
+    // The whole row: its reason in full, however narrow the panel, and its diagnosis
+    // (core/diagnosis.h; of the current result only) coloured as in the Review panel.
+    if (r != nullptr && ImGui::IsItemHovered()) {
+      const SampleDiagnosis d =
+          r == state.result() && !failed
+              ? DiagnoseSample(session, *r, ComputeDiagnosisScale(session, *r), i)
+              : SampleDiagnosis();
+      if (!r->samples[i].reason.empty() || !d.text.empty()) {
+        ImGui::BeginTooltip();
+        ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
+        if (!r->samples[i].reason.empty()) {
+          ImGui::Text("%s: %s", sample.id.c_str(), r->samples[i].reason.c_str());
+        }
+        if (!d.text.empty()) {
+          ImGui::PushStyleColor(ImGuiCol_Text,
+                                ToImColor(d.problem ? okabe_ito::kVermillion : kMutedTextColor));
+          ImGui::Text("%s%s", d.problem ? "⚠ diagnosis: " : "diagnosis: ", d.text.c_str());
+          ImGui::PopStyleColor();
+          ctx.layout->Item("samples.tooltip_diagnosis");
+        }
+        ImGui::PopTextWrapPos();
+        ImGui::EndTooltip();
+      }
+      ctx.layout->Value("samples.tooltip_diagnosis", d.text);
     }
     ctx.layout->Item("samples.row." + sample.id);
     ImGui::TableNextColumn();
