@@ -7,11 +7,12 @@
 //
 // The tests, in the order they are tried (the first that holds names the sample):
 //  1. no arc: the arc fit failed ("no arc: 9 points on the arc (< 12)").
-//  2. not on the sphere: the arc's RMS against the session's noise (the median arc RMS):
-//     RMS² / noise² above the chi² quantile with n - 3 dof at 1 - false_alarm, divided by
-//     n - 3, AND RMS above noise_ratio times the noise. The ratio is a floor for real sensors,
-//     whose noise varies with range and incidence: the F-test alone at 10⁻³ would already flag
-//     a 300-point arc 1.3× noisier than the median.
+//  2. not on the sphere: the arc's RMS (without the shape of test 3 where that one is
+//     significant) against the session's noise (the median arc RMS): RMS² / noise² above the
+//     chi² quantile with n - 3 (n - 4) dof at 1 - false_alarm, divided by its dof, AND RMS
+//     above noise_ratio times the noise. The ratio is a floor for real sensors, whose noise
+//     varies with range and incidence: the test alone at 10⁻³ would already name a 300-point
+//     arc 1.2× noisier than the median.
 //  3. S- or W-shaped residuals: the residuals r_k = |p_k - c| - r against the angle τ_k
 //     around the fitted centre (from the arc's middle) are regressed on what a circle absorbs
 //     {1, cos τ, sin τ} and on one shape more: sin 2τ (odd about the middle: S) or cos 2τ
@@ -21,9 +22,11 @@
 //     A U (the profile flatter or rounder than a circle) cannot remain: a free circle's radius
 //     absorbs it, so a wrong radius or a uniform sensor scale is diagnosed from the centre
 //     (test 5). Each shape is an F-test of the fit's improvement against the arc's own noise,
-//     F = (RSS0 - RSS1) / (RSS1 / (n - 4)) above the F(1, n - 4) quantile at 1 - false_alarm,
-//     AND the shape explains at least shape_min_share of the residual variance (a floor: the
-//     F-test alone finds a 0.002 mm shape in 700 points of 0.02 mm noise).
+//     F = (RSS0 - RSS1) / (RSS1 / (n - 4)) above the F(1, n - 4) quantile at 1 - false_alarm
+//     (t² with StudentTQuantile; 11.5 for 100 dof), AND the shape explains at least
+//     shape_min_share of the residual variance (a floor: the F-test alone finds a 0.003 mm
+//     shape in 700 points of 0.02 mm noise). The larger significant shape is named; tried
+//     before test 2 (a shape inflates the RMS too).
 //  Tests 4-6 judge the sphere centre: its offset d from a robust reference (CentreOffsets:
 //  like ΔD, against a median) against the centres' scatter s, the larger of the robot's
 //  per-pose sigma the solve measured (robot_sigma_from_data_mm) and a robust scale of the

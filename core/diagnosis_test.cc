@@ -8,10 +8,12 @@
 #include <functional>
 #include <random>
 #include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
 #include "core/hand_eye.h"
+#include "core/result_io.h"
 #include "core/simulator.h"
 
 namespace spherecal {
@@ -157,25 +159,27 @@ TEST(DiagnosisTest, AWrongRecordedSideIsASideProblem) {
   EXPECT_LE(r.false_alarm(), 0.01);
 }
 
-// Two poses off by 3 mm in a random direction (a mistyped or unreached pose).
-TEST(DiagnosisTest, APoseOffByThreeMillimetresIsAPoseProblem) {
-  const Rates r = Measure("pose off by 3 mm", Paper,
-                          [](SimulatedSession* sim, unsigned seed) {
-                            std::mt19937 rng(100 + seed);
-                            std::normal_distribution<double> gauss;
-                            std::set<size_t> faulty;
-                            while (faulty.size() < 2)
-                              faulty.insert(rng() % sim->session.samples.size());
-                            for (size_t i : faulty) {
-                              const Eigen::Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
-                              sim->session.samples[i].base_from_flange.translation() +=
-                                  3.0 * dir.normalized();
-                            }
-                            return faulty;
-                          },
-                          {DiagnosisKind::kPose});
-  EXPECT_GE(r.detection(), 0.9);
-  EXPECT_LE(r.false_alarm(), 0.01);
+// Two poses off by 0.5, 1 or 3 mm in a random direction (a mistyped or unreached pose).
+TEST(DiagnosisTest, APoseOffByHalfAMillimetreOrMoreIsAPoseProblem) {
+  for (const double mm : {0.5, 1.0, 3.0}) {
+    const Rates r = Measure("pose off by " + std::to_string(mm).substr(0, 3) + " mm", Paper,
+                            [mm](SimulatedSession* sim, unsigned seed) {
+                              std::mt19937 rng(100 + seed);
+                              std::normal_distribution<double> gauss;
+                              std::set<size_t> faulty;
+                              while (faulty.size() < 2)
+                                faulty.insert(rng() % sim->session.samples.size());
+                              for (size_t i : faulty) {
+                                const Eigen::Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
+                                sim->session.samples[i].base_from_flange.translation() +=
+                                    mm * dir.normalized();
+                              }
+                              return faulty;
+                            },
+                            {DiagnosisKind::kPose});
+    EXPECT_GE(r.detection(), 0.9);
+    EXPECT_LE(r.false_alarm(), 0.01);
+  }
 }
 
 // The samples a wrong radius (or sensor scale) moves by more than 0.5 mm (faulty), by
@@ -305,6 +309,39 @@ TEST(DiagnosisTest, DecisionsAndFailedFitsAreSaid) {
     EXPECT_FALSE(d[i].problem);
   }
   EXPECT_GT(window, 0);
+}
+
+// samples.csv's last column is the diagnosis, quoted (its commas and quotes kept), on every
+// row, also where the arc fit failed.
+TEST(DiagnosisTest, SamplesCsvEndsWithTheDiagnosis) {
+  SimulatedSession sim = Simulate(Paper(2));
+  sim.session.samples[4].base_from_flange.translation() += Eigen::Vector3d(0, 0, 4.0);
+  sim.session.samples[7].profile.resize(5);
+  const CalibrationResult r = Calibrate(sim.session, CalibrationOptions());
+  const std::vector<SampleDiagnosis> d = DiagnoseSamples(sim.session, r);
+  ASSERT_EQ(d[4].kind, DiagnosisKind::kPose) << d[4].text;
+  const std::string csv = ResultToSamplesCsv(sim.session, r);
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.substr(line.size() - 26), ",influence_sigma,diagnosis");
+  for (size_t i = 0; std::getline(in, line); ++i) {
+    ASSERT_LT(i, d.size());
+    std::string quoted = "\"";
+    for (char c : d[i].text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+    quoted += "\"";
+    EXPECT_EQ(line.substr(line.size() - quoted.size()), quoted) << line;
+    EXPECT_EQ(line[line.size() - quoted.size() - 1], ',') << line;
+    // The columns before it, as many as the header's (commas outside quotes).
+    int commas = 0;
+    bool inside = false;
+    for (char c : line) {
+      if (c == '"') inside = !inside;
+      commas += c == ',' && !inside;
+    }
+    EXPECT_EQ(commas, 20) << line;
+  }
+  EXPECT_NE(csv.find(",\"no arc: 5 points (< 12)\"\n"), std::string::npos);
 }
 
 }  // namespace
