@@ -132,6 +132,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       state.selected = i;
       ctx.frame_selection = true;
     }
+    ctx.layout->Item("samples.row." + sample.id);
     // The whole row: its reason in full, however narrow the panel, and its diagnosis
     // (core/diagnosis.h; of the current result only) coloured as in the Review panel.
     if (r != nullptr && ImGui::IsItemHovered()) {
@@ -157,7 +158,6 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
       }
       ctx.layout->Value("samples.tooltip_diagnosis", d.text);
     }
-    ctx.layout->Item("samples.row." + sample.id);
     ImGui::TableNextColumn();
     bool use = rejected.count(sample.id) == 0;
     // A sample the r/R window leaves out is not used, whatever its tick: the tick greys.
