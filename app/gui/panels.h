@@ -8,6 +8,7 @@
 
 #include "app/gui/gui_views.h"
 #include "app/gui/layout.h"
+#include "core/diagnosis.h"
 #include "views/style.h"
 
 struct ImVec4;
@@ -44,6 +45,13 @@ struct PanelContext {
   // The sub-folders offered for export_folder while it does not exist, listed for that text.
   std::string export_completion_for;
   std::vector<std::string> export_completions;
+  // The diagnosis yardsticks (core/diagnosis.h) of the result they were computed for, kept
+  // until AppState::result_generation() changes (CurrentDiagnosis).
+  struct DiagnosisCache {
+    unsigned long generation = ~0ul;
+    const CalibrationResult* result = nullptr;
+    DiagnosisScale scale;
+  } diagnosis;
 };
 
 // Rectangles are window pixels, origin top left.
@@ -73,5 +81,9 @@ bool SideCombo(AppState& state, int index, const SampleResult* r);
 std::vector<int> ReviewOrder(const AppState& state, int order);
 // Moves the selection to the next (+1) / previous (-1) sample in ReviewOrder.
 void StepSelection(AppState& state, PanelContext& ctx, int step);
+// The diagnosis of sample `index` in the current result (none while there is no current
+// result: solving, or the solve failed), its yardsticks computed once per result
+// (review_panel.cc).
+SampleDiagnosis CurrentDiagnosis(const AppState& state, PanelContext& ctx, int index);
 
 }  // namespace spherecal

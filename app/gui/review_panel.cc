@@ -9,6 +9,22 @@
 
 namespace spherecal {
 
+SampleDiagnosis CurrentDiagnosis(const AppState& state, PanelContext& ctx, int index) {
+  const CalibrationResult* r = state.result();
+  if (r == nullptr || state.failed() || index < 0 ||
+      r->samples.size() != state.session().samples.size() ||
+      index >= static_cast<int>(r->samples.size())) {
+    return SampleDiagnosis();
+  }
+  PanelContext::DiagnosisCache& cache = ctx.diagnosis;
+  if (cache.generation != state.result_generation() || cache.result != r) {
+    cache.scale = ComputeDiagnosisScale(state.session(), *r);
+    cache.generation = state.result_generation();
+    cache.result = r;
+  }
+  return DiagnoseSample(state.session(), *r, cache.scale, static_cast<size_t>(index));
+}
+
 void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   BeginPanel("Review", rect);
   ctx.layout->Window("panel.review");
@@ -70,10 +86,7 @@ void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
   // What is most likely wrong with it (core/diagnosis.h), of the current result only: a
   // problem in vermillion like the window's other warnings, a decision muted.
   const SampleDiagnosis diagnosis =
-      r == state.result() && !state.failed()
-          ? DiagnoseSample(state.session(), *r, ComputeDiagnosisScale(state.session(), *r),
-                           static_cast<size_t>(i))
-          : SampleDiagnosis();
+      r == state.result() ? CurrentDiagnosis(state, ctx, i) : SampleDiagnosis();
   ctx.layout->Value("review.diagnosis", diagnosis.text);
   if (!diagnosis.text.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text,

@@ -6,7 +6,6 @@
 
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
-#include "core/diagnosis.h"
 
 namespace spherecal {
 
@@ -137,9 +136,7 @@ void DrawSamplesPanel(AppState& state, const PixelRect& rect, PanelContext& ctx)
     // (core/diagnosis.h; of the current result only) coloured as in the Review panel.
     if (r != nullptr && ImGui::IsItemHovered()) {
       const SampleDiagnosis d =
-          r == state.result() && !failed
-              ? DiagnoseSample(session, *r, ComputeDiagnosisScale(session, *r), i)
-              : SampleDiagnosis();
+          r == state.result() ? CurrentDiagnosis(state, ctx, i) : SampleDiagnosis();
       if (!r->samples[i].reason.empty() || !d.text.empty()) {
         ImGui::BeginTooltip();
         ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
