@@ -43,7 +43,7 @@ spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
   LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
   SOURCES gui/app_state_test.cc gui/gui_app_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
-    gui/gui_clip_test.cc gui/overlay_layout_test.cc glew_shim.cc
+    gui/gui_clip_test.cc gui/overlay_layout_test.cc gui/gui_diagnosis_test.cc glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)
   target_sources(spherecal_gui_test PRIVATE gui/gui_compare_test.cc)  # A/B comparison.

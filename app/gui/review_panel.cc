@@ -5,8 +5,25 @@
 
 #include "app/gui/app_state.h"
 #include "app/gui/panels.h"
+#include "core/diagnosis.h"
 
 namespace spherecal {
+
+SampleDiagnosis CurrentDiagnosis(const AppState& state, PanelContext& ctx, int index) {
+  const CalibrationResult* r = state.result();
+  if (r == nullptr || state.failed() || index < 0 ||
+      r->samples.size() != state.session().samples.size() ||
+      index >= static_cast<int>(r->samples.size())) {
+    return SampleDiagnosis();
+  }
+  PanelContext::DiagnosisCache& cache = ctx.diagnosis;
+  if (cache.generation != state.result_generation() || cache.result != r) {
+    cache.scale = ComputeDiagnosisScale(state.session(), *r);
+    cache.generation = state.result_generation();
+    cache.result = r;
+  }
+  return DiagnoseSample(state.session(), *r, cache.scale, static_cast<size_t>(index));
+}
 
 void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) {
   BeginPanel("Review", rect);
@@ -66,6 +83,19 @@ void DrawReviewPanel(AppState& state, const PixelRect& rect, PanelContext& ctx) 
                 s.arc.span_deg, s.side > 0 ? "+" : "−", s.side_inferred ? " (inferred)" : "");
   }
   if (!s.reason.empty()) ImGui::TextWrapped("reason: %s", s.reason.c_str());
+  // What is most likely wrong with it (core/diagnosis.h), of the current result only: a
+  // problem in vermillion like the window's other warnings, a decision muted.
+  const SampleDiagnosis diagnosis =
+      r == state.result() ? CurrentDiagnosis(state, ctx, i) : SampleDiagnosis();
+  ctx.layout->Value("review.diagnosis", diagnosis.text);
+  if (!diagnosis.text.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text,
+                          ToImColor(diagnosis.problem ? okabe_ito::kVermillion : kMutedTextColor));
+    ImGui::TextWrapped("%s%s",
+                       diagnosis.problem ? "⚠ diagnosis: " : "diagnosis: ", diagnosis.text.c_str());
+    ImGui::PopStyleColor();
+    ctx.layout->Item("review.diagnosis");
+  }
   bool use = state.decisions().operator_rejected.count(s.id) == 0;
   if (ImGui::Checkbox("use this sample", &use)) SetRejected(state, i, !use);
   ctx.layout->Item("review.use");
