@@ -200,7 +200,7 @@ bool GuiApp::Open(const std::string& folder) {
     // A fresh view for a fresh session (camera framed anew).
     views_.reset();
     state_ = std::move(s);
-    redraw_all_ = true;  // New views: none of their images is on screen.
+    compositor_.Invalidate();  // New views: none of their images is on screen.
     started_ = false;
     announced_generation_ = ~0ul;
     framed_.clear();
@@ -272,11 +272,11 @@ void GuiApp::Frame(int width, int height) {
   }
   // The panels' windows have no background of their own: DrawImGui clears their rectangles
   // (ClearWindowBackgrounds). Popups, tooltips and the help overlay keep theirs.
-  panel_rects_.clear();
-  const bool clear_panels = clear_panels_;
+  compositor_.SetPanels({});
+  const bool clear_panels = compositor_.clear_panels();
   auto begin_panels = [&](std::initializer_list<PixelRect> rects) {
     if (!clear_panels) return;
-    panel_rects_.assign(rects);
+    compositor_.SetPanels(rects);
     ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0, 0, 0, 0));
   };
   auto end_panels = [&] {
@@ -372,64 +372,13 @@ void GuiApp::ReportFrameTime(double ms) {
 
 void GuiApp::RenderVtk() {
   const ImDrawData* data = ImGui::GetDrawData();
-  if (data == nullptr) {
-    GuiViews::ClearToBackground();
-    redraw_all_ = true;
-    damage_ = {{0, 0, width_, height_}};
-    return;
-  }
-  const bool views_render = state_ && !report_.running();
+  const bool views_render = data != nullptr && state_ && !report_.running();
   if (views_render) views_->RenderParts(options_.always_render);
-  if (!options_.retained_frame) {
-    damage_ = {{0, 0, width_, height_}};
-    if (state_) {
-      views_->Compose();
-    } else {
-      GuiViews::ClearToBackground();  // No session yet: the open panel over the page.
-    }
-    return;
-  }
-  damage_ = imgui_damage_.Update(*data);
-  if (redraw_all_ || panel_rects_ != drawn_panel_rects_) {
-    damage_ = {{0, 0, width_, height_}};
-  } else if (views_render) {
-    damage_.insert(damage_.end(), views_->changed().begin(), views_->changed().end());
-  }
-  // Within the window: a box beyond it (a modal's dimmed background is drawn a pixel past the
-  // display) made glXCopySubBufferMESA fail with BadValue, and an X error ends the process.
-  const IntBox window = {0, 0, width_, height_};
-  for (IntBox& b : damage_) b = b.Intersect(window);
-  damage_.erase(
-      std::remove_if(damage_.begin(), damage_.end(), [](const IntBox& b) { return b.empty(); }),
-      damage_.end());
-  // Few boxes (each costs a pass and a copy), then none overlapping.
-  MergeNearbyBoxes(&damage_);
-  MakeDisjoint(&damage_);
-  redraw_all_ = false;
-  drawn_panel_rects_ = panel_rects_;
-  if (damage_.empty()) return;
-  if (state_) {
-    views_->Compose(&damage_);
-  } else {
-    GuiViews::ClearToBackground(&damage_, height_);
-  }
+  compositor_.ComposeViews(data, state_ ? views_.get() : nullptr, views_render,
+                           options_.retained_frame, width_, height_);
 }
 
-void GuiApp::DrawImGui() {
-  ImDrawData* data = ImGui::GetDrawData();
-  if (data == nullptr) return;
-  const bool clipped = options_.retained_frame;
-  if (clipped && damage_.empty()) return;
-  const std::vector<IntBox>* clip = clipped ? &damage_ : nullptr;
-  const ImGuiDamage* boxes = clipped ? &imgui_damage_ : nullptr;
-  // ImGui's background list (the views' captions and overlays) is below every window: drawn
-  // first, then the panels' backgrounds (empty unless cleared, see Frame), then the windows.
-  const int below =
-      data->CmdListsCount > 0 && data->CmdLists[0] == ImGui::GetBackgroundDrawList() ? 1 : 0;
-  RenderDrawLists(*data, 0, below, clip, boxes);
-  ClearWindowBackgrounds(panel_rects_, kPanelBackground, *data, clip);
-  RenderDrawLists(*data, below, data->CmdListsCount - below, clip, boxes);
-}
+void GuiApp::DrawImGui() { compositor_.DrawImGui(ImGui::GetDrawData(), options_.retained_frame); }
 
 void GuiApp::Shortcuts() {
   const ImGuiIO& io = ImGui::GetIO();
@@ -662,13 +611,8 @@ void GuiApp::Triad(const PixelRect& view) {
   const float side = std::min({130.0f, view.w * 0.22f, view.h * 0.3f});
   const ImVec2 o(view.x + 4 + 0.5f * side, view.y + view.h - 4 - 0.5f * side);
   const float length = 0.345f * side;
-  vtkCamera* cam = views_->renderer3d()->GetActiveCamera();
-  double dop[3], up[3];
-  cam->GetDirectionOfProjection(dop);
-  cam->GetViewUp(up);
-  const Eigen::Vector3d d(dop[0], dop[1], dop[2]);
-  const Eigen::Vector3d right = d.cross(Eigen::Vector3d(up[0], up[1], up[2])).normalized();
-  const Eigen::Vector3d u = right.cross(d).normalized();
+  const CameraAxes axes = ScreenAxes(views_->renderer3d()->GetActiveCamera());
+  const Eigen::Vector3d &d = axes.forward, &right = axes.right, &u = axes.up;
   static const Rgb kColors[] = {okabe_ito::kVermillion, okabe_ito::kBluishGreen, okabe_ito::kBlue};
   static const char* const kNames[] = {"X", "Y", "Z"};
   int order[3] = {0, 1, 2};
@@ -703,13 +647,8 @@ void GuiApp::SensorPointer(const PixelRect& band) {
     if (where.empty() && views_->Project(c, &cx, &cy)) {
       // Its direction on screen from the sphere (also when the sensor is behind the camera,
       // where its projection is meaningless).
-      vtkCamera* cam = views_->renderer3d()->GetActiveCamera();
-      double dop[3], up[3];
-      cam->GetDirectionOfProjection(dop);
-      cam->GetViewUp(up);
-      const Eigen::Vector3d d(dop[0], dop[1], dop[2]);
-      const Eigen::Vector3d right = d.cross(Eigen::Vector3d(up[0], up[1], up[2])).normalized();
-      const Eigen::Vector3d u = right.cross(d).normalized();
+      const CameraAxes axes = ScreenAxes(views_->renderer3d()->GetActiveCamera());
+      const Eigen::Vector3d &right = axes.right, &u = axes.up;
       sx = cx + static_cast<float>((sensor - c).dot(right));
       sy = cy - static_cast<float>((sensor - c).dot(u));
       ImDrawList* dl = ImGui::GetBackgroundDrawList();

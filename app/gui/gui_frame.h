@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "app/gui/app_state.h"
+#include "app/gui/compositor.h"
 #include "app/gui/export.h"
 #include "app/gui/gui_views.h"
 #include "app/gui/imgui_draw.h"
@@ -93,15 +94,15 @@ class GuiApp {
   // With GuiAppOptions::retained_frame: the boxes this frame redraws (after RenderVtk), empty
   // when it looks as the last one; InvalidateFrame() makes the next frame redraw everything
   // (its framebuffer was recreated or lost its pixels).
-  const std::vector<IntBox>& damage() const { return damage_; }
-  void InvalidateFrame() { redraw_all_ = true; }
+  const std::vector<IntBox>& damage() const { return compositor_.damage(); }
+  void InvalidateFrame() { compositor_.Invalidate(); }
   void set_retained_frame(bool v) {
     options_.retained_frame = v;
-    redraw_all_ = true;
+    compositor_.Invalidate();
   }
   // Whether the panels' backgrounds are cleared by DrawImGui (default, the same pixels at a
   // fraction of llvmpipe's cost) or drawn by ImGui. Takes effect at the next Frame.
-  void set_clear_panels(bool v) { clear_panels_ = v; }
+  void set_clear_panels(bool v) { compositor_.set_clear_panels(v); }
 
   bool quit_requested() const { return quit_; }
   bool help_visible() const { return help_; }
@@ -154,16 +155,9 @@ class GuiApp {
     bool ctrl, shift;
   };
   std::vector<KeyEvent> keys_;
-  // The panels' rectangles this frame, their backgrounds cleared by DrawImGui
-  // (ClearWindowBackgrounds) instead of drawn by ImGui, when clear_panels_.
-  std::vector<PixelRect> panel_rects_;
-  bool clear_panels_ = true;
-  // Retained frames: what ImGui drew last, the boxes redrawn this frame, the panels' cleared
-  // rectangles of the last frame drawn.
-  ImGuiDamage imgui_damage_;
-  std::vector<IntBox> damage_;
-  std::vector<PixelRect> drawn_panel_rects_;
-  bool redraw_all_ = true;
+  // The frame's layers: the views' images, the panels' clears, ImGui; the damage of a retained
+  // frame.
+  FrameCompositor compositor_;
 };
 
 }  // namespace spherecal

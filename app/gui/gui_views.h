@@ -1,17 +1,15 @@
-// The VTK part of the window: the 3D scene (views/scene.h, its samples merged into one actor
-// per kind), the ΔD and r/R charts and the selected sample's in-plane profile
-// (views/charts.h), rebuilt only when the result, the selection or the layout changed. Each
-// of the four views has a render window of its own in the GLFW window's (or the off-screen)
-// GL context, and Render() composes their last images: moving the camera renders only the 3D
-// view (at reduced resolution while the operator drags), a new selection only the 3D view and
-// the profile, and no frame renders more than one view. Also the camera (trackball through a
-// vtkGenericRenderWindowInteractor, reset, look along the laser plane, frame a sample) and
-// picking (3D: vtkCellPicker and the centre glyphs' projections; ΔD / r/R chart: the x axis).
+// The VTK part of the window, the façade the rest of the window uses: the 3D scene
+// (views/scene.h, its samples merged into one actor per kind), the ΔD and r/R charts and the
+// selected sample's in-plane profile (views/charts.h), rebuilt only when the result, the
+// selection or the layout changed. Each view keeps its last image (CachedView: the 3D view a
+// ProgressiveView3D, the charts ChartViews, one list); a ViewScheduler decides which render in a
+// frame and the compositor's presenters (PresentViews) copy their images into place. Also the
+// camera (trackball through a vtkGenericRenderWindowInteractor, reset, look along the laser
+// plane, frame a sample) and picking (3D: the cell picker and the centre glyphs' projections;
+// ΔD / r/R chart: the x axis). The frame times of each step are in the README.
 #pragma once
 
-#include <algorithm>
 #include <chrono>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,47 +17,23 @@
 
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
+#include <Eigen/Core>
 
+#include "app/gui/chart_view.h"
+#include "app/gui/frame_path.h"
+#include "app/gui/pixel_rect.h"
+#include "app/gui/progressive_view.h"
+#include "app/gui/view_scheduler.h"
 #include "views/charts.h"
 #include "views/scene.h"
 
-class vtkGenericOpenGLRenderWindow;
 class vtkRenderWindow;
 class vtkGenericRenderWindowInteractor;
 class vtkCamera;
-class vtkCellPicker;
-class vtkContextActor;
 
 namespace spherecal {
 
 class AppState;
-
-// A rectangle in window pixels, origin top left (ImGui's convention).
-struct PixelRect {
-  float x = 0, y = 0, w = 0, h = 0;
-  bool Contains(float px, float py) const { return px >= x && py >= y && px < x + w && py < y + h; }
-  bool operator==(const PixelRect& o) const { return x == o.x && y == o.y && w == o.w && h == o.h; }
-};
-
-// A rectangle in whole pixels, origin top left: [x0, x1) x [y0, y1).
-struct IntBox {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  bool empty() const { return x1 <= x0 || y1 <= y0; }
-  int width() const { return x1 - x0; }
-  int height() const { return y1 - y0; }
-  long area() const { return empty() ? 0 : long{width()} * height(); }
-  IntBox Intersect(const IntBox& o) const {
-    return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
-  }
-  bool operator==(const IntBox& o) const {
-    return x0 == o.x0 && y0 == o.y0 && x1 == o.x1 && y1 == o.y1;
-  }
-};
-
-// Runs `draw` once with no scissor test (`clip` null), or once for each non-empty box of `clip`
-// with the scissor set to it, in the bound framebuffer `height` pixels high (GL's origin is its
-// bottom left). The scissor state is left as found.
-void ForEachScissor(const std::vector<IntBox>* clip, int height, const std::function<void()>& draw);
 
 struct ViewLayout {
   PixelRect view3d, profile, delta_d, ratio;
@@ -98,8 +72,17 @@ struct ViewScales {
   bool operator!=(const ViewScales& o) const { return !(*this == o); }
 };
 
+// A camera's axes in the base frame: the direction it looks along and the screen's right and
+// up (unit vectors), so that a base-frame offset v moves (v·right, -v·up) window pixels per
+// unit of scale on screen.
+struct CameraAxes {
+  Eigen::Vector3d forward, right, up;
+};
+CameraAxes ScreenAxes(vtkCamera* camera);
+
 class GuiViews {
  public:
+  // Frame path: CurrentFramePath() of the context current now (SetFramePath to choose).
   explicit GuiViews(vtkRenderWindow* window);
   ~GuiViews();
   GuiViews(const GuiViews&) = delete;
@@ -109,67 +92,62 @@ class GuiViews {
   const ViewLayout& layout() const { return layout_; }
   // Rebuilds what changed since the last call. Cheap when nothing did.
   void Update(const AppState& state);
-  // The frame's VTK step, into the framebuffer bound now: the views' last images, copied
-  // into their rectangles (a blit, ~0.2 ms each), after rendering at most one view whose
-  // image is out of date (a rebuild, the 3D camera, the layout): the one out of date for the
-  // longest, the 3D view first among equals. The views are the 3D view, the ΔD chart, the r/R
-  // chart and the profile, each in a render window of its own; with llvmpipe a render costs
-  // 2-25 ms, so one a frame keeps the frames of an interaction near 33 ms (README: measured)
-  // while a new result (every view) or a new selection (3D and profile) reaches the views
-  // over the next frames. `force` renders
-  // every view at once, final (headless frames, tests). A chart renders twice after a
-  // rebuild (the first render lays its axes out), the second once no interaction is going
-  // on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they never need a VTK
-  // render. A frame in which Update() rebuilt something (a new result or selection: 3-5 ms of
-  // props and charts, besides the panels' redraw) renders no view: the views follow in the next
-  // frames, so that no frame pays for both. Not two frames in a row: a result every frame (a
-  // slider moved every frame) still reaches the views. Returns true when a view rendered.
+  // The frame's VTK step, into the framebuffer bound now: RenderParts(), then Compose().
+  // Returns true when a view rendered.
   bool Render(bool force = false);
-  // Render() in two steps, for a frame that redraws only what changed: RenderParts() renders
-  // (at most one view, or all with `force`) and returns true when a view rendered; Compose()
-  // then copies the views' images into the bound framebuffer, only inside `clip` (whole
-  // pixels, top-left origin) when given, and everywhere when null.
+  // Renders what the frame path says (ViewScheduler): on the progressive path (a software
+  // rasterizer) at most one view whose image is out of date (a rebuild, the 3D camera, the
+  // layout): the one out of date for the longest, the 3D view first among equals; on the plain
+  // path every one. `force` renders every view at once, final (headless frames, tests). A chart
+  // renders twice after a rebuild (the first render lays its axes out), the second once no
+  // interaction is going on. Hover marks, tooltips and panels are ImGui's, drawn on top, so they
+  // never need a VTK render. On the progressive path a frame in which Update() rebuilt something
+  // (a new result or selection) renders no view: the views follow in the next frames, so that
+  // no frame pays for both; not two frames in a row (a slider moved every frame still reaches
+  // the views). True when a view rendered.
   bool RenderParts(bool force = false);
+  // Copies the views' last images into the bound framebuffer (PresentViews), only inside `clip`
+  // (whole pixels, top-left origin) when given, and everywhere when null.
   void Compose(const std::vector<IntBox>* clip = nullptr) const;
   // The rectangles of the views whose image changed in the last RenderParts(): each view
   // rendered, and every view after a layout change.
-  const std::vector<IntBox>& changed() const { return changed_; }
-  // Clears the bound framebuffer to the page background (what Render() composes on; the
-  // window without a session), or only inside `clip` when given (a framebuffer `height`
-  // pixels high).
+  const std::vector<IntBox>& changed() const { return scheduler_.changed(); }
+  // The compositor's ClearToBackground (the page background; only inside `clip` when given, in
+  // a framebuffer `height` pixels high).
   static void ClearToBackground(const std::vector<IntBox>* clip = nullptr, int height = 0);
-  // The 3D view renders a draft (1/kDraftReduction of its resolution in each direction, scaled
-  // up, no anti-aliasing, no fan patches or arc points; text keeps its size) whenever what it
-  // shows changed, and its final image (full resolution, FXAA, everything) once nothing
-  // changed for `still_delay_s` and no interaction is going on: a camera drag, or while
-  // SetInteractive(true) (a slider held). With llvmpipe a draft costs ~10 ms and a final
-  // image ~45-120 ms, so only one frame after the interaction pays for the final image.
-  // `force` renders final images at once. Default delay 0.15 s; 0 (headless frames): final on
-  // the frame after the change.
+
+  // How the views reach the screen (frame_path.h): the scheduler's and the 3D view's way.
+  void SetFramePath(FramePath path);
+  FramePath frame_path() const { return scheduler_.path(); }
+  // The 3D view (ProgressiveView3D): drafts while what it shows changes, the final image once
+  // nothing changed for the still delay and no interaction is going on (a camera drag, or
+  // while SetInteractive(true): a slider held). A prop shown in it is registered there
+  // (ProgressiveView3D::AddProp).
+  ProgressiveView3D& view3d() { return view3d_; }
+  const ProgressiveView3D& view3d() const { return view3d_; }
   void SetInteractive(bool interactive) { interactive_ = interactive; }
-  void SetStillDelay(double seconds) { still_delay_s_ = seconds; }
-  static constexpr int kDraftReduction = 2;
-  int reduction() const { return drawn_reduction_; }  // Of the 3D image shown now.
-  bool final_image() const { return final3d_; }       // The 3D image shown is final.
+  // Default 0.15 s; 0 (headless frames): final on the frame after the change.
+  void SetStillDelay(double seconds) { view3d_.SetStillDelay(seconds); }
+  static constexpr int kDraftReduction = ProgressiveView3D::kDraftReduction;
+  int reduction() const { return view3d_.reduction(); }       // Of the 3D image shown now.
+  bool final_image() const { return view3d_.final_image(); }  // The 3D image shown is final.
   // The frames a final image takes (not forced): it is rendered in as many horizontal strips,
   // one a frame (each "final" in last_work()), the draft shown until the last.
-  int final_strips() const { return strips_ ? final_strips_ : 1; }
+  int final_strips() const { return view3d_.final_strips(); }
   // Whether the final image is rendered in strips (default true, the window's way: no frame
   // then renders all of it) or whole (headless frames: only the last one is seen).
-  void SetFinalInStrips(bool v) { strips_ = v; }
-  // Where the strips meet: rows from the top of the 3D view. FXAA, applied to each strip, looks
-  // up to ~24 pixels along an edge and not across a seam, so pixels near one may differ from
-  // the final image rendered whole; the others are the same.
-  std::vector<int> final_seams() const;
+  void SetFinalInStrips(bool v) { view3d_.SetFinalInStrips(v); }
+  // Where the strips meet (ProgressiveView3D::final_seams).
+  std::vector<int> final_seams() const { return view3d_.final_seams(); }
   // What the last Render() did: "blit", or the views it rendered, "+"-joined: "delta_d",
   // "ratio", "profile", "draft" or "final" (the 3D view).
-  const std::string& last_work() const { return last_work_; }
+  const std::string& last_work() const { return scheduler_.last_work(); }
   // No view's image is out of date or waits for its final render: Render() would only blit.
   bool settled() const;
-  int renders() const { return renders_; }  // Frames in which a view rendered.
-  int blits() const { return blits_; }      // Frames that only copied images.
-  double last_render_ms() const { return last_render_ms_; }
-  vtkRenderer* renderer3d() const { return view3d_; }
+  int renders() const { return scheduler_.renders(); }  // Frames in which a view rendered.
+  int blits() const { return scheduler_.blits(); }      // Frames that only copied images.
+  double last_render_ms() const { return scheduler_.last_render_ms(); }
+  vtkRenderer* renderer3d() const { return view3d_.renderer(); }
 
   const ViewScales& scales() const { return scales_; }
   // Takes the scales anew from the result shown (the operator's S key): the views rebuild.
@@ -214,7 +192,9 @@ class GuiViews {
   const std::string& delta_d_title() const { return delta_d_title_; }
   const std::string& ratio_title() const { return ratio_title_; }
   // Projection of a base-frame point to window pixels (top-left origin).
-  bool Project(const Eigen::Vector3d& p, float* x, float* y) const;
+  bool Project(const Eigen::Vector3d& p, float* x, float* y) const {
+    return view3d_.Project(p, x, y);
+  }
   int rebuilds() const { return rebuilds_; }
 
  private:
@@ -228,79 +208,27 @@ class GuiViews {
   void RebuildProfile(const AppState& state, const CalibrationResult& result);
   void PlaceViewports();
   ChartFrame FrameOf(const vtkChartXY* chart, const PixelRect& rect) const;
-  // What a part's last rendered image depends on: versions bumped by its rebuilds, the 3D
-  // camera (0 for the charts) and the size it was drawn at.
-  struct Drawn {
-    unsigned long layout = 0, content = 0, more = 0, camera_mtime = 0;
-    int width = 0, height = 0;
-    bool operator==(const Drawn& o) const {
-      return layout == o.layout && content == o.content && more == o.more &&
-             camera_mtime == o.camera_mtime && width == o.width && height == o.height;
-    }
-  };
   // The 3D view's rectangle in whole window pixels, top-left origin.
-  IntBox Rect3D() const;
-  Drawn Current3D() const;
-  // Window pixel (top-left origin) to the 3D render window's display coordinates.
-  void ToDisplay3D(float x, float y, int* dx, int* dy) const;
-  // Shows or hides the props a draft leaves out (fan patches and arc points).
-  void SetDraftVisibility(bool visible);
-  // A rectangle in GL pixels, origin bottom left.
-  struct GlRect {
-    int x = 0, y = 0, w = 0, h = 0;
-  };
-  static GlRect ToGl(const PixelRect& p, int window_height);
-  static vtkSmartPointer<vtkGenericOpenGLRenderWindow> NewPartWindow();
-  // Copies `src` of render window `from`'s last image (its display framebuffer) to `dst` of the
-  // bound framebuffer, scaled (linear) if the sizes differ, inside the scissor box if the
-  // scissor test is on. False on a GL error.
-  static bool BlitImage(vtkRenderWindow* from, const GlRect& src, const GlRect& dst);
-  struct Part {
-    std::optional<Drawn> drawn;  // Unset: nothing rendered yet.
-    bool settled = false;        // The last two renders drew the same state.
-    // Since when its image is out of date (or waits for its final render); unset: it is not.
-    std::optional<std::chrono::steady_clock::time_point> pending_since;
-  };
-  // A chart view: a render window of its own with one renderer and one context actor (kept
-  // across rebuilds: its 2D device caches the textures of the strings it drew).
-  struct ChartView {
-    const char* name = "";
-    PixelRect ViewLayout::*rect = nullptr;
-    const unsigned long* version = nullptr;  // Bumped by the chart's rebuilds.
-    vtkSmartPointer<vtkGenericOpenGLRenderWindow> window;
-    vtkSmartPointer<vtkRenderer> renderer;
-    vtkSmartPointer<vtkContextActor> actor;
-    Part part;
-    Drawn Current(const ViewLayout& layout, unsigned long layout_version) const;
-    // Its image is out of date, or waits for its second render (not while `interacting`).
-    bool Stale(const ViewLayout& layout, unsigned long layout_version, bool interacting) const;
-  };
-  ChartView NewChartView(const char* name, PixelRect ViewLayout::*rect,
-                         const unsigned long* version);
-  // What the 3D view would render now, if anything: a draft or the final image.
-  enum class Render3D { kNone, kDraft, kFinal };
-  Render3D Needed3D(bool force, std::chrono::steady_clock::time_point now) const;
-  // Renders a draft, or the next strip of the final image (the whole final image when
-  // `whole`); true when the image to show changed (a draft, the final image's last strip).
-  bool RenderView3D(bool final_image, bool whole);
+  IntBox Rect3D() const { return BoxOf(layout_.view3d); }
+  // After a new result: frames again as framing_ says (see ResetCamera).
+  void Reframe(const AppState& state, const Eigen::Vector3d& sphere_moved_by);
+  // The free bands of the 3D view above and below the scene, fractions of its height.
+  double FreeTop() const;
+  static constexpr double kFreeBottom = 0.16;  // The residual colour bar, the banner.
 
   vtkRenderWindow* window_;
-  // The 3D view's windows (in the same context): drafts at 1/kDraftReduction of the view's
-  // size, and final images at its size, each with its renderer for the view (the same props
-  // and cameras). The draft's renderer is the one the mouse, picking and Project() use. The
-  // base axes triad is not VTK's: the window's overlay draws it (GuiApp).
-  vtkSmartPointer<vtkGenericOpenGLRenderWindow> window3d_, window3d_final_;
-  vtkSmartPointer<vtkRenderer> view3d_, view3d_final_, bar_final_;
-  vtkSmartPointer<vtkCamera> final_camera_;  // view3d_final_'s, a copy of the view's.
-  static constexpr int kMaxFinalStrips = 6;
-  int final_strips_ = 1;  // The final image's strips, one rendered a frame.
-  int strips_done_ = 0;   // Of the final image being rendered.
-  bool strips_ = true;
-  unsigned long layout_version_ = 0, scene_version_ = 0, charts_version_ = 0;
-  unsigned long profile_version_ = 0;
-  ChartView delta_view_, ratio_view_, profile_view_;
+  ProgressiveView3D view3d_;
+  // The chart views, one list (composed in this order, after the 3D view in a frame's choice).
+  enum ChartId { kDeltaD, kRatio, kProfile, kChartCount };
+  struct ChartEntry {
+    std::unique_ptr<ChartView> view;
+    PixelRect ViewLayout::*rect = nullptr;
+  };
+  std::vector<ChartEntry> charts_;
+  ChartView& chart(ChartId id) { return *charts_[id].view; }
+  ViewScheduler scheduler_;
+  unsigned long layout_version_ = 0;
   vtkSmartPointer<vtkGenericRenderWindowInteractor> interactor_;
-  vtkSmartPointer<vtkCellPicker> picker_;
   ViewLayout layout_;
   // Every sample, none selected: geometry and numbers, drawn by live_.
   std::optional<Scene> scene_;
@@ -321,31 +249,11 @@ class GuiViews {
   Framing framing_ = Framing::kWhole;
   int framed_sample_ = -1;  // Of kSample, kAlongPlane and kFacePlane.
   float header_px_ = 0.0f;
-  // After a new result: frames again as framing_ says (see ResetCamera).
-  void Reframe(const AppState& state, const Eigen::Vector3d& sphere_moved_by);
-  // The free bands of the 3D view above and below the scene, fractions of its height.
-  double FreeTop() const;
-  static constexpr double kFreeBottom = 0.16;  // The residual colour bar, the banner.
   bool layout_dirty_ = true;
   int drag_button_ = -1;
   int rebuilds_ = 0;
-  // Update() rebuilt props or charts since the last RenderParts(), which then renders no view
-  // unless the frame before did not render for the same reason (see RenderParts).
-  bool rebuilt_ = false, deferred_ = false;
-  Part part3d_;
   bool interactive_ = false;
-  int drawn_reduction_ = 1;  // Of the 3D image rendered last.
-  bool final3d_ = false;     // The 3D image rendered last is final.
-  double still_delay_s_ = 0.15;
-  std::chrono::steady_clock::time_point last_change_;  // Of the 3D view's last draft.
-  int image3d_width_ = 0, image3d_height_ = 0;         // Of the 3D image rendered last.
-  int renders_ = 0, blits_ = 0;
-  std::string last_work_;
-  double last_render_ms_ = 0.0;
-  std::vector<IntBox> changed_;
   unsigned long composed_layout_ = ~0ul;  // layout_version_ of the last RenderParts().
-  // A GL rectangle (origin bottom left) as a box in window pixels (origin top left).
-  IntBox BoxOf(const GlRect& r) const;
 };
 
 }  // namespace spherecal
