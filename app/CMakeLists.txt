@@ -32,7 +32,7 @@ vtk_module_autoinit(TARGETS spherecal_app MODULES ${VTK_LIBRARIES})
 target_sources(spherecal_app PRIVATE
   gui_command.cc window_present.cc
   gui/app_state.cc gui/chart_view.cc gui/compositor.cc gui/export.cc gui/export_panel.cc gui/frame_path.cc gui/gui_frame.cc
-  gui/gui_views.cc gui/imgui_draw.cc gui/layout.cc gui/pixel_rect.cc gui/progressive_view.cc gui/view_scheduler.cc
+  gui/gui_views.cc gui/gui_views_camera.cc gui/imgui_draw.cc gui/layout.cc gui/pixel_rect.cc gui/progressive_view.cc gui/view_scheduler.cc
   gui/panels.cc
   gui/recent.cc gui/result_change.cc gui/review_panel.cc gui/samples_panel.cc gui/session_panel.cc gui/solve_panel.cc
   gui/solver.cc gui/window_panel.cc)
@@ -42,7 +42,7 @@ spherecal_test(spherecal_solver_test SOURCES gui/solver_test.cc gui/solver.cc
   LIBS spherecal_core Threads::Threads)
 spherecal_test(spherecal_gui_test
   SOURCES gui/app_state_test.cc gui/gui_app_test.cc gui/gui_views_test.cc gui/imgui_draw_test.cc gui/screenshot_test.cc
-    gui/progressive_view_test.cc gui/view_scheduler_test.cc
+    gui/compositor_test.cc gui/progressive_view_test.cc gui/view_scheduler_test.cc
     glew_shim.cc
   LIBS spherecal_app)
 if(TARGET spherecal_gui_test)

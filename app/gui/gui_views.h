@@ -6,7 +6,8 @@
 // frame and the compositor's presenters (PresentViews) copy their images into place. Also the
 // camera (trackball through a vtkGenericRenderWindowInteractor, reset, look along the laser
 // plane, frame a sample) and picking (3D: the cell picker and the centre glyphs' projections;
-// ΔD / r/R chart: the x axis). The frame times of each step are in the README.
+// ΔD / r/R chart: the x axis), in gui_views_camera.cc. The frame times of each step are in the
+// README.
 #pragma once
 
 #include <chrono>
