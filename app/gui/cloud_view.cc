@@ -6,18 +6,18 @@
 #include <vtkDataSet.h>
 #include <vtkMapper.h>
 #include <vtkProp.h>
-#include <vtkRenderer.h>
 
 #include "app/gui/app_state.h"
+#include "app/gui/progressive_view.h"
 
 namespace spherecal {
 
 CloudView::CloudView() { ApplyVisibility(); }
 
-void CloudView::AddTo(vtkRenderer* draft, vtkRenderer* final_image, vtkRenderer* final_bar,
-                      std::vector<vtkActor*> hidden, vtkProp* residual_bar) {
-  scene_.AddTo(draft, draft);
-  scene_.AddTo(final_image, final_bar);
+void CloudView::AddTo(ProgressiveView3D* view, std::vector<vtkActor*> hidden,
+                      vtkProp* residual_bar) {
+  view->AddProp(scene_.points(), {/*in_drafts=*/false, /*pickable=*/false, /*overlay=*/false});
+  view->AddProp(scene_.bar(), {/*in_drafts=*/true, /*pickable=*/false, /*overlay=*/true});
   hidden_ = std::move(hidden);
   residual_bar_ = residual_bar;
   ApplyVisibility();
@@ -42,11 +42,6 @@ bool CloudView::Update(const AppState& state) {
   return changed;
 }
 
-void CloudView::SetDraftVisibility(bool visible) {
-  draft_visible_ = visible;
-  ApplyVisibility();
-}
-
 void CloudView::Rescale() {
   scale_mm_ = 0.0;
   built_for_ = nullptr;
@@ -54,7 +49,7 @@ void CloudView::Rescale() {
 
 void CloudView::ApplyVisibility() {
   applied_ = shown_;
-  scene_.points()->SetVisibility(shown_ && draft_visible_ && scene_.point_count() > 0);
+  scene_.points()->SetVisibility(shown_ && scene_.point_count() > 0);
   scene_.bar()->SetVisibility(shown_);
   if (residual_bar_ != nullptr) residual_bar_->SetVisibility(!shown_);
   for (vtkActor* a : hidden_) {

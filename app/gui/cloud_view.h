@@ -13,28 +13,24 @@
 
 class vtkActor;
 class vtkProp;
-class vtkRenderer;
 
 namespace spherecal {
 
 class AppState;
+class ProgressiveView3D;
 
 class CloudView {
  public:
   CloudView();
-  // The points go to `draft` and `final_image`, the bar to `draft` and `final_bar`; `hidden`
-  // (actors) and `residual_bar` are the props hidden while it is shown, shown again after it
-  // when they have cells (all outlive the view). The arc points' and the patches' own
-  // visibility is the draft's (GuiViews::SetDraftVisibility, which asks shown()).
-  void AddTo(vtkRenderer* draft, vtkRenderer* final_image, vtkRenderer* final_bar,
-             std::vector<vtkActor*> hidden, vtkProp* residual_bar);
+  // Registers the points (left out of drafts, as the arc points are) and the bar (an overlay)
+  // with `view`; `hidden` (actors) and `residual_bar` are the props hidden while it is shown,
+  // shown again after it when they have cells (all outlive the view).
+  void AddTo(ProgressiveView3D* view, std::vector<vtkActor*> hidden, vtkProp* residual_bar);
   // Takes the cloud of the result shown and applies the toggle; true when what the 3D view
   // shows changed (its image must be rendered again).
   bool Update(const AppState& state);
   bool shown() const { return shown_; }
   void SetShown(bool shown) { shown_ = shown; }
-  // A draft leaves the cloud's points out, as it does the arc points (the bar stays).
-  void SetDraftVisibility(bool visible);
   // Takes the colour scale anew from the next cloud (with the views' S).
   void Rescale();
   const CloudScene& scene() const { return scene_; }
@@ -47,7 +43,7 @@ class CloudView {
   vtkProp* residual_bar_ = nullptr;
   const void* built_for_ = nullptr;  // The BaseCloud drawn.
   double scale_mm_ = 0.0;            // 0: from the next cloud.
-  bool shown_ = false, applied_ = false, draft_visible_ = true;
+  bool shown_ = false, applied_ = false;
 };
 
 }  // namespace spherecal
