@@ -6,6 +6,7 @@
 #include <vtkDataSet.h>
 #include <vtkMapper.h>
 #include <vtkProp.h>
+#include <vtkRenderer.h>
 
 #include "app/gui/app_state.h"
 #include "app/gui/progressive_view.h"
