@@ -126,14 +126,16 @@ BaseCloud Build(const Session& session, ArcOf arc, UsedOf used,
   BaseCloud cloud;
   cloud.stride =
       static_cast<int>(std::max<long>(1, (total + options.max_points - 1) / options.max_points));
-  cloud.points.reserve(static_cast<size_t>(total / cloud.stride + static_cast<long>(n)));
+  cloud.points.reserve(static_cast<size_t>(total / cloud.stride + 1));
+  // Every stride-th point of the whole cloud (counted across the profiles, so that at most
+  // ceil(total / stride) <= max_points are kept).
+  long seen = 0;
   for (size_t i = 0; i < n; ++i) {
     if (!used(i) || !arc(i).ok) continue;
     const Sample& s = session.samples[i];
     const Eigen::Isometry3d base_from_sensor = s.base_from_flange * flange_from_sensor;
-    const std::vector<int>& inliers = arc(i).inliers;
-    for (size_t k = 0; k < inliers.size(); k += static_cast<size_t>(cloud.stride)) {
-      const int idx = inliers[k];
+    for (const int idx : arc(i).inliers) {
+      if (seen++ % cloud.stride != 0) continue;
       if (idx < 0 || idx >= static_cast<int>(s.profile.size())) continue;
       cloud.points.push_back(base_from_sensor * session.SensorPoint(s.profile[idx]));
       cloud.sample.push_back(static_cast<int>(i));

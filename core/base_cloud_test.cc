@@ -298,6 +298,15 @@ TEST(BaseCloudTest, UsesTheResultsHandEyeAndUsedSamplesAndKeepsAtMostMaxPoints) 
   EXPECT_LE(thin.points.size(), 1000u);
   EXPECT_GT(thin.points.size(), 1000u / 2);
   EXPECT_NEAR(thin.fit.radius_mm, cloud.fit.radius_mm, 3 * thin.fit.radius_sigma_mm);
+  // At most max_points whatever it is: ceil(inliers / stride) of them, counted across the
+  // profiles (a stride restarted at each profile kept up to one point more per profile).
+  for (const size_t cap : {inliers - 1, inliers / 2 + 1, inliers / 3, size_t{97}}) {
+    few.max_points = static_cast<int>(cap);
+    const BaseCloud c = ComputeBaseCloud(s.session, r, few);
+    const size_t stride = (inliers + cap - 1) / cap;
+    EXPECT_LE(c.points.size(), cap) << "max_points " << cap;
+    EXPECT_EQ(c.points.size(), (inliers + stride - 1) / stride) << "max_points " << cap;
+  }
 
   EXPECT_THROW(ComputeBaseCloud(s.session, arcs, {}, r.solution.flange_from_sensor), InputError);
   few.max_points = 0;

@@ -63,9 +63,13 @@ class AppState {
   // The latest successful result, possibly for earlier decisions (what the views keep showing,
   // marked as such, while result() is null after an error); nullptr before the first success.
   const CalibrationResult* last_good() const { return last_good_.get(); }
+  // The same, shared: a view that keeps it compares what it drew by identity without a freed
+  // result's address coming back as a new one's (the views skip frames while a report renders).
+  const std::shared_ptr<const CalibrationResult>& last_good_shared() const { return last_good_; }
   // The base-frame cloud of last_good() at its hand-eye (core/base_cloud.h, computed with the
   // solve); nullptr when there is no result.
   const BaseCloud* cloud() const { return cloud_.get(); }
+  const std::shared_ptr<const BaseCloud>& cloud_shared() const { return cloud_; }
   // The CalibrationError / InputError of the last solve; empty when it succeeded.
   const std::string& solve_error() const { return solve_error_; }
   // True when the current decisions have no result: their solve failed (solve_error says why).

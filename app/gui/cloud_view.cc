@@ -27,8 +27,8 @@ void CloudView::AddTo(ProgressiveView3D* view, std::vector<vtkActor*> hidden,
 bool CloudView::Update(const AppState& state) {
   const BaseCloud* cloud = state.cloud();
   bool changed = false;
-  if (cloud != built_for_) {
-    built_for_ = cloud;
+  if (cloud != built_for_.get()) {
+    built_for_ = state.cloud_shared();
     if (cloud != nullptr) {
       if (!(scale_mm_ > 0)) scale_mm_ = CloudScaleFor(*cloud);
       scene_.Update(*cloud, scale_mm_);

@@ -4,9 +4,11 @@
 // and its colour scale, kept for the session as the views' other scales are (S rescales).
 // Shown, it takes the place of the arc points (the same points, coloured by their distance to
 // the cloud's sphere instead of their arc's circle) and of the residual bar, and the fan
-// patches, their outlines and the fitted arcs, drawn over the points, are hidden.
+// patches, their outlines and the fitted arcs, drawn over the points, are hidden; the selected
+// sample's own fan, arc and sensor frame stay (they say which profile the operator is on).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "views/cloud_scene.h"
@@ -41,8 +43,9 @@ class CloudView {
   CloudScene scene_{4.0, 14};
   std::vector<vtkActor*> hidden_;
   vtkProp* residual_bar_ = nullptr;
-  const void* built_for_ = nullptr;  // The BaseCloud drawn.
-  double scale_mm_ = 0.0;            // 0: from the next cloud.
+  // The BaseCloud drawn, kept alive so that a new cloud is never taken for it.
+  std::shared_ptr<const BaseCloud> built_for_;
+  double scale_mm_ = 0.0;  // 0: from the next cloud.
   bool shown_ = false, applied_ = false;
 };
 

@@ -45,7 +45,10 @@ void DrawCompareSection(AppState& state, PanelContext& ctx) {
   ctx.layout->Item("solve.clear_a");
   if (b != nullptr) {
     ImGui::SameLine();
-    if (ImGui::SmallButton("pin B as A") && state.PinA()) ctx.status = "B pinned as A";
+    if (ImGui::SmallButton("pin B as A") && state.PinA()) {
+      ctx.status = "B pinned as A";
+      a = state.pinned_a();  // The A read above may be gone with the pin.
+    }
     ctx.layout->Item("solve.pin_a");
   }
   const std::string change =

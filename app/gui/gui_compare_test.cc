@@ -163,10 +163,13 @@ TEST_F(GuiCompareTest, PinAsACompareBThenClear) {
   EXPECT_EQ(Value("solve.ab.change"), rejected + " rejected");
   EXPECT_EQ(Value("solve.ab.summary"), c->Summary());
   EXPECT_EQ(Value("solve.ab"), c->significant() ? "significant" : "not significant");
-  const Eigen::Vector3d dt = state().result()->solution.flange_from_sensor.translation() -
-                             a.solution.flange_from_sensor.translation();
-  EXPECT_EQ(Value("solve.ab.delta"), Format("%.6f %.6f %.6f %.6f %.6f %.6f", c->delta[0],
-                                            c->delta[1], c->delta[2], dt.x(), dt.y(), dt.z()));
+  const Eigen::Isometry3d& fs_b = state().result()->solution.flange_from_sensor;
+  const Eigen::Vector3d dt = fs_b.translation() - a.solution.flange_from_sensor.translation();
+  // The turn from A to B about the flange axes, deg.
+  const Eigen::AngleAxisd turn(fs_b.linear() * a.solution.flange_from_sensor.linear().transpose());
+  const Eigen::Vector3d dr = turn.angle() * turn.axis() * 180.0 / M_PI;
+  EXPECT_EQ(Value("solve.ab.delta"), Format("%.6f %.6f %.6f %.6f %.6f %.6f", dr.x(), dr.y(), dr.z(),
+                                            dt.x(), dt.y(), dt.z()));
   EXPECT_NE(Value("solve.ab.basis").find("WindowDifferenceSigma"), std::string::npos);
   // A's points in grey, under B's, where A's values are; A's legend entry.
   for (int chart = 0; chart < 2; ++chart) {
@@ -190,6 +193,16 @@ TEST_F(GuiCompareTest, PinAsACompareBThenClear) {
   state().WaitForSolve();
   Frames(6);
   EXPECT_EQ(Value("solve.ab.change"), rejected + " rejected");
+
+  // "pin B as A": the section drawn in the same frame compares the new A (B itself: no
+  // difference), not the A the click replaced (freed by it).
+  Click("solve.pin_a");
+  Frames(2);
+  ASSERT_EQ(state().pinned_a(), state().result());
+  EXPECT_EQ(Value("status.text"), "B pinned as A");
+  EXPECT_EQ(Value("solve.ab.change"), "");
+  EXPECT_EQ(Value("solve.ab.delta"),
+            Format("%.6f %.6f %.6f %.6f %.6f %.6f", 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
 
   // Another method: the two taken as independent.
   d = state().decisions();

@@ -199,7 +199,9 @@ bool GuiApp::Open(const std::string& folder) {
   report_.Wait();  // It reads the session open now.
   try {
     std::unique_ptr<AppState> s = AppState::Open(folder, options_.persist, options_.read);
-    // A fresh view for a fresh session (camera framed anew).
+    // A fresh view for a fresh session (camera framed anew), the base-frame cloud shown or not
+    // as it was.
+    const bool cloud_shown = views_ && views_->cloud().shown();
     views_.reset();
     state_ = std::move(s);
     compositor_.Invalidate();  // New views: none of their images is on screen.
@@ -210,7 +212,9 @@ bool GuiApp::Open(const std::string& folder) {
     views_ = std::make_unique<GuiViews>(window_);
     views_->SetStillDelay(options_.still_delay_s);
     views_->SetFinalInStrips(options_.final_in_strips);
+    views_->cloud().SetShown(cloud_shown);
     ctx_.views = views_.get();
+    ctx_.diagnosis = {};  // Its yardsticks were the previous session's.
     ctx_.open_error.clear();
     // The folder given, else the one this session's results were last exported to (kept with
     // the recent sessions), else the session's parent.

@@ -123,7 +123,7 @@ ChartFrame GuiViews::FrameOf(const vtkChartXY* chart_const, const PixelRect& rec
 
 void GuiViews::Update(const AppState& state) {
   const CalibrationResult* result = state.last_good();
-  const bool result_changed = result != built_for_;
+  const bool result_changed = result != built_for_.get();
   const bool selection_changed = state.selected != built_selected_;
   const bool layout_changed = layout_dirty_;
   const bool pin_changed = state.pin_generation() != built_pin_generation_;  // A/B: A's overlay.
@@ -152,10 +152,9 @@ void GuiViews::Update(const AppState& state) {
     scheduler_.NoteRebuilt();
   }
   if (cloud_.Update(state)) view3d_.ContentChanged();
-  built_for_ = result;
+  built_for_ = state.last_good_shared();
   built_pin_generation_ = state.pin_generation();
   built_selected_ = state.selected;
-  built_generation_ = state.result_generation();
 }
 
 void GuiViews::Rebuild3D(const AppState& state, const CalibrationResult& result) {

@@ -261,8 +261,8 @@ class GuiViews {
   ChartFrame delta_d_frame_, ratio_frame_;
   std::string delta_d_title_, ratio_title_;
   ChartStyle chart_style_;
-  const CalibrationResult* built_for_ = nullptr;
-  unsigned long built_generation_ = ~0ul;
+  // The result drawn, kept alive so that a new result is never taken for it.
+  std::shared_ptr<const CalibrationResult> built_for_;
   unsigned long built_pin_generation_ = 0;  // AppState::pin_generation() the charts show.
   int built_selected_ = -2;
   bool camera_set_ = false;
